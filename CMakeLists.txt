@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.16)
+project(omma VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(OMMA_BUILD_TESTS "Build the GoogleTest suite" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres 2.0 REQUIRED)
+# Ceres lists the back-ends it was compiled with; the global bundle adjustment
+# needs SPARSE_SCHUR with SuiteSparse.
+if(NOT "SuiteSparse" IN_LIST CERES_COMPILED_COMPONENTS)
+  message(FATAL_ERROR
+    "Ceres ${Ceres_VERSION} was built without SuiteSparse (compiled "
+    "components: ${CERES_COMPILED_COMPONENTS}); omma's global bundle "
+    "adjustment needs SPARSE_SCHUR with SuiteSparse. Install Debian's "
+    "libceres-dev, which has it, with scripts/setup.")
+endif()
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
+find_package(glog REQUIRED)
+find_package(gflags REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Per-target warnings, never global flags.
+add_library(omma_warnings INTERFACE)
+target_compile_options(omma_warnings INTERFACE -Wall -Wextra)
+target_compile_features(omma_warnings INTERFACE cxx_std_17)
+
+add_subdirectory(model)
+add_subdirectory(datasets-synthetic)
+add_subdirectory(calib)
+add_subdirectory(measure)
+add_subdirectory(eval)
+add_subdirectory(cli)
+
+if(OMMA_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

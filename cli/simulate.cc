@@ -1,0 +1,64 @@
+// omma simulate: a synthetic calibration dataset with its truth.
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+#include "cli/command.h"
+#include "cli/flags.h"
+#include "datasets-synthetic/synthetic_dataset.h"
+
+namespace omma::cli {
+namespace {
+
+int RunSimulate() {
+  RequireFlag("config", FLAGS_config);
+  RequireFlag("out", FLAGS_out);
+  SyntheticConfig config = ReadSyntheticConfig(FLAGS_config);
+  if (FLAGS_seed >= 0) config.seed = static_cast<uint64_t>(FLAGS_seed);
+  const auto start = std::chrono::steady_clock::now();
+  AtomicDirectory out(FLAGS_out);
+  const SyntheticDataset dataset = SimulateDataset(config, Progress);
+  Progress("writing " + FLAGS_out);
+  WriteSyntheticDataset(out, dataset);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
+  const DatasetManifest& m = dataset.manifest;
+  std::printf(
+      "dataset %s (config \"%s\", seed %llu)\n"
+      "  eyes                              %d\n"
+      "  adjacent pairs                    %d\n"
+      "  exposures                         %d in %zu pose sets\n"
+      "  observations                      %d (%zu gross outliers)\n"
+      "  qualifying exposures per eye      min %d, median %.1f "
+      "(>= %d whole markers)\n"
+      "  time                              %.1f s\n",
+      FLAGS_out.c_str(), m.name.c_str(),
+      static_cast<unsigned long long>(m.seed), m.eyes, m.pairs, m.exposures,
+      config.exposures.pose_sets.size(), m.observations,
+      dataset.simulated.outlier_rows.size(), m.min_qualifying_exposures_per_eye,
+      m.median_qualifying_exposures_per_eye,
+      config.exposures.min_markers_per_view, seconds);
+  return 0;
+}
+
+}  // namespace
+
+Command SimulateCommand() {
+  return {"simulate",
+          "simulate a camera unit and its CALTag calibration dataset",
+          "omma simulate --config FILE --out DIR [--seed N]\n\n"
+          "Generates a true camera unit from the config (nominal shell plus\n"
+          "manufacturing and intrinsic spread), plans the paper's exposure\n"
+          "procedure (pose sets swept over the field until every eye has\n"
+          "enough qualifying views) and simulates the corner observations.\n"
+          "Writes DIR/manifest.json, board.json, truth.json,\n"
+          "observations.csv and coverage.csv (docs/formats.md). The same\n"
+          "config and seed give byte-identical files.\n"
+          "Configs: datasets-synthetic/configs/paper-default.json (127\n"
+          "eyes, about 200 exposures) and small.json (for tests).",
+          {"config", "out", "seed"},
+          RunSimulate};
+}
+
+}  // namespace omma::cli

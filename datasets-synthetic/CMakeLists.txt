@@ -1,0 +1,13 @@
+# datasets-synthetic: the simulator (true units with manufacturing spread,
+# exposure planner, corner simulation) and its configs.
+add_library(omma_datasets_synthetic
+  corner_simulator.cc
+  exposure_planner.cc
+  synthetic_config.cc
+  synthetic_dataset.cc
+  unit_generator.cc
+  visibility.cc
+)
+target_link_libraries(omma_datasets_synthetic
+  PUBLIC omma_model
+  PRIVATE omma_warnings Threads::Threads)

@@ -1,0 +1,118 @@
+// The configuration of a synthetic camera unit and its calibration
+// dataset: what varies between simulated units. Every realism knob has a
+// documented default (docs/simulator.md); configs/paper-default.json
+// spells them all out.
+//
+// File format "omma.synthetic_config", version 1. Every key listed below is
+// required; a missing key, a wrong type or an out-of-range value is an
+// error naming the file and the key.
+#ifndef OMMA_DATASETS_SYNTHETIC_SYNTHETIC_CONFIG_H_
+#define OMMA_DATASETS_SYNTHETIC_SYNTHETIC_CONFIG_H_
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "model/board.h"
+#include "model/shell_layout.h"
+
+namespace omma {
+
+// A Gaussian spread: value = mean + sigma * N(0, 1).
+struct Spread {
+  double mean = 0.0;
+  double sigma = 0.0;
+};
+
+struct IntrinsicSpread {
+  double focal_px = 1550.0;
+  double focal_sigma_rel = 0.01;          // fx, fy relative, 1 sigma
+  double aspect_sigma_rel = 0.001;        // fy / fx - 1, 1 sigma
+  double principal_point_sigma_px = 3.0;  // about the sub-image centre
+  Spread k1{-0.1, 0.03};
+  Spread k2{0.3, 0.1};
+  Spread p1{0.0, 1.5e-3};
+  Spread p2{0.0, 1.5e-3};
+  Spread k3{0.0, 0.0};
+};
+
+// Manufacturing spread of each eye's pose about its nominal shell pose.
+struct ManufacturingSpread {
+  double position_sigma_mm = 0.2;    // per axis
+  double axis_tilt_sigma_deg = 0.3;  // per tilt axis
+  double roll_sigma_deg = 0.5;
+};
+
+// One pose set of the paper's procedure: the board at this distance and
+// tilt, swept over the field in several exposures.
+struct PoseSet {
+  double distance_mm = 2200.0;  // rig origin to the board centre
+  double tilt_x_deg = 0.0;      // about the board's x axis
+  double tilt_y_deg = 0.0;      // about the board's y axis
+  double roll_deg = 0.0;        // about the board normal
+};
+
+struct ExposurePlanConfig {
+  std::vector<PoseSet> pose_sets;
+  int target_exposures = 200;
+  int max_exposures = 240;
+  int min_markers_per_view = 50;  // a qualifying view sees >= this many
+                                  // whole markers
+  int min_qualifying_per_eye = 15;
+  // Candidate aims: a lattice of directions at pitch / aim_subdivision.
+  int aim_subdivision = 3;
+};
+
+struct ObservationConfig {
+  double noise_px = 0.25;           // per coordinate, 1 sigma
+  double max_obliquity_deg = 75.0;  // view ray against the board normal
+  double outlier_fraction = 0.0;    // gross outliers among the corners
+  double outlier_min_px = 3.0;      // gross offset magnitude, uniform in
+  double outlier_max_px = 20.0;     // [min, max], random direction
+  double dropout_fraction = 0.0;    // corners missed by the detector
+};
+
+// Systematic effects: what limits real calibrations more than noise.
+struct RealismConfig {
+  BoardWarp board_warp{0.0, 0.0};        // printed board sag (mm)
+  double thin_prism_sigma = 0.0;         // s1..s4 of every true eye, 1 sigma
+  double rational_sigma = 0.0;           // k4..k6 of every true eye, 1 sigma
+  double detection_bias_sigma_px = 0.0;  // per-eye constant offset, 1 sigma
+};
+
+struct SyntheticConfig {
+  std::string name;
+  uint64_t seed = 1;
+  ShellConfig shell;
+  SensorConfig sensor;
+  IntrinsicSpread intrinsics;
+  ManufacturingSpread manufacturing;
+  int board_rows = 15;
+  int board_cols = 22;
+  double board_pitch_mm = 50.8;
+  ExposurePlanConfig exposures;
+  ObservationConfig observations;
+  RealismConfig realism;
+  nlohmann::json source;  // the config as read, kept in the manifest
+
+  Board MakeBoard() const {
+    return Board(board_rows, board_cols, board_pitch_mm);
+  }
+};
+
+SyntheticConfig SyntheticConfigFromJson(const nlohmann::json& json,
+                                        const std::string& file);
+SyntheticConfig ReadSyntheticConfig(const std::string& path);
+
+// Independent random streams per purpose, so that e.g. changing the noise
+// does not change the unit: seed_seq{seed, stream}.
+enum class RandomStream : uint32_t {
+  kUnit = 1,
+  kObservations = 2,
+};
+uint64_t StreamSeed(uint64_t seed, RandomStream stream);
+
+}  // namespace omma
+
+#endif  // OMMA_DATASETS_SYNTHETIC_SYNTHETIC_CONFIG_H_

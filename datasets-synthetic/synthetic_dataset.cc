@@ -1,0 +1,145 @@
+#include "datasets-synthetic/synthetic_dataset.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "datasets-synthetic/unit_generator.h"
+#include "model/file_io.h"
+
+namespace omma {
+
+nlohmann::json TruthToJson(const SyntheticTruth& truth) {
+  nlohmann::json bias = nlohmann::json::array();
+  for (const Eigen::Vector2d& b : truth.detection_bias_px) {
+    bias.push_back({b.x(), b.y()});
+  }
+  nlohmann::json exposures = nlohmann::json::array();
+  for (size_t i = 0; i < truth.exposures.size(); ++i) {
+    const PlannedExposure& e = truth.exposures[i];
+    exposures.push_back({{"index", i},
+                         {"pose_set", e.pose_set},
+                         {"aim", {e.aim.x(), e.aim.y(), e.aim.z()}},
+                         {"rig_from_board", PoseToJson(e.rig_from_board)},
+                         {"qualifying_eyes", e.qualifying_eyes}});
+  }
+  return {{"format", "omma.truth"},
+          {"version", 1},
+          {"unit", CameraUnitToJson(truth.unit)},
+          {"board_warp", BoardWarpToJson(truth.board_warp)},
+          {"detection_bias_px", bias},
+          {"exposures", exposures},
+          {"outlier_rows", truth.outlier_rows}};
+}
+
+SyntheticTruth TruthFromJson(const JsonNode& node) {
+  node.CheckFormat("omma.truth", 1);
+  SyntheticTruth truth;
+  truth.unit = CameraUnitFromJson(node["unit"]);
+  truth.board_warp = BoardWarpFromJson(node["board_warp"]);
+  const JsonNode bias = node["detection_bias_px"];
+  if (static_cast<int>(bias.Size()) != truth.unit.EyeCount()) {
+    bias.Fail("expected one [x, y] per eye");
+  }
+  for (size_t i = 0; i < bias.Size(); ++i) {
+    const std::vector<double> b = bias[i].Numbers(2);
+    truth.detection_bias_px.emplace_back(b[0], b[1]);
+  }
+  const JsonNode exposures = node["exposures"];
+  for (size_t i = 0; i < exposures.Size(); ++i) {
+    const JsonNode e = exposures[i];
+    PlannedExposure exposure;
+    exposure.pose_set = e["pose_set"].Int();
+    const std::vector<double> aim = e["aim"].Numbers(3);
+    exposure.aim = {aim[0], aim[1], aim[2]};
+    exposure.rig_from_board = PoseFromJson(e["rig_from_board"]);
+    const JsonNode eyes = e["qualifying_eyes"];
+    for (size_t k = 0; k < eyes.Size(); ++k) {
+      exposure.qualifying_eyes.push_back(eyes[k].Int());
+    }
+    truth.exposures.push_back(exposure);
+  }
+  const JsonNode outliers = node["outlier_rows"];
+  for (size_t k = 0; k < outliers.Size(); ++k) {
+    truth.outlier_rows.push_back(static_cast<size_t>(outliers[k].Int()));
+  }
+  return truth;
+}
+
+SyntheticTruth ReadTruth(const std::string& path) {
+  const nlohmann::json json = ReadJsonFile(path);
+  return TruthFromJson(JsonNode::Root(json, path));
+}
+
+SyntheticDataset SimulateDataset(const SyntheticConfig& config,
+                                 const ProgressCallback& progress) {
+  SyntheticDataset d;
+  d.config = config;
+  d.board = config.MakeBoard();
+  if (progress) progress("generating the true unit");
+  GeneratedUnit generated = GenerateTrueUnit(config);
+  d.truth.unit = std::move(generated.unit);
+  d.truth.detection_bias_px = std::move(generated.detection_bias_px);
+  d.truth.board_warp = config.realism.board_warp;
+
+  const double max_obliquity = DegToRad(config.observations.max_obliquity_deg);
+  d.plan = PlanExposures(d.truth.unit, d.board, d.truth.board_warp,
+                         config.exposures, max_obliquity, progress);
+  d.truth.exposures = d.plan.exposures;
+
+  if (progress) progress("simulating corner observations");
+  d.simulated = SimulateCorners(d.truth.unit, d.truth.detection_bias_px,
+                                d.board, d.truth.board_warp, d.plan.exposures,
+                                config.observations, config.seed);
+  d.truth.outlier_rows = d.simulated.outlier_rows;
+
+  DatasetManifest& m = d.manifest;
+  const ShellLayout layout = d.truth.unit.Layout();
+  m.name = config.name;
+  m.seed = config.seed;
+  m.shell = config.shell;
+  m.sensor = config.sensor;
+  m.eyes = layout.EyeCount();
+  m.pairs = static_cast<int>(layout.AdjacentPairs().size());
+  m.exposures = static_cast<int>(d.plan.exposures.size());
+  m.observations = static_cast<int>(d.simulated.observations.size());
+  m.min_qualifying_exposures_per_eye = d.plan.MinQualifying();
+  m.median_qualifying_exposures_per_eye = d.plan.MedianQualifying();
+  m.truth_file = "truth.json";
+  m.extra = {{"coverage", "coverage.csv"},
+             {"outliers", d.simulated.outlier_rows.size()},
+             {"config", config.source}};
+  return d;
+}
+
+namespace {
+
+std::string CoverageCsv(const SyntheticDataset& d) {
+  std::vector<int> observations(d.truth.unit.EyeCount(), 0);
+  for (const Observation& o : d.simulated.observations)
+    ++observations[o.eye - 1];
+  std::string csv =
+      "eye,ring,qualifying_exposures,observed_exposures,observations\n";
+  char line[96];
+  for (const Eye& eye : d.truth.unit.eyes()) {
+    std::snprintf(line, sizeof(line), "%d,%d,%d,%d,%d\n", eye.id, eye.ring,
+                  d.plan.qualifying_per_eye[eye.id - 1],
+                  d.simulated.observed_exposures_per_eye[eye.id - 1],
+                  observations[eye.id - 1]);
+    csv += line;
+  }
+  return csv;
+}
+
+}  // namespace
+
+void WriteSyntheticDataset(AtomicDirectory& out, const SyntheticDataset& d) {
+  WriteJsonFile(out.FilePath("manifest.json"), ManifestToJson(d.manifest));
+  WriteBoard(out.FilePath(d.manifest.board_file), d.board);
+  WriteJsonFile(out.FilePath(d.manifest.truth_file), TruthToJson(d.truth));
+  WriteObservations(out.FilePath(d.manifest.observations_file),
+                    d.simulated.observations);
+  WriteFileAtomically(out.FilePath("coverage.csv"), CoverageCsv(d));
+  out.Commit();
+}
+
+}  // namespace omma

@@ -1,0 +1,57 @@
+// A whole synthetic calibration dataset: true unit, exposure plan, corner
+// observations and the truth that judges every method (docs/formats.md).
+#ifndef OMMA_DATASETS_SYNTHETIC_SYNTHETIC_DATASET_H_
+#define OMMA_DATASETS_SYNTHETIC_SYNTHETIC_DATASET_H_
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "datasets-synthetic/corner_simulator.h"
+#include "datasets-synthetic/exposure_planner.h"
+#include "datasets-synthetic/synthetic_config.h"
+#include "model/board.h"
+#include "model/camera_unit.h"
+#include "model/dataset.h"
+#include "model/file_io.h"
+
+namespace omma {
+
+// truth.json, format "omma.truth" v1.
+struct SyntheticTruth {
+  CameraUnit unit;
+  BoardWarp board_warp;
+  std::vector<Eigen::Vector2d> detection_bias_px;  // per eye, id - 1
+  std::vector<PlannedExposure> exposures;          // index = exposure
+  std::vector<size_t> outlier_rows;  // rows of observations.csv (0-based)
+};
+
+nlohmann::json TruthToJson(const SyntheticTruth& truth);
+SyntheticTruth TruthFromJson(const JsonNode& node);
+SyntheticTruth ReadTruth(const std::string& path);
+
+struct SyntheticDataset {
+  SyntheticConfig config;
+  Board board = Board::PaperA0();
+  SyntheticTruth truth;
+  ExposurePlan plan;
+  SimulatedObservations simulated;
+  DatasetManifest manifest;
+};
+
+// Generates the unit, plans the exposures and simulates the corners.
+// Throws PlanError when an eye cannot be covered.
+SyntheticDataset SimulateDataset(const SyntheticConfig& config,
+                                 const ProgressCallback& progress = nullptr);
+
+// Writes manifest.json, board.json, truth.json, observations.csv and
+// coverage.csv into `out` and commits it: nothing is left behind on
+// failure. Create the AtomicDirectory before simulating so that an
+// unwritable output fails at once.
+void WriteSyntheticDataset(AtomicDirectory& out,
+                           const SyntheticDataset& dataset);
+
+}  // namespace omma
+
+#endif  // OMMA_DATASETS_SYNTHETIC_SYNTHETIC_DATASET_H_

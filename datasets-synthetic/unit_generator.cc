@@ -1,0 +1,60 @@
+#include "datasets-synthetic/unit_generator.h"
+
+#include <random>
+
+namespace omma {
+
+GeneratedUnit GenerateTrueUnit(const SyntheticConfig& config) {
+  std::mt19937_64 rng(StreamSeed(config.seed, RandomStream::kUnit));
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const auto draw = [&](const Spread& s) {
+    return s.mean + s.sigma * normal(rng);
+  };
+
+  const IntrinsicSpread& is = config.intrinsics;
+  const ManufacturingSpread& ms = config.manufacturing;
+  const RealismConfig& realism = config.realism;
+
+  GeneratedUnit out;
+  out.unit = CameraUnit::Nominal(config.shell, config.sensor, is.focal_px);
+  for (int id = 1; id <= out.unit.EyeCount(); ++id) {
+    Eye& eye = out.unit.mutable_eye(id);
+    const Pose rig_from_nominal = eye.eye_from_rig.Inverse();
+    Eigen::Vector3d position = rig_from_nominal.translation();
+    for (int axis = 0; axis < 3; ++axis) {
+      position[axis] += ms.position_sigma_mm * normal(rng);
+    }
+    const double tilt = DegToRad(ms.axis_tilt_sigma_deg);
+    const double tilt_x = tilt * normal(rng);
+    const double tilt_y = tilt * normal(rng);
+    const double roll = DegToRad(ms.roll_sigma_deg) * normal(rng);
+    const Eigen::Quaterniond perturbation =
+        Eigen::AngleAxisd(tilt_x, Eigen::Vector3d::UnitX()) *
+        Eigen::AngleAxisd(tilt_y, Eigen::Vector3d::UnitY()) *
+        Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ());
+    eye.eye_from_rig =
+        Pose(rig_from_nominal.rotation() * perturbation, position).Inverse();
+
+    EyeIntrinsics::Parameters& p = eye.intrinsics.mutable_parameters();
+    p[kFx] = is.focal_px * (1.0 + is.focal_sigma_rel * normal(rng));
+    p[kFy] = p[kFx] * (1.0 + is.aspect_sigma_rel * normal(rng));
+    p[kCx] += is.principal_point_sigma_px * normal(rng);
+    p[kCy] += is.principal_point_sigma_px * normal(rng);
+    p[kK1] = draw(is.k1);
+    p[kK2] = draw(is.k2);
+    p[kP1] = draw(is.p1);
+    p[kP2] = draw(is.p2);
+    p[kK3] = draw(is.k3);
+    EyeIntrinsics::Unmodelled& u = eye.intrinsics.mutable_unmodelled();
+    for (int i = 0; i < 3; ++i) u[i] = realism.rational_sigma * normal(rng);
+    for (int i = 3; i < 7; ++i) u[i] = realism.thin_prism_sigma * normal(rng);
+
+    const double bias = realism.detection_bias_sigma_px;
+    const double bx = bias * normal(rng);
+    const double by = bias * normal(rng);
+    out.detection_bias_px.emplace_back(bx, by);
+  }
+  return out;
+}
+
+}  // namespace omma

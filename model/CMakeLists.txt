@@ -1,0 +1,17 @@
+# model: camera model, poses, shell layout, boards, file formats.
+# No solver and no image processing.
+add_library(omma_model
+  board.cc
+  camera_unit.cc
+  dataset.cc
+  caltag_codes.cc
+  eye_camera.cc
+  file_io.cc
+  observations.cc
+  pose.cc
+  shell_layout.cc
+)
+target_include_directories(omma_model PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(omma_model
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE omma_warnings)

@@ -1,0 +1,210 @@
+#include "model/camera_unit.h"
+
+#include <stdexcept>
+
+namespace omma {
+namespace {
+
+const char* const kIntrinsicNames[kIntrinsicParameterCount] = {
+    "fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3"};
+const char* const kUnmodelledNames[kUnmodelledParameterCount] = {
+    "k4", "k5", "k6", "s1", "s2", "s3", "s4"};
+
+nlohmann::json SubImageToJson(const SubImage& s) {
+  return {{"centre_px", {s.centre_px.x(), s.centre_px.y()}},
+          {"radius_px", s.radius_px},
+          {"window_xy_size", {s.window_x, s.window_y, s.window_size}}};
+}
+
+SubImage SubImageFromJson(const JsonNode& node, const SensorConfig& sensor) {
+  SubImage s;
+  const std::vector<double> centre = node["centre_px"].Numbers(2);
+  s.centre_px = {centre[0], centre[1]};
+  s.radius_px = node.NumberAbove("radius_px", 0.0);
+  const JsonNode window = node["window_xy_size"];
+  if (window.Size() != 3) window.Fail("expected [x, y, size]");
+  s.window_x = window[0].Int();
+  s.window_y = window[1].Int();
+  s.window_size = window[2].Int();
+  if (s.window_x < 0 || s.window_y < 0 || s.window_size < 1 ||
+      s.window_x + s.window_size > sensor.width_px ||
+      s.window_y + s.window_size > sensor.height_px) {
+    window.Fail("expected a window inside the " +
+                std::to_string(sensor.width_px) + " x " +
+                std::to_string(sensor.height_px) + " sensor");
+  }
+  return s;
+}
+
+}  // namespace
+
+CameraUnit CameraUnit::Nominal(const ShellConfig& shell,
+                               const SensorConfig& sensor, double focal_px) {
+  const ShellLayout layout(shell, sensor);
+  CameraUnit unit;
+  unit.shell_ = shell;
+  unit.sensor_ = sensor;
+  for (const NominalEye& nominal : layout.Eyes()) {
+    Eye eye;
+    eye.id = nominal.id;
+    eye.ring = nominal.ring;
+    const Eigen::Vector2d centre = nominal.sub_image.UprightCentre();
+    eye.intrinsics = EyeIntrinsics::Pinhole(focal_px, centre.x(), centre.y());
+    eye.eye_from_rig = nominal.eye_from_rig;
+    eye.sub_image = nominal.sub_image;
+    unit.eyes_.push_back(eye);
+  }
+  return unit;
+}
+
+const Eye& CameraUnit::eye(int id) const {
+  if (id < 1 || id > EyeCount()) {
+    throw std::out_of_range("eye " + std::to_string(id) +
+                            " is not in this unit (eyes 1.." +
+                            std::to_string(EyeCount()) + ")");
+  }
+  return eyes_[id - 1];
+}
+
+Eye& CameraUnit::mutable_eye(int id) {
+  return const_cast<Eye&>(static_cast<const CameraUnit*>(this)->eye(id));
+}
+
+Pose CameraUnit::EyeBFromEyeA(int a, int b) const {
+  return eye(b).eye_from_rig * eye(a).eye_from_rig.Inverse();
+}
+
+nlohmann::json ShellConfigToJson(const ShellConfig& shell) {
+  return {{"rings", shell.rings},
+          {"radius_mm", shell.radius_mm},
+          {"pitch_deg", shell.pitch_deg},
+          {"half_fov_deg", shell.half_fov_deg}};
+}
+
+ShellConfig ShellConfigFromJson(const JsonNode& node) {
+  ShellConfig shell;
+  shell.rings = node.IntIn("rings", 1, 20);
+  shell.radius_mm = node.NumberAbove("radius_mm", 0.0);
+  shell.pitch_deg = node.NumberIn("pitch_deg", 0.1, 30.0);
+  shell.half_fov_deg = node.NumberIn("half_fov_deg", 0.1, 60.0);
+  return shell;
+}
+
+nlohmann::json SensorConfigToJson(const SensorConfig& sensor) {
+  return {{"width_px", sensor.width_px},
+          {"height_px", sensor.height_px},
+          {"pixel_size_um", sensor.pixel_size_um},
+          {"subimage_radius_px", sensor.subimage_radius_px},
+          {"pixels_per_pitch", sensor.pixels_per_pitch}};
+}
+
+SensorConfig SensorConfigFromJson(const JsonNode& node) {
+  SensorConfig sensor;
+  sensor.width_px = node.IntAtLeast("width_px", 16);
+  sensor.height_px = node.IntAtLeast("height_px", 16);
+  sensor.pixel_size_um = node.NumberAbove("pixel_size_um", 0.0);
+  sensor.subimage_radius_px = node.NumberAbove("subimage_radius_px", 1.0);
+  sensor.pixels_per_pitch = node.NumberAbove("pixels_per_pitch", 1.0);
+  return sensor;
+}
+
+nlohmann::json IntrinsicsToJson(const EyeIntrinsics& intrinsics) {
+  nlohmann::json json = nlohmann::json::object();
+  for (int i = 0; i < kIntrinsicParameterCount; ++i) {
+    json[kIntrinsicNames[i]] = intrinsics.parameters()[i];
+  }
+  if (intrinsics.HasUnmodelledTerms()) {
+    nlohmann::json unmodelled = nlohmann::json::object();
+    for (int i = 0; i < kUnmodelledParameterCount; ++i) {
+      unmodelled[kUnmodelledNames[i]] = intrinsics.unmodelled()[i];
+    }
+    json["unmodelled"] = unmodelled;
+  }
+  return json;
+}
+
+EyeIntrinsics IntrinsicsFromJson(const JsonNode& node) {
+  EyeIntrinsics intrinsics;
+  for (int i = 0; i < kIntrinsicParameterCount; ++i) {
+    intrinsics.mutable_parameters()[i] = node.Number(kIntrinsicNames[i]);
+  }
+  if (!(intrinsics.fx() > 0))
+    node["fx"].Fail("expected a positive focal length");
+  if (!(intrinsics.fy() > 0))
+    node["fy"].Fail("expected a positive focal length");
+  if (node.Has("unmodelled")) {
+    const JsonNode unmodelled = node["unmodelled"];
+    for (int i = 0; i < kUnmodelledParameterCount; ++i) {
+      intrinsics.mutable_unmodelled()[i] =
+          unmodelled.Number(kUnmodelledNames[i]);
+    }
+  }
+  return intrinsics;
+}
+
+nlohmann::json CameraUnitToJson(const CameraUnit& unit) {
+  nlohmann::json eyes = nlohmann::json::array();
+  for (const Eye& eye : unit.eyes()) {
+    eyes.push_back({{"id", eye.id},
+                    {"ring", eye.ring},
+                    {"intrinsics", IntrinsicsToJson(eye.intrinsics)},
+                    {"eye_from_rig", PoseToJson(eye.eye_from_rig)},
+                    {"sub_image", SubImageToJson(eye.sub_image)}});
+  }
+  return {{"format", "omma.camera_unit"},
+          {"version", 1},
+          {"shell", ShellConfigToJson(unit.shell())},
+          {"sensor", SensorConfigToJson(unit.sensor())},
+          {"eyes", eyes}};
+}
+
+CameraUnit CameraUnitFromJson(const JsonNode& node) {
+  node.CheckFormat("omma.camera_unit", 1);
+  CameraUnit unit;
+  unit.shell_ = ShellConfigFromJson(node["shell"]);
+  unit.sensor_ = SensorConfigFromJson(node["sensor"]);
+  const ShellLayout layout = [&] {
+    try {
+      return ShellLayout(unit.shell_, unit.sensor_);
+    } catch (const std::invalid_argument& e) {
+      node["sensor"].Fail(e.what());
+    }
+  }();
+  const JsonNode eyes = node["eyes"];
+  if (static_cast<int>(eyes.Size()) != layout.EyeCount()) {
+    eyes.Fail("expected " + std::to_string(layout.EyeCount()) + " eyes for " +
+              std::to_string(unit.shell_.rings) + " rings, got " +
+              std::to_string(eyes.Size()));
+  }
+  for (size_t index = 0; index < eyes.Size(); ++index) {
+    const JsonNode e = eyes[index];
+    Eye eye;
+    eye.id = e["id"].Int();
+    if (eye.id != static_cast<int>(index) + 1) {
+      e["id"].Fail("expected eye id " + std::to_string(index + 1) +
+                   " (eyes listed in order)");
+    }
+    eye.ring = e["ring"].Int();
+    if (eye.ring != layout.Eye(eye.id).ring) {
+      e["ring"].Fail("expected ring " +
+                     std::to_string(layout.Eye(eye.id).ring) + " for eye " +
+                     std::to_string(eye.id));
+    }
+    eye.intrinsics = IntrinsicsFromJson(e["intrinsics"]);
+    eye.eye_from_rig = PoseFromJson(e["eye_from_rig"]);
+    eye.sub_image = SubImageFromJson(e["sub_image"], unit.sensor_);
+    unit.eyes_.push_back(eye);
+  }
+  return unit;
+}
+
+void WriteCameraUnit(const std::string& path, const CameraUnit& unit) {
+  WriteJsonFile(path, CameraUnitToJson(unit));
+}
+
+CameraUnit ReadCameraUnit(const std::string& path) {
+  const nlohmann::json json = ReadJsonFile(path);
+  return CameraUnitFromJson(JsonNode::Root(json, path));
+}
+
+}  // namespace omma

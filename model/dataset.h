@@ -1,0 +1,59 @@
+// A dataset folder: what `omma simulate` writes and `omma calibrate` reads.
+//
+//   manifest.json      "omma.dataset" v1: the unit's shell and sensor, the
+//                      counts, the seed and the file names below
+//   board.json         "omma.board" v1
+//   observations.csv   corner observations (observations.h)
+//   truth.json         "omma.truth" v1, synthetic datasets only
+//   coverage.csv       per-eye exposure coverage, synthetic datasets only
+// All formats are described in docs/formats.md.
+#ifndef OMMA_MODEL_DATASET_H_
+#define OMMA_MODEL_DATASET_H_
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "model/board.h"
+#include "model/observations.h"
+#include "model/shell_layout.h"
+
+namespace omma {
+
+struct DatasetManifest {
+  std::string name;
+  uint64_t seed = 0;
+  ShellConfig shell;
+  SensorConfig sensor;
+  int eyes = 0;
+  int pairs = 0;
+  int exposures = 0;
+  int observations = 0;
+  int min_qualifying_exposures_per_eye = 0;
+  double median_qualifying_exposures_per_eye = 0.0;
+  std::string board_file = "board.json";
+  std::string observations_file = "observations.csv";
+  std::string truth_file;  // empty for a dataset without truth
+  nlohmann::json extra = nlohmann::json::object();  // e.g. the config
+};
+
+nlohmann::json ManifestToJson(const DatasetManifest& manifest);
+DatasetManifest ManifestFromJson(const JsonNode& node);
+
+struct Dataset {
+  std::string folder;
+  DatasetManifest manifest;
+  Board board = Board::PaperA0();
+  std::vector<Observation> observations;
+  std::string TruthPath() const;  // empty when there is none
+};
+
+// Reads and cross-checks a dataset folder: observation eye ids within the
+// unit, grid corners on the board, exposures below the manifest's count,
+// the row count equal to the manifest's. Errors name the file.
+Dataset ReadDataset(const std::string& folder);
+
+}  // namespace omma
+
+#endif  // OMMA_MODEL_DATASET_H_

@@ -1,0 +1,101 @@
+#include "datasets-synthetic/synthetic_config.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "model/file_io.h"
+#include "tests/datasets-synthetic/test_configs.h"
+
+namespace omma {
+namespace {
+
+nlohmann::json SmallJson() {
+  return ReadJsonFile(testing::ConfigPath("small"));
+}
+
+// The error of loading `json`; fails the test when it loads.
+std::string LoadError(const nlohmann::json& json) {
+  try {
+    SyntheticConfigFromJson(json, "bad.json");
+  } catch (const FormatError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "config loaded without error";
+  return "";
+}
+
+TEST(SyntheticConfigTest, ShippedConfigsLoadWithTheBriefsDefaults) {
+  const SyntheticConfig paper = testing::PaperDefaultConfig();
+  EXPECT_EQ(paper.shell.rings, 6);
+  EXPECT_DOUBLE_EQ(paper.shell.radius_mm, 68.0);
+  EXPECT_EQ(paper.sensor.width_px, 5120);
+  EXPECT_DOUBLE_EQ(paper.sensor.subimage_radius_px, 190.0);
+  EXPECT_DOUBLE_EQ(paper.intrinsics.focal_px, 1550.0);
+  EXPECT_DOUBLE_EQ(paper.observations.noise_px, 0.25);
+  EXPECT_EQ(paper.board_rows, 15);
+  EXPECT_EQ(paper.board_cols, 22);
+  EXPECT_EQ(paper.exposures.pose_sets.size(), 15u);
+  EXPECT_EQ(paper.exposures.min_qualifying_per_eye, 15);
+  EXPECT_EQ(paper.exposures.min_markers_per_view, 50);
+
+  const SyntheticConfig small = testing::SmallConfig();
+  EXPECT_LE(small.shell.rings, 2);
+}
+
+TEST(SyntheticConfigTest, MissingKeyIsNamed) {
+  nlohmann::json json = SmallJson();
+  json["observations"].erase("noise_px");
+  const std::string error = LoadError(json);
+  EXPECT_NE(error.find("bad.json"), std::string::npos) << error;
+  EXPECT_NE(error.find("observations.noise_px"), std::string::npos) << error;
+  EXPECT_NE(error.find("missing"), std::string::npos) << error;
+}
+
+TEST(SyntheticConfigTest, WrongTypeIsNamed) {
+  nlohmann::json json = SmallJson();
+  json["shell"]["rings"] = "two";
+  const std::string error = LoadError(json);
+  EXPECT_NE(error.find("shell.rings"), std::string::npos) << error;
+  EXPECT_NE(error.find("integer"), std::string::npos) << error;
+}
+
+TEST(SyntheticConfigTest, NegativeNoiseIsRejected) {
+  nlohmann::json json = SmallJson();
+  json["observations"]["noise_px"] = -0.1;
+  const std::string error = LoadError(json);
+  EXPECT_NE(error.find("observations.noise_px"), std::string::npos) << error;
+  EXPECT_NE(error.find(">= 0"), std::string::npos) << error;
+}
+
+TEST(SyntheticConfigTest, ZeroRingsIsRejected) {
+  nlohmann::json json = SmallJson();
+  json["shell"]["rings"] = 0;
+  const std::string error = LoadError(json);
+  EXPECT_NE(error.find("shell.rings"), std::string::npos) << error;
+}
+
+TEST(SyntheticConfigTest, WrongFormatIsRejected) {
+  nlohmann::json json = SmallJson();
+  json["format"] = "omma.camera_unit";
+  EXPECT_NE(LoadError(json).find("format"), std::string::npos);
+}
+
+TEST(SyntheticConfigTest, SubImagesThatLeaveTheSensorAreRejected) {
+  nlohmann::json json = SmallJson();
+  json["sensor"]["width_px"] = 512;
+  const std::string error = LoadError(json);
+  EXPECT_NE(error.find("sensor"), std::string::npos) << error;
+}
+
+TEST(SyntheticConfigTest, StreamsAreIndependentAndSeeded) {
+  EXPECT_EQ(StreamSeed(1, RandomStream::kUnit),
+            StreamSeed(1, RandomStream::kUnit));
+  EXPECT_NE(StreamSeed(1, RandomStream::kUnit),
+            StreamSeed(1, RandomStream::kObservations));
+  EXPECT_NE(StreamSeed(1, RandomStream::kUnit),
+            StreamSeed(2, RandomStream::kUnit));
+}
+
+}  // namespace
+}  // namespace omma

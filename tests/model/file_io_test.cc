@@ -1,0 +1,295 @@
+#include "model/file_io.h"
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "tests/model/test_dir.h"
+
+namespace omma {
+namespace {
+
+// The message of the FormatError `f` throws ("" and a test failure when it
+// does not throw).
+template <typename F>
+std::string FormatErrorOf(F f) {
+  try {
+    f();
+  } catch (const FormatError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no FormatError";
+  return "";
+}
+
+TEST(FileIoTest, WriteFileAtomicallyWritesAndReplaces) {
+  const ScopedTestDir dir;
+  const std::string path = dir.File("out.txt");
+  WriteFileAtomically(path, "first\n");
+  EXPECT_EQ(ReadFileToString(path), "first\n");
+  WriteFileAtomically(path, std::string("second\0binary", 13));
+  EXPECT_EQ(ReadFileToString(path), std::string("second\0binary", 13));
+  EXPECT_EQ(dir.Entries(), std::vector<std::string>{"out.txt"});
+}
+
+TEST(FileIoTest, WriteIntoMissingFolderThrowsNamingThePath) {
+  const ScopedTestDir dir;
+  const std::string path = dir.File("no-such-folder/out.json");
+  const std::string message =
+      FormatErrorOf([&] { WriteFileAtomically(path, "{}"); });
+  EXPECT_TRUE(Contains(message, path)) << message;
+  EXPECT_TRUE(dir.Entries().empty());
+}
+
+TEST(FileIoTest, WriteUnderARegularFileThrowsAndLeavesNoTemporary) {
+  // A "folder" that is a file: fails for root too, unlike permissions.
+  const ScopedTestDir dir;
+  const std::string file = dir.File("plain");
+  WriteFileAtomically(file, "x");
+  const std::string path = file + "/out.json";
+  const std::string message =
+      FormatErrorOf([&] { WriteFileAtomically(path, "{}"); });
+  EXPECT_TRUE(Contains(message, path)) << message;
+  EXPECT_EQ(dir.Entries(), std::vector<std::string>{"plain"});
+}
+
+TEST(FileIoTest, WriteIntoReadOnlyFolderThrowsAndLeavesNoTemporary) {
+  if (::geteuid() == 0) {
+    GTEST_SKIP() << "root writes into read-only folders";
+  }
+  const ScopedTestDir dir;
+  const std::string folder = dir.File("read-only");
+  std::filesystem::create_directory(folder);
+  ASSERT_EQ(::chmod(folder.c_str(), 0555), 0);
+  const std::string path = folder + "/out.json";
+  const std::string message =
+      FormatErrorOf([&] { WriteFileAtomically(path, "{}"); });
+  ::chmod(folder.c_str(), 0755);
+  EXPECT_TRUE(Contains(message, path)) << message;
+  EXPECT_TRUE(std::filesystem::is_empty(folder));
+}
+
+TEST(FileIoTest, FailedRenameRemovesTheTemporaryAndKeepsTheTarget) {
+  // The target is a non-empty folder: the temporary is written, the rename
+  // fails, and neither a temporary nor a changed target is left.
+  const ScopedTestDir dir;
+  const std::string target = dir.File("result");
+  std::filesystem::create_directory(target);
+  WriteFileAtomically(target + "/keep.txt", "kept");
+  const std::string message =
+      FormatErrorOf([&] { WriteFileAtomically(target, "new content"); });
+  EXPECT_TRUE(Contains(message, target)) << message;
+  EXPECT_EQ(dir.Entries(), std::vector<std::string>{"result"});
+  EXPECT_EQ(ReadFileToString(target + "/keep.txt"), "kept");
+}
+
+TEST(AtomicDirectoryTest, CommitMovesTheWholeFolderIntoPlace) {
+  const ScopedTestDir dir;
+  const std::string target = dir.File("dataset");
+  {
+    AtomicDirectory out(target);
+    WriteFileAtomically(out.FilePath("a.json"), "{}");
+    WriteFileAtomically(out.FilePath("b.csv"), "x");
+    EXPECT_FALSE(std::filesystem::exists(target));  // nothing before Commit
+    out.Commit();
+  }
+  EXPECT_EQ(dir.Entries(), std::vector<std::string>{"dataset"});
+  EXPECT_EQ(ReadFileToString(target + "/a.json"), "{}");
+  EXPECT_EQ(ReadFileToString(target + "/b.csv"), "x");
+}
+
+TEST(AtomicDirectoryTest, CommitReplacesAnOlderFolderOnlyThen) {
+  const ScopedTestDir dir;
+  const std::string target = dir.File("dataset");
+  std::filesystem::create_directory(target);
+  WriteFileAtomically(target + "/old.txt", "old");
+  {
+    AtomicDirectory out(target);
+    WriteFileAtomically(out.FilePath("new.txt"), "new");
+    EXPECT_EQ(ReadFileToString(target + "/old.txt"), "old");
+    out.Commit();
+  }
+  EXPECT_EQ(dir.Entries(), std::vector<std::string>{"dataset"});
+  EXPECT_FALSE(std::filesystem::exists(target + "/old.txt"));
+  EXPECT_EQ(ReadFileToString(target + "/new.txt"), "new");
+}
+
+TEST(AtomicDirectoryTest, AFailedRunLeavesTheOldFolderAndNoTemporary) {
+  const ScopedTestDir dir;
+  const std::string target = dir.File("dataset");
+  std::filesystem::create_directory(target);
+  WriteFileAtomically(target + "/old.txt", "old");
+  try {
+    AtomicDirectory out(target);
+    WriteFileAtomically(out.FilePath("half.txt"), "half");
+    throw std::runtime_error("the run failed");
+  } catch (const std::runtime_error&) {
+  }
+  EXPECT_EQ(dir.Entries(), std::vector<std::string>{"dataset"});
+  EXPECT_EQ(ReadFileToString(target + "/old.txt"), "old");
+  EXPECT_FALSE(std::filesystem::exists(target + "/half.txt"));
+}
+
+TEST(AtomicDirectoryTest, ErrorsNameThePath) {
+  const ScopedTestDir dir;
+  const std::string orphan = dir.File("no-such-parent/dataset");
+  EXPECT_TRUE(
+      Contains(FormatErrorOf([&] { AtomicDirectory out(orphan); }), orphan));
+  // A file in the way is not replaced.
+  const std::string file = dir.File("dataset");
+  WriteFileAtomically(file, "a file");
+  const std::string message = FormatErrorOf([&] {
+    AtomicDirectory out(file);
+    out.Commit();
+  });
+  EXPECT_TRUE(Contains(message, file)) << message;
+  EXPECT_EQ(ReadFileToString(file), "a file");
+  EXPECT_EQ(dir.Entries(), std::vector<std::string>{"dataset"});
+}
+
+TEST(FileIoTest, ReadErrorsNameThePath) {
+  const ScopedTestDir dir;
+  const std::string missing = dir.File("missing.json");
+  EXPECT_TRUE(
+      Contains(FormatErrorOf([&] { ReadFileToString(missing); }), missing));
+  EXPECT_TRUE(Contains(FormatErrorOf([&] { ReadJsonFile(missing); }), missing));
+  const std::string broken = dir.File("broken.json");
+  WriteFileAtomically(broken, "{\n  \"a\": 1,\n  \"b\": ]\n}\n");
+  const std::string message = FormatErrorOf([&] { ReadJsonFile(broken); });
+  EXPECT_TRUE(Contains(message, broken + ": ")) << message;
+  EXPECT_TRUE(Contains(message, "line 3")) << message;
+}
+
+TEST(FileIoTest, JsonFilesArePrettyPrintedAndRoundTrip) {
+  const ScopedTestDir dir;
+  const std::string path = dir.File("value.json");
+  const nlohmann::json value = {
+      {"format", "x"}, {"third", 1.0 / 3.0}, {"list", {1, 2, 3}}};
+  WriteJsonFile(path, value);
+  const std::string text = ReadFileToString(path);
+  EXPECT_EQ(text, value.dump(2) + "\n");
+  EXPECT_EQ(ReadJsonFile(path), value);
+  EXPECT_EQ(ReadJsonFile(path)["third"].get<double>(), 1.0 / 3.0);
+}
+
+class JsonNodeTest : public ::testing::Test {
+ protected:
+  JsonNodeTest()
+      : json_(nlohmann::json::parse(R"({
+          "format": "omma.test", "version": 1,
+          "name": "unit", "flag": true, "count": 3, "half": 0.5,
+          "eyes": [{"fx": 1550.0}, {"fx": "big"}, {"fx": null}],
+          "pair": [1.0, 2.0], "nested": {"deep": {"value": 7}}
+        })")),
+        root_(JsonNode::Root(json_, "t.json")) {}
+
+  std::string ErrorOf(const std::function<void()>& f) {
+    return FormatErrorOf(f);
+  }
+
+  nlohmann::json json_;
+  JsonNode root_;
+};
+
+TEST_F(JsonNodeTest, ReadsValuesOfTheRightType) {
+  EXPECT_EQ(root_.String("name"), "unit");
+  EXPECT_TRUE(root_["flag"].Bool());
+  EXPECT_EQ(root_["count"].Int(), 3);
+  EXPECT_EQ(root_.Number("half"), 0.5);
+  EXPECT_EQ(root_.Number("count"), 3.0);  // integers are numbers
+  EXPECT_EQ(root_["eyes"].Size(), 3u);
+  EXPECT_EQ(root_["eyes"][0].Number("fx"), 1550.0);
+  EXPECT_EQ(root_["pair"].Numbers(2), (std::vector<double>{1.0, 2.0}));
+  EXPECT_EQ(root_["nested"]["deep"]["value"].Int(), 7);
+  EXPECT_EQ(root_["nested"]["deep"].path(), "nested.deep");
+  EXPECT_EQ(root_["eyes"][2].path(), "eyes[2]");
+  EXPECT_TRUE(root_.Has("name"));
+  EXPECT_FALSE(root_.Has("nope"));
+  EXPECT_FALSE(root_["name"].Has("x"));  // not an object: no keys
+  EXPECT_NO_THROW(root_.CheckFormat("omma.test", 1));
+  EXPECT_EQ(root_.IntIn("count", 1, 3), 3);
+  EXPECT_EQ(root_.NumberAtLeast("half", 0.5), 0.5);
+}
+
+TEST_F(JsonNodeTest, ErrorsNameFileKeyPathAndExpectation) {
+  const struct {
+    std::function<void()> f;
+    std::string expected;
+  } cases[] = {
+      {[&] { root_["missing"]; }, "t.json: missing: missing required key"},
+      {[&] { root_["nested"]["deep"]["gone"]; },
+       "t.json: nested.deep.gone: missing required key"},
+      {[&] { root_["eyes"][1].Number("fx"); },
+       "t.json: eyes[1].fx: expected a number, got string"},
+      {[&] { root_["eyes"][2].Number("fx"); },
+       "t.json: eyes[2].fx: expected a number, got null"},
+      {[&] { root_["eyes"][3]; }, "t.json: eyes[3]: missing array element"},
+      {[&] { root_["name"][0]; },
+       "t.json: name: expected an array, got string"},
+      {[&] { root_["name"]["x"]; },
+       "t.json: name: expected an object, got string"},
+      {[&] { root_["half"].Int(); },
+       "t.json: half: expected an integer, got a fractional number"},
+      {[&] { root_["name"].Bool(); }, "t.json: name: expected true or false"},
+      {[&] { root_["count"].String(); },
+       "t.json: count: expected a string, got number"},
+      {[&] { root_["pair"].Numbers(3); },
+       "t.json: pair: expected an array of 3 numbers"},
+      {[&] { root_.IntIn("count", 4, 9); },
+       "t.json: count: expected an integer in [4, 9], got 3"},
+      {[&] { root_.IntAtLeast("count", 5); },
+       "t.json: count: expected an integer >= 5, got 3"},
+      {[&] { root_.NumberAbove("half", 0.5); },
+       "t.json: half: expected a number > 0.5"},
+      {[&] { root_.NumberAtLeast("half", 1.0); },
+       "t.json: half: expected a number >= 1"},
+      {[&] { root_.NumberIn("half", 1.0, 2.0); },
+       "t.json: half: expected a number in [1, 2]"},
+      {[&] { root_.CheckFormat("omma.other", 1); },
+       "t.json: format: expected \"omma.other\", got \"omma.test\""},
+      {[&] { root_.Fail("expected something"); },
+       "t.json: (top level): expected something"},
+      {[&] { root_["name"].Size(); }, "t.json: name: expected an array"},
+  };
+  for (const auto& c : cases) {
+    const std::string message = ErrorOf(c.f);
+    EXPECT_TRUE(Contains(message, c.expected))
+        << "expected: " << c.expected << "\nmessage:  " << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  }
+}
+
+TEST_F(JsonNodeTest, VersionMustBeInRange) {
+  json_["version"] = 3;
+  EXPECT_TRUE(
+      Contains(ErrorOf([&] { root_.CheckFormat("omma.test", 2); }),
+               "t.json: version: expected an integer in [1, 2], got 3"));
+  json_["version"] = 0;
+  EXPECT_TRUE(Contains(ErrorOf([&] { root_.CheckFormat("omma.test", 2); }),
+                       "t.json: version: "));
+  json_.erase("version");
+  EXPECT_TRUE(Contains(ErrorOf([&] { root_.CheckFormat("omma.test", 2); }),
+                       "t.json: version: missing required key"));
+}
+
+TEST_F(JsonNodeTest, NonFiniteNumbersAreRejected) {
+  // JSON text cannot hold them, but a document built in code can.
+  json_["half"] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(Contains(ErrorOf([&] { root_.Number("half"); }),
+                       "t.json: half: expected a finite number"));
+  json_["half"] = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(Contains(ErrorOf([&] { root_.Number("half"); }),
+                       "t.json: half: expected a finite number"));
+}
+
+}  // namespace
+}  // namespace omma
