@@ -1,10 +1,13 @@
 # cli: the omma program; subcommands and flags only, each a thin call into
 # the libraries. The one place that wires all folders together.
 add_executable(omma
+  calibrate.cc
+  eval.cc
   flags.cc
   main.cc
   simulate.cc
 )
 target_compile_definitions(omma PRIVATE OMMA_VERSION="${PROJECT_VERSION}")
 target_link_libraries(omma PRIVATE
-  omma_model omma_datasets_synthetic gflags omma_warnings)
+  omma_model omma_datasets_synthetic omma_calib omma_eval gflags
+  omma_warnings)

@@ -12,7 +12,10 @@ struct Command {
   std::string summary;  // one line for `omma --help`
   std::string usage;    // synopsis and description for `omma NAME --help`
   std::vector<std::string> flags;  // the gflags this command reads
-  int (*run)();                    // flags are parsed before run() is called
+  // Flags are parsed before run() is called; `positional` holds the
+  // arguments that are not flags (e.g. the mode of `omma eval calib`).
+  int (*run)(const std::vector<std::string>& positional);
+  bool takes_positional = false;
 };
 
 const std::vector<Command>& Commands();
@@ -22,6 +25,8 @@ void Progress(const std::string& message);
 
 // Registered commands (one file each).
 Command SimulateCommand();
+Command CalibrateCommand();
+Command EvalCommand();
 
 }  // namespace omma::cli
 

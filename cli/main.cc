@@ -88,12 +88,13 @@ int Main(int argc, char** argv) {
   gflags::SetUsageMessage(command->usage);
   gflags::ParseCommandLineNonHelpFlags(&count, &flag_argv, true);
   try {
-    if (count > 1) {
-      throw std::invalid_argument(std::string("unexpected argument \"") +
-                                  flag_argv[1] + "\" (flags are --name=value)");
+    std::vector<std::string> positional(flag_argv + 1, flag_argv + count);
+    if (!positional.empty() && !command->takes_positional) {
+      throw std::invalid_argument("unexpected argument \"" + positional[0] +
+                                  "\" (flags are --name=value)");
     }
     CheckFlagsApply(*command);
-    return command->run();
+    return command->run(positional);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "omma %s: error: %s\n", command->name.c_str(),
                  e.what());
@@ -111,7 +112,8 @@ void Progress(const std::string& message) {
 }
 
 const std::vector<Command>& Commands() {
-  static const std::vector<Command> commands = {SimulateCommand()};
+  static const std::vector<Command> commands = {
+      SimulateCommand(), CalibrateCommand(), EvalCommand()};
   return commands;
 }
 

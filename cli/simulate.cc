@@ -10,7 +10,7 @@
 namespace omma::cli {
 namespace {
 
-int RunSimulate() {
+int RunSimulate(const std::vector<std::string>&) {
   RequireFlag("config", FLAGS_config);
   RequireFlag("out", FLAGS_out);
   SyntheticConfig config = ReadSyntheticConfig(FLAGS_config);

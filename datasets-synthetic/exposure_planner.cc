@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
-#include <thread>
 
 #include "datasets-synthetic/visibility.h"
+#include "model/parallel.h"
 
 namespace omma {
 namespace {
@@ -67,22 +67,14 @@ std::vector<Candidate> EvaluateCandidates(const CameraUnit& unit,
       candidates.push_back({static_cast<int>(s), aim, {}});
     }
   }
-  const unsigned threads =
-      std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
-  std::vector<std::thread> workers;
-  for (unsigned t = 0; t < threads; ++t) {
-    workers.emplace_back([&, t] {
-      for (size_t c = t; c < candidates.size(); c += threads) {
-        Candidate& candidate = candidates[c];
-        const Pose pose = BoardPoseForAim(board, candidate.aim,
-                                          config.pose_sets[candidate.pose_set]);
-        candidate.qualifying_eyes =
-            QualifyingEyes(unit, board, warp, pose, config.min_markers_per_view,
-                           max_obliquity_rad);
-      }
-    });
-  }
-  for (std::thread& w : workers) w.join();
+  ParallelFor(candidates.size(), HardwareThreads(), [&](size_t c) {
+    Candidate& candidate = candidates[c];
+    const Pose pose = BoardPoseForAim(board, candidate.aim,
+                                      config.pose_sets[candidate.pose_set]);
+    candidate.qualifying_eyes =
+        QualifyingEyes(unit, board, warp, pose, config.min_markers_per_view,
+                       max_obliquity_rad);
+  });
   return candidates;
 }
 

@@ -93,7 +93,7 @@ SyntheticDataset SimulateDataset(const SyntheticConfig& config,
   d.truth.outlier_rows = d.simulated.outlier_rows;
 
   DatasetManifest& m = d.manifest;
-  const ShellLayout layout = d.truth.unit.Layout();
+  const ShellLayout& layout = d.truth.unit.Layout();
   m.name = config.name;
   m.seed = config.seed;
   m.shell = config.shell;

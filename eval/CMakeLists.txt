@@ -1,1 +1,8 @@
-# placeholder
+# eval: comparisons against truth, studies, reports.
+add_library(omma_eval
+  calibration_errors.cc
+  calibration_report.cc
+)
+target_link_libraries(omma_eval
+  PUBLIC omma_model omma_datasets_synthetic
+  PRIVATE omma_warnings)

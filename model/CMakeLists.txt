@@ -4,6 +4,7 @@ add_library(omma_model
   board.cc
   camera_unit.cc
   dataset.cc
+  calibration.cc
   caltag_codes.cc
   eye_camera.cc
   file_io.cc

@@ -21,8 +21,10 @@
 
 namespace omma {
 
-// Parabolic sag of a printed board along each board axis, zero on the edges
-// and largest at the centre: the displacement along the board normal is
+// Parabolic sag of a printed board along each board axis: the sag along x
+// is zero on the left and right edges, the sag along y on the bottom and
+// top edges; both vanish at the corners and add up at the centre. The
+// displacement along the board normal is
 //   z(x, y) = sag_x (1 - u^2) + sag_y (1 - v^2),
 //   u = 2 x / width - 1,  v = 2 y / height - 1.
 // Templated so a bundle adjustment can estimate the two sags.

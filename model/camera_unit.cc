@@ -40,11 +40,11 @@ SubImage SubImageFromJson(const JsonNode& node, const SensorConfig& sensor) {
 
 CameraUnit CameraUnit::Nominal(const ShellConfig& shell,
                                const SensorConfig& sensor, double focal_px) {
-  const ShellLayout layout(shell, sensor);
   CameraUnit unit;
   unit.shell_ = shell;
   unit.sensor_ = sensor;
-  for (const NominalEye& nominal : layout.Eyes()) {
+  unit.layout_ = std::make_shared<const ShellLayout>(shell, sensor);
+  for (const NominalEye& nominal : unit.layout_->Eyes()) {
     Eye eye;
     eye.id = nominal.id;
     eye.ring = nominal.ring;
@@ -55,6 +55,12 @@ CameraUnit CameraUnit::Nominal(const ShellConfig& shell,
     unit.eyes_.push_back(eye);
   }
   return unit;
+}
+
+const ShellLayout& CameraUnit::Layout() const {
+  if (!layout_)
+    throw std::logic_error("CameraUnit: an empty unit has no layout");
+  return *layout_;
 }
 
 const Eye& CameraUnit::eye(int id) const {
@@ -163,13 +169,13 @@ CameraUnit CameraUnitFromJson(const JsonNode& node) {
   CameraUnit unit;
   unit.shell_ = ShellConfigFromJson(node["shell"]);
   unit.sensor_ = SensorConfigFromJson(node["sensor"]);
-  const ShellLayout layout = [&] {
-    try {
-      return ShellLayout(unit.shell_, unit.sensor_);
-    } catch (const std::invalid_argument& e) {
-      node["sensor"].Fail(e.what());
-    }
-  }();
+  try {
+    unit.layout_ =
+        std::make_shared<const ShellLayout>(unit.shell_, unit.sensor_);
+  } catch (const std::invalid_argument& e) {
+    node["sensor"].Fail(e.what());
+  }
+  const ShellLayout& layout = *unit.layout_;
   const JsonNode eyes = node["eyes"];
   if (static_cast<int>(eyes.Size()) != layout.EyeCount()) {
     eyes.Fail("expected " + std::to_string(layout.EyeCount()) + " eyes for " +

@@ -6,6 +6,7 @@
 #ifndef OMMA_MODEL_CAMERA_UNIT_H_
 #define OMMA_MODEL_CAMERA_UNIT_H_
 
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -35,7 +36,10 @@ class CameraUnit {
 
   const ShellConfig& shell() const { return shell_; }
   const SensorConfig& sensor() const { return sensor_; }
-  ShellLayout Layout() const { return ShellLayout(shell_, sensor_); }
+  // The nominal layout of this unit's shell and sensor (shared, so the
+  // reference stays valid while any copy of the unit lives).
+  // Throws std::logic_error for a default-constructed (empty) unit.
+  const ShellLayout& Layout() const;
 
   int EyeCount() const { return static_cast<int>(eyes_.size()); }
   const std::vector<Eye>& eyes() const { return eyes_; }
@@ -49,6 +53,7 @@ class CameraUnit {
   friend CameraUnit CameraUnitFromJson(const JsonNode& node);
   ShellConfig shell_;
   SensorConfig sensor_;
+  std::shared_ptr<const ShellLayout> layout_;
   std::vector<Eye> eyes_;  // eyes_[id - 1]
 };
 

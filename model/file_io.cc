@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -168,7 +169,13 @@ int JsonNode::Int() const {
                                             ? std::string("a fractional number")
                                             : TypeName(value_)));
   }
-  return value_.get<int>();
+  const bool in_range =
+      value_.is_number_unsigned()
+          ? value_.get<uint64_t>() <= static_cast<uint64_t>(INT32_MAX)
+          : value_.get<int64_t>() >= INT32_MIN &&
+                value_.get<int64_t>() <= INT32_MAX;
+  if (!in_range) Fail("expected an integer in the 32-bit range");
+  return static_cast<int>(value_.get<int64_t>());
 }
 
 bool JsonNode::Bool() const {

@@ -113,12 +113,12 @@ ShellLayout::ShellLayout(const ShellConfig& shell, const SensorConfig& sensor)
     id_of[{eye.lattice.x(), eye.lattice.y()}] = eye.id;
     eyes_.push_back(eye);
   }
-  if (sensor.pixels_per_pitch < eyes_.front().sub_image.window_size) {
+  if (sensor.pixels_per_pitch < 2.0 * sensor.subimage_radius_px) {
     throw std::invalid_argument(
         "sensor: pixels_per_pitch " + std::to_string(sensor.pixels_per_pitch) +
-        " is smaller than the sub-image window (" +
-        std::to_string(eyes_.front().sub_image.window_size) +
-        " px): sub-images would overlap");
+        " is less than the sub-image diameter " +
+        std::to_string(2.0 * sensor.subimage_radius_px) +
+        " px: neighbouring sub-images would overlap");
   }
   for (NominalEye& eye : eyes_) {
     for (const Eigen::Vector2i& d : kDirections) {
@@ -161,6 +161,17 @@ MeasurementUnit ShellLayout::UnitFor(int n2, int n3) const {
                                 std::to_string(n3) + " are not adjacent");
   }
   return {n2, n3, CommonNeighbours(n2, n3)};
+}
+
+std::vector<std::array<int, 3>> ShellLayout::Triangles() const {
+  std::vector<std::array<int, 3>> triangles;
+  for (const auto& [a, b] : pairs_) {
+    for (int c : CommonNeighbours(a, b)) {
+      if (c > b) triangles.push_back({a, b, c});
+    }
+  }
+  std::sort(triangles.begin(), triangles.end());
+  return triangles;
 }
 
 std::vector<MeasurementUnit> ShellLayout::CompleteMeasurementUnits() const {

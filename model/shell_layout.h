@@ -20,6 +20,7 @@
 #define OMMA_MODEL_SHELL_LAYOUT_H_
 
 #include <Eigen/Core>
+#include <array>
 #include <utility>
 #include <vector>
 
@@ -84,8 +85,9 @@ struct MeasurementUnit {
 
 class ShellLayout {
  public:
-  // Throws std::invalid_argument on an impossible layout
-  // (rings < 1, a sub-image that leaves the sensor, overlapping windows).
+  // Throws std::invalid_argument on an impossible layout (rings < 1, a
+  // sub-image window that leaves the sensor, overlapping sub-image discs).
+  // Windows of neighbouring eyes may overlap; their discs may not.
   ShellLayout(const ShellConfig& shell, const SensorConfig& sensor);
 
   const ShellConfig& shell() const { return shell_; }
@@ -103,6 +105,9 @@ class ShellLayout {
   bool AreAdjacent(int a, int b) const;
   std::vector<int> CommonNeighbours(int a, int b) const;
   MeasurementUnit UnitFor(int n2, int n3) const;
+  // Every triangle of mutually adjacent eyes, as ascending (a, b, c);
+  // 6K^2 of them.
+  std::vector<std::array<int, 3>> Triangles() const;
   // Every rhombus of four eyes, one per interior edge (n2 < n3).
   std::vector<MeasurementUnit> CompleteMeasurementUnits() const;
 

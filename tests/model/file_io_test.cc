@@ -293,3 +293,22 @@ TEST_F(JsonNodeTest, NonFiniteNumbersAreRejected) {
 
 }  // namespace
 }  // namespace omma
+
+namespace omma {
+namespace {
+
+TEST(JsonIntegerTest, IntegersOutsideThe32BitRangeAreRejected) {
+  const nlohmann::json json = {{"rings", 4294967302LL}, {"small", -3}};
+  const JsonNode root = JsonNode::Root(json, "unit.json");
+  EXPECT_EQ(root["small"].Int(), -3);
+  try {
+    root["rings"].Int();
+    FAIL() << "a 33-bit integer was read as an int";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("unit.json: rings"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace omma

@@ -1,0 +1,545 @@
+#include "calib/global_ba.h"
+
+#include <ceres/ceres.h>
+#include <ceres/product_manifold.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <opencv2/calib3d.hpp>
+#include <stdexcept>
+
+#include "calib/cost_functions.h"
+#include "calib/views.h"
+#include "model/parallel.h"
+
+namespace omma {
+namespace {
+
+// Parameter blocks of one eye.
+struct EyeParameters {
+  EyeIntrinsics::Parameters intrinsics{};
+  double q[4];  // eye_from_rig
+  double t[3];
+  Pose EyeFromRig() const { return Pose::FromArrays(q, t); }
+};
+
+struct BoardParameters {
+  bool used = false;
+  double pose[7];  // rig_from_board: quaternion (w, x, y, z), translation
+};
+
+// One corner's residual block.
+struct CornerResidual {
+  int eye = 0;
+  int exposure = 0;
+  ceres::ResidualBlockId id = nullptr;
+};
+
+// rig_from_board by PnP in the eye that sees the most corners, composed
+// with that eye's initial pose; empty when no eye sees enough corners.
+std::optional<Pose> InitialBoardPose(const ViewIndex& index, int exposure,
+                                     const std::vector<EyeParameters>& eyes,
+                                     int min_corners) {
+  const View* best = nullptr;
+  for (int eye = 1; eye <= static_cast<int>(eyes.size()); ++eye) {
+    const View* view = index.Find(eye, exposure);
+    if (view != nullptr && (best == nullptr || view->corner_ids.size() >
+                                                   best->corner_ids.size())) {
+      best = view;
+    }
+  }
+  if (best == nullptr ||
+      static_cast<int>(best->corner_ids.size()) < min_corners) {
+    return std::nullopt;
+  }
+  std::vector<cv::Point3d> object;
+  std::vector<cv::Point2d> image;
+  for (size_t i = 0; i < best->corner_ids.size(); ++i) {
+    const Eigen::Vector3d p = index.board().CornerPoint(best->corner_ids[i]);
+    object.emplace_back(p.x(), p.y(), p.z());
+    image.emplace_back(best->pixels[i].x(), best->pixels[i].y());
+  }
+  const EyeParameters& eye = eyes[best->eye - 1];
+  const EyeIntrinsics intrinsics(eye.intrinsics);
+  const cv::Matx33d k(intrinsics.fx(), 0, intrinsics.cx(), 0, intrinsics.fy(),
+                      intrinsics.cy(), 0, 0, 1);
+  const std::array<double, 5> d = intrinsics.OpenCvDistortion();
+  const cv::Mat distortion =
+      (cv::Mat_<double>(1, 5) << d[0], d[1], d[2], d[3], d[4]);
+  cv::Mat rvec, tvec;
+  if (!cv::solvePnP(object, image, k, distortion, rvec, tvec, false,
+                    cv::SOLVEPNP_ITERATIVE)) {
+    return std::nullopt;
+  }
+  const Pose eye_from_board = Pose::FromRotationVector(
+      {rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2)},
+      {tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)});
+  return eye.EyeFromRig().Inverse() * eye_from_board;
+}
+
+class GlobalProblem {
+ public:
+  GlobalProblem(const Dataset& dataset, const GlobalConfig& config,
+                const GlobalSolverOptions& options,
+                const ProgressFunction& progress)
+      : dataset_(dataset),
+        config_(config),
+        options_(options),
+        progress_(progress),
+        layout_(dataset.manifest.shell, dataset.manifest.sensor),
+        index_(dataset.board, dataset.observations, dataset.manifest.eyes) {}
+
+  Calibration Run();
+
+ private:
+  void Report(const std::string& message) const {
+    if (progress_) progress_(message);
+  }
+  void Initialise(Calibration& calibration);
+  void BuildProblem();
+  void Solve(const std::string& stage);
+  int RejectOutliers();
+  void CollectResults(Calibration& calibration);
+  void ComputeUncertainties(Calibration& calibration);
+  double RobustSigmaWhitened() const;
+
+  const Dataset& dataset_;
+  const GlobalConfig& config_;
+  const GlobalSolverOptions& options_;
+  const ProgressFunction& progress_;
+  ShellLayout layout_;
+  ViewIndex index_;
+
+  std::vector<EyeParameters> eyes_;
+  std::vector<BoardParameters> boards_;
+  std::vector<char> eye_observed_;  // eye has residuals in the problem
+  std::vector<int> rejected_per_eye_;
+  double warp_[2] = {0.0, 0.0};
+  double radius_ = 0.0;
+  int skipped_exposures_ = 0;
+  std::unique_ptr<ceres::Problem> problem_;
+  std::unique_ptr<ceres::LossFunction> loss_;
+  std::vector<CornerResidual> residuals_;
+  ceres::Solver::Summary summary_;
+  std::vector<std::string> solve_log_;
+};
+
+void GlobalProblem::Initialise(Calibration& calibration) {
+  const int eye_count = layout_.EyeCount();
+  eyes_.resize(eye_count);
+  ZhangPairsOptions zhang;
+  zhang.min_markers_per_view = config_.min_markers_per_view;
+  zhang.threads = options_.threads;
+  std::vector<EyeZhangResult> initial(eye_count);
+  if (config_.init_intrinsics_from_zhang) {
+    Report("global: initial intrinsics by Zhang's method per eye");
+    ParallelFor(initial.size(), options_.threads, [&](size_t i) {
+      initial[i] =
+          CalibrateEyeZhang(index_, calibration.unit.eye(i + 1), zhang);
+    });
+  }
+  for (int id = 1; id <= eye_count; ++id) {
+    EyeParameters& eye = eyes_[id - 1];
+    const bool from_zhang =
+        config_.init_intrinsics_from_zhang && initial[id - 1].stats.calibrated;
+    eye.intrinsics = from_zhang
+                         ? initial[id - 1].intrinsics.parameters()
+                         : calibration.unit.eye(id).intrinsics.parameters();
+    layout_.Eye(id).eye_from_rig.ToArrays(eye.q, eye.t);
+  }
+  radius_ = dataset_.manifest.shell.radius_mm;
+
+  Report("global: initial board poses by PnP");
+  boards_.resize(dataset_.manifest.exposures);
+  for (int e = 0; e < dataset_.manifest.exposures; ++e) {
+    const std::optional<Pose> pose =
+        InitialBoardPose(index_, e, eyes_, config_.min_corners_per_exposure);
+    if (!pose) {
+      ++skipped_exposures_;
+      continue;
+    }
+    boards_[e].used = true;
+    pose->ToArrays(boards_[e].pose, boards_[e].pose + 4);
+  }
+}
+
+void GlobalProblem::BuildProblem() {
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_ = std::make_unique<ceres::Problem>(problem_options);
+  if (options_.huber_sigmas > 0) {
+    loss_ = std::make_unique<ceres::HuberLoss>(options_.huber_sigmas);
+  }
+  const Board& board = dataset_.board;
+  const int eye_count = layout_.EyeCount();
+  std::vector<int> corners_per_eye(eye_count, 0);
+  for (const Observation& o : dataset_.observations) {
+    if (boards_[o.exposure].used) ++corners_per_eye[o.eye - 1];
+  }
+  eye_observed_.assign(eye_count, 0);
+  for (int id = 1; id <= eye_count; ++id) {
+    eye_observed_[id - 1] =
+        corners_per_eye[id - 1] >= config_.min_corners_per_eye;
+  }
+  residuals_.clear();
+  for (const Observation& o : dataset_.observations) {
+    if (!boards_[o.exposure].used || !eye_observed_[o.eye - 1]) continue;
+    EyeParameters& eye = eyes_[o.eye - 1];
+    BoardParameters& b = boards_[o.exposure];
+    ceres::CostFunction* cost = CornerReprojectionError::Create(
+        o.pixel, board.CornerPoint(board.CornerId(o.grid_row, o.grid_col)),
+        board.width_mm(), board.height_mm(), options_.noise_sigma_px);
+    const ceres::ResidualBlockId id = problem_->AddResidualBlock(
+        cost, loss_.get(), eye.intrinsics.data(), eye.q, eye.t, b.pose, warp_);
+    residuals_.push_back({o.eye, o.exposure, id});
+  }
+  for (int id = 1; id <= eye_count; ++id) {
+    if (!eye_observed_[id - 1]) continue;
+    EyeParameters& eye = eyes_[id - 1];
+    problem_->SetManifold(eye.q, new ceres::QuaternionManifold);
+    if (config_.fix_intrinsics) {
+      problem_->SetParameterBlockConstant(eye.intrinsics.data());
+    }
+    if (config_.shell_prior) {
+      const NominalEye& nominal = layout_.Eye(id);
+      const Eigen::Matrix3d rig_from_eye =
+          nominal.eye_from_rig.RotationMatrix().transpose();
+      problem_->AddResidualBlock(
+          ShellPriorError::Create(
+              nominal.axis, rig_from_eye.col(0), rig_from_eye.col(1),
+              config_.position_sigma_mm, DegToRad(config_.axis_sigma_deg)),
+          nullptr, eye.q, eye.t, &radius_);
+    }
+  }
+  if (config_.shell_prior) {
+    if (!config_.estimate_shell_radius)
+      problem_->SetParameterBlockConstant(&radius_);
+  } else {
+    // Gauge: the centre eye defines the rig frame.
+    EyeParameters& centre = eyes_[layout_.CentreEyeId() - 1];
+    if (eye_observed_[layout_.CentreEyeId() - 1]) {
+      problem_->SetParameterBlockConstant(centre.q);
+      problem_->SetParameterBlockConstant(centre.t);
+    }
+  }
+  for (BoardParameters& b : boards_) {
+    if (b.used && problem_->HasParameterBlock(b.pose)) {
+      problem_->SetManifold(
+          b.pose, new ceres::ProductManifold<ceres::QuaternionManifold,
+                                             ceres::EuclideanManifold<3>>);
+    }
+  }
+  if (!config_.estimate_board_warp && problem_->HasParameterBlock(warp_)) {
+    problem_->SetParameterBlockConstant(warp_);
+  }
+}
+
+void GlobalProblem::Solve(const std::string& stage) {
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::SPARSE_SCHUR;
+  solver.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  solver.num_threads = options_.threads;
+  solver.max_num_iterations = options_.max_iterations;
+  solver.function_tolerance = options_.function_tolerance;
+  solver.gradient_tolerance = options_.gradient_tolerance;
+  solver.parameter_tolerance = options_.parameter_tolerance;
+  solver.minimizer_progress_to_stdout = options_.verbose;
+  // Board poses are eliminated first (Schur complement), then the eyes.
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (BoardParameters& b : boards_) {
+    if (!b.used || !problem_->HasParameterBlock(b.pose)) continue;
+    ordering->AddElementToGroup(b.pose, 0);
+  }
+  for (EyeParameters& eye : eyes_) {
+    if (!problem_->HasParameterBlock(eye.q)) continue;
+    ordering->AddElementToGroup(eye.intrinsics.data(), 1);
+    ordering->AddElementToGroup(eye.q, 1);
+    ordering->AddElementToGroup(eye.t, 1);
+  }
+  if (problem_->HasParameterBlock(warp_)) ordering->AddElementToGroup(warp_, 1);
+  if (problem_->HasParameterBlock(&radius_)) {
+    ordering->AddElementToGroup(&radius_, 1);
+  }
+  solver.linear_solver_ordering = ordering;
+  std::string why;
+  if (!solver.IsValid(&why)) throw std::runtime_error("global: " + why);
+  Report("global: solving (" + stage + ", " +
+         std::to_string(residuals_.size()) + " corners)");
+  ceres::Solve(solver, problem_.get(), &summary_);
+  solve_log_.push_back(stage + ": " + summary_.BriefReport());
+  if (!summary_.IsSolutionUsable() ||
+      summary_.termination_type != ceres::CONVERGENCE) {
+    throw std::runtime_error(
+        "global: the " + stage + " solve " +
+        (summary_.IsSolutionUsable() ? "did not converge" : "failed") +
+        " after " + std::to_string(summary_.iterations.size()) +
+        " iterations: " + summary_.message +
+        " (try --max_iterations or check the data)");
+  }
+}
+
+// 1.4826 * median |residual component|, whitened units.
+double GlobalProblem::RobustSigmaWhitened() const {
+  std::vector<double> magnitudes;
+  magnitudes.reserve(residuals_.size() * 2);
+  double r[2];
+  for (const CornerResidual& c : residuals_) {
+    problem_->EvaluateResidualBlock(c.id, false, nullptr, r, nullptr);
+    magnitudes.push_back(std::abs(r[0]));
+    magnitudes.push_back(std::abs(r[1]));
+  }
+  if (magnitudes.empty()) return 1.0;
+  std::nth_element(magnitudes.begin(),
+                   magnitudes.begin() + magnitudes.size() / 2,
+                   magnitudes.end());
+  return 1.4826 * magnitudes[magnitudes.size() / 2];
+}
+
+int GlobalProblem::RejectOutliers() {
+  const double threshold = options_.outlier_sigmas * RobustSigmaWhitened();
+  std::vector<CornerResidual> kept;
+  kept.reserve(residuals_.size());
+  int rejected = 0;
+  double r[2];
+  for (const CornerResidual& c : residuals_) {
+    problem_->EvaluateResidualBlock(c.id, false, nullptr, r, nullptr);
+    if (std::hypot(r[0], r[1]) > threshold) {
+      problem_->RemoveResidualBlock(c.id);
+      ++rejected_per_eye_[c.eye - 1];
+      ++rejected;
+    } else {
+      kept.push_back(c);
+    }
+  }
+  residuals_ = std::move(kept);
+  return rejected;
+}
+
+void GlobalProblem::CollectResults(Calibration& calibration) {
+  const int eye_count = layout_.EyeCount();
+  // Per eye and exposure: sum of squared pixel residuals and corners.
+  std::vector<std::map<int, ReprojectionSum>> per_view(eye_count);
+  double r[2];
+  const double sigma = options_.noise_sigma_px;
+  for (const CornerResidual& c : residuals_) {
+    problem_->EvaluateResidualBlock(c.id, false, nullptr, r, nullptr);
+    ReprojectionSum& sum = per_view[c.eye - 1][c.exposure];
+    sum.sum_squared += sigma * sigma * (r[0] * r[0] + r[1] * r[1]);
+    ++sum.corners;
+  }
+  calibration.eyes.clear();
+  for (int id = 1; id <= eye_count; ++id) {
+    EyeCalibration stats;
+    stats.id = id;
+    stats.corners_rejected = rejected_per_eye_[id - 1];
+    if (!eye_observed_[id - 1]) {
+      stats.failure = "fewer than " +
+                      std::to_string(config_.min_corners_per_eye) +
+                      " corners in exposures with a board pose";
+      calibration.eyes.push_back(stats);
+      continue;
+    }
+    const EyeParameters& eye = eyes_[id - 1];
+    Eye& out = calibration.unit.mutable_eye(id);
+    out.intrinsics = EyeIntrinsics(eye.intrinsics);
+    out.eye_from_rig = eye.EyeFromRig();
+    ReprojectionSum total;
+    for (const auto& [exposure, sum] : per_view[id - 1]) {
+      stats.views.push_back({exposure, sum.corners, sum.Rms()});
+      total.sum_squared += sum.sum_squared;
+      total.corners += sum.corners;
+    }
+    stats.calibrated = true;
+    stats.views_used = static_cast<int>(stats.views.size());
+    stats.corners_used = total.corners;
+    stats.rms_px = total.Rms();
+    calibration.eyes.push_back(stats);
+  }
+  calibration.pairs.clear();
+  for (const auto& [a, b] : layout_.AdjacentPairs()) {
+    PairCalibration pair;
+    pair.first = a;
+    pair.second = b;
+    pair.calibrated =
+        calibration.eye(a).calibrated && calibration.eye(b).calibrated;
+    if (pair.calibrated) {
+      pair.second_from_first = calibration.unit.EyeBFromEyeA(a, b);
+      for (const ViewResidual& va : calibration.eye(a).views) {
+        for (const ViewResidual& vb : calibration.eye(b).views) {
+          pair.views_used += va.exposure == vb.exposure;
+        }
+      }
+    } else {
+      pair.failure = "an eye of the pair is not calibrated";
+    }
+    calibration.pairs.push_back(pair);
+  }
+}
+
+void GlobalProblem::ComputeUncertainties(Calibration& calibration) {
+  Report("global: covariance of every eye's parameters");
+  ceres::Covariance::Options covariance_options;
+  covariance_options.algorithm_type = ceres::SPARSE_QR;
+  covariance_options.num_threads = options_.threads;
+  ceres::Covariance covariance(covariance_options);
+  std::vector<std::pair<const double*, const double*>> blocks;
+  for (int id = 1; id <= layout_.EyeCount(); ++id) {
+    if (!eye_observed_[id - 1]) continue;
+    const EyeParameters& eye = eyes_[id - 1];
+    if (!config_.fix_intrinsics) {
+      blocks.emplace_back(eye.intrinsics.data(), eye.intrinsics.data());
+    }
+    if (problem_->IsParameterBlockConstant(eye.q)) continue;
+    blocks.emplace_back(eye.q, eye.q);
+    blocks.emplace_back(eye.q, eye.t);
+    blocks.emplace_back(eye.t, eye.t);
+  }
+  if (!covariance.Compute(blocks, problem_.get())) {
+    calibration.solver["covariance"] =
+        "not available: the Jacobian is rank deficient";
+    return;
+  }
+  // Scale by the a posteriori variance factor: the corner residuals are
+  // whitened by the a priori sigma, so their mean square estimates
+  // (sigma_true / sigma_a_priori)^2.
+  const double rms_px = calibration.ReprojectionRms();
+  const double variance_factor = std::pow(rms_px / options_.noise_sigma_px, 2);
+  for (int id = 1; id <= layout_.EyeCount(); ++id) {
+    if (!eye_observed_[id - 1]) continue;
+    const EyeParameters& eye = eyes_[id - 1];
+    EyeUncertainty u;
+    if (!config_.fix_intrinsics) {
+      Eigen::Matrix<double, 9, 9, Eigen::RowMajor> c;
+      covariance.GetCovarianceBlock(eye.intrinsics.data(),
+                                    eye.intrinsics.data(), c.data());
+      for (int i = 0; i < 9; ++i)
+        u.intrinsics[i] = std::sqrt(variance_factor * c(i, i));
+    }
+    if (!problem_->IsParameterBlockConstant(eye.q)) {
+      // Tangent delta of ceres::QuaternionManifold: eye_from_rig becomes
+      // exp(2 delta) * R (a rotation vector 2 delta in the eye frame). With
+      // t' = t, the centre c = -R^T t moves by -R^T [t]x (2 delta) - R^T dt
+      // to first order, and the rig-frame rotation vector is R^T (2 delta).
+      Eigen::Matrix<double, 6, 6> joint;
+      Eigen::Matrix<double, 3, 3, Eigen::RowMajor> qq, qt, tt;
+      covariance.GetCovarianceBlockInTangentSpace(eye.q, eye.q, qq.data());
+      covariance.GetCovarianceBlockInTangentSpace(eye.q, eye.t, qt.data());
+      covariance.GetCovarianceBlockInTangentSpace(eye.t, eye.t, tt.data());
+      joint << qq, qt, qt.transpose(), tt;
+      const Eigen::Matrix3d r = eye.EyeFromRig().RotationMatrix();
+      const Eigen::Vector3d t(eye.t[0], eye.t[1], eye.t[2]);
+      Eigen::Matrix3d cross_t;
+      cross_t << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+      Eigen::Matrix<double, 6, 6> jacobian =
+          Eigen::Matrix<double, 6, 6>::Zero();
+      jacobian.block<3, 3>(0, 0) = 2.0 * r.transpose();
+      jacobian.block<3, 3>(3, 0) = -2.0 * r.transpose() * cross_t;
+      jacobian.block<3, 3>(3, 3) = -r.transpose();
+      const Eigen::Matrix<double, 6, 6> propagated =
+          variance_factor * jacobian * joint * jacobian.transpose();
+      for (int i = 0; i < 3; ++i) {
+        u.rotation_rad[i] = std::sqrt(propagated(i, i));
+        u.position_mm[i] = std::sqrt(propagated(3 + i, 3 + i));
+      }
+    }
+    calibration.eyes[id - 1].uncertainty = u;
+  }
+  calibration.solver["covariance"] =
+      "ceres::Covariance (SPARSE_QR), scaled by the a posteriori variance "
+      "factor " +
+      std::to_string(variance_factor);
+}
+
+}  // namespace
+
+void GlobalConfig::Check() const {
+  const auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(what);
+  };
+  require(position_sigma_mm > 0, "position_sigma_mm must be > 0");
+  require(axis_sigma_deg > 0, "axis_sigma_deg must be > 0");
+  require(min_markers_per_view >= 1, "min_markers_per_view must be >= 1");
+  require(min_corners_per_exposure >= 4,
+          "min_corners_per_exposure must be >= 4");
+  require(min_corners_per_eye >= 1, "min_corners_per_eye must be >= 1");
+  require(!(estimate_shell_radius && !shell_prior),
+          "estimate_shell_radius needs the shell prior");
+}
+
+std::string GlobalConfig::MethodName() const {
+  if (!shell_prior) return "global/no-shell-prior";
+  if (fix_intrinsics) return "global/fixed-intrinsics";
+  return "global";
+}
+
+void GlobalSolverOptions::Check() const {
+  const auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(what);
+  };
+  require(noise_sigma_px > 0, "noise_sigma_px must be > 0");
+  require(huber_sigmas >= 0, "huber_sigmas must be >= 0");
+  require(outlier_sigmas > 0, "outlier_sigmas must be > 0");
+  require(outlier_passes >= 0, "outlier_passes must be >= 0");
+  require(max_iterations >= 1, "max_iterations must be >= 1");
+  require(threads >= 1, "threads must be >= 1");
+}
+
+Calibration GlobalProblem::Run() {
+  Calibration calibration;
+  calibration.method = config_.MethodName();
+  calibration.dataset = dataset_.folder;
+  const DatasetManifest& m = dataset_.manifest;
+  calibration.unit =
+      CameraUnit::Nominal(m.shell, m.sensor, NominalFocalPx(m.shell, m.sensor));
+  rejected_per_eye_.assign(layout_.EyeCount(), 0);
+  Initialise(calibration);
+  BuildProblem();
+  Solve("initial");
+  int rejected = 0;
+  for (int pass = 0; pass < options_.outlier_passes; ++pass) {
+    const int now = RejectOutliers();
+    rejected += now;
+    Report("global: rejected " + std::to_string(now) + " outlier corners");
+    Solve("after outlier pass " + std::to_string(pass + 1));
+  }
+  CollectResults(calibration);
+  if (options_.covariance) ComputeUncertainties(calibration);
+  nlohmann::json log = solve_log_;
+  calibration.solver = {
+      {"library", "Ceres " CERES_VERSION_STRING},
+      {"linear_solver", "SPARSE_SCHUR, SuiteSparse, board poses eliminated"},
+      {"shell_prior", config_.shell_prior},
+      {"fix_intrinsics", config_.fix_intrinsics},
+      {"board_warp_estimated", config_.estimate_board_warp},
+      {"board_warp_mm", {warp_[0], warp_[1]}},
+      {"shell_radius_mm", radius_},
+      {"shell_radius_estimated", config_.estimate_shell_radius},
+      {"position_sigma_mm", config_.position_sigma_mm},
+      {"axis_sigma_deg", config_.axis_sigma_deg},
+      {"noise_sigma_px", options_.noise_sigma_px},
+      {"huber_scale_px", options_.huber_sigmas * options_.noise_sigma_px},
+      {"outlier_threshold_sigmas", options_.outlier_sigmas},
+      {"corners_rejected", rejected},
+      {"exposures_skipped", skipped_exposures_},
+      {"corner_residuals", 2 * residuals_.size()},
+      {"parameters", summary_.num_effective_parameters},
+      {"residuals", summary_.num_residuals},
+      {"iterations", summary_.iterations.size()},
+      {"solve_seconds", summary_.total_time_in_seconds},
+      {"termination", summary_.message},
+      {"log", log}};
+  return calibration;
+}
+
+Calibration CalibrateGlobal(const Dataset& dataset, const GlobalConfig& config,
+                            const GlobalSolverOptions& options,
+                            const ProgressFunction& progress) {
+  config.Check();
+  options.Check();
+  GlobalProblem problem(dataset, config, options, progress);
+  return problem.Run();
+}
+
+}  // namespace omma

@@ -1,0 +1,73 @@
+// The global bundle adjustment: one sparse Ceres problem over every eye's
+// intrinsics, every eye's eye_from_rig and every exposure's rig_from_board,
+// over all corners, anchored on the spherical shell.
+//
+// Gauge (docs/global-ba.md): with the shell prior, the rig frame is the
+// frame in which the eyes' optical centres and axes best fit their nominal
+// places on the shell (weighted by the manufacturing spread); the priors on
+// centres fix the translation and those on axes at different azimuths fix
+// the rotation, so the normal equations have full rank. Without the prior
+// (variant no-shell-prior) the centre eye's eye_from_rig is held at its
+// nominal value instead, and the rig frame is the centre eye's.
+#ifndef OMMA_CALIB_GLOBAL_BA_H_
+#define OMMA_CALIB_GLOBAL_BA_H_
+
+#include <functional>
+#include <string>
+
+#include "calib/zhang_pairs.h"
+#include "model/calibration.h"
+#include "model/dataset.h"
+
+namespace omma {
+
+// What is estimated and how the problem is posed (what varies between
+// strategies).
+struct GlobalConfig {
+  bool shell_prior = true;          // variant "no-shell-prior" turns it off
+  bool fix_intrinsics = false;      // variant "fixed-intrinsics": Zhang's
+  bool estimate_board_warp = true;  // two sags, as the simulator's model
+  bool estimate_shell_radius = false;
+  bool init_intrinsics_from_zhang = true;  // else nominal pinhole
+  // Manufacturing spread that weighs the shell prior (brief section 2).
+  double position_sigma_mm = 0.2;
+  double axis_sigma_deg = 0.3;
+  int min_markers_per_view = 50;      // for the Zhang initialisation
+  int min_corners_per_exposure = 12;  // PnP of the exposure's board pose
+  int min_corners_per_eye = 12;
+
+  // Throws std::invalid_argument naming the field.
+  void Check() const;
+  // "global" or "global/<variant>" for reports.
+  std::string MethodName() const;
+};
+
+// How to solve (does not change the optimum it aims at).
+struct GlobalSolverOptions {
+  double noise_sigma_px = 0.25;  // a priori corner noise, per coordinate
+  double huber_sigmas = 3.0;     // Huber scale = huber_sigmas * sigma;
+                                 // 0 disables the robust loss
+  double outlier_sigmas = 5.0;   // reject |r| > outlier_sigmas * sigma_hat
+  int outlier_passes = 1;        // solve, reject, solve again
+  int max_iterations = 100;
+  double function_tolerance = 1e-10;
+  double gradient_tolerance = 1e-12;
+  double parameter_tolerance = 1e-10;
+  int threads = 2;
+  bool covariance = true;  // per-eye standard deviations (ceres::Covariance)
+  bool verbose = false;
+
+  void Check() const;
+};
+
+using ProgressFunction = std::function<void(const std::string&)>;
+
+// Throws std::runtime_error when the solve fails or does not converge, with
+// Ceres' reason.
+Calibration CalibrateGlobal(const Dataset& dataset, const GlobalConfig& config,
+                            const GlobalSolverOptions& options,
+                            const ProgressFunction& progress = nullptr);
+
+}  // namespace omma
+
+#endif  // OMMA_CALIB_GLOBAL_BA_H_

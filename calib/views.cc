@@ -1,0 +1,93 @@
+#include "calib/views.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace omma {
+
+int View::Find(int corner_id) const {
+  const auto it =
+      std::lower_bound(corner_ids.begin(), corner_ids.end(), corner_id);
+  return it != corner_ids.end() && *it == corner_id
+             ? static_cast<int>(it - corner_ids.begin())
+             : -1;
+}
+
+ViewIndex::ViewIndex(const Board& board,
+                     const std::vector<Observation>& observations,
+                     int eye_count)
+    : board_(board), by_eye_(eye_count) {
+  std::map<std::pair<int, int>, View> views;  // (eye, exposure)
+  for (const Observation& o : observations) {
+    View& view = views[{o.eye, o.exposure}];
+    view.eye = o.eye;
+    view.exposure = o.exposure;
+    view.corner_ids.push_back(board.CornerId(o.grid_row, o.grid_col));
+    view.pixels.push_back(o.pixel);
+  }
+  for (auto& [key, view] : views) {
+    // Sort corners (observations are usually sorted already).
+    std::vector<size_t> order(view.corner_ids.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+      return view.corner_ids[a] < view.corner_ids[b];
+    });
+    View sorted;
+    sorted.eye = view.eye;
+    sorted.exposure = view.exposure;
+    for (size_t i : order) {
+      if (!sorted.corner_ids.empty() &&
+          sorted.corner_ids.back() == view.corner_ids[i]) {
+        continue;  // a duplicate corner keeps its first observation
+      }
+      sorted.corner_ids.push_back(view.corner_ids[i]);
+      sorted.pixels.push_back(view.pixels[i]);
+    }
+    for (int r = 0; r < board.rows(); ++r) {
+      for (int c = 0; c < board.cols(); ++c) {
+        bool whole = true;
+        for (int corner : board.MarkerCorners(r, c)) {
+          whole &= sorted.Find(corner) >= 0;
+        }
+        sorted.whole_markers += whole;
+      }
+    }
+    by_eye_[key.first - 1].push_back(std::move(sorted));
+  }
+}
+
+const View* ViewIndex::Find(int eye, int exposure) const {
+  const std::vector<View>& views = ViewsOfEye(eye);
+  const auto it =
+      std::lower_bound(views.begin(), views.end(), exposure,
+                       [](const View& v, int e) { return v.exposure < e; });
+  return it != views.end() && it->exposure == exposure ? &*it : nullptr;
+}
+
+double ReprojectionSum::Rms() const {
+  return corners > 0 ? std::sqrt(sum_squared / (2.0 * corners)) : 0.0;
+}
+
+ReprojectionSum ReprojectView(const EyeIntrinsics& intrinsics,
+                              const Pose& eye_from_board, const View& view,
+                              const Board& board) {
+  ReprojectionSum sum;
+  for (size_t i = 0; i < view.corner_ids.size(); ++i) {
+    const std::optional<Eigen::Vector2d> pixel = intrinsics.Project(
+        eye_from_board * board.CornerPoint(view.corner_ids[i]));
+    if (!pixel) continue;
+    sum.sum_squared += (*pixel - view.pixels[i]).squaredNorm();
+    ++sum.corners;
+  }
+  return sum;
+}
+
+std::vector<int> CommonCorners(const View& a, const View& b) {
+  std::vector<int> common;
+  std::set_intersection(a.corner_ids.begin(), a.corner_ids.end(),
+                        b.corner_ids.begin(), b.corner_ids.end(),
+                        std::back_inserter(common));
+  return common;
+}
+
+}  // namespace omma

@@ -1,0 +1,64 @@
+// Observations regrouped as views: the corners one eye saw in one exposure,
+// with the board points they belong to. Shared by every calibration method.
+#ifndef OMMA_CALIB_VIEWS_H_
+#define OMMA_CALIB_VIEWS_H_
+
+#include <Eigen/Core>
+#include <map>
+#include <vector>
+
+#include "model/board.h"
+#include "model/eye_camera.h"
+#include "model/observations.h"
+#include "model/pose.h"
+
+namespace omma {
+
+struct View {
+  int exposure = 0;
+  int eye = 0;
+  std::vector<int> corner_ids;          // ascending board corner ids
+  std::vector<Eigen::Vector2d> pixels;  // upright pixels, same order
+  int whole_markers = 0;  // markers with all four corners in this view
+
+  // Index of corner_id in this view, or -1.
+  int Find(int corner_id) const;
+};
+
+class ViewIndex {
+ public:
+  ViewIndex(const Board& board, const std::vector<Observation>& observations,
+            int eye_count);
+
+  // All views of an eye, by exposure.
+  const std::vector<View>& ViewsOfEye(int eye) const {
+    return by_eye_.at(eye - 1);
+  }
+  // The view of (eye, exposure), or null.
+  const View* Find(int eye, int exposure) const;
+  const Board& board() const { return board_; }
+
+ private:
+  Board board_;
+  std::vector<std::vector<View>> by_eye_;  // [eye - 1], sorted by exposure
+};
+
+// Sum of squared reprojection residual components of a view for an eye
+// seeing the (flat) board at eye_from_board; corners behind the eye count
+// as missing.
+struct ReprojectionSum {
+  double sum_squared = 0.0;
+  int corners = 0;
+  // Per-component RMS, see model/calibration.h.
+  double Rms() const;
+};
+ReprojectionSum ReprojectView(const EyeIntrinsics& intrinsics,
+                              const Pose& eye_from_board, const View& view,
+                              const Board& board);
+
+// Corner ids seen in both views, ascending.
+std::vector<int> CommonCorners(const View& a, const View& b);
+
+}  // namespace omma
+
+#endif  // OMMA_CALIB_VIEWS_H_

@@ -1,0 +1,316 @@
+#include "calib/zhang_pairs.h"
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <stdexcept>
+
+#include "calib/views.h"
+#include "model/parallel.h"
+
+namespace omma {
+namespace {
+
+cv::Matx33d CameraMatrix(const EyeIntrinsics& intrinsics) {
+  return {intrinsics.fx(),
+          0.0,
+          intrinsics.cx(),
+          0.0,
+          intrinsics.fy(),
+          intrinsics.cy(),
+          0.0,
+          0.0,
+          1.0};
+}
+
+cv::Mat DistortionVector(const EyeIntrinsics& intrinsics) {
+  const std::array<double, 5> d = intrinsics.OpenCvDistortion();
+  return (cv::Mat_<double>(1, 5) << d[0], d[1], d[2], d[3], d[4]);
+}
+
+EyeIntrinsics IntrinsicsFromCv(const cv::Matx33d& k, const cv::Mat& dist) {
+  EyeIntrinsics::Parameters p{};
+  p[kFx] = k(0, 0);
+  p[kFy] = k(1, 1);
+  p[kCx] = k(0, 2);
+  p[kCy] = k(1, 2);
+  const cv::Mat d = dist.reshape(1, 1);
+  for (int i = 0; i < 5; ++i) p[kK1 + i] = d.at<double>(0, i);
+  return EyeIntrinsics(p);
+}
+
+Pose PoseFromCv(const cv::Mat& rvec, const cv::Mat& tvec) {
+  return Pose::FromRotationVector(
+      Eigen::Vector3d(rvec.at<double>(0), rvec.at<double>(1),
+                      rvec.at<double>(2)),
+      Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1),
+                      tvec.at<double>(2)));
+}
+
+cv::Point3f BoardPoint(const Board& board, int corner_id) {
+  const Eigen::Vector3d p = board.CornerPoint(corner_id);
+  return {static_cast<float>(p.x()), static_cast<float>(p.y()),
+          static_cast<float>(p.z())};
+}
+
+cv::Point2f ImagePoint(const Eigen::Vector2d& pixel) {
+  return {static_cast<float>(pixel.x()), static_cast<float>(pixel.y())};
+}
+
+cv::TermCriteria Criteria(const ZhangPairsOptions& options) {
+  return cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS,
+                          options.max_iterations, DBL_EPSILON);
+}
+
+}  // namespace
+
+EyeZhangResult CalibrateEyeZhang(const ViewIndex& index, const Eye& nominal,
+                                 const ZhangPairsOptions& options) {
+  EyeZhangResult result;
+  result.stats.id = nominal.id;
+  result.intrinsics = nominal.intrinsics;
+  std::vector<const View*> views;
+  for (const View& view : index.ViewsOfEye(nominal.id)) {
+    if (view.whole_markers >= options.min_markers_per_view) {
+      views.push_back(&view);
+    }
+  }
+  if (static_cast<int>(views.size()) < options.min_views_per_eye) {
+    result.stats.failure =
+        "only " + std::to_string(views.size()) +
+        " views with >= " + std::to_string(options.min_markers_per_view) +
+        " whole markers (needs " + std::to_string(options.min_views_per_eye) +
+        ")";
+    return result;
+  }
+  const Board& board = index.board();
+  std::vector<std::vector<cv::Point3f>> object_points;
+  std::vector<std::vector<cv::Point2f>> image_points;
+  for (const View* view : views) {
+    object_points.emplace_back();
+    image_points.emplace_back();
+    for (size_t i = 0; i < view->corner_ids.size(); ++i) {
+      object_points.back().push_back(BoardPoint(board, view->corner_ids[i]));
+      image_points.back().push_back(ImagePoint(view->pixels[i]));
+    }
+  }
+  cv::Matx33d k = CameraMatrix(nominal.intrinsics);
+  cv::Mat dist = cv::Mat::zeros(1, 5, CV_64F);
+  std::vector<cv::Mat> rvecs, tvecs;
+  const int size = nominal.sub_image.window_size;
+  try {
+    cv::calibrateCamera(object_points, image_points, cv::Size(size, size), k,
+                        dist, rvecs, tvecs, cv::CALIB_USE_INTRINSIC_GUESS,
+                        Criteria(options));
+  } catch (const cv::Exception& e) {
+    result.stats.failure =
+        std::string("cv::calibrateCamera failed: ") + e.what();
+    return result;
+  }
+  result.intrinsics = IntrinsicsFromCv(k, dist);
+  ReprojectionSum total;
+  for (size_t v = 0; v < views.size(); ++v) {
+    const ReprojectionSum sum = ReprojectView(
+        result.intrinsics, PoseFromCv(rvecs[v], tvecs[v]), *views[v], board);
+    result.stats.views.push_back({views[v]->exposure, sum.corners, sum.Rms()});
+    total.sum_squared += sum.sum_squared;
+    total.corners += sum.corners;
+  }
+  result.stats.calibrated = true;
+  result.stats.views_used = static_cast<int>(views.size());
+  result.stats.corners_used = total.corners;
+  result.stats.rms_px = total.Rms();
+  return result;
+}
+
+namespace {
+
+// Stereo calibration of (first, second) on their common corners.
+PairCalibration CalibratePair(const ViewIndex& index, int first, int second,
+                              const EyeIntrinsics& first_intrinsics,
+                              const EyeIntrinsics& second_intrinsics,
+                              int window_size,
+                              const ZhangPairsOptions& options) {
+  PairCalibration pair;
+  pair.first = first;
+  pair.second = second;
+  const Board& board = index.board();
+  std::vector<std::vector<cv::Point3f>> object_points;
+  std::vector<std::vector<cv::Point2f>> first_points, second_points;
+  for (const View& a : index.ViewsOfEye(first)) {
+    const View* b = index.Find(second, a.exposure);
+    if (b == nullptr) continue;
+    const std::vector<int> common = CommonCorners(a, *b);
+    if (static_cast<int>(common.size()) < options.min_common_corners) continue;
+    object_points.emplace_back();
+    first_points.emplace_back();
+    second_points.emplace_back();
+    for (int corner : common) {
+      object_points.back().push_back(BoardPoint(board, corner));
+      first_points.back().push_back(ImagePoint(a.pixels[a.Find(corner)]));
+      second_points.back().push_back(ImagePoint(b->pixels[b->Find(corner)]));
+    }
+    pair.common_corners += static_cast<int>(common.size());
+  }
+  pair.views_used = static_cast<int>(object_points.size());
+  if (pair.views_used < options.min_views_per_pair) {
+    pair.failure = pair.views_used == 0
+                       ? "no exposure in which both eyes see >= " +
+                             std::to_string(options.min_common_corners) +
+                             " common corners"
+                       : "only " + std::to_string(pair.views_used) +
+                             " common views (needs " +
+                             std::to_string(options.min_views_per_pair) + ")";
+    return pair;
+  }
+  cv::Matx33d k1 = CameraMatrix(first_intrinsics);
+  cv::Matx33d k2 = CameraMatrix(second_intrinsics);
+  cv::Mat d1 = DistortionVector(first_intrinsics);
+  cv::Mat d2 = DistortionVector(second_intrinsics);
+  cv::Mat r, t, e, f, per_view;
+  const int flags = options.refine_pair_intrinsics
+                        ? cv::CALIB_USE_INTRINSIC_GUESS
+                        : cv::CALIB_FIX_INTRINSIC;
+  double rms = 0.0;
+  try {
+    rms = cv::stereoCalibrate(object_points, first_points, second_points, k1,
+                              d1, k2, d2, cv::Size(window_size, window_size), r,
+                              t, e, f, per_view, flags, Criteria(options));
+  } catch (const cv::Exception& ex) {
+    pair.failure = std::string("cv::stereoCalibrate failed: ") + ex.what();
+    return pair;
+  }
+  Eigen::Matrix3d rotation;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) rotation(i, j) = r.at<double>(i, j);
+  }
+  pair.second_from_first =
+      Pose(rotation,
+           Eigen::Vector3d(t.at<double>(0), t.at<double>(1), t.at<double>(2)));
+  // OpenCV's RMS is over residual norms; omma's is per component.
+  pair.rms_px = rms / std::sqrt(2.0);
+  pair.calibrated = true;
+  return pair;
+}
+
+// Chains pair extrinsics outward from the centre eye along a maximum
+// spanning tree (Prim) weighted by common corners. Eyes out of reach keep
+// their nominal pose and are returned.
+std::vector<int> ChainRig(Calibration& calibration) {
+  CameraUnit& unit = calibration.unit;
+  const int eye_count = unit.EyeCount();
+  const int centre = eye_count;
+  std::vector<char> reached(eye_count + 1, 0);
+  reached[centre] = 1;
+  while (true) {
+    const PairCalibration* best = nullptr;
+    for (const PairCalibration& p : calibration.pairs) {
+      if (!p.calibrated || reached[p.first] == reached[p.second]) continue;
+      if (!calibration.eye(p.first).calibrated ||
+          !calibration.eye(p.second).calibrated) {
+        continue;
+      }
+      if (best == nullptr || p.common_corners > best->common_corners) best = &p;
+    }
+    if (best == nullptr) break;
+    const bool first_known = reached[best->first];
+    const int known = first_known ? best->first : best->second;
+    const int added = first_known ? best->second : best->first;
+    const Pose added_from_known = first_known
+                                      ? best->second_from_first
+                                      : best->second_from_first.Inverse();
+    unit.mutable_eye(added).eye_from_rig =
+        added_from_known * unit.eye(known).eye_from_rig;
+    reached[added] = 1;
+  }
+  std::vector<int> unreached;
+  for (int id = 1; id <= eye_count; ++id) {
+    if (!reached[id]) unreached.push_back(id);
+  }
+  return unreached;
+}
+
+}  // namespace
+
+void ZhangPairsOptions::Check() const {
+  const auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(what);
+  };
+  require(min_markers_per_view >= 1, "min_markers_per_view must be >= 1");
+  require(min_views_per_eye >= 3, "min_views_per_eye must be >= 3");
+  require(min_common_corners >= 4, "min_common_corners must be >= 4");
+  require(min_views_per_pair >= 1, "min_views_per_pair must be >= 1");
+  require(max_iterations >= 1, "max_iterations must be >= 1");
+  require(threads >= 1, "threads must be >= 1");
+}
+
+double NominalFocalPx(const ShellConfig& shell, const SensorConfig& sensor) {
+  return sensor.subimage_radius_px / std::tan(DegToRad(shell.half_fov_deg));
+}
+
+Calibration CalibrateZhangPairs(const Dataset& dataset,
+                                const ZhangPairsOptions& options,
+                                const ProgressFunction& progress) {
+  options.Check();
+  const DatasetManifest& m = dataset.manifest;
+  Calibration calibration;
+  calibration.method = "zhang-pairs";
+  calibration.dataset = dataset.folder;
+  calibration.unit =
+      CameraUnit::Nominal(m.shell, m.sensor, NominalFocalPx(m.shell, m.sensor));
+  const ShellLayout& layout = calibration.unit.Layout();
+  const ViewIndex index(dataset.board, dataset.observations, m.eyes);
+
+  if (progress)
+    progress("zhang-pairs: calibrating " + std::to_string(m.eyes) + " eyes");
+  std::vector<EyeZhangResult> eyes(m.eyes);
+  ParallelFor(eyes.size(), options.threads, [&](size_t i) {
+    eyes[i] = CalibrateEyeZhang(
+        index, calibration.unit.eye(static_cast<int>(i) + 1), options);
+  });
+  for (EyeZhangResult& e : eyes) {
+    calibration.unit.mutable_eye(e.stats.id).intrinsics = e.intrinsics;
+    calibration.eyes.push_back(std::move(e.stats));
+  }
+
+  const auto& adjacent = layout.AdjacentPairs();
+  if (progress) {
+    progress("zhang-pairs: stereo calibration of " +
+             std::to_string(adjacent.size()) + " adjacent pairs");
+  }
+  calibration.pairs.resize(adjacent.size());
+  ParallelFor(adjacent.size(), options.threads, [&](size_t i) {
+    const auto [a, b] = adjacent[i];
+    if (!calibration.eye(a).calibrated || !calibration.eye(b).calibrated) {
+      PairCalibration& p = calibration.pairs[i];
+      p.first = a;
+      p.second = b;
+      p.failure = "eye " +
+                  std::to_string(calibration.eye(a).calibrated ? b : a) +
+                  " is not calibrated";
+      return;
+    }
+    calibration.pairs[i] =
+        CalibratePair(index, a, b, calibration.unit.eye(a).intrinsics,
+                      calibration.unit.eye(b).intrinsics,
+                      calibration.unit.eye(a).sub_image.window_size, options);
+  });
+
+  const std::vector<int> unreached = ChainRig(calibration);
+  calibration.solver = {
+      {"library", "OpenCV " CV_VERSION},
+      {"per_eye", "cv::calibrateCamera, k1 k2 p1 p2 k3, nominal start"},
+      {"per_pair", options.refine_pair_intrinsics
+                       ? "cv::stereoCalibrate, intrinsics refined"
+                       : "cv::stereoCalibrate, CALIB_FIX_INTRINSIC"},
+      {"rig", "chained from eye " + std::to_string(m.eyes) +
+                  " along a maximum spanning tree (common corners)"},
+      {"rig_unreached_eyes", unreached},
+      {"min_markers_per_view", options.min_markers_per_view},
+      {"min_common_corners", options.min_common_corners}};
+  return calibration;
+}
+
+}  // namespace omma

@@ -1,0 +1,60 @@
+// The paper's baseline: Zhang's method per eye (cv::calibrateCamera with
+// k1 k2 p1 p2 k3) on the exposures in which the eye sees enough whole
+// markers, then a stereo calibration (cv::stereoCalibrate) of every
+// adjacent pair on the exposures in which both eyes see enough common
+// corners. A rig, where one is needed, chains pair extrinsics outward from
+// the centre eye along a maximum spanning tree of the neighbour graph,
+// weighted by common corners (as the group did); independent pairs do not
+// close loops, and the loop closures say by how much.
+#ifndef OMMA_CALIB_ZHANG_PAIRS_H_
+#define OMMA_CALIB_ZHANG_PAIRS_H_
+
+#include <functional>
+#include <string>
+
+#include "model/calibration.h"
+#include "model/dataset.h"
+
+namespace omma {
+
+struct ZhangPairsOptions {
+  int min_markers_per_view = 50;  // the paper's rule for an eye's views
+  int min_views_per_eye = 3;      // Zhang needs three planes at least
+  int min_common_corners = 20;    // per view of a pair
+  int min_views_per_pair = 1;
+  bool refine_pair_intrinsics = false;  // else CALIB_FIX_INTRINSIC
+  int max_iterations = 100;
+  int threads = 2;
+
+  // Throws std::invalid_argument naming the option.
+  void Check() const;
+};
+
+using ProgressFunction = std::function<void(const std::string&)>;
+
+// Eyes and pairs that cannot be calibrated are marked so, with the reason,
+// in the result; this function does not throw for them.
+Calibration CalibrateZhangPairs(const Dataset& dataset,
+                                const ZhangPairsOptions& options,
+                                const ProgressFunction& progress = nullptr);
+
+class ViewIndex;
+
+// Zhang's method for one eye (the per-eye half of zhang-pairs; also the
+// global bundle adjustment's initialisation): cv::calibrateCamera on the
+// eye's views with >= min_markers_per_view whole markers, started from
+// `nominal`'s intrinsics. On failure the stats say why and the intrinsics
+// are nominal's.
+struct EyeZhangResult {
+  EyeCalibration stats;
+  EyeIntrinsics intrinsics;
+};
+EyeZhangResult CalibrateEyeZhang(const ViewIndex& index, const Eye& nominal,
+                                 const ZhangPairsOptions& options);
+
+// The nominal focal length of an eye: sub-image radius / tan(half field).
+double NominalFocalPx(const ShellConfig& shell, const SensorConfig& sensor);
+
+}  // namespace omma
+
+#endif  // OMMA_CALIB_ZHANG_PAIRS_H_

@@ -1,0 +1,234 @@
+#include "eval/calibration_errors.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+
+#include "model/shell_layout.h"
+
+namespace omma {
+namespace {
+
+// Projection error of `estimate` against `truth` over a square grid of
+// pitch `step` centred on the disc (centre, radius): every grid pixel p with
+// |p - centre| <= radius is unprojected with the true intrinsics to the ray
+// (x, y, 1) of the eye frame and projected with the estimate to p'; the
+// error is sqrt(mean |p' - p|^2). Points whose unprojection does not
+// converge, or that project behind the estimated eye, are counted as failed.
+void ProjectionError(const EyeIntrinsics& truth, const EyeIntrinsics& estimate,
+                     const Eigen::Vector2d& centre, double radius, double step,
+                     EyeError* error) {
+  const int half = static_cast<int>(std::floor(radius / step));
+  double sum_squared = 0.0;
+  double max = 0.0;
+  int used = 0;
+  error->grid_points = 0;
+  error->grid_points_failed = 0;
+  for (int j = -half; j <= half; ++j) {
+    for (int i = -half; i <= half; ++i) {
+      const Eigen::Vector2d offset(i * step, j * step);
+      if (offset.norm() > radius) continue;
+      ++error->grid_points;
+      const Eigen::Vector2d pixel = centre + offset;
+      const std::optional<Eigen::Vector3d> ray = truth.Unproject(pixel);
+      const std::optional<Eigen::Vector2d> projected =
+          ray ? estimate.Project(*ray) : std::nullopt;
+      if (!projected || !projected->allFinite()) {
+        ++error->grid_points_failed;
+        continue;
+      }
+      const double d = (*projected - pixel).norm();
+      sum_squared += d * d;
+      max = std::max(max, d);
+      ++used;
+    }
+  }
+  error->projection_error_px = used > 0
+                                   ? std::sqrt(sum_squared / used)
+                                   : std::numeric_limits<double>::quiet_NaN();
+  error->projection_max_px = max;
+}
+
+EyeError EvaluateEye(const Eye& truth, const Eye& estimate,
+                     const EyeCalibration& calibration, double grid_step) {
+  EyeError e;
+  e.id = truth.id;
+  e.ring = truth.ring;
+  e.calibrated = calibration.calibrated;
+  e.rms_px = calibration.rms_px;
+  e.corners_used = calibration.corners_used;
+  if (!e.calibrated) return e;
+  const EyeIntrinsics& t = truth.intrinsics;
+  const EyeIntrinsics& s = estimate.intrinsics;
+  ProjectionError(t, s, truth.sub_image.UprightCentre(),
+                  truth.sub_image.radius_px, grid_step, &e);
+  e.fx_relative_error = s.fx() / t.fx() - 1.0;
+  e.fy_relative_error = s.fy() / t.fy() - 1.0;
+  e.cx_error_px = s.cx() - t.cx();
+  e.cy_error_px = s.cy() - t.cy();
+  e.principal_point_error_px = std::hypot(e.cx_error_px, e.cy_error_px);
+  return e;
+}
+
+void CheckSameLayout(const CameraUnit& truth, const Calibration& estimate) {
+  const auto fail = [](const std::string& what) {
+    throw std::invalid_argument("calibration does not match the truth: " +
+                                what);
+  };
+  if (estimate.unit.EyeCount() != truth.EyeCount()) {
+    fail("its unit has " + std::to_string(estimate.unit.EyeCount()) +
+         " eyes, the truth " + std::to_string(truth.EyeCount()));
+  }
+  if (estimate.unit.shell().rings != truth.shell().rings) {
+    fail("its shell has " + std::to_string(estimate.unit.shell().rings) +
+         " rings, the truth " + std::to_string(truth.shell().rings));
+  }
+  if (static_cast<int>(estimate.eyes.size()) != truth.EyeCount()) {
+    fail("it has " + std::to_string(estimate.eyes.size()) +
+         " eye entries for " + std::to_string(truth.EyeCount()) + " eyes");
+  }
+  for (size_t i = 0; i < estimate.eyes.size(); ++i) {
+    if (estimate.eyes[i].id != static_cast<int>(i) + 1) {
+      fail("eye entry " + std::to_string(i) + " has id " +
+           std::to_string(estimate.eyes[i].id) + ", expected " +
+           std::to_string(i + 1));
+    }
+  }
+}
+
+double Squared(double x) { return x * x; }
+
+}  // namespace
+
+SummaryStats Summarize(std::vector<double> values) {
+  values.erase(std::remove_if(values.begin(), values.end(),
+                              [](double v) { return !std::isfinite(v); }),
+               values.end());
+  SummaryStats s;
+  s.count = static_cast<int>(values.size());
+  if (values.empty()) return s;
+  std::sort(values.begin(), values.end());
+  const size_t n = values.size();
+  s.median =
+      n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+  // Nearest rank: the smallest value with at least 95 % of the values at or
+  // below it, rank ceil(0.95 n); integer arithmetic avoids 0.95 n rounding.
+  const size_t rank = (95 * n + 99) / 100;
+  s.p95 = values[std::max<size_t>(rank, 1) - 1];
+  s.max = values.back();
+  return s;
+}
+
+void EvaluationOptions::Check() const {
+  if (!(grid_step_px > 0.0) || !std::isfinite(grid_step_px)) {
+    throw std::invalid_argument("grid_step_px must be positive, got " +
+                                std::to_string(grid_step_px));
+  }
+}
+
+CalibrationErrors EvaluateCalibration(const CameraUnit& truth,
+                                      const Calibration& estimate,
+                                      const EvaluationOptions& options) {
+  options.Check();
+  CheckSameLayout(truth, estimate);
+  CalibrationErrors errors;
+  errors.method = estimate.method;
+  errors.dataset = estimate.dataset;
+  errors.grid_step_px = options.grid_step_px;
+
+  for (const Eye& eye : truth.eyes()) {
+    errors.eyes.push_back(EvaluateEye(eye, estimate.unit.eye(eye.id),
+                                      estimate.eye(eye.id),
+                                      options.grid_step_px));
+  }
+
+  const ShellLayout& layout = truth.Layout();
+  for (const auto& [first, second] : layout.AdjacentPairs()) {
+    PairError p;
+    p.first = first;
+    p.second = second;
+    const std::optional<Pose> estimated = estimate.PairPose(first, second);
+    p.calibrated = estimated.has_value();
+    if (p.calibrated) {
+      const PoseDifference d =
+          ComparePoses(truth.EyeBFromEyeA(first, second), *estimated);
+      p.rotation_error_deg = RadToDeg(d.rotation_rad);
+      p.translation_error_mm = d.translation_mm;
+    }
+    errors.pairs.push_back(p);
+  }
+
+  errors.loops_total = static_cast<int>(layout.Triangles().size());
+  for (const LoopClosure& loop : TriangleLoopClosures(estimate)) {
+    errors.loops.push_back({loop.a, loop.b, loop.c, RadToDeg(loop.rotation_rad),
+                            loop.translation_mm});
+  }
+
+  SummarizeRows(&errors);
+  return errors;
+}
+
+void SummarizeRows(CalibrationErrors* errors) {
+  CalibrationErrors& r = *errors;
+  r.eyes_total = static_cast<int>(r.eyes.size());
+  r.pairs_total = static_cast<int>(r.pairs.size());
+  r.loops_closed = static_cast<int>(r.loops.size());
+
+  std::vector<double> projection, fx, fy, principal_point;
+  int max_ring = 0;
+  for (const EyeError& e : r.eyes) max_ring = std::max(max_ring, e.ring);
+  r.rings.assign(max_ring + 1, RingRms());
+  std::vector<double> ring_sum(max_ring + 1, 0.0);
+  double sum = 0.0;
+  long corners = 0;
+  r.eyes_calibrated = 0;
+  for (const EyeError& e : r.eyes) {
+    if (!e.calibrated) continue;
+    ++r.eyes_calibrated;
+    projection.push_back(e.projection_error_px);
+    fx.push_back(std::abs(e.fx_relative_error));
+    fy.push_back(std::abs(e.fy_relative_error));
+    principal_point.push_back(e.principal_point_error_px);
+    RingRms& ring = r.rings[e.ring];
+    ++ring.eyes_calibrated;
+    ring.corners += e.corners_used;
+    ring_sum[e.ring] += Squared(e.rms_px) * e.corners_used;
+    sum += Squared(e.rms_px) * e.corners_used;
+    corners += e.corners_used;
+  }
+  for (int k = 0; k <= max_ring; ++k) {
+    r.rings[k].ring = k;
+    r.rings[k].rms_px = r.rings[k].corners > 0
+                            ? std::sqrt(ring_sum[k] / r.rings[k].corners)
+                            : 0.0;
+  }
+  r.reprojection_rms_px = corners > 0 ? std::sqrt(sum / corners) : 0.0;
+  r.projection_error_px = Summarize(projection);
+  r.fx_relative_error = Summarize(fx);
+  r.fy_relative_error = Summarize(fy);
+  r.principal_point_error_px = Summarize(principal_point);
+
+  std::vector<double> rotation, translation;
+  r.pairs_calibrated = 0;
+  for (const PairError& p : r.pairs) {
+    if (!p.calibrated) continue;
+    ++r.pairs_calibrated;
+    rotation.push_back(p.rotation_error_deg);
+    translation.push_back(p.translation_error_mm);
+  }
+  r.pair_rotation_error_deg = Summarize(rotation);
+  r.pair_translation_error_mm = Summarize(translation);
+
+  rotation.clear();
+  translation.clear();
+  for (const LoopError& l : r.loops) {
+    rotation.push_back(l.rotation_closure_deg);
+    translation.push_back(l.translation_closure_mm);
+  }
+  r.loop_rotation_closure_deg = Summarize(rotation);
+  r.loop_translation_closure_mm = Summarize(translation);
+}
+
+}  // namespace omma

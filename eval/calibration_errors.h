@@ -1,0 +1,137 @@
+// A calibration judged against the true unit it came from (brief section 7):
+// per-eye intrinsic errors, per-pair extrinsic errors, triangle loop closure
+// and reprojection RMS per ring, with their summary statistics. Reports
+// (JSON and text tables) are in eval/calibration_report.h.
+#ifndef OMMA_EVAL_CALIBRATION_ERRORS_H_
+#define OMMA_EVAL_CALIBRATION_ERRORS_H_
+
+#include <string>
+#include <vector>
+
+#include "model/calibration.h"
+#include "model/camera_unit.h"
+
+namespace omma {
+
+// Summary of n values. median: the middle value, the mean of the two middle
+// ones for even n. p95: nearest rank, the ceil(0.95 n)-th smallest value
+// (1-based), so always one of the values; the max for n < 20. All zero when
+// n = 0 (written as null in reports).
+struct SummaryStats {
+  int count = 0;
+  double median = 0.0;
+  double p95 = 0.0;
+  double max = 0.0;
+};
+// Non-finite values are left out.
+SummaryStats Summarize(std::vector<double> values);
+
+// One eye of the layout. The error fields are meaningful only when
+// `calibrated`; relative errors are signed (estimate / truth - 1), principal
+// point errors are estimate - truth.
+struct EyeError {
+  int id = 0;
+  int ring = 0;
+  bool calibrated = false;
+  // RMS over the grid points of the true eye's sub-image disc of
+  //   | project_estimate(unproject_truth(p)) - p |,
+  // directions in the eye's own frame, no pose involved. NaN when no grid
+  // point could be mapped (then left out of the statistics).
+  double projection_error_px = 0.0;
+  double projection_max_px = 0.0;  // the largest of those displacements
+  int grid_points = 0;             // grid points inside the disc
+  int grid_points_failed = 0;      // unprojection or projection failed
+  double fx_relative_error = 0.0;
+  double fy_relative_error = 0.0;
+  double cx_error_px = 0.0;
+  double cy_error_px = 0.0;
+  double principal_point_error_px = 0.0;  // |(cx, cy)_est - (cx, cy)_true|
+  // From the calibration itself (EyeCalibration).
+  double rms_px = 0.0;
+  int corners_used = 0;
+};
+
+// One adjacent pair of the layout (first < second): rotation angle and
+// translation norm of  true_second_from_first^-1 * estimated_second_from_first.
+struct PairError {
+  int first = 0;
+  int second = 0;
+  bool calibrated = false;
+  double rotation_error_deg = 0.0;
+  double translation_error_mm = 0.0;
+};
+
+// A triangle of mutually adjacent eyes a < b < c whose three pairs are
+// calibrated: (c_from_a)^-1 * c_from_b * b_from_a through the pair table.
+struct LoopError {
+  int a = 0, b = 0, c = 0;
+  double rotation_closure_deg = 0.0;
+  double translation_closure_mm = 0.0;
+};
+
+// Reprojection RMS of the calibrated eyes of one ring, corner-weighted:
+//   sqrt(sum rms_i^2 corners_i / sum corners_i)   (the paper's Fig. 6).
+struct RingRms {
+  int ring = 0;
+  int eyes_calibrated = 0;
+  long corners = 0;
+  double rms_px = 0.0;  // 0 when the ring has no corners (null in reports)
+};
+
+struct CalibrationErrors {
+  std::string method;
+  std::string dataset;
+  // Where truth and calibration were read from, when from files (reports
+  // only; empty for in-memory evaluations).
+  std::string truth_file;
+  std::string calibration_file;
+  double grid_step_px = 0.0;
+
+  int eyes_total = 0;
+  int eyes_calibrated = 0;
+  int pairs_total = 0;
+  int pairs_calibrated = 0;
+  int loops_total = 0;   // triangles of the layout
+  int loops_closed = 0;  // triangles with all three pairs calibrated
+
+  std::vector<EyeError> eyes;    // every eye, id order
+  std::vector<PairError> pairs;  // every adjacent pair, (first, second) order
+  std::vector<LoopError> loops;  // closed triangles only, (a, b, c) order
+
+  // Over calibrated eyes / pairs and closed loops. Relative and principal
+  // point errors are summarised by magnitude (|fx_est / fx_true - 1|, ...).
+  SummaryStats projection_error_px;
+  SummaryStats fx_relative_error;
+  SummaryStats fy_relative_error;
+  SummaryStats principal_point_error_px;
+  SummaryStats pair_rotation_error_deg;
+  SummaryStats pair_translation_error_mm;
+  SummaryStats loop_rotation_closure_deg;
+  SummaryStats loop_translation_closure_mm;
+  std::vector<RingRms> rings;  // ring 0 (centre eye) .. K
+  // Over every calibrated eye's corners; equals Calibration::ReprojectionRms.
+  double reprojection_rms_px = 0.0;
+};
+
+struct EvaluationOptions {
+  // Spacing of the square pixel grid, centred on the true sub-image disc
+  // centre, on which the intrinsic projection error is sampled.
+  double grid_step_px = 5.0;
+  void Check() const;  // throws std::invalid_argument
+};
+
+// Throws std::invalid_argument when the calibration is not of a unit with
+// the truth's layout (eye count, eye table).
+CalibrationErrors EvaluateCalibration(
+    const CameraUnit& truth, const Calibration& estimate,
+    const EvaluationOptions& options = EvaluationOptions());
+
+// Fills the counts, statistics, per-ring and overall RMS of `errors` from
+// its rows (eyes, pairs, loops); loops_total is not derived. Both
+// EvaluateCalibration and CalibrationErrorsFromJson end with it, so a report's
+// summaries are always those of its rows.
+void SummarizeRows(CalibrationErrors* errors);
+
+}  // namespace omma
+
+#endif  // OMMA_EVAL_CALIBRATION_ERRORS_H_

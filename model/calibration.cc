@@ -1,0 +1,208 @@
+#include "model/calibration.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace omma {
+namespace {
+
+nlohmann::json UncertaintyToJson(const EyeUncertainty& u) {
+  return {{"intrinsics", u.intrinsics},
+          {"rotation_rad", u.rotation_rad},
+          {"position_mm", u.position_mm}};
+}
+
+template <size_t N>
+std::array<double, N> FixedNumbers(const JsonNode& node) {
+  const std::vector<double> v = node.Numbers(N);
+  std::array<double, N> out{};
+  for (size_t i = 0; i < N; ++i) out[i] = v[i];
+  return out;
+}
+
+EyeUncertainty UncertaintyFromJson(const JsonNode& node) {
+  EyeUncertainty u;
+  u.intrinsics = FixedNumbers<9>(node["intrinsics"]);
+  u.rotation_rad = FixedNumbers<3>(node["rotation_rad"]);
+  u.position_mm = FixedNumbers<3>(node["position_mm"]);
+  return u;
+}
+
+nlohmann::json EyeToJson(const EyeCalibration& e) {
+  nlohmann::json views = nlohmann::json::array();
+  for (const ViewResidual& v : e.views) {
+    views.push_back({{"exposure", v.exposure},
+                     {"corners", v.corners},
+                     {"rms_px", v.rms_px}});
+  }
+  nlohmann::json json = {{"id", e.id},
+                         {"calibrated", e.calibrated},
+                         {"views_used", e.views_used},
+                         {"corners_used", e.corners_used},
+                         {"corners_rejected", e.corners_rejected},
+                         {"rms_px", e.rms_px},
+                         {"views", views}};
+  if (!e.failure.empty()) json["failure"] = e.failure;
+  if (e.uncertainty) json["sigma"] = UncertaintyToJson(*e.uncertainty);
+  return json;
+}
+
+EyeCalibration EyeFromJson(const JsonNode& node) {
+  EyeCalibration e;
+  e.id = node["id"].Int();
+  e.calibrated = node["calibrated"].Bool();
+  if (node.Has("failure")) e.failure = node.String("failure");
+  e.views_used = node.IntAtLeast("views_used", 0);
+  e.corners_used = node.IntAtLeast("corners_used", 0);
+  e.corners_rejected = node.IntAtLeast("corners_rejected", 0);
+  e.rms_px = node.NumberAtLeast("rms_px", 0.0);
+  const JsonNode views = node["views"];
+  for (size_t i = 0; i < views.Size(); ++i) {
+    const JsonNode v = views[i];
+    e.views.push_back({v.IntAtLeast("exposure", 0), v.IntAtLeast("corners", 0),
+                       v.NumberAtLeast("rms_px", 0.0)});
+  }
+  if (node.Has("sigma")) e.uncertainty = UncertaintyFromJson(node["sigma"]);
+  return e;
+}
+
+nlohmann::json PairToJson(const PairCalibration& p) {
+  nlohmann::json json = {{"first", p.first},
+                         {"second", p.second},
+                         {"calibrated", p.calibrated},
+                         {"views_used", p.views_used},
+                         {"common_corners", p.common_corners},
+                         {"rms_px", p.rms_px}};
+  if (p.calibrated) json["second_from_first"] = PoseToJson(p.second_from_first);
+  if (!p.failure.empty()) json["failure"] = p.failure;
+  return json;
+}
+
+PairCalibration PairFromJson(const JsonNode& node) {
+  PairCalibration p;
+  p.first = node["first"].Int();
+  p.second = node["second"].Int();
+  if (p.first >= p.second) node["second"].Fail("expected first < second");
+  p.calibrated = node["calibrated"].Bool();
+  if (p.calibrated)
+    p.second_from_first = PoseFromJson(node["second_from_first"]);
+  if (node.Has("failure")) p.failure = node.String("failure");
+  p.views_used = node.IntAtLeast("views_used", 0);
+  p.common_corners = node.IntAtLeast("common_corners", 0);
+  p.rms_px = node.NumberAtLeast("rms_px", 0.0);
+  return p;
+}
+
+}  // namespace
+
+const PairCalibration* Calibration::FindPair(int a, int b) const {
+  const int first = std::min(a, b);
+  const int second = std::max(a, b);
+  for (const PairCalibration& p : pairs) {
+    if (p.first == first && p.second == second) return &p;
+  }
+  return nullptr;
+}
+
+std::optional<Pose> Calibration::PairPose(int a, int b) const {
+  const PairCalibration* pair = FindPair(a, b);
+  if (pair == nullptr || !pair->calibrated) return std::nullopt;
+  return a < b ? pair->second_from_first : pair->second_from_first.Inverse();
+}
+
+int Calibration::CalibratedEyeCount() const {
+  int n = 0;
+  for (const EyeCalibration& e : eyes) n += e.calibrated;
+  return n;
+}
+
+int Calibration::CalibratedPairCount() const {
+  int n = 0;
+  for (const PairCalibration& p : pairs) n += p.calibrated;
+  return n;
+}
+
+double Calibration::ReprojectionRms() const {
+  double sum = 0.0;
+  long corners = 0;
+  for (const EyeCalibration& e : eyes) {
+    if (!e.calibrated) continue;
+    sum += e.rms_px * e.rms_px * e.corners_used;
+    corners += e.corners_used;
+  }
+  return corners > 0 ? std::sqrt(sum / corners) : 0.0;
+}
+
+std::vector<LoopClosure> TriangleLoopClosures(const Calibration& calibration) {
+  std::vector<LoopClosure> loops;
+  for (const auto& [a, b, c] : calibration.unit.Layout().Triangles()) {
+    const std::optional<Pose> b_from_a = calibration.PairPose(a, b);
+    const std::optional<Pose> c_from_b = calibration.PairPose(b, c);
+    const std::optional<Pose> c_from_a = calibration.PairPose(a, c);
+    if (!b_from_a || !c_from_b || !c_from_a) continue;
+    const PoseDifference d = ComparePoses(*c_from_a, *c_from_b * *b_from_a);
+    loops.push_back({a, b, c, d.rotation_rad, d.translation_mm});
+  }
+  return loops;
+}
+
+nlohmann::json CalibrationToJson(const Calibration& c) {
+  nlohmann::json eyes = nlohmann::json::array();
+  for (const EyeCalibration& e : c.eyes) eyes.push_back(EyeToJson(e));
+  nlohmann::json pairs = nlohmann::json::array();
+  for (const PairCalibration& p : c.pairs) pairs.push_back(PairToJson(p));
+  return {{"format", "omma.calibration"},
+          {"version", 1},
+          {"method", c.method},
+          {"dataset", c.dataset},
+          {"eyes_calibrated", c.CalibratedEyeCount()},
+          {"pairs_calibrated", c.CalibratedPairCount()},
+          {"reprojection_rms_px", c.ReprojectionRms()},
+          {"unit", CameraUnitToJson(c.unit)},
+          {"eyes", eyes},
+          {"pairs", pairs},
+          {"solver", c.solver}};
+}
+
+Calibration CalibrationFromJson(const JsonNode& node) {
+  node.CheckFormat("omma.calibration", 1);
+  Calibration c;
+  c.method = node.String("method");
+  c.dataset = node.String("dataset");
+  c.unit = CameraUnitFromJson(node["unit"]);
+  const JsonNode eyes = node["eyes"];
+  if (static_cast<int>(eyes.Size()) != c.unit.EyeCount()) {
+    eyes.Fail("expected one entry per eye of the unit (" +
+              std::to_string(c.unit.EyeCount()) + ")");
+  }
+  for (size_t i = 0; i < eyes.Size(); ++i) {
+    c.eyes.push_back(EyeFromJson(eyes[i]));
+    if (c.eyes.back().id != static_cast<int>(i) + 1) {
+      eyes[i]["id"].Fail("expected eye id " + std::to_string(i + 1));
+    }
+  }
+  const ShellLayout& layout = c.unit.Layout();
+  const JsonNode pairs = node["pairs"];
+  for (size_t i = 0; i < pairs.Size(); ++i) {
+    PairCalibration p = PairFromJson(pairs[i]);
+    if (p.second > layout.EyeCount() ||
+        !layout.AreAdjacent(p.first, p.second)) {
+      pairs[i].Fail("eyes " + std::to_string(p.first) + " and " +
+                    std::to_string(p.second) + " are not an adjacent pair");
+    }
+    c.pairs.push_back(p);
+  }
+  if (node.Has("solver")) c.solver = node["solver"].Raw();
+  return c;
+}
+
+void WriteCalibration(const std::string& path, const Calibration& calibration) {
+  WriteJsonFile(path, CalibrationToJson(calibration));
+}
+
+Calibration ReadCalibration(const std::string& path) {
+  const nlohmann::json json = ReadJsonFile(path);
+  return CalibrationFromJson(JsonNode::Root(json, path));
+}
+
+}  // namespace omma

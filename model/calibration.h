@@ -1,0 +1,103 @@
+// A calibration result, whatever the strategy: the estimated unit (per-eye
+// intrinsics and eye_from_rig), per-eye and per-pair statistics, the pair
+// extrinsics, what could not be calibrated and why, and solver information.
+// measure/ and eval/ read only this type, never the solvers.
+//
+// File format "omma.calibration" v1 (docs/formats.md).
+#ifndef OMMA_MODEL_CALIBRATION_H_
+#define OMMA_MODEL_CALIBRATION_H_
+
+#include <array>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "model/camera_unit.h"
+#include "model/file_io.h"
+#include "model/pose.h"
+
+namespace omma {
+
+// Reprojection RMS everywhere in omma is per residual component:
+//   sqrt(sum over corners of (dx^2 + dy^2) / (2 * corners)),
+// so that it compares directly with the per-coordinate noise sigma.
+struct ViewResidual {
+  int exposure = 0;
+  int corners = 0;
+  double rms_px = 0.0;
+};
+
+// One-sigma uncertainties of an eye's parameters, where the method gives
+// them: intrinsics in the parameter order of eye_camera.h; pose as a
+// rotation vector perturbation (rad, applied on the left of eye_from_rig's
+// inverse, i.e. in the rig frame) and the eye centre in the rig (mm).
+struct EyeUncertainty {
+  std::array<double, 9> intrinsics{};
+  std::array<double, 3> rotation_rad{};
+  std::array<double, 3> position_mm{};
+};
+
+struct EyeCalibration {
+  int id = 0;
+  bool calibrated = false;
+  std::string failure;  // why not, when !calibrated
+  int views_used = 0;
+  int corners_used = 0;
+  int corners_rejected = 0;  // outliers removed by the method
+  double rms_px = 0.0;
+  std::vector<ViewResidual> views;
+  std::optional<EyeUncertainty> uncertainty;
+};
+
+// Extrinsics of an adjacent pair (first < second): second_from_first maps
+// points in the first eye's frame to the second eye's frame.
+struct PairCalibration {
+  int first = 0;
+  int second = 0;
+  bool calibrated = false;
+  std::string failure;
+  Pose second_from_first;
+  int views_used = 0;
+  int common_corners = 0;
+  double rms_px = 0.0;
+};
+
+struct Calibration {
+  std::string method;   // "zhang-pairs", "global", ...
+  std::string dataset;  // the dataset folder it came from
+  CameraUnit unit;      // estimates; uncalibrated eyes keep nominal
+  std::vector<EyeCalibration> eyes;    // index id - 1
+  std::vector<PairCalibration> pairs;  // sorted by (first, second)
+  nlohmann::json solver = nlohmann::json::object();
+
+  const EyeCalibration& eye(int id) const { return eyes.at(id - 1); }
+  // The pair (a, b) in either order, or null.
+  const PairCalibration* FindPair(int a, int b) const;
+  // b_from_a from the pair table (inverted when a > b); empty when the pair
+  // is missing or uncalibrated.
+  std::optional<Pose> PairPose(int a, int b) const;
+  int CalibratedEyeCount() const;
+  int CalibratedPairCount() const;
+  // Overall reprojection RMS over every calibrated eye's corners.
+  double ReprojectionRms() const;
+};
+
+// Closure of a triangle of mutually adjacent eyes a < b < c through the pair
+// table: (c_from_a)^-1 * c_from_b * b_from_a, identity for a consistent rig.
+struct LoopClosure {
+  int a = 0, b = 0, c = 0;
+  double rotation_rad = 0.0;
+  double translation_mm = 0.0;
+};
+// Every triangle of the layout whose three pairs are calibrated.
+std::vector<LoopClosure> TriangleLoopClosures(const Calibration& calibration);
+
+nlohmann::json CalibrationToJson(const Calibration& calibration);
+Calibration CalibrationFromJson(const JsonNode& node);
+void WriteCalibration(const std::string& path, const Calibration& calibration);
+Calibration ReadCalibration(const std::string& path);
+
+}  // namespace omma
+
+#endif  // OMMA_MODEL_CALIBRATION_H_

@@ -1,0 +1,8 @@
+add_executable(omma_calib_tests
+  zhang_pairs_test.cc
+)
+target_link_libraries(omma_calib_tests PRIVATE
+  omma_calib omma_datasets_synthetic omma_eval omma_warnings GTest::gtest_main)
+target_compile_definitions(omma_calib_tests PRIVATE
+  OMMA_CONFIG_DIR="${PROJECT_SOURCE_DIR}/datasets-synthetic/configs")
+gtest_discover_tests(omma_calib_tests DISCOVERY_TIMEOUT 60)

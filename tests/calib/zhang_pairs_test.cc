@@ -1,0 +1,139 @@
+#include "calib/zhang_pairs.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "datasets-synthetic/synthetic_dataset.h"
+#include "eval/calibration_errors.h"
+#include "model/file_io.h"
+
+namespace omma {
+namespace {
+
+SyntheticConfig SmallConfig() {
+  return ReadSyntheticConfig(std::string(OMMA_CONFIG_DIR) + "/small.json");
+}
+
+// A simulated dataset in memory, as ReadDataset would give it.
+struct SimulatedCase {
+  SyntheticDataset simulated;
+  Dataset dataset;
+};
+
+SimulatedCase Simulate(const SyntheticConfig& config) {
+  SimulatedCase c;
+  c.simulated = SimulateDataset(config);
+  c.dataset.folder = "(in memory)";
+  c.dataset.manifest = c.simulated.manifest;
+  c.dataset.board = c.simulated.board;
+  c.dataset.observations = c.simulated.simulated.observations;
+  return c;
+}
+
+ZhangPairsOptions TestOptions() {
+  ZhangPairsOptions options;
+  options.threads = 2;
+  return options;
+}
+
+// Noise-free corners (passed to OpenCV as float32, about 1e-5 px). The
+// five distortion coefficients are nearly degenerate over a 7 degree half
+// field (k1, k2, k3 and f trade off; k3 wanders by ~100 while the
+// projection stays put), so exactness is asserted on projections and
+// poses, not on coefficients, at OpenCV's convergence floor in that valley
+// (measured: 0.022 px, 0.0012 deg, 0.044 mm), two orders below the errors
+// with 0.25 px noise (about 6 px, 0.4 deg and 8 mm).
+constexpr double kExactProjectionPx = 0.05;
+constexpr double kExactPairRotationDeg = 5e-3;
+constexpr double kExactPairTranslationMm = 0.1;
+constexpr double kExactRmsPx = 2e-3;
+
+TEST(ZhangPairsTest, NoiseFreeCornersGiveTheTruth) {
+  SyntheticConfig config = SmallConfig();
+  config.observations.noise_px = 0.0;
+  const SimulatedCase c = Simulate(config);
+  const Calibration calibration = CalibrateZhangPairs(c.dataset, TestOptions());
+  ASSERT_EQ(calibration.CalibratedEyeCount(), 19);
+  ASSERT_EQ(calibration.CalibratedPairCount(), 42);
+  const CalibrationErrors errors =
+      EvaluateCalibration(c.simulated.truth.unit, calibration);
+  for (const EyeError& eye : errors.eyes) {
+    EXPECT_LT(eye.projection_error_px, kExactProjectionPx) << "eye " << eye.id;
+    EXPECT_LT(eye.rms_px, kExactRmsPx) << "eye " << eye.id;
+  }
+  for (const PairError& pair : errors.pairs) {
+    EXPECT_LT(pair.rotation_error_deg, kExactPairRotationDeg)
+        << pair.first << "-" << pair.second;
+    EXPECT_LT(pair.translation_error_mm, kExactPairTranslationMm)
+        << pair.first << "-" << pair.second;
+  }
+}
+
+TEST(ZhangPairsTest, AnEyeWithTooFewViewsIsNamed) {
+  SimulatedCase c = Simulate(SmallConfig());
+  // Keep eye 5's observations in two exposures only.
+  std::vector<int> kept_exposures;
+  std::vector<Observation> observations;
+  for (const Observation& o : c.dataset.observations) {
+    if (o.eye == 5) {
+      if (std::find(kept_exposures.begin(), kept_exposures.end(), o.exposure) ==
+          kept_exposures.end()) {
+        if (kept_exposures.size() == 2) continue;
+        kept_exposures.push_back(o.exposure);
+      }
+    }
+    observations.push_back(o);
+  }
+  c.dataset.observations = observations;
+  const Calibration calibration = CalibrateZhangPairs(c.dataset, TestOptions());
+  EXPECT_FALSE(calibration.eye(5).calibrated);
+  EXPECT_NE(calibration.eye(5).failure.find("views with >= 50 whole markers"),
+            std::string::npos)
+      << calibration.eye(5).failure;
+  EXPECT_EQ(calibration.CalibratedEyeCount(), 18);
+  // Its pairs cannot be calibrated either, and say why.
+  for (int neighbour : calibration.unit.Layout().Eye(5).neighbours) {
+    const PairCalibration* pair = calibration.FindPair(5, neighbour);
+    ASSERT_NE(pair, nullptr);
+    EXPECT_FALSE(pair->calibrated);
+    EXPECT_NE(pair->failure.find("eye 5 is not calibrated"), std::string::npos);
+  }
+}
+
+TEST(ZhangPairsTest, APairWithoutCommonViewsIsNamed) {
+  SimulatedCase c = Simulate(SmallConfig());
+  // Remove eye 2's corners from every exposure in which eye 1 has some.
+  std::vector<char> seen_by_1(c.dataset.manifest.exposures, 0);
+  for (const Observation& o : c.dataset.observations) {
+    if (o.eye == 1) seen_by_1[o.exposure] = 1;
+  }
+  std::vector<Observation> observations;
+  for (const Observation& o : c.dataset.observations) {
+    if (o.eye == 2 && seen_by_1[o.exposure]) continue;
+    observations.push_back(o);
+  }
+  c.dataset.observations = observations;
+  const Calibration calibration = CalibrateZhangPairs(c.dataset, TestOptions());
+  const PairCalibration* pair = calibration.FindPair(1, 2);
+  ASSERT_NE(pair, nullptr);
+  if (calibration.eye(2).calibrated) {
+    EXPECT_FALSE(pair->calibrated);
+    EXPECT_NE(pair->failure.find("no exposure in which both eyes see"),
+              std::string::npos)
+        << pair->failure;
+  } else {
+    EXPECT_FALSE(pair->calibrated);
+  }
+}
+
+TEST(ZhangPairsTest, BadOptionsAreRejected) {
+  ZhangPairsOptions options;
+  options.min_views_per_eye = 2;
+  EXPECT_THROW(options.Check(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace omma
