@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <opencv2/calib3d.hpp>
@@ -102,7 +103,8 @@ class GlobalProblem {
   void Solve(const std::string& stage);
   int RejectOutliers();
   void CollectResults(Calibration& calibration);
-  void ComputeUncertainties(Calibration& calibration);
+  // Returns how the covariance was obtained, or why it is not available.
+  std::string ComputeUncertainties(Calibration& calibration);
   double RobustSigmaWhitened() const;
 
   const Dataset& dataset_;
@@ -268,7 +270,15 @@ void GlobalProblem::Solve(const std::string& stage) {
   Report("global: solving (" + stage + ", " +
          std::to_string(residuals_.size()) + " corners)");
   ceres::Solve(solver, problem_.get(), &summary_);
-  solve_log_.push_back(stage + ": " + summary_.BriefReport());
+  char timing[160];
+  std::snprintf(timing, sizeof(timing),
+                " [%.2f s: jacobians %.2f s, residuals %.2f s, linear "
+                "solver %.2f s]",
+                summary_.total_time_in_seconds,
+                summary_.jacobian_evaluation_time_in_seconds,
+                summary_.residual_evaluation_time_in_seconds,
+                summary_.linear_solver_time_in_seconds);
+  solve_log_.push_back(stage + ": " + summary_.BriefReport() + timing);
   if (!summary_.IsSolutionUsable() ||
       summary_.termination_type != ceres::CONVERGENCE) {
     throw std::runtime_error(
@@ -378,67 +388,149 @@ void GlobalProblem::CollectResults(Calibration& calibration) {
   }
 }
 
-void GlobalProblem::ComputeUncertainties(Calibration& calibration) {
+// Marginal covariance of every eye's parameters: the inverse of the Gauss-
+// Newton normal matrix H = J^T J at the solution (whitened residuals, loss
+// applied), with the board poses eliminated by their Schur complement:
+//   S = H_ee - H_eb H_bb^-1 H_be,   Cov(eyes) = S^-1,
+// computed after Jacobi scaling (D^-1 S D^-1, D = sqrt(diag S)) because the
+// distortion columns differ from the focal columns by seven orders of
+// magnitude. (ceres::Covariance's SPARSE_QR declares exactly those k3
+// columns rank deficient, hence this direct computation.) Scaled by the a
+// posteriori variance factor.
+std::string GlobalProblem::ComputeUncertainties(Calibration& calibration) {
   Report("global: covariance of every eye's parameters");
-  ceres::Covariance::Options covariance_options;
-  covariance_options.algorithm_type = ceres::SPARSE_QR;
-  covariance_options.num_threads = options_.threads;
-  ceres::Covariance covariance(covariance_options);
-  std::vector<std::pair<const double*, const double*>> blocks;
+  // Free parameter blocks: boards first (eliminated), then eyes and warp.
+  std::vector<double*> blocks;
+  for (BoardParameters& b : boards_) {
+    if (b.used && problem_->HasParameterBlock(b.pose)) blocks.push_back(b.pose);
+  }
+  const size_t board_blocks = blocks.size();
+  std::vector<int> eye_column(layout_.EyeCount(), -1);  // first tangent column
+  std::vector<int> eye_pose_column(layout_.EyeCount(), -1);
   for (int id = 1; id <= layout_.EyeCount(); ++id) {
     if (!eye_observed_[id - 1]) continue;
-    const EyeParameters& eye = eyes_[id - 1];
-    if (!config_.fix_intrinsics) {
-      blocks.emplace_back(eye.intrinsics.data(), eye.intrinsics.data());
+    EyeParameters& eye = eyes_[id - 1];
+    for (double* block : {eye.intrinsics.data(), eye.q, eye.t}) {
+      if (!problem_->IsParameterBlockConstant(block)) blocks.push_back(block);
     }
-    if (problem_->IsParameterBlockConstant(eye.q)) continue;
-    blocks.emplace_back(eye.q, eye.q);
-    blocks.emplace_back(eye.q, eye.t);
-    blocks.emplace_back(eye.t, eye.t);
   }
-  if (!covariance.Compute(blocks, problem_.get())) {
-    calibration.solver["covariance"] =
-        "not available: the Jacobian is rank deficient";
-    return;
+  for (double* block : {warp_, &radius_}) {
+    if (problem_->HasParameterBlock(block) &&
+        !problem_->IsParameterBlockConstant(block)) {
+      blocks.push_back(block);
+    }
   }
-  // Scale by the a posteriori variance factor: the corner residuals are
-  // whitened by the a priori sigma, so their mean square estimates
-  // (sigma_true / sigma_a_priori)^2.
-  const double rms_px = calibration.ReprojectionRms();
-  const double variance_factor = std::pow(rms_px / options_.noise_sigma_px, 2);
+  std::vector<int> offset(blocks.size() + 1, 0);
+  for (size_t k = 0; k < blocks.size(); ++k) {
+    offset[k + 1] = offset[k] + problem_->ParameterBlockTangentSize(blocks[k]);
+  }
+  for (int id = 1; id <= layout_.EyeCount(); ++id) {
+    if (!eye_observed_[id - 1]) continue;
+    EyeParameters& eye = eyes_[id - 1];
+    for (size_t k = board_blocks; k < blocks.size(); ++k) {
+      if (blocks[k] == eye.intrinsics.data()) eye_column[id - 1] = offset[k];
+      if (blocks[k] == eye.q) eye_pose_column[id - 1] = offset[k];
+    }
+  }
+  const int board_columns = offset[board_blocks];
+  const int columns = offset.back();
+  const int eye_columns = columns - board_columns;
+
+  ceres::Problem::EvaluateOptions evaluate;
+  evaluate.parameter_blocks = blocks;
+  evaluate.num_threads = options_.threads;
+  ceres::CRSMatrix jacobian;
+  problem_->Evaluate(evaluate, nullptr, nullptr, nullptr, &jacobian);
+
+  // H_bb (6x6 per board), H_be (board rows x eye columns), H_ee.
+  std::vector<Eigen::Matrix<double, 6, 6>> board_info(
+      board_blocks, Eigen::Matrix<double, 6, 6>::Zero());
+  std::vector<std::map<int, Eigen::Matrix<double, 6, 1>>> board_eye(
+      board_blocks);  // per board: eye column -> 6-vector of H_be
+  Eigen::MatrixXd info_ee = Eigen::MatrixXd::Zero(eye_columns, eye_columns);
+  for (int row = 0; row < jacobian.num_rows; ++row) {
+    int board = -1;
+    Eigen::Matrix<double, 6, 1> board_row = Eigen::Matrix<double, 6, 1>::Zero();
+    std::vector<std::pair<int, double>> eye_entries;
+    for (int k = jacobian.rows[row]; k < jacobian.rows[row + 1]; ++k) {
+      const int col = jacobian.cols[k];
+      if (col < board_columns) {
+        board = col / 6;  // every board block has a 6-dimensional tangent
+        board_row[col % 6] = jacobian.values[k];
+      } else {
+        eye_entries.emplace_back(col - board_columns, jacobian.values[k]);
+      }
+    }
+    for (const auto& [i, vi] : eye_entries) {
+      for (const auto& [j, vj] : eye_entries) info_ee(i, j) += vi * vj;
+    }
+    if (board < 0) continue;
+    board_info[board] += board_row * board_row.transpose();
+    for (const auto& [i, vi] : eye_entries) {
+      auto [it, inserted] =
+          board_eye[board].try_emplace(i, Eigen::Matrix<double, 6, 1>::Zero());
+      it->second += vi * board_row;
+    }
+  }
+  // Schur complement over the boards.
+  for (size_t b = 0; b < board_blocks; ++b) {
+    const Eigen::Matrix<double, 6, 6> inverse = board_info[b].inverse();
+    std::vector<int> cols;
+    Eigen::Matrix<double, 6, Eigen::Dynamic> coupling(6, board_eye[b].size());
+    int n = 0;
+    for (const auto& [col, v] : board_eye[b]) {
+      cols.push_back(col);
+      coupling.col(n++) = v;
+    }
+    const Eigen::MatrixXd correction =
+        coupling.transpose() * inverse * coupling;
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) info_ee(cols[i], cols[j]) -= correction(i, j);
+    }
+  }
+  const Eigen::VectorXd scale = info_ee.diagonal().cwiseSqrt();
+  const Eigen::MatrixXd scaled = scale.cwiseInverse().asDiagonal() * info_ee *
+                                 scale.cwiseInverse().asDiagonal();
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(scaled);
+  if (ldlt.info() != Eigen::Success || ldlt.vectorD().minCoeff() <= 0) {
+    return "not available: the normal matrix is singular";
+  }
+  const Eigen::MatrixXd covariance =
+      scale.cwiseInverse().asDiagonal() *
+      ldlt.solve(Eigen::MatrixXd::Identity(eye_columns, eye_columns)) *
+      scale.cwiseInverse().asDiagonal();
+
+  // The corner residuals are whitened by the a priori sigma, so their mean
+  // square estimates (sigma_true / sigma_a_priori)^2.
+  const double variance_factor =
+      std::pow(calibration.ReprojectionRms() / options_.noise_sigma_px, 2);
   for (int id = 1; id <= layout_.EyeCount(); ++id) {
     if (!eye_observed_[id - 1]) continue;
     const EyeParameters& eye = eyes_[id - 1];
     EyeUncertainty u;
-    if (!config_.fix_intrinsics) {
-      Eigen::Matrix<double, 9, 9, Eigen::RowMajor> c;
-      covariance.GetCovarianceBlock(eye.intrinsics.data(),
-                                    eye.intrinsics.data(), c.data());
-      for (int i = 0; i < 9; ++i)
-        u.intrinsics[i] = std::sqrt(variance_factor * c(i, i));
+    if (eye_column[id - 1] >= 0) {
+      const int c = eye_column[id - 1] - board_columns;
+      for (int i = 0; i < 9; ++i) {
+        u.intrinsics[i] = std::sqrt(variance_factor * covariance(c + i, c + i));
+      }
     }
-    if (!problem_->IsParameterBlockConstant(eye.q)) {
+    if (eye_pose_column[id - 1] >= 0) {
       // Tangent delta of ceres::QuaternionManifold: eye_from_rig becomes
-      // exp(2 delta) * R (a rotation vector 2 delta in the eye frame). With
-      // t' = t, the centre c = -R^T t moves by -R^T [t]x (2 delta) - R^T dt
-      // to first order, and the rig-frame rotation vector is R^T (2 delta).
-      Eigen::Matrix<double, 6, 6> joint;
-      Eigen::Matrix<double, 3, 3, Eigen::RowMajor> qq, qt, tt;
-      covariance.GetCovarianceBlockInTangentSpace(eye.q, eye.q, qq.data());
-      covariance.GetCovarianceBlockInTangentSpace(eye.q, eye.t, qt.data());
-      covariance.GetCovarianceBlockInTangentSpace(eye.t, eye.t, tt.data());
-      joint << qq, qt, qt.transpose(), tt;
+      // exp(2 delta) * R (rotation vector 2 delta in the eye frame), and
+      // the centre c = -R^T t moves by -R^T [t]x (2 delta) - R^T dt to first
+      // order; the rig-frame rotation vector is R^T (2 delta).
+      const int c = eye_pose_column[id - 1] - board_columns;
+      const Eigen::Matrix<double, 6, 6> joint = covariance.block<6, 6>(c, c);
       const Eigen::Matrix3d r = eye.EyeFromRig().RotationMatrix();
       const Eigen::Vector3d t(eye.t[0], eye.t[1], eye.t[2]);
       Eigen::Matrix3d cross_t;
       cross_t << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
-      Eigen::Matrix<double, 6, 6> jacobian =
-          Eigen::Matrix<double, 6, 6>::Zero();
-      jacobian.block<3, 3>(0, 0) = 2.0 * r.transpose();
-      jacobian.block<3, 3>(3, 0) = -2.0 * r.transpose() * cross_t;
-      jacobian.block<3, 3>(3, 3) = -r.transpose();
+      Eigen::Matrix<double, 6, 6> j = Eigen::Matrix<double, 6, 6>::Zero();
+      j.block<3, 3>(0, 0) = 2.0 * r.transpose();
+      j.block<3, 3>(3, 0) = -2.0 * r.transpose() * cross_t;
+      j.block<3, 3>(3, 3) = -r.transpose();
       const Eigen::Matrix<double, 6, 6> propagated =
-          variance_factor * jacobian * joint * jacobian.transpose();
+          variance_factor * j * joint * j.transpose();
       for (int i = 0; i < 3; ++i) {
         u.rotation_rad[i] = std::sqrt(propagated(i, i));
         u.position_mm[i] = std::sqrt(propagated(3 + i, 3 + i));
@@ -446,10 +538,9 @@ void GlobalProblem::ComputeUncertainties(Calibration& calibration) {
     }
     calibration.eyes[id - 1].uncertainty = u;
   }
-  calibration.solver["covariance"] =
-      "ceres::Covariance (SPARSE_QR), scaled by the a posteriori variance "
-      "factor " +
-      std::to_string(variance_factor);
+  return "inverse Schur complement of J^T J over the board poses, scaled "
+         "by the a posteriori variance factor " +
+         std::to_string(variance_factor);
 }
 
 }  // namespace
@@ -502,10 +593,12 @@ Calibration GlobalProblem::Run() {
     const int now = RejectOutliers();
     rejected += now;
     Report("global: rejected " + std::to_string(now) + " outlier corners");
+    if (now == 0) break;
     Solve("after outlier pass " + std::to_string(pass + 1));
   }
   CollectResults(calibration);
-  if (options_.covariance) ComputeUncertainties(calibration);
+  const std::string covariance =
+      options_.covariance ? ComputeUncertainties(calibration) : "not computed";
   nlohmann::json log = solve_log_;
   calibration.solver = {
       {"library", "Ceres " CERES_VERSION_STRING},
@@ -529,6 +622,7 @@ Calibration GlobalProblem::Run() {
       {"iterations", summary_.iterations.size()},
       {"solve_seconds", summary_.total_time_in_seconds},
       {"termination", summary_.message},
+      {"covariance", covariance},
       {"log", log}};
   return calibration;
 }

@@ -50,9 +50,9 @@ struct GlobalSolverOptions {
   double outlier_sigmas = 5.0;   // reject |r| > outlier_sigmas * sigma_hat
   int outlier_passes = 1;        // solve, reject, solve again
   int max_iterations = 100;
-  double function_tolerance = 1e-10;
+  double function_tolerance = 1e-9;
   double gradient_tolerance = 1e-12;
-  double parameter_tolerance = 1e-10;
+  double parameter_tolerance = 1e-9;
   int threads = 2;
   bool covariance = true;  // per-eye standard deviations (ceres::Covariance)
   bool verbose = false;
