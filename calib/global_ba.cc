@@ -557,6 +557,9 @@ void GlobalConfig::Check() const {
   require(min_corners_per_eye >= 1, "min_corners_per_eye must be >= 1");
   require(!(estimate_shell_radius && !shell_prior),
           "estimate_shell_radius needs the shell prior");
+  require(!fix_intrinsics || init_intrinsics_from_zhang,
+          "fix_intrinsics holds Zhang's intrinsics: set "
+          "init_intrinsics_from_zhang");
 }
 
 std::string GlobalConfig::MethodName() const {

@@ -4,6 +4,7 @@ add_executable(omma
   calibrate.cc
   eval.cc
   flags.cc
+  info.cc
   main.cc
   simulate.cc
 )

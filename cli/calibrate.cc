@@ -27,8 +27,10 @@ DEFINE_bool(board_warp, true,
             "global: estimate the board's non-flatness (two sags).");
 DEFINE_bool(estimate_shell_radius, false,
             "global: estimate the shell radius with the rig.");
-DEFINE_string(init_intrinsics, "zhang",
-              "global: initial intrinsics, zhang (per eye) or nominal.");
+DEFINE_string(init_intrinsics, "nominal",
+              "global: initial intrinsics, nominal (pinhole from the "
+              "design) or zhang (per eye); the variant fixed-intrinsics "
+              "always starts from, and keeps, Zhang's.");
 DEFINE_double(position_sigma_mm, 0.2,
               "global: manufacturing spread of eye positions (shell prior).");
 DEFINE_double(axis_sigma_deg, 0.3,
@@ -121,7 +123,8 @@ int RunCalibrate(const std::vector<std::string>&) {
       throw std::invalid_argument(
           "--init_intrinsics: expected zhang or nominal");
     }
-    config.init_intrinsics_from_zhang = FLAGS_init_intrinsics == "zhang";
+    config.init_intrinsics_from_zhang =
+        FLAGS_init_intrinsics == "zhang" || config.fix_intrinsics;
     config.estimate_board_warp = FLAGS_board_warp;
     config.estimate_shell_radius = FLAGS_estimate_shell_radius;
     config.position_sigma_mm = FLAGS_position_sigma_mm;

@@ -27,6 +27,7 @@ void Progress(const std::string& message);
 Command SimulateCommand();
 Command CalibrateCommand();
 Command EvalCommand();
+Command InfoCommand();
 
 }  // namespace omma::cli
 

@@ -113,7 +113,7 @@ void Progress(const std::string& message) {
 
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
-      SimulateCommand(), CalibrateCommand(), EvalCommand()};
+      SimulateCommand(), CalibrateCommand(), EvalCommand(), InfoCommand()};
   return commands;
 }
 

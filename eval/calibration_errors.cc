@@ -52,7 +52,8 @@ void ProjectionError(const EyeIntrinsics& truth, const EyeIntrinsics& estimate,
 }
 
 EyeError EvaluateEye(const Eye& truth, const Eye& estimate,
-                     const EyeCalibration& calibration, double grid_step) {
+                     const EyeCalibration& calibration, bool has_pose,
+                     double grid_step) {
   EyeError e;
   e.id = truth.id;
   e.ring = truth.ring;
@@ -69,7 +70,34 @@ EyeError EvaluateEye(const Eye& truth, const Eye& estimate,
   e.cx_error_px = s.cx() - t.cx();
   e.cy_error_px = s.cy() - t.cy();
   e.principal_point_error_px = std::hypot(e.cx_error_px, e.cy_error_px);
+  if (has_pose) {
+    const Eigen::Vector3d delta = estimate.eye_from_rig.InverseTranslation() -
+                                  truth.eye_from_rig.InverseTranslation();
+    for (int i = 0; i < 3; ++i) e.position_delta_mm[i] = delta[i];
+    e.position_error_mm = delta.norm();
+  } else {
+    e.position_delta_mm.fill(std::numeric_limits<double>::quiet_NaN());
+    e.position_error_mm = std::numeric_limits<double>::quiet_NaN();
+  }
   return e;
+}
+
+// Eyes whose eye_from_rig the calibration did not estimate: those listed in
+// solver.rig_unreached_eyes (zhang-pairs), when present.
+std::vector<char> EyesWithoutPose(const Calibration& estimate) {
+  std::vector<char> without(estimate.eyes.size(), 0);
+  const nlohmann::json& solver = estimate.solver;
+  if (!solver.is_object() || !solver.contains("rig_unreached_eyes")) {
+    return without;
+  }
+  const nlohmann::json& unreached = solver["rig_unreached_eyes"];
+  if (!unreached.is_array()) return without;
+  for (const nlohmann::json& id : unreached) {
+    if (!id.is_number_integer()) continue;
+    const int i = id.get<int>();
+    if (1 <= i && i <= static_cast<int>(without.size())) without[i - 1] = 1;
+  }
+  return without;
 }
 
 void CheckSameLayout(const CameraUnit& truth, const Calibration& estimate) {
@@ -138,10 +166,11 @@ CalibrationErrors EvaluateCalibration(const CameraUnit& truth,
   errors.dataset = estimate.dataset;
   errors.grid_step_px = options.grid_step_px;
 
+  const std::vector<char> without_pose = EyesWithoutPose(estimate);
   for (const Eye& eye : truth.eyes()) {
-    errors.eyes.push_back(EvaluateEye(eye, estimate.unit.eye(eye.id),
-                                      estimate.eye(eye.id),
-                                      options.grid_step_px));
+    errors.eyes.push_back(
+        EvaluateEye(eye, estimate.unit.eye(eye.id), estimate.eye(eye.id),
+                    !without_pose[eye.id - 1], options.grid_step_px));
   }
 
   const ShellLayout& layout = truth.Layout();
@@ -176,7 +205,7 @@ void SummarizeRows(CalibrationErrors* errors) {
   r.pairs_total = static_cast<int>(r.pairs.size());
   r.loops_closed = static_cast<int>(r.loops.size());
 
-  std::vector<double> projection, fx, fy, principal_point;
+  std::vector<double> projection, fx, fy, principal_point, position;
   int max_ring = 0;
   for (const EyeError& e : r.eyes) max_ring = std::max(max_ring, e.ring);
   r.rings.assign(max_ring + 1, RingRms());
@@ -191,6 +220,7 @@ void SummarizeRows(CalibrationErrors* errors) {
     fx.push_back(std::abs(e.fx_relative_error));
     fy.push_back(std::abs(e.fy_relative_error));
     principal_point.push_back(e.principal_point_error_px);
+    position.push_back(e.position_error_mm);
     RingRms& ring = r.rings[e.ring];
     ++ring.eyes_calibrated;
     ring.corners += e.corners_used;
@@ -209,6 +239,7 @@ void SummarizeRows(CalibrationErrors* errors) {
   r.fx_relative_error = Summarize(fx);
   r.fy_relative_error = Summarize(fy);
   r.principal_point_error_px = Summarize(principal_point);
+  r.position_error_mm = Summarize(position);
 
   std::vector<double> rotation, translation;
   r.pairs_calibrated = 0;

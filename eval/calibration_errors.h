@@ -5,6 +5,7 @@
 #ifndef OMMA_EVAL_CALIBRATION_ERRORS_H_
 #define OMMA_EVAL_CALIBRATION_ERRORS_H_
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,14 @@ struct EyeError {
   double cx_error_px = 0.0;
   double cy_error_px = 0.0;
   double principal_point_error_px = 0.0;  // |(cx, cy)_est - (cx, cy)_true|
+  // Eye centre (eye_from_rig.InverseTranslation(), mm) estimate - truth,
+  // both in their own rig frame with no alignment: for the global method
+  // both are the shell frame; for zhang-pairs the rig is chained from the
+  // centre eye's nominal pose, so the error includes that choice of frame.
+  // NaN when the calibration has no pose for the eye (an eye the
+  // zhang-pairs spanning tree did not reach, solver.rig_unreached_eyes).
+  std::array<double, 3> position_delta_mm{};
+  double position_error_mm = 0.0;  // |position_delta_mm|
   // From the calibration itself (EyeCalibration).
   double rms_px = 0.0;
   int corners_used = 0;
@@ -104,6 +113,7 @@ struct CalibrationErrors {
   SummaryStats fx_relative_error;
   SummaryStats fy_relative_error;
   SummaryStats principal_point_error_px;
+  SummaryStats position_error_mm;  // over eyes with a pose (finite values)
   SummaryStats pair_rotation_error_deg;
   SummaryStats pair_translation_error_mm;
   SummaryStats loop_rotation_closure_deg;

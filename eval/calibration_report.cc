@@ -54,6 +54,14 @@ nlohmann::json EyeRowToJson(const EyeError& e) {
   row["cx_error_px"] = value(e.cx_error_px);
   row["cy_error_px"] = value(e.cy_error_px);
   row["principal_point_error_px"] = value(e.principal_point_error_px);
+  row["position_error_mm"] = value(e.position_error_mm);
+  if (e.calibrated && std::isfinite(e.position_error_mm)) {
+    row["position_delta_mm"] = {NumberOrNull(e.position_delta_mm[0]),
+                                NumberOrNull(e.position_delta_mm[1]),
+                                NumberOrNull(e.position_delta_mm[2])};
+  } else {
+    row["position_delta_mm"] = nullptr;
+  }
   return row;
 }
 
@@ -75,6 +83,21 @@ EyeError EyeRowFromJson(const JsonNode& node) {
   e.cy_error_px = node.Number("cy_error_px");
   e.principal_point_error_px =
       node.NumberAtLeast("principal_point_error_px", 0.0);
+  // The position error came after the first reports: absent reads as
+  // unknown (NaN), like null.
+  e.position_delta_mm.fill(std::numeric_limits<double>::quiet_NaN());
+  e.position_error_mm = std::numeric_limits<double>::quiet_NaN();
+  if (node.Has("position_error_mm")) {
+    e.position_error_mm = NumberOrNaN(node, "position_error_mm");
+    if (e.position_error_mm < 0.0) {
+      node["position_error_mm"].Fail("expected a number >= 0 or null");
+    }
+  }
+  if (node.Has("position_delta_mm") &&
+      !node["position_delta_mm"].Raw().is_null()) {
+    const std::vector<double> delta = node["position_delta_mm"].Numbers(3);
+    for (int i = 0; i < 3; ++i) e.position_delta_mm[i] = delta[i];
+  }
   return e;
 }
 
@@ -141,6 +164,8 @@ const Metric kMetrics[] = {
      Style::kScientific},
     {"eye principal point error (px)",
      &CalibrationErrors::principal_point_error_px, Style::kFixed},
+    {"eye position error (mm) [1]", &CalibrationErrors::position_error_mm,
+     Style::kFixed},
     {"pair rotation error (deg)", &CalibrationErrors::pair_rotation_error_deg,
      Style::kFixed},
     {"pair translation error (mm)",
@@ -170,6 +195,14 @@ std::string FormatValue(double x, Style style) {
   if (!std::isfinite(x)) return "-";
   return style == Style::kFixed ? Printf("%.4f", x) : Printf("%.2e", x);
 }
+
+// The footnote of the position error in every table.
+constexpr char kPositionNote[] =
+    "  [1] |centre_est - centre_true| of eye_from_rig.InverseTranslation(), "
+    "each in the\n"
+    "      calibration's own rig frame, no alignment (global: the shell "
+    "frame;\n"
+    "      zhang-pairs: chained from the centre eye's nominal pose).\n";
 
 std::string Count(int part, int whole) {
   return std::to_string(part) + " of " + std::to_string(whole);
@@ -236,7 +269,8 @@ nlohmann::json ReportToJson(const CalibrationErrors& r) {
        {{"projection_error_px", StatsToJson(r.projection_error_px)},
         {"fx_relative_error", StatsToJson(r.fx_relative_error)},
         {"fy_relative_error", StatsToJson(r.fy_relative_error)},
-        {"principal_point_error_px", StatsToJson(r.principal_point_error_px)}}},
+        {"principal_point_error_px", StatsToJson(r.principal_point_error_px)},
+        {"position_error_mm", StatsToJson(r.position_error_mm)}}},
       {"pairs",
        {{"rotation_error_deg", StatsToJson(r.pair_rotation_error_deg)},
         {"translation_error_mm", StatsToJson(r.pair_translation_error_mm)}}},
@@ -328,7 +362,8 @@ std::string FormatReportTable(const CalibrationErrors& r) {
   for (size_t k = 0; k < r.rings.size(); ++k) {
     out += Printf(" %9s", RingValue(r, static_cast<int>(k)).c_str());
   }
-  out += "\n";
+  out += "\n\n";
+  out += kPositionNote;
   return out;
 }
 
@@ -395,6 +430,8 @@ std::string FormatComparisonTable(const std::vector<CalibrationErrors>& reports,
       return RingValue(r, static_cast<int>(k));
     });
   }
+  out += "\n";
+  out += kPositionNote;
   return out;
 }
 

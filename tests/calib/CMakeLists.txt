@@ -1,4 +1,5 @@
 add_executable(omma_calib_tests
+  global_ba_test.cc
   zhang_pairs_test.cc
 )
 target_link_libraries(omma_calib_tests PRIVATE

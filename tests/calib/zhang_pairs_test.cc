@@ -6,32 +6,16 @@
 #include <cmath>
 #include <filesystem>
 
-#include "datasets-synthetic/synthetic_dataset.h"
 #include "eval/calibration_errors.h"
+#include "tests/calib/simulated_case.h"
 #include "model/file_io.h"
 
 namespace omma {
 namespace {
 
-SyntheticConfig SmallConfig() {
-  return ReadSyntheticConfig(std::string(OMMA_CONFIG_DIR) + "/small.json");
-}
-
-// A simulated dataset in memory, as ReadDataset would give it.
-struct SimulatedCase {
-  SyntheticDataset simulated;
-  Dataset dataset;
-};
-
-SimulatedCase Simulate(const SyntheticConfig& config) {
-  SimulatedCase c;
-  c.simulated = SimulateDataset(config);
-  c.dataset.folder = "(in memory)";
-  c.dataset.manifest = c.simulated.manifest;
-  c.dataset.board = c.simulated.board;
-  c.dataset.observations = c.simulated.simulated.observations;
-  return c;
-}
+using testing::Simulate;
+using testing::SimulatedCase;
+using testing::SmallConfig;
 
 ZhangPairsOptions TestOptions() {
   ZhangPairsOptions options;
@@ -70,6 +54,44 @@ TEST(ZhangPairsTest, NoiseFreeCornersGiveTheTruth) {
     EXPECT_LT(pair.translation_error_mm, kExactPairTranslationMm)
         << pair.first << "-" << pair.second;
   }
+}
+
+// Tolerances from the Monte Carlo of docs/validation.md
+// (scripts/monte-carlo-calibrate datasets-synthetic/configs/small.json
+// zhang-pairs 20): the largest per-run median and per-run maximum over 20
+// seeds, plus 10 %. The test runs the config's own seed.
+constexpr double kProjectionMedianPx = 11.0;   // MC: 10.02
+constexpr double kProjectionMaxPx = 31.0;      // MC: 28.18
+constexpr double kFxMedianRelative = 5.8e-3;   // MC: 5.24e-3
+constexpr double kFxMaxRelative = 2.4e-2;      // MC: 2.16e-2
+constexpr double kRotationMedianDeg = 0.57;    // MC: 0.515
+constexpr double kRotationMaxDeg = 1.45;       // MC: 1.31
+constexpr double kTranslationMedianMm = 13.5;  // MC: 12.3
+constexpr double kTranslationMaxMm = 60.0;     // MC: 53.9
+// The paper: inner eyes mostly below 0.25 px, outer about 0.3 px; issue 3:
+// every eye between 0.2 and 0.3 px at 0.25 px noise (MC: 0.233-0.257).
+constexpr double kMinEyeRmsPx = 0.2;
+constexpr double kMaxEyeRmsPx = 0.3;
+
+TEST(ZhangPairsTest, RecoversTheTruthWithinTheMonteCarloSpread) {
+  const SimulatedCase c = Simulate(SmallConfig());
+  const Calibration calibration =
+      CalibrateZhangPairs(c.dataset, TestOptions());
+  ASSERT_EQ(calibration.CalibratedEyeCount(), 19);
+  ASSERT_EQ(calibration.CalibratedPairCount(), 42);
+  const CalibrationErrors errors = EvaluateCalibration(c.truth(), calibration);
+  for (const EyeError& eye : errors.eyes) {
+    EXPECT_GE(eye.rms_px, kMinEyeRmsPx) << "eye " << eye.id;
+    EXPECT_LE(eye.rms_px, kMaxEyeRmsPx) << "eye " << eye.id;
+  }
+  EXPECT_LE(errors.projection_error_px.median, kProjectionMedianPx);
+  EXPECT_LE(errors.projection_error_px.max, kProjectionMaxPx);
+  EXPECT_LE(errors.fx_relative_error.median, kFxMedianRelative);
+  EXPECT_LE(errors.fx_relative_error.max, kFxMaxRelative);
+  EXPECT_LE(errors.pair_rotation_error_deg.median, kRotationMedianDeg);
+  EXPECT_LE(errors.pair_rotation_error_deg.max, kRotationMaxDeg);
+  EXPECT_LE(errors.pair_translation_error_mm.median, kTranslationMedianMm);
+  EXPECT_LE(errors.pair_translation_error_mm.max, kTranslationMaxMm);
 }
 
 TEST(ZhangPairsTest, AnEyeWithTooFewViewsIsNamed) {
