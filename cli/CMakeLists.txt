@@ -5,10 +5,12 @@ add_executable(omma
   eval.cc
   flags.cc
   info.cc
+  measure.cc
+  render_spot.cc
   main.cc
   simulate.cc
 )
 target_compile_definitions(omma PRIVATE OMMA_VERSION="${PROJECT_VERSION}")
 target_link_libraries(omma PRIVATE
-  omma_model omma_datasets_synthetic omma_calib omma_eval gflags
+  omma_model omma_datasets_synthetic omma_calib omma_eval omma_measure gflags
   omma_warnings)

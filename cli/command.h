@@ -28,6 +28,8 @@ Command SimulateCommand();
 Command CalibrateCommand();
 Command EvalCommand();
 Command InfoCommand();
+Command MeasureCommand();
+Command RenderSpotCommand();
 
 }  // namespace omma::cli
 

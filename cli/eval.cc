@@ -1,7 +1,8 @@
 // omma eval: judge results against the truth. Modes (the first positional
-// argument): calib.
+// argument): calib (one calibration), compare (several, side by side).
 #include <gflags/gflags.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -12,6 +13,7 @@
 #include "datasets-synthetic/synthetic_dataset.h"
 #include "eval/calibration_errors.h"
 #include "eval/calibration_report.h"
+#include "eval/comparison.h"
 #include "model/calibration.h"
 #include "model/camera_unit.h"
 #include "model/file_io.h"
@@ -19,12 +21,29 @@
 DEFINE_string(truth, "",
               "The true unit: a dataset's truth.json (\"omma.truth\") or an "
               "\"omma.camera_unit\" file.");
-DEFINE_string(calib, "", "Calibration file (\"omma.calibration\").");
+DEFINE_string(calib, "",
+              "Calibration file (\"omma.calibration\"); for compare, a "
+              "comma-separated list of them (more may follow as arguments).");
+DEFINE_string(labels, "",
+              "compare: comma-separated column labels, one per calibration "
+              "(default: each method, made unique with the file name).");
 
 namespace omma::cli {
 namespace {
 
-constexpr char kModes[] = "calib";
+constexpr char kModes[] = "calib, compare";
+
+// "a,b,,c" -> {"a", "b", "c"}: empty items are dropped.
+std::vector<std::string> SplitCommas(const std::string& list) {
+  std::vector<std::string> items;
+  size_t start = 0;
+  while (start <= list.size()) {
+    const size_t comma = std::min(list.find(',', start), list.size());
+    if (comma > start) items.push_back(list.substr(start, comma - start));
+    start = comma + 1;
+  }
+  return items;
+}
 
 // The unit of an "omma.truth" file or an "omma.camera_unit" file, chosen by
 // its "format" key.
@@ -53,15 +72,53 @@ int RunEvalCalib() {
   return 0;
 }
 
+// The calibration files: those of --calib (comma-separated), then the
+// positional arguments after the mode.
+int RunEvalCompare(const std::vector<std::string>& args) {
+  RequireFlag("truth", FLAGS_truth);
+  std::vector<std::string> files = SplitCommas(FLAGS_calib);
+  files.insert(files.end(), args.begin() + 1, args.end());
+  if (files.empty()) {
+    throw std::invalid_argument(
+        "expected calibration files: --calib A.json,B.json or A.json B.json "
+        "after the flags");
+  }
+  const std::vector<std::string> labels = SplitCommas(FLAGS_labels);
+  if (!FLAGS_labels.empty() && labels.size() != files.size()) {
+    throw std::invalid_argument(
+        "--labels has " + std::to_string(labels.size()) + " labels for " +
+        std::to_string(files.size()) + " calibration files");
+  }
+  const CameraUnit truth = ReadTrueUnit(FLAGS_truth);
+  std::vector<Calibration> calibrations;
+  for (const std::string& file : files) {
+    calibrations.push_back(ReadCalibration(file));
+  }
+  Comparison comparison =
+      CompareCalibrations(truth, calibrations, files, labels);
+  comparison.truth_file = FLAGS_truth;
+  for (ComparisonEntry& e : comparison.entries) {
+    e.report.truth_file = FLAGS_truth;
+  }
+  if (!FLAGS_out.empty()) WriteComparison(FLAGS_out, comparison);
+  std::fputs(FormatComparison(comparison).c_str(), stdout);
+  if (!FLAGS_out.empty()) std::printf("\ncomparison: %s\n", FLAGS_out.c_str());
+  return 0;
+}
+
 int RunEval(const std::vector<std::string>& args) {
   if (args.empty()) {
     throw std::invalid_argument(std::string("expected a mode (") + kModes +
                                 "), e.g. omma eval calib --truth FILE "
                                 "--calib FILE");
   }
+  if (args[0] == "compare") return RunEvalCompare(args);
   if (args[0] != "calib") {
     throw std::invalid_argument("unknown mode \"" + args[0] +
                                 "\"; modes: " + kModes);
+  }
+  if (!FLAGS_labels.empty()) {
+    throw std::invalid_argument("--labels applies to `omma eval compare` only");
   }
   if (args.size() > 1) {
     throw std::invalid_argument("unexpected argument \"" + args[1] +
@@ -75,9 +132,12 @@ int RunEval(const std::vector<std::string>& args) {
 Command EvalCommand() {
   Command command;
   command.name = "eval";
-  command.summary = "judge a calibration against the true unit";
+  command.summary = "judge calibrations against the true unit";
   command.usage =
-      "omma eval calib --truth FILE --calib FILE [--out report.json]\n\n"
+      "omma eval calib --truth FILE --calib FILE [--out report.json]\n"
+      "omma eval compare --truth FILE [--calib A.json,B.json,...]\n"
+      "                  [--labels a,b,...] [--out compare.json] "
+      "[A.json B.json ...]\n\n"
       "Compares a calibration (omma calibrate) with the true unit it was\n"
       "made from: per eye, the RMS pixel displacement between true and\n"
       "estimated projection over the sub-image disc and the focal length\n"
@@ -86,8 +146,19 @@ Command EvalCommand() {
       "triangle of pairs; the reprojection RMS overall and per ring.\n"
       "Prints a table of median, p95 and max; --out writes the report\n"
       "(\"omma.calibration_report\", docs/formats.md). --truth takes a\n"
-      "dataset's truth.json or an omma.camera_unit file.";
-  command.flags = {"truth", "calib", "out"};
+      "dataset's truth.json or an omma.camera_unit file. The eye position\n"
+      "error is |centre_est - centre_true| (mm) in the calibration's own\n"
+      "rig frame, not aligned to the truth: the shell frame for global,\n"
+      "the frame chained from the centre eye's nominal pose for\n"
+      "zhang-pairs.\n\n"
+      "compare judges several calibrations of the same truth (e.g. one per\n"
+      "strategy) and prints one table with a column each, the statistics\n"
+      "of eval calib. The files are given as a comma-separated --calib,\n"
+      "as arguments after the mode (for names with commas), or both\n"
+      "(--calib ones first). Columns are labelled by method, or by\n"
+      "--labels. --out writes \"omma.comparison\": per calibration its\n"
+      "label, file and the full report of eval calib.";
+  command.flags = {"truth", "calib", "labels", "out"};
   command.run = RunEval;
   command.takes_positional = true;
   return command;

@@ -32,11 +32,10 @@ int RunInfo(const std::vector<std::string>&) {
       "  qualifying exposures per eye: min %d, median %.1f\n"
       "  truth: %s\n",
       FLAGS_dataset.c_str(), m.name.c_str(),
-      static_cast<unsigned long long>(m.seed), m.eyes, m.shell.rings,
-      m.pairs, m.exposures, dataset.board.rows(), dataset.board.cols(),
+      static_cast<unsigned long long>(m.seed), m.eyes, m.shell.rings, m.pairs,
+      m.exposures, dataset.board.rows(), dataset.board.cols(),
       dataset.board.pitch_mm(), dataset.observations.size(), seconds,
-      m.min_qualifying_exposures_per_eye,
-      m.median_qualifying_exposures_per_eye,
+      m.min_qualifying_exposures_per_eye, m.median_qualifying_exposures_per_eye,
       m.truth_file.empty() ? "none" : dataset.TruthPath().c_str());
   std::printf("  observations per ring:");
   for (const auto& [ring, count] : per_ring) {

@@ -110,6 +110,7 @@ SyntheticConfig ReadSyntheticConfig(const std::string& path);
 enum class RandomStream : uint32_t {
   kUnit = 1,
   kObservations = 2,
+  kSpots = 3,
 };
 uint64_t StreamSeed(uint64_t seed, RandomStream stream);
 

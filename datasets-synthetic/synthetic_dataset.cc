@@ -70,6 +70,17 @@ SyntheticTruth ReadTruth(const std::string& path) {
   return TruthFromJson(JsonNode::Root(json, path));
 }
 
+CameraUnit ReadTrueUnit(const std::string& path) {
+  const nlohmann::json json = ReadJsonFile(path);
+  const JsonNode root = JsonNode::Root(json, path);
+  const std::string format = root.String("format");
+  if (format == "omma.truth") return TruthFromJson(root).unit;
+  if (format == "omma.camera_unit") return CameraUnitFromJson(root);
+  root["format"].Fail(
+      "expected \"omma.truth\" or \"omma.camera_unit\", got \"" + format +
+      "\"");
+}
+
 SyntheticDataset SimulateDataset(const SyntheticConfig& config,
                                  const ProgressCallback& progress) {
   SyntheticDataset d;

@@ -30,6 +30,9 @@ struct SyntheticTruth {
 nlohmann::json TruthToJson(const SyntheticTruth& truth);
 SyntheticTruth TruthFromJson(const JsonNode& node);
 SyntheticTruth ReadTruth(const std::string& path);
+// The true unit of an "omma.truth" file or of an "omma.camera_unit" file,
+// chosen by the file's "format" key.
+CameraUnit ReadTrueUnit(const std::string& path);
 
 struct SyntheticDataset {
   SyntheticConfig config;

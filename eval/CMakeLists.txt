@@ -2,6 +2,7 @@
 add_library(omma_eval
   calibration_errors.cc
   calibration_report.cc
+  comparison.cc
 )
 target_link_libraries(omma_eval
   PUBLIC omma_model omma_datasets_synthetic

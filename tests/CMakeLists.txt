@@ -9,4 +9,5 @@ get_filename_component(OMMA_SHARED_DATA_DIR
 add_subdirectory(model)
 add_subdirectory(datasets-synthetic)
 add_subdirectory(calib)
+add_subdirectory(measure)
 add_subdirectory(eval)

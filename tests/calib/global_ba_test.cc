@@ -96,8 +96,8 @@ TEST(GlobalBaTest, TheShellPriorFixesTheGauge) {
   const ShellLayout& layout = calibration.unit.Layout();
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (const Eye& eye : calibration.unit.eyes()) {
-    sum += eye.eye_from_rig.InverseTranslation() -
-           layout.Eye(eye.id).position_mm;
+    sum +=
+        eye.eye_from_rig.InverseTranslation() - layout.Eye(eye.id).position_mm;
   }
   EXPECT_LT((sum / calibration.unit.EyeCount()).norm(), kGaugeStationarityMm);
   // Full rank: every eye has finite standard deviations, its position
@@ -120,13 +120,11 @@ TEST(GlobalBaTest, ReprojectionRmsIsAtTheNoiseFloor) {
   const SimulatedCase c = Simulate(SmallConfig());
   const Calibration calibration =
       CalibrateGlobal(c.dataset, GlobalConfig{}, FastOptions());
-  const double residuals =
-      calibration.solver["corner_residuals"].get<double>();
+  const double residuals = calibration.solver["corner_residuals"].get<double>();
   const double parameters = calibration.solver["parameters"].get<double>();
   const double floor = c.simulated.config.observations.noise_px *
                        std::sqrt(1.0 - parameters / residuals);
-  EXPECT_NEAR(calibration.ReprojectionRms() / floor, 1.0,
-              kNoiseFloorTolerance);
+  EXPECT_NEAR(calibration.ReprojectionRms() / floor, 1.0, kNoiseFloorTolerance);
 }
 
 // Gross outliers (2 % of the corners, 3 to 20 px) are rejected and barely
@@ -147,8 +145,10 @@ TEST(GlobalBaTest, GrossOutliersAreRejected) {
   const int rejected = b.solver["corners_rejected"].get<int>();
   EXPECT_GE(rejected, injected * 95 / 100);
   EXPECT_LE(rejected, injected * 105 / 100 + 10);
-  const CalibrationErrors ea = EvaluateCalibration(clean.simulated.truth.unit, a);
-  const CalibrationErrors eb = EvaluateCalibration(dirty.simulated.truth.unit, b);
+  const CalibrationErrors ea =
+      EvaluateCalibration(clean.simulated.truth.unit, a);
+  const CalibrationErrors eb =
+      EvaluateCalibration(dirty.simulated.truth.unit, b);
   EXPECT_LE(Median(PairRotationErrors(eb)),
             kOutlierErrorGrowth * Median(PairRotationErrors(ea)));
   EXPECT_LE(Median(PairTranslationErrors(eb)),
@@ -165,14 +165,13 @@ TEST(GlobalBaTest, FixedIntrinsicsKeepZhangsValues) {
   EXPECT_EQ(calibration.method, "global/fixed-intrinsics");
   ZhangPairsOptions zhang;
   const ViewIndex index(c.dataset.board, c.dataset.observations, 19);
-  const EyeZhangResult eye7 =
-      CalibrateEyeZhang(index, CameraUnit::Nominal(
-                                   c.dataset.manifest.shell,
-                                   c.dataset.manifest.sensor,
-                                   NominalFocalPx(c.dataset.manifest.shell,
-                                                  c.dataset.manifest.sensor))
-                                   .eye(7),
-                        zhang);
+  const EyeZhangResult eye7 = CalibrateEyeZhang(
+      index,
+      CameraUnit::Nominal(
+          c.dataset.manifest.shell, c.dataset.manifest.sensor,
+          NominalFocalPx(c.dataset.manifest.shell, c.dataset.manifest.sensor))
+          .eye(7),
+      zhang);
   EXPECT_EQ(calibration.unit.eye(7).intrinsics.parameters(),
             eye7.intrinsics.parameters());
 }
@@ -185,8 +184,7 @@ TEST(GlobalBaTest, AnUnconvergedSolveIsAnErrorThatSaysWhy) {
     CalibrateGlobal(c.dataset, GlobalConfig{}, options);
     FAIL() << "one iteration converged";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("did not converge"),
-              std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("did not converge"), std::string::npos)
         << e.what();
   }
 }

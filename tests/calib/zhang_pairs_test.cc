@@ -7,8 +7,8 @@
 #include <filesystem>
 
 #include "eval/calibration_errors.h"
-#include "tests/calib/simulated_case.h"
 #include "model/file_io.h"
+#include "tests/calib/simulated_case.h"
 
 namespace omma {
 namespace {
@@ -75,8 +75,7 @@ constexpr double kMaxEyeRmsPx = 0.3;
 
 TEST(ZhangPairsTest, RecoversTheTruthWithinTheMonteCarloSpread) {
   const SimulatedCase c = Simulate(SmallConfig());
-  const Calibration calibration =
-      CalibrateZhangPairs(c.dataset, TestOptions());
+  const Calibration calibration = CalibrateZhangPairs(c.dataset, TestOptions());
   ASSERT_EQ(calibration.CalibratedEyeCount(), 19);
   ASSERT_EQ(calibration.CalibratedPairCount(), 42);
   const CalibrationErrors errors = EvaluateCalibration(c.truth(), calibration);

@@ -236,6 +236,50 @@ TEST_F(EvaluateCalibrationTest, ReprojectionRmsIsCornerWeightedPerRing) {
   EXPECT_NEAR(r.reprojection_rms_px, estimate_.ReprojectionRms(), 1e-12);
 }
 
+TEST_F(EvaluateCalibrationTest, PositionErrorIsTheMoveOfTheEyeCentre) {
+  EXPECT_EQ(EvaluateCalibration(truth_, estimate_).position_error_mm.count, 19);
+  EXPECT_LT(EvaluateCalibration(truth_, estimate_).position_error_mm.max,
+            kExactTolerance);
+  // Moving the eye's origin by d in the rig: eye_from_rig * (x -> x - d).
+  constexpr int kEye = 4;
+  const Eigen::Vector3d d(0.3, -0.4, 0.0);
+  Pose& eye_from_rig = estimate_.unit.mutable_eye(kEye).eye_from_rig;
+  eye_from_rig = eye_from_rig * Pose(Eigen::Matrix3d::Identity(), -d);
+  // A rotation about the centre leaves it in place.
+  Pose& other = estimate_.unit.mutable_eye(kEye + 1).eye_from_rig;
+  const Eigen::Vector3d centre = other.InverseTranslation();
+  other = Pose::FromRotationVector(Eigen::Vector3d(0, 0.01, 0),
+                                   Eigen::Vector3d::Zero()) *
+          other;
+  ASSERT_LT((other.InverseTranslation() - centre).norm(), kExactTolerance);
+
+  const CalibrationErrors r = EvaluateCalibration(truth_, estimate_);
+  const EyeError& e = r.eyes[kEye - 1];
+  EXPECT_NEAR(e.position_error_mm, 0.5, kExactTolerance);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(e.position_delta_mm[i], d[i], kExactTolerance) << i;
+  }
+  EXPECT_LT(r.eyes[kEye].position_error_mm, kExactTolerance);
+  EXPECT_EQ(r.position_error_mm.count, 19);
+  EXPECT_NEAR(r.position_error_mm.max, 0.5, kExactTolerance);
+  EXPECT_LT(r.position_error_mm.median, kExactTolerance);
+  // No intrinsic error comes from a pose.
+  EXPECT_LT(r.projection_error_px.max, kRoundTripTolerancePx);
+}
+
+TEST_F(EvaluateCalibrationTest, EyesTheRigDidNotReachHaveNoPositionError) {
+  constexpr int kUnreached = 9;
+  estimate_.solver = {{"rig_unreached_eyes", {kUnreached}}};
+  estimate_.unit.mutable_eye(kUnreached).eye_from_rig = Pose::Identity();
+  const CalibrationErrors r = EvaluateCalibration(truth_, estimate_);
+  EXPECT_TRUE(r.eyes[kUnreached - 1].calibrated);
+  EXPECT_TRUE(std::isnan(r.eyes[kUnreached - 1].position_error_mm));
+  EXPECT_EQ(r.position_error_mm.count, 18);
+  EXPECT_LT(r.position_error_mm.max, kExactTolerance);
+  // The intrinsics of such an eye are still judged.
+  EXPECT_EQ(r.projection_error_px.count, 19);
+}
+
 TEST_F(EvaluateCalibrationTest, RejectsACalibrationOfAnotherLayout) {
   ShellConfig shell = truth_.shell();
   shell.rings = 1;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -62,6 +63,11 @@ TEST(CalibrationReportTest, JsonHasTheRequiredKeys) {
            "/eyes/fx_relative_error/median",
            "/eyes/fy_relative_error/max",
            "/eyes/principal_point_error_px/p95",
+           "/eyes/position_error_mm/median",
+           "/eyes/position_error_mm/p95",
+           "/eyes/position_error_mm/max",
+           "/eye_rows/0/position_error_mm",
+           "/eye_rows/0/position_delta_mm",
            "/pairs/rotation_error_deg/median",
            "/pairs/rotation_error_deg/p95",
            "/pairs/rotation_error_deg/max",
@@ -139,6 +145,40 @@ TEST(CalibrationReportTest, WriteAndReadAFile) {
   std::filesystem::remove_all(dir, ignored);
 }
 
+TEST(CalibrationReportTest, PositionErrorsRoundTripAndMayBeAbsent) {
+  const CameraUnit truth = testing::SmallTrueUnit();
+  Calibration c = testing::PerfectCalibration(truth);
+  Pose& moved = c.unit.mutable_eye(2).eye_from_rig;
+  moved = moved * Pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, -1));
+  c.solver = {{"rig_unreached_eyes", {3}}};
+  const nlohmann::json json = ReportToJson(EvaluateCalibration(truth, c));
+  const nlohmann::json& rows = json.at("eye_rows");
+  EXPECT_NEAR(rows.at(1).at("position_error_mm").get<double>(), 1.0, 1e-9);
+  EXPECT_NEAR(rows.at(1).at("position_delta_mm").at(2).get<double>(), 1.0,
+              1e-9);
+  EXPECT_TRUE(rows.at(2).at("position_error_mm").is_null());
+  EXPECT_TRUE(rows.at(2).at("position_delta_mm").is_null());
+  EXPECT_EQ(json.at("eyes").at("position_error_mm").at("count"), 18);
+  EXPECT_NEAR(json.at("eyes").at("position_error_mm").at("max").get<double>(),
+              1.0, 1e-9);
+  const CalibrationErrors back =
+      CalibrationErrorsFromJson(JsonNode::Root(json, "report.json"));
+  EXPECT_EQ(ReportToJson(back), json);
+  EXPECT_NEAR(back.eyes[1].position_delta_mm[2], 1.0, 1e-9);
+
+  // Reports written before the position error read back without it.
+  nlohmann::json old = json;
+  for (nlohmann::json& row : old.at("eye_rows")) {
+    row.erase("position_error_mm");
+    row.erase("position_delta_mm");
+  }
+  const CalibrationErrors legacy =
+      CalibrationErrorsFromJson(JsonNode::Root(old, "old.json"));
+  EXPECT_EQ(legacy.position_error_mm.count, 0);
+  EXPECT_EQ(legacy.eyes_calibrated, 19);
+  EXPECT_TRUE(std::isnan(legacy.eyes[1].position_error_mm));
+}
+
 TEST(CalibrationReportTest, TableShowsCountsStatisticsAndRings) {
   const std::string table = FormatReportTable(MixedReport());
   EXPECT_TRUE(Contains(table, "eyes calibrated    18 of 19")) << table;
@@ -147,6 +187,8 @@ TEST(CalibrationReportTest, TableShowsCountsStatisticsAndRings) {
   EXPECT_TRUE(Contains(table, "0.5000")) << table;
   EXPECT_TRUE(Contains(table, "ring 2")) << table;
   EXPECT_TRUE(Contains(table, "truth        truth.json")) << table;
+  EXPECT_TRUE(Contains(table, "eye position error (mm)")) << table;
+  EXPECT_TRUE(Contains(table, "no alignment")) << table;
 }
 
 TEST(CalibrationReportTest, ComparisonTableHasOneColumnPerReport) {

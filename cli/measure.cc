@@ -1,0 +1,283 @@
+// omma measure: 3D points from a raw image with a laser spot, or from given
+// pixel correspondences, with any calibration.
+#include <gflags/gflags.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "cli/command.h"
+#include "cli/flags.h"
+#include "measure/measurement_unit.h"
+#include "measure/spot_centroid.h"
+#include "measure/triangulation.h"
+#include "model/calibration.h"
+#include "model/file_io.h"
+
+DECLARE_string(calib);
+DEFINE_string(image, "",
+              "Raw compound image (PNG, 8 or 16 bit) with one "
+              "laser spot.");
+DEFINE_string(correspondences, "",
+              "CSV of pixel correspondences: point,eye,x_px,y_px[,sigma_px] "
+              "in upright sub-image pixels; a point's first row is its "
+              "reference eye n2.");
+DEFINE_string(triangulation, "nview",
+              "binocular (n2 with n3), avg-binocular (the paper: n2 with n1, "
+              "n3, n4, averaged) or nview (every eye that sees the point).");
+DEFINE_double(centroid_sigma_px, 0.0,
+              "Pixel sigma for the covariance; 0 uses the spot detector's "
+              "estimate (image) or the CSV column / 0.1 px (CSV).");
+
+namespace omma::cli {
+namespace {
+
+std::string Vector(const Eigen::Vector3d& v) {
+  char text[96];
+  std::snprintf(text, sizeof(text), "(%.2f, %.2f, %.2f)", v.x(), v.y(), v.z());
+  return text;
+}
+
+void PrintPoint(const Point3D& p) {
+  const Eigen::Vector3d sigma = p.covariance.diagonal().cwiseSqrt();
+  std::printf("  %s with eyes", MethodName(p.method).c_str());
+  for (int e : p.eyes) std::printf(" %d", e);
+  std::printf("\n    rig frame      %s mm (1 sigma %s)\n",
+              Vector(p.in_rig).c_str(), Vector(sigma).c_str());
+  std::printf("    eye %d frame  %s mm, distance %.2f mm\n", p.reference_eye,
+              Vector(p.in_reference).c_str(), p.distance_mm);
+  std::printf("    residuals     ");
+  for (const ViewResidual3D& r : p.residuals) {
+    std::printf(" eye %d (%.3f, %.3f) px;", r.eye, r.residual_px.x(),
+                r.residual_px.y());
+  }
+  std::printf("\n");
+}
+
+// Views for a method from the spots: n2 first, then the unit's partners
+// with a spot, then (n-view) every other eye with a spot.
+std::vector<PointView> ViewsFromSpots(const std::vector<SubImageSpot>& spots,
+                                      const AddressedUnit& address,
+                                      TriangulationMethod method,
+                                      double sigma_override) {
+  std::map<int, const SubImageSpot*> found;
+  for (const SubImageSpot& s : spots) {
+    if (s.status == SpotStatus::kFound) found[s.eye] = &s;
+  }
+  const auto view = [&](int eye) {
+    const SubImageSpot& s = *found.at(eye);
+    const double sigma = sigma_override > 0
+                             ? sigma_override
+                             : std::max(s.sigma_px.maxCoeff(), 1e-3);
+    return PointView{eye, s.upright_px, sigma};
+  };
+  std::vector<PointView> views = {view(address.n2)};
+  std::vector<int> order = method == TriangulationMethod::kBinocular
+                               ? std::vector<int>{address.n3}
+                               : address.Partners();
+  for (int partner : order) {
+    if (found.count(partner)) views.push_back(view(partner));
+  }
+  if (method == TriangulationMethod::kNView) {
+    for (const auto& [eye, spot] : found) {
+      bool listed = false;
+      for (const PointView& v : views) listed |= v.eye == eye;
+      if (!listed) views.push_back(view(eye));
+    }
+  }
+  if (views.size() < 2) {
+    throw std::runtime_error(address.Describe() +
+                             ": the spot is found in no partner eye, so "
+                             "there is nothing to triangulate with");
+  }
+  return views;
+}
+
+int MeasureImage(const Calibration& calibration, TriangulationMethod method) {
+  const cv::Mat raw = ReadRawImage(FLAGS_image);
+  SpotDetectionOptions options;
+  const std::vector<SubImageSpot> spots =
+      FindSpots(raw, calibration.unit, options);
+  const SpotImageSummary summary = SummariseSpots(spots);
+  if (!summary.ok)
+    throw std::runtime_error(FLAGS_image + ": " + summary.message);
+  // n2: the eye whose spot lies nearest its sub-image centre (the paper
+  // samples pixels near the centres).
+  const SubImageSpot* reference = nullptr;
+  double nearest = 1e300;
+  for (const SubImageSpot& s : spots) {
+    if (s.status != SpotStatus::kFound) continue;
+    const double d =
+        (s.raw_px - calibration.unit.eye(s.eye).sub_image.centre_px).norm();
+    if (d < nearest) {
+      nearest = d;
+      reference = &s;
+    }
+  }
+  const AddressedUnit address = AddressMeasurementUnitInEye(
+      calibration.unit, reference->eye, reference->raw_px);
+  const Triangulator triangulator(calibration);
+  const Point3D point = triangulator.Triangulate(
+      method, ViewsFromSpots(spots, address, method, FLAGS_centroid_sigma_px));
+  std::printf("spot in %d eyes; %s\n", summary.found,
+              address.Describe().c_str());
+  PrintPoint(point);
+  if (!FLAGS_out.empty()) {
+    nlohmann::json spots_json = nlohmann::json::array();
+    for (const SubImageSpot& s : spots) {
+      if (s.status != SpotStatus::kFound) continue;
+      spots_json.push_back(
+          {{"eye", s.eye},
+           {"raw_px", {s.raw_px.x(), s.raw_px.y()}},
+           {"upright_px", {s.upright_px.x(), s.upright_px.y()}},
+           {"sigma_px", {s.sigma_px.x(), s.sigma_px.y()}}});
+    }
+    nlohmann::json unit = {{"n2", address.n2},
+                           {"n3", address.n3},
+                           {"others", address.others},
+                           {"reduced", address.IsReduced()}};
+    WriteJsonFile(FLAGS_out, {{"format", "omma.measurement"},
+                              {"version", 1},
+                              {"image", FLAGS_image},
+                              {"calibration", FLAGS_calib},
+                              {"unit", unit},
+                              {"spots", spots_json},
+                              {"point", Point3DToJson(point)}});
+    std::printf("written %s\n", FLAGS_out.c_str());
+  }
+  return 0;
+}
+
+// point,eye,x_px,y_px[,sigma_px]
+std::map<int, std::vector<PointView>> ReadCorrespondences(
+    const std::string& path) {
+  std::istringstream in(ReadFileToString(path));
+  std::string line;
+  std::getline(in, line);
+  if (line.rfind("point,eye,x_px,y_px", 0) != 0) {
+    throw FormatError(path +
+                      ": line 1: expected the header "
+                      "point,eye,x_px,y_px[,sigma_px]");
+  }
+  const bool has_sigma = line.find("sigma_px") != std::string::npos;
+  std::map<int, std::vector<PointView>> points;
+  int line_number = 1;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (line.empty() || line == "\r") continue;
+    std::istringstream row(line);
+    std::string field;
+    std::vector<double> values;
+    while (std::getline(row, field, ',')) {
+      double value = 0.0;
+      const auto result =
+          std::from_chars(field.data(), field.data() + field.size(), value);
+      if (result.ec != std::errc()) {
+        throw FormatError(path + ": line " + std::to_string(line_number) +
+                          ": \"" + field + "\" is not a number");
+      }
+      values.push_back(value);
+    }
+    if (values.size() != (has_sigma ? 5u : 4u)) {
+      throw FormatError(path + ": line " + std::to_string(line_number) +
+                        ": expected " + (has_sigma ? "5" : "4") + " columns");
+    }
+    PointView view{static_cast<int>(values[1]),
+                   {values[2], values[3]},
+                   has_sigma ? values[4] : 0.1};
+    if (FLAGS_centroid_sigma_px > 0) view.sigma_px = FLAGS_centroid_sigma_px;
+    points[static_cast<int>(values[0])].push_back(view);
+  }
+  return points;
+}
+
+int MeasureCorrespondences(const Calibration& calibration,
+                           TriangulationMethod method) {
+  const Triangulator triangulator(calibration);
+  std::string csv =
+      "point,method,reference_eye,eyes,x_rig_mm,y_rig_mm,z_rig_mm,"
+      "x_ref_mm,y_ref_mm,z_ref_mm,distance_mm,sigma_x_mm,sigma_y_mm,"
+      "sigma_z_mm,max_residual_px\n";
+  for (const auto& [id, views] : ReadCorrespondences(FLAGS_correspondences)) {
+    Point3D p;
+    try {
+      p = triangulator.Triangulate(method, views);
+    } catch (const std::exception& e) {
+      throw std::runtime_error("point " + std::to_string(id) + ": " + e.what());
+    }
+    std::printf("point %d\n", id);
+    PrintPoint(p);
+    std::string eyes;
+    for (int e : p.eyes) eyes += (eyes.empty() ? "" : " ") + std::to_string(e);
+    double max_residual = 0.0;
+    for (const ViewResidual3D& r : p.residuals) {
+      max_residual = std::max(max_residual, r.residual_px.norm());
+    }
+    const Eigen::Vector3d sigma = p.covariance.diagonal().cwiseSqrt();
+    char row[512];
+    std::snprintf(row, sizeof(row),
+                  "%d,%s,%d,%s,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,"
+                  "%.6f,%.6f\n",
+                  id, MethodName(method).c_str(), p.reference_eye, eyes.c_str(),
+                  p.in_rig.x(), p.in_rig.y(), p.in_rig.z(), p.in_reference.x(),
+                  p.in_reference.y(), p.in_reference.z(), p.distance_mm,
+                  sigma.x(), sigma.y(), sigma.z(), max_residual);
+    csv += row;
+  }
+  if (!FLAGS_out.empty()) {
+    WriteFileAtomically(FLAGS_out, csv);
+    std::printf("written %s\n", FLAGS_out.c_str());
+  }
+  return 0;
+}
+
+int RunMeasure(const std::vector<std::string>&) {
+  RequireFlag("calib", FLAGS_calib);
+  if (FLAGS_image.empty() == FLAGS_correspondences.empty()) {
+    throw std::invalid_argument(
+        "give exactly one of --image and --correspondences");
+  }
+  const Calibration calibration = ReadCalibration(FLAGS_calib);
+  const TriangulationMethod method =
+      ParseTriangulationMethod(FLAGS_triangulation);
+  return FLAGS_image.empty() ? MeasureCorrespondences(calibration, method)
+                             : MeasureImage(calibration, method);
+}
+
+}  // namespace
+
+Command MeasureCommand() {
+  Command command;
+  command.name = "measure";
+  command.summary =
+      "3D points from a laser-spot image or pixel correspondences";
+  command.usage =
+      "omma measure --calib C.json --image RAW.png [--triangulation nview]\n"
+      "             [--out result.json]\n"
+      "omma measure --calib C.json --correspondences IN.csv [--out OUT.csv]\n"
+      "\n"
+      "--image: finds the spot in every sub-image (background-subtracted,\n"
+      "intensity-weighted centroid), takes as n2 the eye whose spot is\n"
+      "nearest its sub-image centre, addresses the paper's measurement\n"
+      "unit (n3 nearest after the flip, n1 and n4 adjacent to both) and\n"
+      "triangulates. No spot, two spots or a saturated spot is an error.\n"
+      "--correspondences: CSV with header point,eye,x_px,y_px[,sigma_px]\n"
+      "(upright pixels); a point's first row is its reference eye. Writes\n"
+      "CSV: point,method,reference_eye,eyes,x_rig_mm,y_rig_mm,z_rig_mm,\n"
+      "x_ref_mm,y_ref_mm,z_ref_mm,distance_mm,sigma_x_mm,sigma_y_mm,\n"
+      "sigma_z_mm,max_residual_px.\n"
+      "Points are given in the rig frame and in n2's frame; the distance is\n"
+      "from n2's optical centre; sigmas are propagated from the pixel noise\n"
+      "and, for global calibrations, the calibration's standard deviations.";
+  command.flags = {
+      "calib", "image", "correspondences", "triangulation", "centroid_sigma_px",
+      "out"};
+  command.run = RunMeasure;
+  return command;
+}
+
+}  // namespace omma::cli

@@ -1,0 +1,44 @@
+// Fixtures of the measure tests: a true unit and the perfect calibration
+// that describes it.
+#ifndef OMMA_TESTS_MEASURE_MEASURE_TEST_UTIL_H_
+#define OMMA_TESTS_MEASURE_MEASURE_TEST_UTIL_H_
+
+#include <string>
+
+#include "datasets-synthetic/unit_generator.h"
+#include "model/calibration.h"
+
+namespace omma::testing {
+
+inline CameraUnit PaperDefaultTrueUnit() {
+  return GenerateTrueUnit(ReadSyntheticConfig(std::string(OMMA_CONFIG_DIR) +
+                                              "/paper-default.json"))
+      .unit;
+}
+
+// Every eye calibrated to its true values, every pair from the true rig.
+inline Calibration PerfectCalibration(const CameraUnit& truth,
+                                      const std::string& method) {
+  Calibration c;
+  c.method = method;
+  c.unit = truth;
+  for (const Eye& eye : truth.eyes()) {
+    EyeCalibration e;
+    e.id = eye.id;
+    e.calibrated = true;
+    c.eyes.push_back(e);
+  }
+  for (const auto& [a, b] : truth.Layout().AdjacentPairs()) {
+    PairCalibration p;
+    p.first = a;
+    p.second = b;
+    p.calibrated = true;
+    p.second_from_first = truth.EyeBFromEyeA(a, b);
+    c.pairs.push_back(p);
+  }
+  return c;
+}
+
+}  // namespace omma::testing
+
+#endif  // OMMA_TESTS_MEASURE_MEASURE_TEST_UTIL_H_
