@@ -3,7 +3,8 @@ add_library(omma_eval
   calibration_errors.cc
   calibration_report.cc
   comparison.cc
+  distance_experiment.cc
 )
 target_link_libraries(omma_eval
-  PUBLIC omma_model omma_datasets_synthetic
+  PUBLIC omma_model omma_datasets_synthetic omma_measure
   PRIVATE omma_warnings)

@@ -133,6 +133,28 @@ double Calibration::ReprojectionRms() const {
   return corners > 0 ? std::sqrt(sum / corners) : 0.0;
 }
 
+Calibration CalibrationFromUnit(const CameraUnit& unit,
+                                const std::string& method) {
+  Calibration c;
+  c.method = method;
+  c.unit = unit;
+  for (const Eye& eye : unit.eyes()) {
+    EyeCalibration e;
+    e.id = eye.id;
+    e.calibrated = true;
+    c.eyes.push_back(e);
+  }
+  for (const auto& [a, b] : unit.Layout().AdjacentPairs()) {
+    PairCalibration p;
+    p.first = a;
+    p.second = b;
+    p.calibrated = true;
+    p.second_from_first = unit.EyeBFromEyeA(a, b);
+    c.pairs.push_back(p);
+  }
+  return c;
+}
+
 std::vector<LoopClosure> TriangleLoopClosures(const Calibration& calibration) {
   std::vector<LoopClosure> loops;
   for (const auto& [a, b, c] : calibration.unit.Layout().Triangles()) {

@@ -83,6 +83,11 @@ struct Calibration {
   double ReprojectionRms() const;
 };
 
+// The calibration that is exactly `unit`: every eye calibrated to its
+// values, every adjacent pair from its rig; the floor of every study.
+Calibration CalibrationFromUnit(const CameraUnit& unit,
+                                const std::string& method = "truth");
+
 // Closure of a triangle of mutually adjacent eyes a < b < c through the pair
 // table: (c_from_a)^-1 * c_from_b * b_from_a, identity for a consistent rig.
 struct LoopClosure {

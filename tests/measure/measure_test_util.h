@@ -19,24 +19,7 @@ inline CameraUnit PaperDefaultTrueUnit() {
 // Every eye calibrated to its true values, every pair from the true rig.
 inline Calibration PerfectCalibration(const CameraUnit& truth,
                                       const std::string& method) {
-  Calibration c;
-  c.method = method;
-  c.unit = truth;
-  for (const Eye& eye : truth.eyes()) {
-    EyeCalibration e;
-    e.id = eye.id;
-    e.calibrated = true;
-    c.eyes.push_back(e);
-  }
-  for (const auto& [a, b] : truth.Layout().AdjacentPairs()) {
-    PairCalibration p;
-    p.first = a;
-    p.second = b;
-    p.calibrated = true;
-    p.second_from_first = truth.EyeBFromEyeA(a, b);
-    c.pairs.push_back(p);
-  }
-  return c;
+  return CalibrationFromUnit(truth, method);
 }
 
 }  // namespace omma::testing

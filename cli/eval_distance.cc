@@ -1,0 +1,94 @@
+// omma eval distance: the paper's laser experiment against the truth.
+#include <gflags/gflags.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+#include "cli/command.h"
+#include "cli/flags.h"
+#include "datasets-synthetic/synthetic_dataset.h"
+#include "eval/distance_experiment.h"
+#include "model/file_io.h"
+
+DECLARE_string(calib);
+DEFINE_string(eyes, "127,25,71",
+              "eval distance: eyes whose field is measured (the paper: "
+              "centre 127, middle 25, marginal 71).");
+DEFINE_double(first_m, 0.8, "eval distance: first distance, m.");
+DEFINE_double(last_m, 4.0, "eval distance: last distance, m.");
+DEFINE_double(step_m, 0.4, "eval distance: distance step, m.");
+DEFINE_int32(repeats, 5, "eval distance: repeats per distance (new noise).");
+DEFINE_double(offset_deg, 2.5,
+              "eval distance: the spot's angle off the eye's axis towards "
+              "n3, so that the four eyes of the unit see it whole.");
+
+namespace omma::cli {
+
+std::vector<std::string> SplitList(const std::string& list) {
+  std::vector<std::string> items;
+  size_t start = 0;
+  while (start <= list.size()) {
+    const size_t comma = std::min(list.find(',', start), list.size());
+    if (comma > start) items.push_back(list.substr(start, comma - start));
+    start = comma + 1;
+  }
+  return items;
+}
+
+int RunEvalDistance(const std::vector<std::string>& files) {
+  RequireFlag("dataset", FLAGS_dataset);
+  RequireFlag("out", FLAGS_out);
+  const std::string truth_path = FLAGS_dataset + "/truth.json";
+  const CameraUnit truth = ReadTrueUnit(truth_path);
+  std::vector<NamedCalibration> calibrations;
+  for (const std::string& file : files) {
+    Calibration c = ReadCalibration(file);
+    std::string label = c.method;
+    for (const NamedCalibration& other : calibrations) {
+      if (other.label == label) {
+        label = std::filesystem::path(file).stem().string();
+      }
+    }
+    calibrations.push_back({label, std::move(c)});
+  }
+  calibrations.push_back({"truth", CalibrationFromUnit(truth, "truth")});
+  DistanceExperimentConfig config;
+  config.eyes.clear();
+  for (const std::string& eye : SplitList(FLAGS_eyes)) {
+    config.eyes.push_back(std::stoi(eye));
+  }
+  config.first_m = FLAGS_first_m;
+  config.last_m = FLAGS_last_m;
+  config.step_m = FLAGS_step_m;
+  config.repeats = FLAGS_repeats;
+  config.offset_deg = FLAGS_offset_deg;
+  if (FLAGS_seed >= 0) config.seed = static_cast<uint64_t>(FLAGS_seed);
+  std::filesystem::create_directories(FLAGS_out);
+  const std::vector<DistanceRow> rows =
+      RunDistanceExperiment(truth, calibrations, config, Progress);
+  WriteJsonFile(FLAGS_out + "/distance.json", DistanceRowsToJson(rows, config));
+  WriteFileAtomically(FLAGS_out + "/distance.csv", DistanceRowsToCsv(rows));
+
+  std::printf("%-4s %-6s %-14s %-22s %9s %9s %9s\n", "eye", "d (m)", "method",
+              "calibration", "error %", "limit %", "pred. %");
+  for (const DistanceRow& r : rows) {
+    if (r.repeats == 0) {
+      std::printf("%-4d %-6.1f %-14s %-22s  %s\n", r.eye, r.distance_m,
+                  r.method.c_str(), r.calibration.c_str(), r.failure.c_str());
+      continue;
+    }
+    std::printf("%-4d %-6.1f %-14s %-22s %9.3f %9.3f %9.3f\n", r.eye,
+                r.distance_m, r.method.c_str(), r.calibration.c_str(),
+                r.mean_error_pct, r.limit_error_pct, r.predicted_error_pct);
+  }
+  std::printf(
+      "limit error: 3 sigma of the %d repeats; predicted: 1 sigma "
+      "from the propagated covariance\nwritten %s/distance.json and "
+      "distance.csv\n",
+      config.repeats, FLAGS_out.c_str());
+  return 0;
+}
+
+}  // namespace omma::cli

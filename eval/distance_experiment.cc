@@ -1,0 +1,259 @@
+#include "eval/distance_experiment.h"
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <stdexcept>
+
+#include "measure/measurement_unit.h"
+
+namespace omma {
+namespace {
+
+const TriangulationMethod kMethods[] = {TriangulationMethod::kBinocular,
+                                        TriangulationMethod::kAveragedBinocular,
+                                        TriangulationMethod::kNView};
+
+// The views of one method from the found spots: n2 first, then the unit's
+// partners (n3 only for a binocular), then for n-view every other eye.
+std::vector<PointView> Views(const std::vector<SubImageSpot>& spots,
+                             const AddressedUnit& address,
+                             TriangulationMethod method) {
+  std::map<int, const SubImageSpot*> found;
+  for (const SubImageSpot& s : spots) {
+    if (s.status == SpotStatus::kFound) found[s.eye] = &s;
+  }
+  const auto view = [&](int eye) {
+    const SubImageSpot& s = *found.at(eye);
+    return PointView{eye, s.upright_px, std::max(s.sigma_px.maxCoeff(), 1e-3)};
+  };
+  std::vector<PointView> views = {view(address.n2)};
+  const std::vector<int> partners = method == TriangulationMethod::kBinocular
+                                        ? std::vector<int>{address.n3}
+                                        : address.Partners();
+  for (int partner : partners) {
+    if (found.count(partner)) views.push_back(view(partner));
+  }
+  if (method == TriangulationMethod::kNView) {
+    for (const auto& [eye, spot] : found) {
+      bool listed = false;
+      for (const PointView& v : views) listed |= v.eye == eye;
+      if (!listed) views.push_back(view(eye));
+    }
+  }
+  return views;
+}
+
+double Mean(const std::vector<double>& v) {
+  double sum = 0.0;
+  for (double x : v) sum += x;
+  return v.empty() ? 0.0 : sum / v.size();
+}
+
+double StandardDeviation(const std::vector<double>& v) {
+  if (v.size() < 2) return 0.0;
+  const double m = Mean(v);
+  double sum = 0.0;
+  for (double x : v) sum += (x - m) * (x - m);
+  return std::sqrt(sum / (v.size() - 1));
+}
+
+// The neighbour the spot is offset towards (see the header).
+int TargetNeighbour(const CameraUnit& unit, int eye) {
+  const ShellLayout& layout = unit.Layout();
+  int best = 0;
+  for (int n : layout.Eye(eye).neighbours) {
+    const bool complete = layout.UnitFor(eye, n).IsComplete();
+    const bool best_complete =
+        best != 0 && layout.UnitFor(eye, best).IsComplete();
+    if (best == 0 || (complete && !best_complete) ||
+        (complete == best_complete && n < best)) {
+      best = n;
+    }
+  }
+  return best;
+}
+
+// Unit direction offset_rad from eye's axis towards the target's axis.
+Eigen::Vector3d SpotDirection(const CameraUnit& unit, int eye, int target,
+                              double offset_rad) {
+  const Eigen::Vector3d a = unit.eye(eye).eye_from_rig.Inverse().rotation() *
+                            Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d b = unit.eye(target).eye_from_rig.Inverse().rotation() *
+                            Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d axis = a.cross(b).normalized();
+  return Eigen::AngleAxisd(offset_rad, axis) * a;
+}
+
+}  // namespace
+
+void DistanceExperimentConfig::Check() const {
+  if (eyes.empty()) throw std::invalid_argument("eyes: expected at least one");
+  if (!(first_m > 0) || !(last_m >= first_m) || !(step_m > 0)) {
+    throw std::invalid_argument(
+        "distances: expected 0 < first <= last, step > 0");
+  }
+  if (repeats < 1) throw std::invalid_argument("repeats: expected >= 1");
+  if (offset_deg < 0 || offset_deg > 7) {
+    throw std::invalid_argument("offset_deg: expected 0 to 7 degrees");
+  }
+}
+
+std::vector<DistanceRow> RunDistanceExperiment(
+    const CameraUnit& truth, const std::vector<NamedCalibration>& calibrations,
+    const DistanceExperimentConfig& config, const DistanceProgress& progress) {
+  config.Check();
+  for (int eye : config.eyes) truth.eye(eye);  // throws for an unknown eye
+  std::vector<Triangulator> triangulators;
+  for (const NamedCalibration& c : calibrations) {
+    triangulators.emplace_back(c.calibration);
+  }
+  std::vector<DistanceRow> rows;
+  const int steps =
+      static_cast<int>(
+          std::floor((config.last_m - config.first_m) / config.step_m + 1e-9)) +
+      1;
+  for (int eye : config.eyes) {
+    const Eigen::Vector3d centre =
+        truth.eye(eye).eye_from_rig.InverseTranslation();
+    const Eigen::Vector3d direction = SpotDirection(
+        truth, eye, TargetNeighbour(truth, eye), DegToRad(config.offset_deg));
+    for (int step = 0; step < steps; ++step) {
+      const double distance_m = config.first_m + step * config.step_m;
+      const double distance_mm = 1000.0 * distance_m;
+      const Eigen::Vector3d point = centre + distance_mm * direction;
+      // rows_here[calibration][method]
+      std::vector<std::vector<DistanceRow>> here(calibrations.size(),
+                                                 std::vector<DistanceRow>(3));
+      for (size_t c = 0; c < calibrations.size(); ++c) {
+        for (int m = 0; m < 3; ++m) {
+          DistanceRow& row = here[c][m];
+          row.eye = eye;
+          row.distance_m = distance_m;
+          row.method = MethodName(kMethods[m]);
+          row.calibration = calibrations[c].label;
+        }
+      }
+      std::vector<std::vector<std::vector<double>>> signed_errors(
+          calibrations.size(), std::vector<std::vector<double>>(3));
+      for (int repeat = 0; repeat < config.repeats; ++repeat) {
+        const uint64_t seed = config.seed + 1000003ull * eye + 1009ull * step +
+                              static_cast<uint64_t>(repeat);
+        const RenderedSpot spot =
+            RenderSpots(truth, {point}, config.render, seed);
+        const std::vector<SubImageSpot> spots =
+            FindSpots(spot.raw, truth, config.detection);
+        const SpotImageSummary summary = SummariseSpots(spots);
+        const SubImageSpot* reference = nullptr;
+        for (const SubImageSpot& s : spots) {
+          if (s.eye == eye && s.status == SpotStatus::kFound) reference = &s;
+        }
+        std::string failure =
+            !summary.ok ? summary.message
+            : reference == nullptr
+                ? "the spot is not found in eye " + std::to_string(eye)
+                : "";
+        for (size_t c = 0; c < calibrations.size(); ++c) {
+          for (int m = 0; m < 3; ++m) {
+            DistanceRow& row = here[c][m];
+            if (!failure.empty()) {
+              row.failure = failure;
+              continue;
+            }
+            try {
+              const AddressedUnit address = AddressMeasurementUnitInEye(
+                  calibrations[c].calibration.unit, eye, reference->raw_px);
+              const std::vector<PointView> views =
+                  Views(spots, address, kMethods[m]);
+              const Point3D p =
+                  repeat == 0 ? triangulators[c].Triangulate(kMethods[m], views)
+                              : triangulators[c].Estimate(kMethods[m], views);
+              const double relative = p.distance_mm / distance_mm - 1.0;
+              signed_errors[c][m].push_back(100.0 * relative);
+              row.errors_pct.push_back(100.0 * std::abs(relative));
+              if (repeat == 0) {
+                // sigma of d = |P - c| along the line of sight.
+                const Eigen::Vector3d centre =
+                    calibrations[c]
+                        .calibration.unit.eye(eye)
+                        .eye_from_rig.InverseTranslation();
+                const Eigen::Vector3d u = (p.in_rig - centre).normalized();
+                row.predicted_error_pct =
+                    100.0 * std::sqrt(u.dot(p.covariance * u)) / distance_mm;
+              }
+            } catch (const std::exception& e) {
+              row.failure = e.what();
+            }
+          }
+        }
+      }
+      for (size_t c = 0; c < calibrations.size(); ++c) {
+        for (int m = 0; m < 3; ++m) {
+          DistanceRow& row = here[c][m];
+          row.repeats = static_cast<int>(row.errors_pct.size());
+          row.mean_error_pct = Mean(row.errors_pct);
+          row.mean_signed_error_pct = Mean(signed_errors[c][m]);
+          row.limit_error_pct = 3.0 * StandardDeviation(signed_errors[c][m]);
+          if (row.repeats > 0) row.failure.clear();
+          rows.push_back(row);
+        }
+      }
+      if (progress) {
+        char text[96];
+        std::snprintf(text, sizeof(text), "distance: eye %d at %.1f m done",
+                      eye, distance_m);
+        progress(text);
+      }
+    }
+  }
+  return rows;
+}
+
+nlohmann::json DistanceRowsToJson(const std::vector<DistanceRow>& rows,
+                                  const DistanceExperimentConfig& config) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const DistanceRow& r : rows) {
+    nlohmann::json row = {{"eye", r.eye},
+                          {"distance_m", r.distance_m},
+                          {"method", r.method},
+                          {"calibration", r.calibration},
+                          {"repeats", r.repeats},
+                          {"mean_error_pct", r.mean_error_pct},
+                          {"limit_error_pct", r.limit_error_pct},
+                          {"predicted_error_pct", r.predicted_error_pct},
+                          {"mean_signed_error_pct", r.mean_signed_error_pct},
+                          {"errors_pct", r.errors_pct}};
+    if (!r.failure.empty()) row["failure"] = r.failure;
+    list.push_back(row);
+  }
+  return {
+      {"format", "omma.distance_experiment"},
+      {"version", 1},
+      {"eyes", config.eyes},
+      {"distances_m", {config.first_m, config.last_m, config.step_m}},
+      {"repeats", config.repeats},
+      {"offset_deg", config.offset_deg},
+      {"seed", config.seed},
+      {"limit_error", "3 sigma of the signed relative error over the repeats"},
+      {"predicted_error",
+       "100 sigma_d / d, first-order from centroid and calibration sigmas"},
+      {"render", SpotRenderConfigToJson(config.render)},
+      {"rows", list}};
+}
+
+std::string DistanceRowsToCsv(const std::vector<DistanceRow>& rows) {
+  std::string csv =
+      "eye,distance_m,method,calibration,repeats,mean_error_pct,"
+      "limit_error_pct,predicted_error_pct,mean_signed_error_pct\n";
+  char line[256];
+  for (const DistanceRow& r : rows) {
+    std::snprintf(line, sizeof(line), "%d,%.2f,%s,%s,%d,%.6f,%.6f,%.6f,%.6f\n",
+                  r.eye, r.distance_m, r.method.c_str(), r.calibration.c_str(),
+                  r.repeats, r.mean_error_pct, r.limit_error_pct,
+                  r.predicted_error_pct, r.mean_signed_error_pct);
+    csv += line;
+  }
+  return csv;
+}
+
+}  // namespace omma

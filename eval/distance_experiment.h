@@ -1,0 +1,85 @@
+// The paper's laser experiment (section 3.2) on a unit with known truth: a
+// spot near an eye's optical axis at distances 0.8 .. 4.0 m, rendered through
+// the true unit, found by the spot detector (no shortcut from the truth),
+// addressed to its measurement unit and triangulated by every method with
+// every calibration, and with the true calibration (the floor).
+//
+// Per (eye, distance, method, calibration), over the repeats (new noise
+// each):
+//   p = | d_measured / d_true - 1 | * 100 %   (paper eq. 7; d_measured =
+//       |P| in n2's frame, d_true the spot's distance from the eye's
+//       optical centre, l0 - l1 in the paper)
+//   mean_error_pct   the mean of p over the repeats;
+//   limit_error_pct  3 sigma of the signed relative error over the repeats
+//                    (the paper's "limit error");
+//   predicted_error_pct  100 sigma_d / d from the covariance propagated
+//                    from the centroid sigmas and, where the calibration
+//                    has them, its standard deviations (first repeat).
+#ifndef OMMA_EVAL_DISTANCE_EXPERIMENT_H_
+#define OMMA_EVAL_DISTANCE_EXPERIMENT_H_
+
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "datasets-synthetic/spot_renderer.h"
+#include "measure/spot_centroid.h"
+#include "measure/triangulation.h"
+#include "model/calibration.h"
+
+namespace omma {
+
+// Where the spot is: offset_deg off the eye's optical axis towards the
+// neighbour n3 that gives the eye a complete measurement unit (lowest id
+// among those). With a 14 degree field and a 7 degree pitch, a spot exactly
+// on the axis would sit on the edges of the neighbours' sub-image discs
+// (cut, biased, or missed); 2.5 degrees puts it 4.5 degrees from n3's axis
+// and about 6.1 degrees from n1's and n4's, inside all four discs.
+struct DistanceExperimentConfig {
+  std::vector<int> eyes = {127, 25, 71};  // centre, middle, marginal
+  double offset_deg = 2.5;
+  double first_m = 0.8;
+  double last_m = 4.0;
+  double step_m = 0.4;
+  int repeats = 5;
+  uint64_t seed = 1;
+  SpotRenderConfig render;
+  SpotDetectionOptions detection;
+  void Check() const;
+};
+
+struct NamedCalibration {
+  std::string label;  // e.g. "zhang-pairs", "global", "truth"
+  Calibration calibration;
+};
+
+struct DistanceRow {
+  int eye = 0;
+  double distance_m = 0.0;
+  std::string method;
+  std::string calibration;
+  int repeats = 0;  // repeats that gave a point
+  double mean_error_pct = 0.0;
+  double limit_error_pct = 0.0;
+  double predicted_error_pct = 0.0;
+  double mean_signed_error_pct = 0.0;
+  std::vector<double> errors_pct;  // p of every repeat
+  std::string failure;             // when no repeat gave a point
+};
+
+using DistanceProgress = std::function<void(const std::string&)>;
+
+// `truth` renders the spots; `calibrations` measure them.
+std::vector<DistanceRow> RunDistanceExperiment(
+    const CameraUnit& truth, const std::vector<NamedCalibration>& calibrations,
+    const DistanceExperimentConfig& config,
+    const DistanceProgress& progress = nullptr);
+
+nlohmann::json DistanceRowsToJson(const std::vector<DistanceRow>& rows,
+                                  const DistanceExperimentConfig& config);
+std::string DistanceRowsToCsv(const std::vector<DistanceRow>& rows);
+
+}  // namespace omma
+
+#endif  // OMMA_EVAL_DISTANCE_EXPERIMENT_H_
