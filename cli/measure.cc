@@ -14,6 +14,7 @@
 #include "cli/flags.h"
 #include "measure/measurement_unit.h"
 #include "measure/spot_centroid.h"
+#include "measure/spot_views.h"
 #include "measure/triangulation.h"
 #include "model/calibration.h"
 #include "model/file_io.h"
@@ -58,45 +59,6 @@ void PrintPoint(const Point3D& p) {
   std::printf("\n");
 }
 
-// Views for a method from the spots: n2 first, then the unit's partners
-// with a spot, then (n-view) every other eye with a spot.
-std::vector<PointView> ViewsFromSpots(const std::vector<SubImageSpot>& spots,
-                                      const AddressedUnit& address,
-                                      TriangulationMethod method,
-                                      double sigma_override) {
-  std::map<int, const SubImageSpot*> found;
-  for (const SubImageSpot& s : spots) {
-    if (s.status == SpotStatus::kFound) found[s.eye] = &s;
-  }
-  const auto view = [&](int eye) {
-    const SubImageSpot& s = *found.at(eye);
-    const double sigma = sigma_override > 0
-                             ? sigma_override
-                             : std::max(s.sigma_px.maxCoeff(), 1e-3);
-    return PointView{eye, s.upright_px, sigma};
-  };
-  std::vector<PointView> views = {view(address.n2)};
-  std::vector<int> order = method == TriangulationMethod::kBinocular
-                               ? std::vector<int>{address.n3}
-                               : address.Partners();
-  for (int partner : order) {
-    if (found.count(partner)) views.push_back(view(partner));
-  }
-  if (method == TriangulationMethod::kNView) {
-    for (const auto& [eye, spot] : found) {
-      bool listed = false;
-      for (const PointView& v : views) listed |= v.eye == eye;
-      if (!listed) views.push_back(view(eye));
-    }
-  }
-  if (views.size() < 2) {
-    throw std::runtime_error(address.Describe() +
-                             ": the spot is found in no partner eye, so "
-                             "there is nothing to triangulate with");
-  }
-  return views;
-}
-
 int MeasureImage(const Calibration& calibration, TriangulationMethod method) {
   const cv::Mat raw = ReadRawImage(FLAGS_image);
   SpotDetectionOptions options;
@@ -105,24 +67,12 @@ int MeasureImage(const Calibration& calibration, TriangulationMethod method) {
   const SpotImageSummary summary = SummariseSpots(spots);
   if (!summary.ok)
     throw std::runtime_error(FLAGS_image + ": " + summary.message);
-  // n2: the eye whose spot lies nearest its sub-image centre (the paper
-  // samples pixels near the centres).
-  const SubImageSpot* reference = nullptr;
-  double nearest = 1e300;
-  for (const SubImageSpot& s : spots) {
-    if (s.status != SpotStatus::kFound) continue;
-    const double d =
-        (s.raw_px - calibration.unit.eye(s.eye).sub_image.centre_px).norm();
-    if (d < nearest) {
-      nearest = d;
-      reference = &s;
-    }
-  }
+  const SubImageSpot* reference = ReferenceSpot(spots, calibration.unit);
   const AddressedUnit address = AddressMeasurementUnitInEye(
       calibration.unit, reference->eye, reference->raw_px);
   const Triangulator triangulator(calibration);
   const Point3D point = triangulator.Triangulate(
-      method, ViewsFromSpots(spots, address, method, FLAGS_centroid_sigma_px));
+      method, ViewsForMethod(spots, address, method, FLAGS_centroid_sigma_px));
   std::printf("spot in %d eyes; %s\n", summary.found,
               address.Describe().c_str());
   PrintPoint(point);

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "measure/measurement_unit.h"
+#include "measure/spot_views.h"
 
 namespace omma {
 namespace {
@@ -13,36 +14,6 @@ namespace {
 const TriangulationMethod kMethods[] = {TriangulationMethod::kBinocular,
                                         TriangulationMethod::kAveragedBinocular,
                                         TriangulationMethod::kNView};
-
-// The views of one method from the found spots: n2 first, then the unit's
-// partners (n3 only for a binocular), then for n-view every other eye.
-std::vector<PointView> Views(const std::vector<SubImageSpot>& spots,
-                             const AddressedUnit& address,
-                             TriangulationMethod method) {
-  std::map<int, const SubImageSpot*> found;
-  for (const SubImageSpot& s : spots) {
-    if (s.status == SpotStatus::kFound) found[s.eye] = &s;
-  }
-  const auto view = [&](int eye) {
-    const SubImageSpot& s = *found.at(eye);
-    return PointView{eye, s.upright_px, std::max(s.sigma_px.maxCoeff(), 1e-3)};
-  };
-  std::vector<PointView> views = {view(address.n2)};
-  const std::vector<int> partners = method == TriangulationMethod::kBinocular
-                                        ? std::vector<int>{address.n3}
-                                        : address.Partners();
-  for (int partner : partners) {
-    if (found.count(partner)) views.push_back(view(partner));
-  }
-  if (method == TriangulationMethod::kNView) {
-    for (const auto& [eye, spot] : found) {
-      bool listed = false;
-      for (const PointView& v : views) listed |= v.eye == eye;
-      if (!listed) views.push_back(view(eye));
-    }
-  }
-  return views;
-}
 
 double Mean(const std::vector<double>& v) {
   double sum = 0.0;
@@ -164,7 +135,7 @@ std::vector<DistanceRow> RunDistanceExperiment(
               const AddressedUnit address = AddressMeasurementUnitInEye(
                   calibrations[c].calibration.unit, eye, reference->raw_px);
               const std::vector<PointView> views =
-                  Views(spots, address, kMethods[m]);
+                  ViewsForMethod(spots, address, kMethods[m]);
               const Point3D p =
                   repeat == 0 ? triangulators[c].Triangulate(kMethods[m], views)
                               : triangulators[c].Estimate(kMethods[m], views);

@@ -3,6 +3,7 @@
 add_library(omma_measure
   measurement_unit.cc
   spot_centroid.cc
+  spot_views.cc
   triangulation.cc
 )
 target_link_libraries(omma_measure
