@@ -507,34 +507,55 @@ std::string GlobalProblem::ComputeUncertainties(Calibration& calibration) {
   for (int id = 1; id <= layout_.EyeCount(); ++id) {
     if (!eye_observed_[id - 1]) continue;
     const EyeParameters& eye = eyes_[id - 1];
-    EyeUncertainty u;
+    // Tangent coordinates [intrinsics (9), delta (3), t (3)] of this eye's
+    // free blocks, mapped to [intrinsics, rig-frame rotation, centre].
+    // ceres::QuaternionManifold's delta turns eye_from_rig into
+    // exp(2 delta) * R (rotation vector 2 delta in the eye frame), so
+    // rig_from_eye becomes exp(w) * R^T with w = -R^T (2 delta), the
+    // rig-frame rotation of EyeUncertainty; with t fixed the centre
+    // c = -R^T t moves by -R^T [t]x (2 delta), and by -R^T dt for dt.
+    int index[kEyeParameterCount];
+    for (int k = 0; k < kEyeParameterCount; ++k) index[k] = -1;
     if (eye_column[id - 1] >= 0) {
-      const int c = eye_column[id - 1] - board_columns;
-      for (int i = 0; i < 9; ++i) {
-        u.intrinsics[i] = std::sqrt(variance_factor * covariance(c + i, c + i));
-      }
+      for (int k = 0; k < 9; ++k)
+        index[k] = eye_column[id - 1] - board_columns + k;
     }
     if (eye_pose_column[id - 1] >= 0) {
-      // Tangent delta of ceres::QuaternionManifold: eye_from_rig becomes
-      // exp(2 delta) * R (rotation vector 2 delta in the eye frame), and
-      // the centre c = -R^T t moves by -R^T [t]x (2 delta) - R^T dt to first
-      // order; the rig-frame rotation vector is R^T (2 delta).
-      const int c = eye_pose_column[id - 1] - board_columns;
-      const Eigen::Matrix<double, 6, 6> joint = covariance.block<6, 6>(c, c);
-      const Eigen::Matrix3d r = eye.EyeFromRig().RotationMatrix();
-      const Eigen::Vector3d t(eye.t[0], eye.t[1], eye.t[2]);
-      Eigen::Matrix3d cross_t;
-      cross_t << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
-      Eigen::Matrix<double, 6, 6> j = Eigen::Matrix<double, 6, 6>::Zero();
-      j.block<3, 3>(0, 0) = 2.0 * r.transpose();
-      j.block<3, 3>(3, 0) = -2.0 * r.transpose() * cross_t;
-      j.block<3, 3>(3, 3) = -r.transpose();
-      const Eigen::Matrix<double, 6, 6> propagated =
-          variance_factor * j * joint * j.transpose();
-      for (int i = 0; i < 3; ++i) {
-        u.rotation_rad[i] = std::sqrt(propagated(i, i));
-        u.position_mm[i] = std::sqrt(propagated(3 + i, 3 + i));
+      for (int k = 0; k < 6; ++k) {
+        index[9 + k] = eye_pose_column[id - 1] - board_columns + k;
       }
+    }
+    Eigen::Matrix<double, 15, 15> tangent =
+        Eigen::Matrix<double, 15, 15>::Zero();
+    for (int i = 0; i < kEyeParameterCount; ++i) {
+      for (int j = 0; j < kEyeParameterCount; ++j) {
+        if (index[i] >= 0 && index[j] >= 0) {
+          tangent(i, j) = covariance(index[i], index[j]);
+        }
+      }
+    }
+    const Eigen::Matrix3d r = eye.EyeFromRig().RotationMatrix();
+    const Eigen::Vector3d t(eye.t[0], eye.t[1], eye.t[2]);
+    Eigen::Matrix3d cross_t;
+    cross_t << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+    Eigen::Matrix<double, 15, 15> j = Eigen::Matrix<double, 15, 15>::Zero();
+    j.block<9, 9>(0, 0).setIdentity();
+    j.block<3, 3>(9, 9) = -2.0 * r.transpose();
+    j.block<3, 3>(12, 9) = -2.0 * r.transpose() * cross_t;
+    j.block<3, 3>(12, 12) = -r.transpose();
+    const Eigen::Matrix<double, 15, 15> joint =
+        variance_factor * j * tangent * j.transpose();
+    EyeUncertainty u;
+    u.covariance.resize(kEyeParameterCount * kEyeParameterCount);
+    for (int i = 0; i < kEyeParameterCount; ++i) {
+      for (int k = 0; k < kEyeParameterCount; ++k) {
+        u.covariance[i * kEyeParameterCount + k] = joint(i, k);
+      }
+    }
+    for (int i = 0; i < 9; ++i) u.intrinsics[i] = std::sqrt(joint(i, i));
+    for (int i = 0; i < 3; ++i) {
+      u.rotation_rad[i] = std::sqrt(joint(9 + i, 9 + i));
+      u.position_mm[i] = std::sqrt(joint(12 + i, 12 + i));
     }
     calibration.eyes[id - 1].uncertainty = u;
   }

@@ -3,6 +3,7 @@
 add_executable(omma
   calibrate.cc
   eval.cc
+  eval_distance.cc
   flags.cc
   info.cc
   measure.cc

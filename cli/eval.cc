@@ -1,5 +1,6 @@
 // omma eval: judge results against the truth. Modes (the first positional
-// argument): calib (one calibration), compare (several, side by side).
+// argument): calib (one calibration), compare (several, side by side),
+// distance (the paper's laser experiment, cli/eval_distance.cc).
 #include <gflags/gflags.h>
 
 #include <algorithm>
@@ -18,12 +19,6 @@
 #include "model/camera_unit.h"
 #include "model/file_io.h"
 
-DEFINE_string(truth, "",
-              "The true unit: a dataset's truth.json (\"omma.truth\") or an "
-              "\"omma.camera_unit\" file.");
-DEFINE_string(calib, "",
-              "Calibration file (\"omma.calibration\"); for compare, a "
-              "comma-separated list of them (more may follow as arguments).");
 DEFINE_string(labels, "",
               "compare: comma-separated column labels, one per calibration "
               "(default: each method, made unique with the file name).");
@@ -31,32 +26,7 @@ DEFINE_string(labels, "",
 namespace omma::cli {
 namespace {
 
-constexpr char kModes[] = "calib, compare";
-
-// "a,b,,c" -> {"a", "b", "c"}: empty items are dropped.
-std::vector<std::string> SplitCommas(const std::string& list) {
-  std::vector<std::string> items;
-  size_t start = 0;
-  while (start <= list.size()) {
-    const size_t comma = std::min(list.find(',', start), list.size());
-    if (comma > start) items.push_back(list.substr(start, comma - start));
-    start = comma + 1;
-  }
-  return items;
-}
-
-// The unit of an "omma.truth" file or an "omma.camera_unit" file, chosen by
-// its "format" key.
-CameraUnit ReadTrueUnit(const std::string& path) {
-  const nlohmann::json json = ReadJsonFile(path);
-  const JsonNode root = JsonNode::Root(json, path);
-  const std::string format = root.String("format");
-  if (format == "omma.truth") return TruthFromJson(root).unit;
-  if (format == "omma.camera_unit") return CameraUnitFromJson(root);
-  root["format"].Fail(
-      "expected \"omma.truth\" or \"omma.camera_unit\", got \"" + format +
-      "\"");
-}
+constexpr char kModes[] = "calib, compare, distance";
 
 int RunEvalCalib() {
   RequireFlag("truth", FLAGS_truth);
@@ -113,6 +83,11 @@ int RunEval(const std::vector<std::string>& args) {
                                 "--calib FILE");
   }
   if (args[0] == "compare") return RunEvalCompare(args);
+  if (args[0] == "distance") {
+    std::vector<std::string> files = SplitCommas(FLAGS_calib);
+    files.insert(files.end(), args.begin() + 1, args.end());
+    return RunEvalDistance(files);
+  }
   if (args[0] != "calib") {
     throw std::invalid_argument("unknown mode \"" + args[0] +
                                 "\"; modes: " + kModes);
@@ -157,8 +132,22 @@ Command EvalCommand() {
       "as arguments after the mode (for names with commas), or both\n"
       "(--calib ones first). Columns are labelled by method, or by\n"
       "--labels. --out writes \"omma.comparison\": per calibration its\n"
-      "label, file and the full report of eval calib.";
-  command.flags = {"truth", "calib", "labels", "out"};
+      "label, file and the full report of eval calib.\n\n"
+      "omma eval distance --dataset D --calib A.json,B.json --out DIR\n"
+      "    [--eyes 127,25,71] [--first_m 0.8] [--last_m 4.0] [--step_m 0.4]\n"
+      "    [--repeats 5] [--offset_deg 2.5] [--seed N]\n"
+      "The paper's laser experiment on D's true unit: per eye and distance\n"
+      "a spot rendered near the eye's axis (--offset_deg towards n3, so\n"
+      "all four eyes of its unit see it whole), found by the spot detector,\n"
+      "addressed and triangulated by binocular, averaged binocular and\n"
+      "n-view with each calibration and with the true one (the floor).\n"
+      "Writes DIR/distance.json and distance.csv: per (eye, distance,\n"
+      "method, calibration) the paper's error p averaged over the repeats,\n"
+      "the limit error (3 sigma of the repeats) and the error predicted by\n"
+      "the propagated covariance.";
+  command.flags = {"truth",   "calib",   "labels",     "out",
+                   "dataset", "eyes",    "first_m",    "last_m",
+                   "step_m",  "repeats", "offset_deg", "seed"};
   command.run = RunEval;
   command.takes_positional = true;
   return command;

@@ -12,7 +12,6 @@
 #include "eval/distance_experiment.h"
 #include "model/file_io.h"
 
-DECLARE_string(calib);
 DEFINE_string(eyes, "127,25,71",
               "eval distance: eyes whose field is measured (the paper: "
               "centre 127, middle 25, marginal 71).");
@@ -25,17 +24,6 @@ DEFINE_double(offset_deg, 2.5,
               "n3, so that the four eyes of the unit see it whole.");
 
 namespace omma::cli {
-
-std::vector<std::string> SplitList(const std::string& list) {
-  std::vector<std::string> items;
-  size_t start = 0;
-  while (start <= list.size()) {
-    const size_t comma = std::min(list.find(',', start), list.size());
-    if (comma > start) items.push_back(list.substr(start, comma - start));
-    start = comma + 1;
-  }
-  return items;
-}
 
 int RunEvalDistance(const std::vector<std::string>& files) {
   RequireFlag("dataset", FLAGS_dataset);
@@ -56,7 +44,7 @@ int RunEvalDistance(const std::vector<std::string>& files) {
   calibrations.push_back({"truth", CalibrationFromUnit(truth, "truth")});
   DistanceExperimentConfig config;
   config.eyes.clear();
-  for (const std::string& eye : SplitList(FLAGS_eyes)) {
+  for (const std::string& eye : SplitCommas(FLAGS_eyes)) {
     config.eyes.push_back(std::stoi(eye));
   }
   config.first_m = FLAGS_first_m;
@@ -71,17 +59,19 @@ int RunEvalDistance(const std::vector<std::string>& files) {
   WriteJsonFile(FLAGS_out + "/distance.json", DistanceRowsToJson(rows, config));
   WriteFileAtomically(FLAGS_out + "/distance.csv", DistanceRowsToCsv(rows));
 
-  std::printf("%-4s %-6s %-14s %-22s %9s %9s %9s\n", "eye", "d (m)", "method",
-              "calibration", "error %", "limit %", "pred. %");
+  std::printf("%-4s %-6s %-14s %-22s %9s %9s %9s %9s\n", "eye", "d (m)",
+              "method", "calibration", "error %", "limit %", "pred. %",
+              "pixels %");
   for (const DistanceRow& r : rows) {
     if (r.repeats == 0) {
       std::printf("%-4d %-6.1f %-14s %-22s  %s\n", r.eye, r.distance_m,
                   r.method.c_str(), r.calibration.c_str(), r.failure.c_str());
       continue;
     }
-    std::printf("%-4d %-6.1f %-14s %-22s %9.3f %9.3f %9.3f\n", r.eye,
+    std::printf("%-4d %-6.1f %-14s %-22s %9.3f %9.3f %9.3f %9.3f\n", r.eye,
                 r.distance_m, r.method.c_str(), r.calibration.c_str(),
-                r.mean_error_pct, r.limit_error_pct, r.predicted_error_pct);
+                r.mean_error_pct, r.limit_error_pct, r.predicted_error_pct,
+                r.predicted_pixel_error_pct);
   }
   std::printf(
       "limit error: 3 sigma of the %d repeats; predicted: 1 sigma "

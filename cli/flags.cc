@@ -1,5 +1,6 @@
 #include "cli/flags.h"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -11,6 +12,13 @@ DEFINE_string(dataset, "",
               "Dataset folder (manifest.json, board.json, "
               "observations.csv, truth.json).");
 DEFINE_int64(seed, -1, "Random seed; -1 keeps the seed of the config.");
+DEFINE_string(truth, "",
+              "The true unit: a dataset's truth.json (\"omma.truth\") or an "
+              "\"omma.camera_unit\" file.");
+DEFINE_string(calib, "",
+              "Calibration file (\"omma.calibration\"); for eval compare and "
+              "eval distance a comma-separated list of them (more may follow "
+              "as arguments).");
 
 namespace omma::cli {
 
@@ -18,6 +26,17 @@ void RequireFlag(const char* name, const std::string& value) {
   if (value.empty()) {
     throw std::invalid_argument(std::string("--") + name + " is required");
   }
+}
+
+std::vector<std::string> SplitCommas(const std::string& list) {
+  std::vector<std::string> items;
+  size_t start = 0;
+  while (start <= list.size()) {
+    const size_t comma = std::min(list.find(',', start), list.size());
+    if (comma > start) items.push_back(list.substr(start, comma - start));
+    start = comma + 1;
+  }
+  return items;
 }
 
 }  // namespace omma::cli

@@ -4,14 +4,23 @@
 
 #include <gflags/gflags.h>
 
+#include <string>
+#include <vector>
+
 DECLARE_string(config);
 DECLARE_string(out);
 DECLARE_string(dataset);
 DECLARE_int64(seed);
+DECLARE_string(truth);
+DECLARE_string(calib);
 
 namespace omma::cli {
 // Throws std::invalid_argument "--NAME is required" when `value` is empty.
 void RequireFlag(const char* name, const std::string& value);
+// "a,b,,c" -> {"a", "b", "c"}: empty items are dropped.
+std::vector<std::string> SplitCommas(const std::string& list);
+// The eval modes that live in their own files.
+int RunEvalDistance(const std::vector<std::string>& calibration_files);
 }  // namespace omma::cli
 
 #endif  // OMMA_CLI_FLAGS_H_

@@ -19,7 +19,6 @@
 #include "model/calibration.h"
 #include "model/file_io.h"
 
-DECLARE_string(calib);
 DEFINE_string(image, "",
               "Raw compound image (PNG, 8 or 16 bit) with one "
               "laser spot.");

@@ -10,7 +10,6 @@
 #include "datasets-synthetic/spot_renderer.h"
 #include "datasets-synthetic/synthetic_dataset.h"
 
-DECLARE_string(truth);
 DEFINE_int32(eye, 127,
              "render-spot: the spot lies on this eye's optical "
              "axis (the paper's experiment: 127, 25, 71).");

@@ -151,6 +151,9 @@ std::vector<DistanceRow> RunDistanceExperiment(
                 const Eigen::Vector3d u = (p.in_rig - centre).normalized();
                 row.predicted_error_pct =
                     100.0 * std::sqrt(u.dot(p.covariance * u)) / distance_mm;
+                row.predicted_pixel_error_pct =
+                    100.0 * std::sqrt(u.dot(p.covariance_pixels * u)) /
+                    distance_mm;
               }
             } catch (const std::exception& e) {
               row.failure = e.what();
@@ -184,16 +187,18 @@ nlohmann::json DistanceRowsToJson(const std::vector<DistanceRow>& rows,
                                   const DistanceExperimentConfig& config) {
   nlohmann::json list = nlohmann::json::array();
   for (const DistanceRow& r : rows) {
-    nlohmann::json row = {{"eye", r.eye},
-                          {"distance_m", r.distance_m},
-                          {"method", r.method},
-                          {"calibration", r.calibration},
-                          {"repeats", r.repeats},
-                          {"mean_error_pct", r.mean_error_pct},
-                          {"limit_error_pct", r.limit_error_pct},
-                          {"predicted_error_pct", r.predicted_error_pct},
-                          {"mean_signed_error_pct", r.mean_signed_error_pct},
-                          {"errors_pct", r.errors_pct}};
+    nlohmann::json row = {
+        {"eye", r.eye},
+        {"distance_m", r.distance_m},
+        {"method", r.method},
+        {"calibration", r.calibration},
+        {"repeats", r.repeats},
+        {"mean_error_pct", r.mean_error_pct},
+        {"limit_error_pct", r.limit_error_pct},
+        {"predicted_error_pct", r.predicted_error_pct},
+        {"predicted_pixel_error_pct", r.predicted_pixel_error_pct},
+        {"mean_signed_error_pct", r.mean_signed_error_pct},
+        {"errors_pct", r.errors_pct}};
     if (!r.failure.empty()) row["failure"] = r.failure;
     list.push_back(row);
   }
@@ -215,13 +220,15 @@ nlohmann::json DistanceRowsToJson(const std::vector<DistanceRow>& rows,
 std::string DistanceRowsToCsv(const std::vector<DistanceRow>& rows) {
   std::string csv =
       "eye,distance_m,method,calibration,repeats,mean_error_pct,"
-      "limit_error_pct,predicted_error_pct,mean_signed_error_pct\n";
+      "limit_error_pct,predicted_error_pct,predicted_pixel_error_pct,"
+      "mean_signed_error_pct\n";
   char line[256];
   for (const DistanceRow& r : rows) {
-    std::snprintf(line, sizeof(line), "%d,%.2f,%s,%s,%d,%.6f,%.6f,%.6f,%.6f\n",
-                  r.eye, r.distance_m, r.method.c_str(), r.calibration.c_str(),
-                  r.repeats, r.mean_error_pct, r.limit_error_pct,
-                  r.predicted_error_pct, r.mean_signed_error_pct);
+    std::snprintf(
+        line, sizeof(line), "%d,%.2f,%s,%s,%d,%.6f,%.6f,%.6f,%.6f,%.6f\n",
+        r.eye, r.distance_m, r.method.c_str(), r.calibration.c_str(), r.repeats,
+        r.mean_error_pct, r.limit_error_pct, r.predicted_error_pct,
+        r.predicted_pixel_error_pct, r.mean_signed_error_pct);
     csv += line;
   }
   return csv;

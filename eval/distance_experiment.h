@@ -14,7 +14,12 @@
 //                    (the paper's "limit error");
 //   predicted_error_pct  100 sigma_d / d from the covariance propagated
 //                    from the centroid sigmas and, where the calibration
-//                    has them, its standard deviations (first repeat).
+//                    has them, its per-eye covariances (first repeat);
+//   predicted_pixel_error_pct  the same from the centroid sigmas alone.
+// The calibration file holds each eye's own joint covariance but not the
+// cross-covariances between eyes, so predicted_error_pct treats eyes as
+// independent; their relative poses are far better known than that, and
+// the prediction overstates the calibration's share (docs/validation.md).
 #ifndef OMMA_EVAL_DISTANCE_EXPERIMENT_H_
 #define OMMA_EVAL_DISTANCE_EXPERIMENT_H_
 
@@ -63,6 +68,7 @@ struct DistanceRow {
   double mean_error_pct = 0.0;
   double limit_error_pct = 0.0;
   double predicted_error_pct = 0.0;
+  double predicted_pixel_error_pct = 0.0;
   double mean_signed_error_pct = 0.0;
   std::vector<double> errors_pct;  // p of every repeat
   std::string failure;             // when no repeat gave a point

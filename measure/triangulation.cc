@@ -297,10 +297,12 @@ Eigen::Matrix3d Triangulator::CalibrationCovariance(
     const std::optional<EyeUncertainty>& u = calibration_.eye(id).uncertainty;
     if (!u) continue;
     *included = true;
-    for (int k = 0; k < 15; ++k) {
-      const double sigma =
-          k < 9 ? u->intrinsics[k]
-                : (k < 12 ? u->rotation_rad[k - 9] : u->position_mm[k - 12]);
+    // D = dP/dtheta by central differences with steps of one sigma, then
+    // D C D^T with the eye's joint covariance C (diagonal without one).
+    Eigen::Matrix<double, 3, kEyeParameterCount> d =
+        Eigen::Matrix<double, 3, kEyeParameterCount>::Zero();
+    for (int k = 0; k < kEyeParameterCount; ++k) {
+      const double sigma = u->Sigma(k);
       if (!(sigma > 0)) continue;
       Eigen::Vector3d ends[2];
       for (int side = 0; side < 2; ++side) {
@@ -325,9 +327,14 @@ Eigen::Matrix3d Triangulator::CalibrationCovariance(
         }
         ends[side] = evaluate(perturbed);
       }
-      const Eigen::Vector3d d = 0.5 * (ends[0] - ends[1]);
-      covariance += d * d.transpose();
+      d.col(k) = (ends[0] - ends[1]) / (2.0 * sigma);
     }
+    Eigen::Matrix<double, kEyeParameterCount, kEyeParameterCount> c;
+    for (int i = 0; i < kEyeParameterCount; ++i) {
+      for (int j = 0; j < kEyeParameterCount; ++j)
+        c(i, j) = u->Covariance(i, j);
+    }
+    covariance += d * c * d.transpose();
   }
   return covariance;
 }

@@ -7,9 +7,11 @@ namespace omma {
 namespace {
 
 nlohmann::json UncertaintyToJson(const EyeUncertainty& u) {
-  return {{"intrinsics", u.intrinsics},
-          {"rotation_rad", u.rotation_rad},
-          {"position_mm", u.position_mm}};
+  nlohmann::json json = {{"intrinsics", u.intrinsics},
+                         {"rotation_rad", u.rotation_rad},
+                         {"position_mm", u.position_mm}};
+  if (!u.covariance.empty()) json["covariance_15x15"] = u.covariance;
+  return json;
 }
 
 template <size_t N>
@@ -25,6 +27,10 @@ EyeUncertainty UncertaintyFromJson(const JsonNode& node) {
   u.intrinsics = FixedNumbers<9>(node["intrinsics"]);
   u.rotation_rad = FixedNumbers<3>(node["rotation_rad"]);
   u.position_mm = FixedNumbers<3>(node["position_mm"]);
+  if (node.Has("covariance_15x15")) {
+    u.covariance = node["covariance_15x15"].Numbers(kEyeParameterCount *
+                                                    kEyeParameterCount);
+  }
   return u;
 }
 
@@ -94,6 +100,17 @@ PairCalibration PairFromJson(const JsonNode& node) {
 }
 
 }  // namespace
+
+double EyeUncertainty::Sigma(int k) const {
+  return k < 9    ? intrinsics[k]
+         : k < 12 ? rotation_rad[k - 9]
+                  : position_mm[k - 12];
+}
+
+double EyeUncertainty::Covariance(int i, int j) const {
+  if (!covariance.empty()) return covariance[i * kEyeParameterCount + j];
+  return i == j ? Sigma(i) * Sigma(i) : 0.0;
+}
 
 const PairCalibration* Calibration::FindPair(int a, int b) const {
   const int first = std::min(a, b);

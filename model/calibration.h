@@ -30,12 +30,22 @@ struct ViewResidual {
 
 // One-sigma uncertainties of an eye's parameters, where the method gives
 // them: intrinsics in the parameter order of eye_camera.h; pose as a
-// rotation vector perturbation (rad, applied on the left of eye_from_rig's
-// inverse, i.e. in the rig frame) and the eye centre in the rig (mm).
+// rotation vector w (rad) in the rig frame, rig_from_eye -> exp(w) *
+// rig_from_eye, and the eye centre in the rig (mm).
+// `covariance`, when present, is the joint covariance of the 15 parameters
+// [fx fy cx cy k1 k2 p1 p2 k3, rotation (3), position (3)], row-major: over
+// a narrow field the principal point and the rotation are strongly
+// correlated, so the sigmas alone overstate the uncertainty of rays.
+constexpr int kEyeParameterCount = 15;
 struct EyeUncertainty {
   std::array<double, 9> intrinsics{};
   std::array<double, 3> rotation_rad{};
   std::array<double, 3> position_mm{};
+  std::vector<double> covariance;  // empty or 15 x 15
+
+  double Sigma(int k) const;  // parameter k of the 15
+  // The covariance, or diag(sigma^2) when there is none.
+  double Covariance(int i, int j) const;
 };
 
 struct EyeCalibration {
