@@ -19,9 +19,6 @@ DEFINE_double(first_m, 0.8, "eval distance: first distance, m.");
 DEFINE_double(last_m, 4.0, "eval distance: last distance, m.");
 DEFINE_double(step_m, 0.4, "eval distance: distance step, m.");
 DEFINE_int32(repeats, 5, "eval distance: repeats per distance (new noise).");
-DEFINE_double(offset_deg, 2.5,
-              "eval distance: the spot's angle off the eye's axis towards "
-              "n3, so that the four eyes of the unit see it whole.");
 
 namespace omma::cli {
 

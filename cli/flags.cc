@@ -20,6 +20,11 @@ DEFINE_string(calib, "",
               "eval distance a comma-separated list of them (more may follow "
               "as arguments).");
 
+DEFINE_double(offset_deg, 2.5,
+              "Laser spot: its angle off the eye's axis towards n3, so that "
+              "the four eyes of the unit see it whole (0: on the axis, "
+              "where it sits on the neighbours' disc edges).");
+
 namespace omma::cli {
 
 void RequireFlag(const char* name, const std::string& value) {

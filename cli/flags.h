@@ -13,6 +13,7 @@ DECLARE_string(dataset);
 DECLARE_int64(seed);
 DECLARE_string(truth);
 DECLARE_string(calib);
+DECLARE_double(offset_deg);
 
 namespace omma::cli {
 // Throws std::invalid_argument "--NAME is required" when `value` is empty.

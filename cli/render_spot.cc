@@ -9,10 +9,11 @@
 #include "cli/flags.h"
 #include "datasets-synthetic/spot_renderer.h"
 #include "datasets-synthetic/synthetic_dataset.h"
+#include "eval/distance_experiment.h"
 
 DEFINE_int32(eye, 127,
-             "render-spot: the spot lies on this eye's optical "
-             "axis (the paper's experiment: 127, 25, 71).");
+             "render-spot: the spot lies near this eye's optical axis "
+             "(the paper's experiment: 127, 25, 71).");
 DEFINE_double(distance_mm, 3200.0,
               "render-spot: distance of the spot from the eye's optical "
               "centre, mm.");
@@ -36,9 +37,8 @@ int RunRenderSpot(const std::vector<std::string>&) {
   if (!(FLAGS_distance_mm > 0)) {
     throw std::invalid_argument("--distance_mm: expected a positive distance");
   }
-  const Pose rig_from_eye = unit.eye(FLAGS_eye).eye_from_rig.Inverse();
   const Eigen::Vector3d point =
-      rig_from_eye * Eigen::Vector3d(0.0, 0.0, FLAGS_distance_mm);
+      ExperimentSpotPoint(unit, FLAGS_eye, FLAGS_distance_mm, FLAGS_offset_deg);
   SpotRenderConfig config;
   config.spot_sigma_px = FLAGS_spot_sigma_px;
   config.peak_signal_e = FLAGS_peak_signal_e;
@@ -62,12 +62,15 @@ Command RenderSpotCommand() {
   command.usage =
       "omma render-spot --truth truth.json --out spot.png [--eye 127]\n"
       "                 [--distance_mm 3200] [--seed N]\n\n"
-      "The paper's laser experiment: a spot on the optical axis of --eye at\n"
-      "--distance_mm, rendered through the true unit into every sub-image\n"
-      "that sees it (Gaussian spot, dark background, photon and read\n"
-      "noise, 16-bit PNG), with its truth beside it (spot.truth.json).";
-  command.flags = {"truth",         "out",           "eye", "distance_mm",
-                   "spot_sigma_px", "peak_signal_e", "seed"};
+      "The paper's laser experiment: a spot --offset_deg off the optical\n"
+      "axis of --eye (towards n3, so that the four eyes of its unit see\n"
+      "it whole; 0 puts it on the axis) at --distance_mm, rendered\n"
+      "through the true unit into every sub-image that sees it (Gaussian\n"
+      "spot, dark background, photon and read noise, 16-bit PNG), with\n"
+      "its truth beside it (spot.truth.json).";
+  command.flags = {"truth",         "out",        "eye",
+                   "distance_mm",   "offset_deg", "spot_sigma_px",
+                   "peak_signal_e", "seed"};
   command.run = RunRenderSpot;
   return command;
 }

@@ -58,6 +58,14 @@ Eigen::Vector3d SpotDirection(const CameraUnit& unit, int eye, int target,
 
 }  // namespace
 
+Eigen::Vector3d ExperimentSpotPoint(const CameraUnit& truth, int eye,
+                                    double distance_mm, double offset_deg) {
+  const Eigen::Vector3d direction = SpotDirection(
+      truth, eye, TargetNeighbour(truth, eye), DegToRad(offset_deg));
+  return truth.eye(eye).eye_from_rig.InverseTranslation() +
+         distance_mm * direction;
+}
+
 void DistanceExperimentConfig::Check() const {
   if (eyes.empty()) throw std::invalid_argument("eyes: expected at least one");
   if (!(first_m > 0) || !(last_m >= first_m) || !(step_m > 0)) {
@@ -85,14 +93,11 @@ std::vector<DistanceRow> RunDistanceExperiment(
           std::floor((config.last_m - config.first_m) / config.step_m + 1e-9)) +
       1;
   for (int eye : config.eyes) {
-    const Eigen::Vector3d centre =
-        truth.eye(eye).eye_from_rig.InverseTranslation();
-    const Eigen::Vector3d direction = SpotDirection(
-        truth, eye, TargetNeighbour(truth, eye), DegToRad(config.offset_deg));
     for (int step = 0; step < steps; ++step) {
       const double distance_m = config.first_m + step * config.step_m;
       const double distance_mm = 1000.0 * distance_m;
-      const Eigen::Vector3d point = centre + distance_mm * direction;
+      const Eigen::Vector3d point =
+          ExperimentSpotPoint(truth, eye, distance_mm, config.offset_deg);
       // rows_here[calibration][method]
       std::vector<std::vector<DistanceRow>> here(calibrations.size(),
                                                  std::vector<DistanceRow>(3));

@@ -74,6 +74,11 @@ struct DistanceRow {
   std::string failure;             // when no repeat gave a point
 };
 
+// The experiment's spot: distance_mm from `eye`'s optical centre, offset_deg
+// off its axis towards the neighbour n3 (see DistanceExperimentConfig).
+Eigen::Vector3d ExperimentSpotPoint(const CameraUnit& truth, int eye,
+                                    double distance_mm, double offset_deg);
+
 using DistanceProgress = std::function<void(const std::string&)>;
 
 // `truth` renders the spots; `calibrations` measure them.

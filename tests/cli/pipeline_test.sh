@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# The omma program end to end on the small config: simulate, calibrate with
+# both methods, judge and compare them, render a laser spot and measure it,
+# and the one-line errors of bad input. Arguments: the omma binary and the
+# configs folder.
+set -euo pipefail
+omma="$1"
+configs="$2"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+"$omma" simulate --config "$configs/small.json" --out "$work/d" >"$work/sim.txt" 2>/dev/null
+grep -Eq "eyes +19" "$work/sim.txt" || fail "simulate summary: $(cat "$work/sim.txt")"
+
+"$omma" calibrate --dataset "$work/d" --method zhang-pairs --out "$work/zp.json" \
+  >"$work/zp.txt" 2>/dev/null
+grep -Eq "pairs calibrated +42 / 42" "$work/zp.txt" || fail "zhang-pairs: $(cat "$work/zp.txt")"
+"$omma" calibrate --dataset "$work/d" --out "$work/g.json" >"$work/g.txt" 2>/dev/null
+grep -Eq "eyes calibrated +19 / 19" "$work/g.txt" || fail "global: $(cat "$work/g.txt")"
+
+"$omma" eval calib --truth "$work/d/truth.json" --calib "$work/g.json" \
+  --out "$work/report.json" >/dev/null
+"$omma" eval compare --truth "$work/d/truth.json" \
+  --calib "$work/zp.json,$work/g.json" --out "$work/compare.json" >/dev/null
+[ -s "$work/report.json" ] && [ -s "$work/compare.json" ] || fail "eval outputs missing"
+
+"$omma" render-spot --truth "$work/d/truth.json" --eye 19 --distance_mm 2000 \
+  --out "$work/spot.png" >/dev/null
+"$omma" measure --calib "$work/g.json" --image "$work/spot.png" \
+  --out "$work/measure.json" >/dev/null
+/usr/bin/python3 - "$work/measure.json" <<'PY' || fail "measured distance"
+import json, sys
+m = json.load(open(sys.argv[1]))
+d = m["point"]["distance_mm"]
+assert abs(d / 2000.0 - 1) < 0.03, d  # calibration-limited, a few per cent
+assert len(m["point"]["eyes"]) >= 3, m["point"]["eyes"]
+PY
+
+# Bad input: one line naming the key or the path, non-zero exit, no output.
+/usr/bin/python3 - "$configs/small.json" "$work/bad.json" <<'PY'
+import json, sys
+c = json.load(open(sys.argv[1]))
+c["observations"]["noise_px"] = -1
+json.dump(c, open(sys.argv[2], "w"))
+PY
+if "$omma" simulate --config "$work/bad.json" --out "$work/bad" 2>"$work/err.txt"; then
+  fail "a negative noise was accepted"
+fi
+grep -q "observations.noise_px" "$work/err.txt" || fail "error text: $(cat "$work/err.txt")"
+[ "$(wc -l <"$work/err.txt")" -eq 1 ] || fail "error is not one line"
+[ ! -e "$work/bad" ] || fail "a failed simulate left output"
+if "$omma" calibrate --dataset "$work/nothing" --out "$work/x.json" 2>"$work/err.txt"; then
+  fail "a missing dataset was accepted"
+fi
+grep -q "nothing/manifest.json" "$work/err.txt" || fail "error text: $(cat "$work/err.txt")"
+echo "pipeline: all checks passed"
