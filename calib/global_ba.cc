@@ -100,7 +100,10 @@ class GlobalProblem {
   }
   void Initialise(Calibration& calibration);
   void BuildProblem();
-  void Solve(const std::string& stage);
+  // `warm`: the problem starts at (or next to) a previous optimum, so the
+  // trust region starts wide and Levenberg-Marquardt takes Gauss-Newton
+  // steps from the first iteration.
+  void Solve(const std::string& stage, bool warm = false);
   int RejectOutliers();
   void CollectResults(Calibration& calibration);
   // Returns how the covariance was obtained, or why it is not available.
@@ -238,7 +241,7 @@ void GlobalProblem::BuildProblem() {
   }
 }
 
-void GlobalProblem::Solve(const std::string& stage) {
+void GlobalProblem::Solve(const std::string& stage, bool warm) {
   ceres::Solver::Options solver;
   solver.linear_solver_type = ceres::SPARSE_SCHUR;
   solver.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
@@ -248,6 +251,7 @@ void GlobalProblem::Solve(const std::string& stage) {
   solver.gradient_tolerance = options_.gradient_tolerance;
   solver.parameter_tolerance = options_.parameter_tolerance;
   solver.minimizer_progress_to_stdout = options_.verbose;
+  if (warm) solver.initial_trust_region_radius = 1e12;
   // Board poses are eliminated first (Schur complement), then the eyes.
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
   for (BoardParameters& b : boards_) {
@@ -618,7 +622,7 @@ Calibration GlobalProblem::Run() {
     rejected += now;
     Report("global: rejected " + std::to_string(now) + " outlier corners");
     if (now == 0) break;
-    Solve("after outlier pass " + std::to_string(pass + 1));
+    Solve("after outlier pass " + std::to_string(pass + 1), /*warm=*/true);
   }
   CollectResults(calibration);
   const std::string covariance =
