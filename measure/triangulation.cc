@@ -360,9 +360,18 @@ Point3D Triangulator::Triangulate(TriangulationMethod method,
       out.covariance_pixels += d * d.transpose();
     }
   }
-  out.covariance = out.covariance_pixels +
-                   CalibrationCovariance(method, views, out.in_rig,
-                                         &out.calibration_uncertainty_included);
+  try {
+    out.covariance =
+        out.covariance_pixels +
+        CalibrationCovariance(method, views, out.in_rig,
+                              &out.calibration_uncertainty_included);
+  } catch (const std::exception&) {
+    // A one-sigma change of the calibration moves the rays so far that
+    // they no longer meet: no linear propagation describes that.
+    out.covariance =
+        Eigen::Matrix3d::Constant(std::numeric_limits<double>::infinity());
+    out.calibration_uncertainty_included = true;
+  }
   return out;
 }
 

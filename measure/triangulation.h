@@ -57,7 +57,8 @@ struct Point3D {
   // First-order covariances (mm^2, rig frame): from the pixel sigmas, and
   // from the pixel sigmas plus the calibration's per-eye standard
   // deviations where it has them (independent per parameter; correlations
-  // between eyes are not in the calibration file).
+  // between eyes are not in the calibration file). Infinite when a
+  // one-sigma change of the calibration makes the rays miss each other.
   Eigen::Matrix3d covariance_pixels = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   bool calibration_uncertainty_included = false;
