@@ -1,6 +1,7 @@
 // omma: calibration and 3D measurement for a curved compound-eye camera.
 #include <gflags/gflags.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -24,7 +25,9 @@ void PrintMainHelp() {
   for (const Command& c : Commands()) {
     std::printf("  %-10s %s\n", c.name.c_str(), c.summary.c_str());
   }
-  std::printf("\n`omma COMMAND --help` explains a command and its flags.\n");
+  std::printf(
+      "\n`omma COMMAND --help` explains a command and its flags; flag names\n"
+      "may be written with dashes or underscores (--allow-missing).\n");
 }
 
 void PrintCommandHelp(const Command& command) {
@@ -81,8 +84,19 @@ int Main(int argc, char** argv) {
   }
   // gflags sees "omma-NAME --flags ..." and leaves positional arguments.
   std::string program = std::string("omma ") + command->name;
+  // Flag names may be written with dashes (--allow-missing) or, as gflags
+  // defines them, underscores (--allow_missing).
+  std::vector<std::string> spelled;
+  for (int i = 2; i < argc; ++i) {
+    std::string arg = argv[i];
+    if (arg.rfind("--", 0) == 0) {
+      const size_t end = std::min(arg.find('='), arg.size());
+      std::replace(arg.begin() + 2, arg.begin() + end, '-', '_');
+    }
+    spelled.push_back(arg);
+  }
   std::vector<char*> args = {program.data()};
-  for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
+  for (std::string& arg : spelled) args.push_back(arg.data());
   int count = static_cast<int>(args.size());
   char** flag_argv = args.data();
   gflags::SetUsageMessage(command->usage);

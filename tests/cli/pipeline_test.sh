@@ -13,8 +13,9 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 "$omma" simulate --config "$configs/small.json" --out "$work/d" >"$work/sim.txt" 2>/dev/null
 grep -Eq "eyes +19" "$work/sim.txt" || fail "simulate summary: $(cat "$work/sim.txt")"
 
+# Flag names with dashes work as well as gflags' underscores.
 "$omma" calibrate --dataset "$work/d" --method zhang-pairs --out "$work/zp.json" \
-  >"$work/zp.txt" 2>/dev/null
+  --min-common-corners=20 --allow-missing >"$work/zp.txt" 2>/dev/null
 grep -Eq "pairs calibrated +42 / 42" "$work/zp.txt" || fail "zhang-pairs: $(cat "$work/zp.txt")"
 "$omma" calibrate --dataset "$work/d" --out "$work/g.json" >"$work/g.txt" 2>/dev/null
 grep -Eq "eyes calibrated +19 / 19" "$work/g.txt" || fail "global: $(cat "$work/g.txt")"
