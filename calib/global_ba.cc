@@ -102,8 +102,9 @@ class GlobalProblem {
   void BuildProblem();
   // `warm`: the problem starts at (or next to) a previous optimum, so the
   // trust region starts wide and Levenberg-Marquardt takes Gauss-Newton
-  // steps from the first iteration.
-  void Solve(const std::string& stage, bool warm = false);
+  // steps from the first iteration. `coarse`: stop at a 1e3 times looser
+  // function tolerance (a final warm solve follows).
+  void Solve(const std::string& stage, bool warm, bool coarse);
   int RejectOutliers();
   void CollectResults(Calibration& calibration);
   // Returns how the covariance was obtained, or why it is not available.
@@ -241,13 +242,14 @@ void GlobalProblem::BuildProblem() {
   }
 }
 
-void GlobalProblem::Solve(const std::string& stage, bool warm) {
+void GlobalProblem::Solve(const std::string& stage, bool warm, bool coarse) {
   ceres::Solver::Options solver;
   solver.linear_solver_type = ceres::SPARSE_SCHUR;
   solver.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
   solver.num_threads = options_.threads;
   solver.max_num_iterations = options_.max_iterations;
-  solver.function_tolerance = options_.function_tolerance;
+  solver.function_tolerance =
+      coarse ? 1e3 * options_.function_tolerance : options_.function_tolerance;
   solver.gradient_tolerance = options_.gradient_tolerance;
   solver.parameter_tolerance = options_.parameter_tolerance;
   solver.minimizer_progress_to_stdout = options_.verbose;
@@ -615,15 +617,21 @@ Calibration GlobalProblem::Run() {
   rejected_per_eye_.assign(layout_.EyeCount(), 0);
   Initialise(calibration);
   BuildProblem();
-  Solve("initial");
+  // A coarse first solve, the outlier passes, and a final warm solve to the
+  // full tolerance (which an outlier pass that rejected corners provides).
+  Solve("initial", /*warm=*/false, /*coarse=*/true);
   int rejected = 0;
+  bool polished = false;
   for (int pass = 0; pass < options_.outlier_passes; ++pass) {
     const int now = RejectOutliers();
     rejected += now;
     Report("global: rejected " + std::to_string(now) + " outlier corners");
     if (now == 0) break;
-    Solve("after outlier pass " + std::to_string(pass + 1), /*warm=*/true);
+    Solve("after outlier pass " + std::to_string(pass + 1), /*warm=*/true,
+          /*coarse=*/false);
+    polished = true;
   }
+  if (!polished) Solve("final", /*warm=*/true, /*coarse=*/false);
   CollectResults(calibration);
   const std::string covariance =
       options_.covariance ? ComputeUncertainties(calibration) : "not computed";
