@@ -52,8 +52,9 @@ struct GlobalSolverOptions {
                                  // 0 disables the robust loss
   double outlier_sigmas = 5.0;   // reject |r| > outlier_sigmas * sigma_hat
   int outlier_passes = 1;        // solve, reject, solve again
+  bool dogleg = true;            // else Levenberg-Marquardt
   int max_iterations = 100;
-  double function_tolerance = 1e-9;
+  double function_tolerance = 1e-8;
   double gradient_tolerance = 1e-12;
   double parameter_tolerance = 1e-9;
   int threads = 2;

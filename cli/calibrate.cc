@@ -46,6 +46,9 @@ DEFINE_double(outlier_sigmas, 5.0,
               "this many robust sigmas are rejected and the problem solved "
               "again.");
 DEFINE_int32(max_iterations, 100, "global: solver iteration limit.");
+DEFINE_string(trust_region, "dogleg",
+              "global: trust-region strategy, dogleg (Powell) or lm "
+              "(Levenberg-Marquardt).");
 DEFINE_bool(covariance, true,
             "global: standard deviations of every eye's parameters.");
 DEFINE_int32(min_markers, 50,
@@ -135,6 +138,10 @@ int RunCalibrate(const std::vector<std::string>&) {
     options.huber_sigmas = FLAGS_huber_sigmas;
     options.outlier_sigmas = FLAGS_outlier_sigmas;
     options.max_iterations = FLAGS_max_iterations;
+    if (FLAGS_trust_region != "dogleg" && FLAGS_trust_region != "lm") {
+      throw std::invalid_argument("--trust_region: expected dogleg or lm");
+    }
+    options.dogleg = FLAGS_trust_region == "dogleg";
     options.covariance = FLAGS_covariance;
     options.threads = threads;
     calibration = CalibrateGlobal(dataset, config, options, Progress);
@@ -220,6 +227,7 @@ Command CalibrateCommand() {
                    "huber_sigmas",
                    "outlier_sigmas",
                    "max_iterations",
+                   "trust_region",
                    "covariance",
                    "allow_missing",
                    "threads"};
