@@ -21,32 +21,19 @@ inline CameraUnit SmallTrueUnit() {
       .unit;
 }
 
-// The calibration that is the truth: its unit, every eye calibrated (rms_px
-// and corners_used made up), every adjacent pair at the true b_from_a.
+// The calibration that is the truth (CalibrationFromUnit), with made-up
+// statistics (views, corners) so that reports have something to show.
 inline Calibration PerfectCalibration(const CameraUnit& truth) {
-  Calibration c;
-  c.method = "perfect";
+  Calibration c = CalibrationFromUnit(truth, "perfect");
   c.dataset = "small";
-  c.unit = truth;
-  for (const Eye& eye : truth.eyes()) {
-    EyeCalibration e;
-    e.id = eye.id;
-    e.calibrated = true;
+  for (EyeCalibration& e : c.eyes) {
     e.views_used = 6;
     e.corners_used = 1000;
     e.rms_px = 0.0;
-    c.eyes.push_back(e);
   }
-  const ShellLayout layout = truth.Layout();
-  for (const auto& [first, second] : layout.AdjacentPairs()) {
-    PairCalibration p;
-    p.first = first;
-    p.second = second;
-    p.calibrated = true;
-    p.second_from_first = truth.EyeBFromEyeA(first, second);
+  for (PairCalibration& p : c.pairs) {
     p.views_used = 6;
     p.common_corners = 500;
-    c.pairs.push_back(p);
   }
   return c;
 }

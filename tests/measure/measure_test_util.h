@@ -1,5 +1,5 @@
-// Fixtures of the measure tests: a true unit and the perfect calibration
-// that describes it.
+// Fixtures of the measure tests: the paper-default true unit (its perfect
+// calibration is CalibrationFromUnit).
 #ifndef OMMA_TESTS_MEASURE_MEASURE_TEST_UTIL_H_
 #define OMMA_TESTS_MEASURE_MEASURE_TEST_UTIL_H_
 
@@ -14,12 +14,6 @@ inline CameraUnit PaperDefaultTrueUnit() {
   return GenerateTrueUnit(ReadSyntheticConfig(std::string(OMMA_CONFIG_DIR) +
                                               "/paper-default.json"))
       .unit;
-}
-
-// Every eye calibrated to its true values, every pair from the true rig.
-inline Calibration PerfectCalibration(const CameraUnit& truth,
-                                      const std::string& method) {
-  return CalibrationFromUnit(truth, method);
 }
 
 }  // namespace omma::testing

@@ -12,7 +12,6 @@ namespace omma {
 namespace {
 
 using testing::PaperDefaultTrueUnit;
-using testing::PerfectCalibration;
 
 // The point at `distance_mm` from eye n2's centre along a direction a
 // fraction `towards` of the way from n2's axis to n3's (so that near
@@ -70,7 +69,7 @@ constexpr double kExactRelativeError = 1e-6;
 TEST(TriangulationTest, ExactCentroidsGiveTheTruePointFrom0p1To10m) {
   const CameraUnit truth = PaperDefaultTrueUnit();
   for (const std::string method_name : {"global", "zhang-pairs"}) {
-    const Triangulator triangulator(PerfectCalibration(truth, method_name));
+    const Triangulator triangulator(CalibrationFromUnit(truth, method_name));
     for (int n2 : {127, 25, 71}) {
       const int n3 = truth.Layout().Eye(n2).neighbours[0];
       for (double d = 100.0; d <= 10000.0; d *= 1.6) {
@@ -93,7 +92,7 @@ TEST(TriangulationTest, ExactCentroidsGiveTheTruePointFrom0p1To10m) {
 
 TEST(TriangulationTest, OptimalBinocularBeatsTheMidpointInReprojection) {
   const CameraUnit truth = PaperDefaultTrueUnit();
-  const Triangulator triangulator(PerfectCalibration(truth, "global"));
+  const Triangulator triangulator(CalibrationFromUnit(truth, "global"));
   std::mt19937_64 rng(5);
   std::normal_distribution<double> noise(0.0, 0.3);
   int better = 0;
@@ -143,7 +142,7 @@ constexpr double kCentroidSigmaPx = 0.1;
 
 TEST(TriangulationTest, MoreEyesGiveSmallerErrorsAt3p2m) {
   const CameraUnit truth = PaperDefaultTrueUnit();
-  const Triangulator triangulator(PerfectCalibration(truth, "global"));
+  const Triangulator triangulator(CalibrationFromUnit(truth, "global"));
   for (int n2 : {127, 25, 71}) {
     const Eigen::Vector3d point = PointBetween(
         truth, n2, truth.Layout().Eye(n2).neighbours[0], 0.3, 3200.0);
@@ -182,7 +181,7 @@ TEST(TriangulationTest, MoreEyesGiveSmallerErrorsAt3p2m) {
 
 TEST(TriangulationTest, ZhangPairsUsesThePairExtrinsics) {
   const CameraUnit truth = PaperDefaultTrueUnit();
-  Calibration calibration = PerfectCalibration(truth, "zhang-pairs");
+  Calibration calibration = CalibrationFromUnit(truth, "zhang-pairs");
   // Move the pair 24-25 away from the rig: the pair, not the rig, counts.
   PairCalibration* pair = nullptr;
   for (PairCalibration& p : calibration.pairs) {
@@ -207,7 +206,7 @@ TEST(TriangulationTest, ZhangPairsUsesThePairExtrinsics) {
 
 TEST(TriangulationTest, TooFewOrUncalibratedEyesAreNamed) {
   const CameraUnit truth = PaperDefaultTrueUnit();
-  Calibration calibration = PerfectCalibration(truth, "global");
+  Calibration calibration = CalibrationFromUnit(truth, "global");
   calibration.eyes[24].calibrated = false;  // eye 25
   const Triangulator triangulator(calibration);
   const std::vector<PointView> one = {{127, {190, 190}, 0.1}};
