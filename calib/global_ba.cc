@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "calib/cost_functions.h"
+#include "calib/opencv_conversions.h"
 #include "calib/views.h"
 #include "model/parallel.h"
 
@@ -64,19 +65,13 @@ std::optional<Pose> InitialBoardPose(const ViewIndex& index, int exposure,
   }
   const EyeParameters& eye = eyes[best->eye - 1];
   const EyeIntrinsics intrinsics(eye.intrinsics);
-  const cv::Matx33d k(intrinsics.fx(), 0, intrinsics.cx(), 0, intrinsics.fy(),
-                      intrinsics.cy(), 0, 0, 1);
-  const std::array<double, 5> d = intrinsics.OpenCvDistortion();
-  const cv::Mat distortion =
-      (cv::Mat_<double>(1, 5) << d[0], d[1], d[2], d[3], d[4]);
   cv::Mat rvec, tvec;
-  if (!cv::solvePnP(object, image, k, distortion, rvec, tvec, false,
+  if (!cv::solvePnP(object, image, CameraMatrix(intrinsics),
+                    DistortionVector(intrinsics), rvec, tvec, false,
                     cv::SOLVEPNP_ITERATIVE)) {
     return std::nullopt;
   }
-  const Pose eye_from_board = Pose::FromRotationVector(
-      {rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2)},
-      {tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)});
+  const Pose eye_from_board = PoseFromCv(rvec, tvec);
   return eye.EyeFromRig().Inverse() * eye_from_board;
 }
 

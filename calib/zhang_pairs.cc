@@ -7,28 +7,12 @@
 #include <opencv2/core.hpp>
 #include <stdexcept>
 
+#include "calib/opencv_conversions.h"
 #include "calib/views.h"
 #include "model/parallel.h"
 
 namespace omma {
 namespace {
-
-cv::Matx33d CameraMatrix(const EyeIntrinsics& intrinsics) {
-  return {intrinsics.fx(),
-          0.0,
-          intrinsics.cx(),
-          0.0,
-          intrinsics.fy(),
-          intrinsics.cy(),
-          0.0,
-          0.0,
-          1.0};
-}
-
-cv::Mat DistortionVector(const EyeIntrinsics& intrinsics) {
-  const std::array<double, 5> d = intrinsics.OpenCvDistortion();
-  return (cv::Mat_<double>(1, 5) << d[0], d[1], d[2], d[3], d[4]);
-}
 
 EyeIntrinsics IntrinsicsFromCv(const cv::Matx33d& k, const cv::Mat& dist) {
   EyeIntrinsics::Parameters p{};
@@ -39,14 +23,6 @@ EyeIntrinsics IntrinsicsFromCv(const cv::Matx33d& k, const cv::Mat& dist) {
   const cv::Mat d = dist.reshape(1, 1);
   for (int i = 0; i < 5; ++i) p[kK1 + i] = d.at<double>(0, i);
   return EyeIntrinsics(p);
-}
-
-Pose PoseFromCv(const cv::Mat& rvec, const cv::Mat& tvec) {
-  return Pose::FromRotationVector(
-      Eigen::Vector3d(rvec.at<double>(0), rvec.at<double>(1),
-                      rvec.at<double>(2)),
-      Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1),
-                      tvec.at<double>(2)));
 }
 
 cv::Point3f BoardPoint(const Board& board, int corner_id) {
