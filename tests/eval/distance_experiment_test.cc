@@ -5,16 +5,12 @@
 #include <cmath>
 #include <string>
 
-#include "datasets-synthetic/unit_generator.h"
+#include "tests/eval/eval_test_util.h"
 
 namespace omma {
 namespace {
 
-CameraUnit SmallTrueUnit() {
-  return GenerateTrueUnit(
-             ReadSyntheticConfig(std::string(OMMA_CONFIG_DIR) + "/small.json"))
-      .unit;
-}
+using testing::SmallTrueUnit;
 
 DistanceExperimentConfig ShortConfig() {
   DistanceExperimentConfig config;

@@ -14,27 +14,22 @@ namespace omma::testing {
 
 constexpr double kFocalPx = 1550.0;
 
-// Pinhole eyes at their nominal poses: 2 rings (19 eyes, centre eye 19) on
-// a 2048 x 2048 sensor.
-inline CameraUnit SmallNominalUnit() {
+// Pinhole eyes at their nominal poses on a square sensor.
+inline CameraUnit NominalUnit(int rings, int sensor_px) {
   ShellConfig shell;
-  shell.rings = 2;
+  shell.rings = rings;
   SensorConfig sensor;
-  sensor.width_px = 2048;
-  sensor.height_px = 2048;
+  sensor.width_px = sensor_px;
+  sensor.height_px = sensor_px;
   return CameraUnit::Nominal(shell, sensor, kFocalPx);
 }
 
+// 2 rings (19 eyes, centre eye 19) on a 2048 x 2048 sensor.
+inline CameraUnit SmallNominalUnit() { return NominalUnit(2, 2048); }
+
 // 1 ring (7 eyes, centre eye 7) on a 1200 x 1200 sensor: the cheapest
 // unit for many renders.
-inline CameraUnit TinyNominalUnit() {
-  ShellConfig shell;
-  shell.rings = 1;
-  SensorConfig sensor;
-  sensor.width_px = 1200;
-  sensor.height_px = 1200;
-  return CameraUnit::Nominal(shell, sensor, kFocalPx);
-}
+inline CameraUnit TinyNominalUnit() { return NominalUnit(1, 1200); }
 
 // The true unit of datasets-synthetic/configs/small.json (distortion and
 // manufacturing spread).
