@@ -1,5 +1,7 @@
 #include "model/board.h"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "model/caltag_codes.h"
@@ -43,6 +45,27 @@ uint16_t Board::MarkerCode(int row, int col) const {
 std::array<int, 4> Board::MarkerCorners(int row, int col) const {
   return {CornerId(row, col), CornerId(row, col + 1),
           CornerId(row + 1, col + 1), CornerId(row + 1, col)};
+}
+
+bool Board::IsWhiteAt(double x_mm, double y_mm) const {
+  const double u = x_mm / pitch_mm_;  // in pitches from the left grid edge
+  const double v = y_mm / pitch_mm_;  // from the bottom grid edge
+  if (u < -0.5 || v < -0.5 || u >= cols_ + 0.5 || v >= rows_ + 0.5) {
+    return true;
+  }
+  const int col = static_cast<int>(std::floor(u));
+  const int row = static_cast<int>(std::floor(v));
+  const bool square_black = ((row + col) % 2 + 2) % 2 == 1;
+  if (row < 0 || col < 0 || row >= rows_ || col >= cols_) return !square_black;
+  // Cell indices inside the marker: cell_col from the left, cell_row from
+  // the top (the marker's upright reading order).
+  const int cell_col = std::min(7, static_cast<int>((u - col) * 8.0));
+  const int cell_row = std::min(7, static_cast<int>((row + 1 - v) * 8.0));
+  const bool in_code =
+      cell_col >= 2 && cell_col <= 5 && cell_row >= 2 && cell_row <= 5;
+  if (!in_code) return !square_black;
+  const int bit = 15 - ((cell_row - 2) * 4 + (cell_col - 2));
+  return ((MarkerCode(row, col) >> bit) & 1) == 1;
 }
 
 nlohmann::json BoardToJson(const Board& board) {

@@ -76,6 +76,20 @@ class Board {
   // top-left.
   std::array<int, 4> MarkerCorners(int row, int col) const;
 
+  // The printed pattern (brief section 5): true where the flat board point
+  // (x, y) mm is white. Inside the grid, marker (row, col) is 8 x 8 cells of
+  // pitch / 8: a two-cell plain border in the square's colour around the
+  // 4 x 4 code cells (cells 2..5), a cell white when its bit is 1; reading
+  // the upright marker row by row from the top, left to right, gives bit 15
+  // first. Around the grid, a half-pitch border continues the checkerboard
+  // (the strip beside a white square is black, beside a black square white;
+  // the four corner blocks follow the same parity), so that every grid
+  // corner, the outer ones included, is an X-shaped saddle. Beyond that
+  // border the paper is white.
+  bool IsWhiteAt(double x_mm, double y_mm) const;
+  // Half a pitch: how far the printed border reaches beyond the grid.
+  double BorderMm() const { return 0.5 * pitch_mm_; }
+
  private:
   int rows_;
   int cols_;

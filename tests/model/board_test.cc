@@ -203,5 +203,72 @@ TEST(BoardTest, BoardFileErrorsNameTheFileAndKey) {
   }
 }
 
+// Samples the centre of code cell (cell_row from the top, cell_col from the
+// left) of marker (row, col).
+bool CodeCellIsWhite(const Board& board, int row, int col, int cell_row,
+                     int cell_col) {
+  const double cell = board.pitch_mm() / 8.0;
+  const double x = col * board.pitch_mm() + (cell_col + 0.5) * cell;
+  const double y = (row + 1) * board.pitch_mm() - (cell_row + 0.5) * cell;
+  return board.IsWhiteAt(x, y);
+}
+
+TEST(BoardTest, PrintedCodeCellsReadBackAsTheMarkerCode) {
+  const Board board(8, 4, 25.0);
+  for (int row = 0; row < board.rows(); ++row) {
+    for (int col = 0; col < board.cols(); ++col) {
+      uint16_t read = 0;
+      for (int cell_row = 2; cell_row <= 5; ++cell_row) {
+        for (int cell_col = 2; cell_col <= 5; ++cell_col) {
+          read = static_cast<uint16_t>(
+              (read << 1) |
+              (CodeCellIsWhite(board, row, col, cell_row, cell_col) ? 1 : 0));
+        }
+      }
+      EXPECT_EQ(read, board.MarkerCode(row, col)) << row << "," << col;
+      // The two-cell plain border has the square's colour.
+      for (int k = 0; k < 8; ++k) {
+        for (const auto& [cell_row, cell_col] :
+             {std::pair{0, k}, std::pair{1, k}, std::pair{k, 0},
+              std::pair{k, 7}, std::pair{6, k}, std::pair{7, k}}) {
+          EXPECT_EQ(CodeCellIsWhite(board, row, col, cell_row, cell_col),
+                    !board.MarkerIsBlack(row, col));
+        }
+      }
+    }
+  }
+}
+
+TEST(BoardTest, EveryGridCornerIsASaddleOfThePrintedPattern) {
+  const Board board(8, 4, 25.0);
+  const double d = 0.1 * board.pitch_mm();  // inside the plain border cells
+  for (int id = 0; id < board.CornerCount(); ++id) {
+    const Eigen::Vector3d c = board.CornerPoint(id);
+    const bool upper_right = board.IsWhiteAt(c.x() + d, c.y() + d);
+    const bool upper_left = board.IsWhiteAt(c.x() - d, c.y() + d);
+    const bool lower_left = board.IsWhiteAt(c.x() - d, c.y() - d);
+    const bool lower_right = board.IsWhiteAt(c.x() + d, c.y() - d);
+    EXPECT_EQ(upper_right, lower_left) << "corner " << id;
+    EXPECT_EQ(upper_left, lower_right) << "corner " << id;
+    EXPECT_NE(upper_right, upper_left) << "corner " << id;
+  }
+}
+
+TEST(BoardTest, BorderBlocksFollowTheRealPhotograph) {
+  // ../shared/data/caltag-real/test1.png (8 x 4): black blocks at the
+  // top-left and bottom-right corners, none at the bottom-left; white paper
+  // beyond the half-pitch border.
+  const Board board(8, 4, 25.0);
+  const double h = 0.25 * board.pitch_mm();
+  EXPECT_FALSE(board.IsWhiteAt(-h, board.height_mm() + h));
+  EXPECT_FALSE(board.IsWhiteAt(board.width_mm() + h, -h));
+  EXPECT_TRUE(board.IsWhiteAt(-h, -h));
+  EXPECT_TRUE(board.IsWhiteAt(board.width_mm() + h, board.height_mm() + h));
+  EXPECT_FALSE(board.IsWhiteAt(0.5 * board.pitch_mm(), -h));  // below white
+  EXPECT_TRUE(board.IsWhiteAt(1.5 * board.pitch_mm(), -h));   // below black
+  EXPECT_TRUE(board.IsWhiteAt(-board.BorderMm() - 1.0, 10.0));
+  EXPECT_TRUE(board.IsWhiteAt(10.0, board.height_mm() + board.BorderMm()));
+}
+
 }  // namespace
 }  // namespace omma
