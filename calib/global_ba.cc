@@ -510,60 +510,77 @@ std::string GlobalProblem::ComputeUncertainties(Calibration& calibration) {
   // square estimates (sigma_true / sigma_a_priori)^2.
   const double variance_factor =
       std::pow(calibration.ReprojectionRms() / options_.noise_sigma_px, 2);
+  // Per eye: the tangent columns of its 15 parameters (-1: held constant)
+  // and the Jacobian of [intrinsics, rig-frame rotation, centre] with
+  // respect to its tangent coordinates [intrinsics (9), delta (3), t (3)].
+  // ceres::QuaternionManifold's delta turns eye_from_rig into
+  // exp(2 delta) * R (rotation vector 2 delta in the eye frame), so
+  // rig_from_eye becomes exp(w) * R^T with w = -R^T (2 delta), the
+  // rig-frame rotation of EyeUncertainty; with t fixed the centre
+  // c = -R^T t moves by -R^T [t]x (2 delta), and by -R^T dt for dt.
+  using Matrix15 =
+      Eigen::Matrix<double, kEyeParameterCount, kEyeParameterCount>;
+  std::vector<std::array<int, kEyeParameterCount>> index(layout_.EyeCount());
+  std::vector<Matrix15> to_eye_parameters(layout_.EyeCount());
   for (int id = 1; id <= layout_.EyeCount(); ++id) {
     if (!eye_observed_[id - 1]) continue;
     const EyeParameters& eye = eyes_[id - 1];
-    // Tangent coordinates [intrinsics (9), delta (3), t (3)] of this eye's
-    // free blocks, mapped to [intrinsics, rig-frame rotation, centre].
-    // ceres::QuaternionManifold's delta turns eye_from_rig into
-    // exp(2 delta) * R (rotation vector 2 delta in the eye frame), so
-    // rig_from_eye becomes exp(w) * R^T with w = -R^T (2 delta), the
-    // rig-frame rotation of EyeUncertainty; with t fixed the centre
-    // c = -R^T t moves by -R^T [t]x (2 delta), and by -R^T dt for dt.
-    int index[kEyeParameterCount];
-    for (int k = 0; k < kEyeParameterCount; ++k) index[k] = -1;
+    index[id - 1].fill(-1);
     if (eye_column[id - 1] >= 0) {
       for (int k = 0; k < 9; ++k)
-        index[k] = eye_column[id - 1] - board_columns + k;
+        index[id - 1][k] = eye_column[id - 1] - board_columns + k;
     }
     if (eye_pose_column[id - 1] >= 0) {
       for (int k = 0; k < 6; ++k) {
-        index[9 + k] = eye_pose_column[id - 1] - board_columns + k;
-      }
-    }
-    Eigen::Matrix<double, 15, 15> tangent =
-        Eigen::Matrix<double, 15, 15>::Zero();
-    for (int i = 0; i < kEyeParameterCount; ++i) {
-      for (int j = 0; j < kEyeParameterCount; ++j) {
-        if (index[i] >= 0 && index[j] >= 0) {
-          tangent(i, j) = covariance(index[i], index[j]);
-        }
+        index[id - 1][9 + k] = eye_pose_column[id - 1] - board_columns + k;
       }
     }
     const Eigen::Matrix3d r = eye.EyeFromRig().RotationMatrix();
     const Eigen::Vector3d t(eye.t[0], eye.t[1], eye.t[2]);
     Eigen::Matrix3d cross_t;
     cross_t << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
-    Eigen::Matrix<double, 15, 15> j = Eigen::Matrix<double, 15, 15>::Zero();
+    Matrix15& j = to_eye_parameters[id - 1];
+    j.setZero();
     j.block<9, 9>(0, 0).setIdentity();
     j.block<3, 3>(9, 9) = -2.0 * r.transpose();
     j.block<3, 3>(12, 9) = -2.0 * r.transpose() * cross_t;
     j.block<3, 3>(12, 12) = -r.transpose();
-    const Eigen::Matrix<double, 15, 15> joint =
-        variance_factor * j * tangent * j.transpose();
-    EyeUncertainty u;
-    u.covariance.resize(kEyeParameterCount * kEyeParameterCount);
+  }
+  // Cov(eye a, eye b) in EyeUncertainty's parameters, row-major.
+  const auto joint_covariance = [&](int a, int b) {
+    Matrix15 tangent = Matrix15::Zero();
     for (int i = 0; i < kEyeParameterCount; ++i) {
-      for (int k = 0; k < kEyeParameterCount; ++k) {
-        u.covariance[i * kEyeParameterCount + k] = joint(i, k);
+      for (int j = 0; j < kEyeParameterCount; ++j) {
+        const int row = index[a - 1][i];
+        const int col = index[b - 1][j];
+        if (row >= 0 && col >= 0) tangent(i, j) = covariance(row, col);
       }
     }
-    for (int i = 0; i < 9; ++i) u.intrinsics[i] = std::sqrt(joint(i, i));
+    const Matrix15 joint = variance_factor * to_eye_parameters[a - 1] *
+                           tangent * to_eye_parameters[b - 1].transpose();
+    std::vector<double> row_major(kEyeParameterCount * kEyeParameterCount);
+    for (int i = 0; i < kEyeParameterCount; ++i) {
+      for (int k = 0; k < kEyeParameterCount; ++k) {
+        row_major[i * kEyeParameterCount + k] = joint(i, k);
+      }
+    }
+    return row_major;
+  };
+  for (int id = 1; id <= layout_.EyeCount(); ++id) {
+    if (!eye_observed_[id - 1]) continue;
+    EyeUncertainty u;
+    u.covariance = joint_covariance(id, id);
+    for (int i = 0; i < 9; ++i) u.intrinsics[i] = std::sqrt(u.Covariance(i, i));
     for (int i = 0; i < 3; ++i) {
-      u.rotation_rad[i] = std::sqrt(joint(9 + i, 9 + i));
-      u.position_mm[i] = std::sqrt(joint(12 + i, 12 + i));
+      u.rotation_rad[i] = std::sqrt(u.Covariance(9 + i, 9 + i));
+      u.position_mm[i] = std::sqrt(u.Covariance(12 + i, 12 + i));
     }
     calibration.eyes[id - 1].uncertainty = u;
+  }
+  calibration.cross_covariances.clear();
+  for (const auto& [a, b] : layout_.UnitPairs()) {
+    if (!eye_observed_[a - 1] || !eye_observed_[b - 1]) continue;
+    calibration.cross_covariances.push_back({a, b, joint_covariance(a, b)});
   }
   return "inverse Schur complement of J^T J over the board poses, scaled "
          "by the a posteriori variance factor " +

@@ -46,6 +46,9 @@ DEFINE_double(outlier_sigmas, 5.0,
               "this many robust sigmas are rejected and the problem solved "
               "again.");
 DEFINE_int32(max_iterations, 100, "global: solver iteration limit.");
+DEFINE_bool(solver_progress, false,
+            "global: print Ceres' per-iteration progress (cost, gradient, "
+            "step, trust region radius, times) to stdout.");
 DEFINE_string(trust_region, "dogleg",
               "global: trust-region strategy, dogleg (Powell) or lm "
               "(Levenberg-Marquardt).");
@@ -143,6 +146,7 @@ int RunCalibrate(const std::vector<std::string>&) {
     }
     options.dogleg = FLAGS_trust_region == "dogleg";
     options.covariance = FLAGS_covariance;
+    options.verbose = FLAGS_solver_progress;
     options.threads = threads;
     calibration = CalibrateGlobal(dataset, config, options, Progress);
   } else {
@@ -227,6 +231,7 @@ Command CalibrateCommand() {
                    "huber_sigmas",
                    "outlier_sigmas",
                    "max_iterations",
+                   "solver_progress",
                    "trust_region",
                    "covariance",
                    "allow_missing",

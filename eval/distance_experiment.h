@@ -14,12 +14,13 @@
 //                    (the paper's "limit error");
 //   predicted_error_pct  100 sigma_d / d from the covariance propagated
 //                    from the centroid sigmas and, where the calibration
-//                    has them, its per-eye covariances (first repeat);
+//                    has them, its covariances (each eye's joint
+//                    covariance and the cross-covariances between the
+//                    eyes of the unit), first repeat;
 //   predicted_pixel_error_pct  the same from the centroid sigmas alone.
-// The calibration file holds each eye's own joint covariance but not the
-// cross-covariances between eyes, so predicted_error_pct treats eyes as
-// independent; their relative poses are far better known than that, and
-// the prediction overstates the calibration's share (docs/validation.md).
+// A calibration without covariances (zhang-pairs: OpenCV's stereo
+// calibration gives none) predicts only the pixel part, so its systematic
+// error is not predicted.
 #ifndef OMMA_EVAL_DISTANCE_EXPERIMENT_H_
 #define OMMA_EVAL_DISTANCE_EXPERIMENT_H_
 

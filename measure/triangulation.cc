@@ -282,33 +282,43 @@ Eigen::Matrix3d Triangulator::CalibrationCovariance(
   (void)in_rig;
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   *included = false;
-  // Each parameter of each eye used, perturbed by +-1 sigma: the central
-  // difference gives dP/dtheta * sigma, and the contributions add.
   std::vector<int> eyes;
   for (const PointView& v : views) {
     if (std::find(eyes.begin(), eyes.end(), v.eye) == eyes.end()) {
       eyes.push_back(v.eye);
     }
   }
-  const auto evaluate = [&](const Calibration& perturbed) {
+  // One working copy (without the bulky cross-covariances) whose eyes are
+  // perturbed one parameter at a time and restored.
+  Calibration perturbed = calibration_;
+  perturbed.cross_covariances.clear();
+  const auto evaluate = [&]() {
     return Triangulator(perturbed).Estimate(method, views).in_rig;
   };
+  // D_e = dP/dtheta_e of every eye with uncertainties, by central
+  // differences with steps of 1e-3 sigma (over a narrow field a whole sigma
+  // of the principal point or of the rotation alone moves a ray by more
+  // than the disparity at a few metres; only their correlated combination
+  // is small, so the derivative must be local); then Cov(P) = sum over eyes a,
+  // b of D_a Cov(theta_a, theta_b) D_b^T, the cross terms from the
+  // calibration's cross-covariances (zero where it has none).
+  std::vector<std::pair<int, Eigen::Matrix<double, 3, kEyeParameterCount>>>
+      derivatives;
   for (int id : eyes) {
     const std::optional<EyeUncertainty>& u = calibration_.eye(id).uncertainty;
     if (!u) continue;
     *included = true;
-    // D = dP/dtheta by central differences with steps of one sigma, then
-    // D C D^T with the eye's joint covariance C (diagonal without one).
     Eigen::Matrix<double, 3, kEyeParameterCount> d =
         Eigen::Matrix<double, 3, kEyeParameterCount>::Zero();
     for (int k = 0; k < kEyeParameterCount; ++k) {
-      const double sigma = u->Sigma(k);
-      if (!(sigma > 0)) continue;
+      constexpr double kStepSigmas = 1e-3;
+      const double step_size = kStepSigmas * u->Sigma(k);
+      if (!(step_size > 0)) continue;
       Eigen::Vector3d ends[2];
       for (int side = 0; side < 2; ++side) {
-        Calibration perturbed = calibration_;
         Eye& eye = perturbed.unit.mutable_eye(id);
-        const double step = side == 0 ? sigma : -sigma;
+        const Eye unperturbed = eye;
+        const double step = side == 0 ? step_size : -step_size;
         if (k < 9) {
           eye.intrinsics.mutable_parameters()[k] += step;
         } else {
@@ -325,16 +335,24 @@ Eigen::Matrix3d Triangulator::CalibrationCovariance(
               Pose(rig_from_eye.rotation(), Eigen::Vector3d::Zero());
           eye.eye_from_rig = Pose(moved.rotation(), centre).Inverse();
         }
-        ends[side] = evaluate(perturbed);
+        ends[side] = evaluate();
+        eye = unperturbed;
       }
-      d.col(k) = (ends[0] - ends[1]) / (2.0 * sigma);
+      d.col(k) = (ends[0] - ends[1]) / (2.0 * step_size);
     }
-    Eigen::Matrix<double, kEyeParameterCount, kEyeParameterCount> c;
-    for (int i = 0; i < kEyeParameterCount; ++i) {
-      for (int j = 0; j < kEyeParameterCount; ++j)
-        c(i, j) = u->Covariance(i, j);
+    derivatives.emplace_back(id, d);
+  }
+  for (const auto& [a, d_a] : derivatives) {
+    for (const auto& [b, d_b] : derivatives) {
+      Eigen::Matrix<double, kEyeParameterCount, kEyeParameterCount> c =
+          Eigen::Matrix<double, kEyeParameterCount, kEyeParameterCount>::Zero();
+      for (int i = 0; i < kEyeParameterCount; ++i) {
+        for (int j = 0; j < kEyeParameterCount; ++j) {
+          c(i, j) = calibration_.ParameterCovariance(a, i, b, j).value_or(0.0);
+        }
+      }
+      covariance += d_a * c * d_b.transpose();
     }
-    covariance += d * c * d.transpose();
   }
   return covariance;
 }
@@ -366,8 +384,8 @@ Point3D Triangulator::Triangulate(TriangulationMethod method,
         CalibrationCovariance(method, views, out.in_rig,
                               &out.calibration_uncertainty_included);
   } catch (const std::exception&) {
-    // A one-sigma change of the calibration moves the rays so far that
-    // they no longer meet: no linear propagation describes that.
+    // A small change of the calibration moves the rays so that they no
+    // longer meet: no linear propagation describes that.
     out.covariance =
         Eigen::Matrix3d::Constant(std::numeric_limits<double>::infinity());
     out.calibration_uncertainty_included = true;

@@ -55,10 +55,11 @@ struct Point3D {
   std::vector<ViewResidual3D> residuals;
   std::vector<Eigen::Vector3d> binoculars;  // averaged binocular: each P_i
   // First-order covariances (mm^2, rig frame): from the pixel sigmas, and
-  // from the pixel sigmas plus the calibration's per-eye standard
-  // deviations where it has them (independent per parameter; correlations
-  // between eyes are not in the calibration file). Infinite when a
-  // one-sigma change of the calibration makes the rays miss each other.
+  // from the pixel sigmas plus the calibration's covariance where it has
+  // one: each eye's joint covariance and the cross-covariances between the
+  // eyes used (Calibration::ParameterCovariance; pairs the file does not
+  // hold count as uncorrelated). Infinite when the rays stop meeting under
+  // the small calibration steps of the linearisation.
   Eigen::Matrix3d covariance_pixels = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   bool calibration_uncertainty_included = false;

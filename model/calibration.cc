@@ -127,6 +127,25 @@ std::optional<Pose> Calibration::PairPose(int a, int b) const {
   return a < b ? pair->second_from_first : pair->second_from_first.Inverse();
 }
 
+std::optional<double> Calibration::ParameterCovariance(int a, int i, int b,
+                                                       int j) const {
+  if (a == b) {
+    const std::optional<EyeUncertainty>& u = eye(a).uncertainty;
+    if (!u) return std::nullopt;
+    return u->Covariance(i, j);
+  }
+  if (a > b) return ParameterCovariance(b, j, a, i);
+  const auto it = std::lower_bound(
+      cross_covariances.begin(), cross_covariances.end(), std::pair{a, b},
+      [](const EyeCrossCovariance& c, const std::pair<int, int>& key) {
+        return std::pair{c.first, c.second} < key;
+      });
+  if (it == cross_covariances.end() || it->first != a || it->second != b) {
+    return std::nullopt;
+  }
+  return it->covariance[i * kEyeParameterCount + j];
+}
+
 int Calibration::CalibratedEyeCount() const {
   int n = 0;
   for (const EyeCalibration& e : eyes) n += e.calibrated;
@@ -190,17 +209,26 @@ nlohmann::json CalibrationToJson(const Calibration& c) {
   for (const EyeCalibration& e : c.eyes) eyes.push_back(EyeToJson(e));
   nlohmann::json pairs = nlohmann::json::array();
   for (const PairCalibration& p : c.pairs) pairs.push_back(PairToJson(p));
-  return {{"format", "omma.calibration"},
-          {"version", 1},
-          {"method", c.method},
-          {"dataset", c.dataset},
-          {"eyes_calibrated", c.CalibratedEyeCount()},
-          {"pairs_calibrated", c.CalibratedPairCount()},
-          {"reprojection_rms_px", c.ReprojectionRms()},
-          {"unit", CameraUnitToJson(c.unit)},
-          {"eyes", eyes},
-          {"pairs", pairs},
-          {"solver", c.solver}};
+  nlohmann::json json = {{"format", "omma.calibration"},
+                         {"version", 1},
+                         {"method", c.method},
+                         {"dataset", c.dataset},
+                         {"eyes_calibrated", c.CalibratedEyeCount()},
+                         {"pairs_calibrated", c.CalibratedPairCount()},
+                         {"reprojection_rms_px", c.ReprojectionRms()},
+                         {"unit", CameraUnitToJson(c.unit)},
+                         {"eyes", eyes},
+                         {"pairs", pairs},
+                         {"solver", c.solver}};
+  if (!c.cross_covariances.empty()) {
+    nlohmann::json cross = nlohmann::json::array();
+    for (const EyeCrossCovariance& x : c.cross_covariances) {
+      cross.push_back(
+          {{"eyes", {x.first, x.second}}, {"covariance_15x15", x.covariance}});
+    }
+    json["cross_covariances"] = cross;
+  }
+  return json;
 }
 
 Calibration CalibrationFromJson(const JsonNode& node) {
@@ -230,6 +258,27 @@ Calibration CalibrationFromJson(const JsonNode& node) {
                     std::to_string(p.second) + " are not an adjacent pair");
     }
     c.pairs.push_back(p);
+  }
+  if (node.Has("cross_covariances")) {
+    const JsonNode cross = node["cross_covariances"];
+    for (size_t i = 0; i < cross.Size(); ++i) {
+      EyeCrossCovariance x;
+      const std::vector<double> eyes_pair = cross[i]["eyes"].Numbers(2);
+      x.first = static_cast<int>(eyes_pair[0]);
+      x.second = static_cast<int>(eyes_pair[1]);
+      const bool sorted = c.cross_covariances.empty() ||
+                          std::pair{c.cross_covariances.back().first,
+                                    c.cross_covariances.back().second} <
+                              std::pair{x.first, x.second};
+      if (x.first < 1 || x.first >= x.second || x.second > layout.EyeCount() ||
+          !sorted) {
+        cross[i]["eyes"].Fail(
+            "expected two eye ids first < second, pairs in ascending order");
+      }
+      x.covariance = cross[i]["covariance_15x15"].Numbers(kEyeParameterCount *
+                                                          kEyeParameterCount);
+      c.cross_covariances.push_back(std::move(x));
+    }
   }
   if (node.Has("solver")) c.solver = node["solver"].Raw();
   return c;

@@ -48,6 +48,17 @@ struct EyeUncertainty {
   double Covariance(int i, int j) const;
 };
 
+// The cross-covariance E[(a - a_hat)(b - b_hat)^T] of two eyes'
+// 15 parameters (the order of EyeUncertainty), row-major, rows for eye
+// `first` (first < second). The rig's gauge and the shared board poses
+// correlate the eyes: the relative pose of two neighbours is known far
+// better than either eye's pose, and only the joint covariance says so.
+struct EyeCrossCovariance {
+  int first = 0;
+  int second = 0;
+  std::vector<double> covariance;  // 15 x 15
+};
+
 struct EyeCalibration {
   int id = 0;
   bool calibrated = false;
@@ -79,6 +90,9 @@ struct Calibration {
   CameraUnit unit;      // estimates; uncalibrated eyes keep nominal
   std::vector<EyeCalibration> eyes;    // index id - 1
   std::vector<PairCalibration> pairs;  // sorted by (first, second)
+  // Where the method gives them: for every pair of eyes that can share a
+  // measurement unit (ShellLayout::UnitPairs), sorted by (first, second).
+  std::vector<EyeCrossCovariance> cross_covariances;
   nlohmann::json solver = nlohmann::json::object();
 
   const EyeCalibration& eye(int id) const { return eyes.at(id - 1); }
@@ -87,6 +101,10 @@ struct Calibration {
   // b_from_a from the pair table (inverted when a > b); empty when the pair
   // is missing or uncalibrated.
   std::optional<Pose> PairPose(int a, int b) const;
+  // Cov(parameter i of eye a, parameter j of eye b): the eye's own joint
+  // covariance when a == b, the stored cross-covariance otherwise; nullopt
+  // when the calibration does not give it.
+  std::optional<double> ParameterCovariance(int a, int i, int b, int j) const;
   int CalibratedEyeCount() const;
   int CalibratedPairCount() const;
   // Overall reprojection RMS over every calibrated eye's corners.

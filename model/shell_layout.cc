@@ -183,6 +183,17 @@ std::vector<MeasurementUnit> ShellLayout::CompleteMeasurementUnits() const {
   return units;
 }
 
+std::vector<std::pair<int, int>> ShellLayout::UnitPairs() const {
+  std::vector<std::pair<int, int>> unit_pairs = pairs_;
+  for (const MeasurementUnit& unit : CompleteMeasurementUnits()) {
+    unit_pairs.emplace_back(unit.common[0], unit.common[1]);
+  }
+  std::sort(unit_pairs.begin(), unit_pairs.end());
+  unit_pairs.erase(std::unique(unit_pairs.begin(), unit_pairs.end()),
+                   unit_pairs.end());
+  return unit_pairs;
+}
+
 double CriticalDistanceMm(double radius_mm, double alpha_rad, double beta_rad) {
   const double half_beta = 0.5 * beta_rad;
   const double d =

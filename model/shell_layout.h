@@ -110,6 +110,10 @@ class ShellLayout {
   std::vector<std::array<int, 3>> Triangles() const;
   // Every rhombus of four eyes, one per interior edge (n2 < n3).
   std::vector<MeasurementUnit> CompleteMeasurementUnits() const;
+  // Every pair of eyes (first < second) that can meet in one measurement
+  // unit: the adjacent pairs and the long diagonals of the rhombi (axes
+  // 12.13 degrees apart), ascending.
+  std::vector<std::pair<int, int>> UnitPairs() const;
 
  private:
   ShellConfig shell_;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "calib/views.h"
 #include "eval/calibration_errors.h"
@@ -110,6 +111,84 @@ TEST(GlobalBaTest, TheShellPriorFixesTheGauge) {
     }
     EXPECT_GT(eye.uncertainty->intrinsics[kFx], 0.0);
   }
+}
+
+// The cross-covariances carry what the eyes' own covariances cannot: the
+// relative pose of two neighbours. For the relative rotation w_b - w_a and
+// the relative position c_b - c_a of every adjacent pair of the small unit,
+// the errors against the truth divided by the sigma predicted from the
+// joint covariance, Var(x_b - x_a) = C_aa + C_bb - C_ab - C_ba, have an RMS
+// near 1 (42 pairs x 3 axes each, correlated: a wide band). Taking the eyes
+// as independent overstates the relative-rotation sigma several times (the
+// shared boards tie neighbouring eyes' orientations together).
+constexpr double kMinRelativeZRms = 0.6;
+constexpr double kMaxRelativeZRms = 1.6;
+constexpr double kMinRotationIndependenceOverstatement = 2.0;
+
+// Rotation vector (rig frame) that carries the true rig_from_eye to the
+// estimate: the convention of EyeUncertainty's rotation.
+Eigen::Vector3d RigRotationError(const Eye& estimate, const Eye& truth) {
+  const Eigen::AngleAxisd d(estimate.eye_from_rig.Inverse().rotation() *
+                            truth.eye_from_rig.Inverse().rotation().inverse());
+  return d.angle() * d.axis();
+}
+
+struct RelativeZ {
+  double z_rms = 0.0;
+  double independence_overstatement = 0.0;  // mean sigma_own / sigma_joint
+};
+
+RelativeZ RelativeErrorZ(const Calibration& calibration,
+                         const CameraUnit& truth, int first_parameter) {
+  double z_squares = 0.0, overstatement_sum = 0.0;
+  int components = 0;
+  for (const auto& [a, b] : calibration.unit.Layout().AdjacentPairs()) {
+    const Eye& ea = calibration.unit.eye(a);
+    const Eye& eb = calibration.unit.eye(b);
+    const Eigen::Vector3d error =
+        first_parameter == 9
+            ? Eigen::Vector3d(RigRotationError(eb, truth.eye(b)) -
+                              RigRotationError(ea, truth.eye(a)))
+            : Eigen::Vector3d((eb.eye_from_rig.InverseTranslation() -
+                               ea.eye_from_rig.InverseTranslation()) -
+                              (truth.eye(b).eye_from_rig.InverseTranslation() -
+                               truth.eye(a).eye_from_rig.InverseTranslation()));
+    for (int k = 0; k < 3; ++k) {
+      const int i = first_parameter + k;
+      const double own = *calibration.ParameterCovariance(a, i, a, i) +
+                         *calibration.ParameterCovariance(b, i, b, i);
+      const double joint =
+          own - 2.0 * *calibration.ParameterCovariance(a, i, b, i);
+      EXPECT_GT(joint, 0.0) << a << "-" << b;
+      z_squares += error[k] * error[k] / joint;
+      overstatement_sum += std::sqrt(own / joint);
+      ++components;
+    }
+  }
+  return {std::sqrt(z_squares / components), overstatement_sum / components};
+}
+
+TEST(GlobalBaTest, CrossCovariancesPredictRelativePoseErrors) {
+  const SimulatedCase c = Simulate(SmallConfig());
+  GlobalSolverOptions options = FastOptions();
+  options.covariance = true;
+  const Calibration calibration =
+      CalibrateGlobal(c.dataset, GlobalConfig{}, options);
+  ASSERT_EQ(calibration.cross_covariances.size(),
+            calibration.unit.Layout().UnitPairs().size());
+  const RelativeZ rotation = RelativeErrorZ(calibration, c.truth(), 9);
+  const RelativeZ position = RelativeErrorZ(calibration, c.truth(), 12);
+  std::printf(
+      "relative rotation z RMS %.3f (independence overstates %.2fx), "
+      "position %.3f (%.2fx)\n",
+      rotation.z_rms, rotation.independence_overstatement, position.z_rms,
+      position.independence_overstatement);
+  EXPECT_GT(rotation.z_rms, kMinRelativeZRms);
+  EXPECT_LT(rotation.z_rms, kMaxRelativeZRms);
+  EXPECT_GT(position.z_rms, kMinRelativeZRms);
+  EXPECT_LT(position.z_rms, kMaxRelativeZRms);
+  EXPECT_GT(rotation.independence_overstatement,
+            kMinRotationIndependenceOverstatement);
 }
 
 // Final reprojection RMS against the noise floor

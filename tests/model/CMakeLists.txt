@@ -3,6 +3,7 @@
 # test-only dependencies of this executable.
 add_executable(omma_model_tests
   board_test.cc
+  calibration_test.cc
   camera_unit_test.cc
   caltag_codes_test.cc
   eye_camera_test.cc

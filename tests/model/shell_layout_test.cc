@@ -354,6 +354,37 @@ TEST(ShellLayoutTest, CompleteMeasurementUnitsAreTheInteriorRhombi) {
               7.0 * std::sqrt(3.0), 0.01);  // the paper's 12.13 deg
 }
 
+TEST(ShellLayoutTest, UnitPairsAreTheEdgesAndTheRhombusDiagonals) {
+  const ShellLayout& layout = PaperLayout();
+  const std::vector<std::pair<int, int>> pairs = layout.UnitPairs();
+  // Every long diagonal belongs to exactly one rhombus (its two common
+  // neighbours are the short diagonal), so the counts add.
+  EXPECT_EQ(pairs.size(), layout.AdjacentPairs().size() +
+                              layout.CompleteMeasurementUnits().size());
+  EXPECT_TRUE(std::is_sorted(pairs.begin(), pairs.end()));
+  for (const auto& [a, b] : pairs) {
+    ASSERT_LT(a, b);
+    if (layout.AreAdjacent(a, b)) continue;
+    EXPECT_EQ(layout.CommonNeighbours(a, b).size(), 2u) << a << "-" << b;
+    const double angle = AngleDeg(layout.Eye(a).axis, layout.Eye(b).axis);
+    EXPECT_GE(angle, kMinDiagonalAngleDeg);
+    EXPECT_LE(angle, kMaxDiagonalAngleDeg);
+  }
+  // Every eye pair of every complete unit is listed.
+  for (const MeasurementUnit& unit : layout.CompleteMeasurementUnits()) {
+    const std::vector<int> eyes = {unit.n2, unit.n3, unit.common[0],
+                                   unit.common[1]};
+    for (int a : eyes) {
+      for (int b : eyes) {
+        if (a < b) {
+          EXPECT_TRUE(
+              std::binary_search(pairs.begin(), pairs.end(), std::pair{a, b}));
+        }
+      }
+    }
+  }
+}
+
 TEST(ShellLayoutTest, OuterRingEdgeGivesAnIncompleteUnit) {
   const ShellLayout& layout = PaperLayout();
   // Eyes 91 and 92: consecutive on ring 6, the patch boundary.
