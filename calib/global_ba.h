@@ -54,7 +54,7 @@ struct GlobalSolverOptions {
   int outlier_passes = 1;        // solve, reject, solve again
   bool dogleg = true;            // else Levenberg-Marquardt
   int max_iterations = 100;
-  double function_tolerance = 1e-8;
+  double function_tolerance = 1e-7;
   double gradient_tolerance = 1e-12;
   double parameter_tolerance = 1e-9;
   int threads = 2;

@@ -46,6 +46,10 @@ DEFINE_double(outlier_sigmas, 5.0,
               "this many robust sigmas are rejected and the problem solved "
               "again.");
 DEFINE_int32(max_iterations, 100, "global: solver iteration limit.");
+DEFINE_double(function_tolerance, 1e-7,
+              "global: stop when an iteration lowers the cost by less than "
+              "this fraction (the first, coarse solve uses 1000 times "
+              "more).");
 DEFINE_bool(solver_progress, false,
             "global: print Ceres' per-iteration progress (cost, gradient, "
             "step, trust region radius, times) to stdout.");
@@ -147,6 +151,7 @@ int RunCalibrate(const std::vector<std::string>&) {
     options.dogleg = FLAGS_trust_region == "dogleg";
     options.covariance = FLAGS_covariance;
     options.verbose = FLAGS_solver_progress;
+    options.function_tolerance = FLAGS_function_tolerance;
     options.threads = threads;
     calibration = CalibrateGlobal(dataset, config, options, Progress);
   } else {
@@ -231,6 +236,7 @@ Command CalibrateCommand() {
                    "huber_sigmas",
                    "outlier_sigmas",
                    "max_iterations",
+                   "function_tolerance",
                    "solver_progress",
                    "trust_region",
                    "covariance",

@@ -14,7 +14,9 @@
 
 DEFINE_string(eyes, "127,25,71",
               "eval distance: eyes whose field is measured (the paper: "
-              "centre 127, middle 25, marginal 71).");
+              "centre 127, middle 25, marginal 71), or \"all\": every eye "
+              "with a complete measurement unit (a consistency study of the "
+              "predicted errors).");
 DEFINE_double(first_m, 0.8, "eval distance: first distance, m.");
 DEFINE_double(last_m, 4.0, "eval distance: last distance, m.");
 DEFINE_double(step_m, 0.4, "eval distance: distance step, m.");
@@ -41,8 +43,12 @@ int RunEvalDistance(const std::vector<std::string>& files) {
   calibrations.push_back({"truth", CalibrationFromUnit(truth, "truth")});
   DistanceExperimentConfig config;
   config.eyes.clear();
-  for (const std::string& eye : SplitCommas(FLAGS_eyes)) {
-    config.eyes.push_back(std::stoi(eye));
+  if (FLAGS_eyes == "all") {
+    config.eyes = EyesWithCompleteUnits(truth);
+  } else {
+    for (const std::string& eye : SplitCommas(FLAGS_eyes)) {
+      config.eyes.push_back(ParseInt("--eyes", eye));
+    }
   }
   config.first_m = FLAGS_first_m;
   config.last_m = FLAGS_last_m;
@@ -69,6 +75,14 @@ int RunEvalDistance(const std::vector<std::string>& files) {
                 r.distance_m, r.method.c_str(), r.calibration.c_str(),
                 r.mean_error_pct, r.limit_error_pct, r.predicted_error_pct,
                 r.predicted_pixel_error_pct);
+  }
+  std::printf(
+      "\nprediction consistency (z = signed error / predicted sigma, over "
+      "eyes and repeats; 1 when honest):\n%-6s %-14s %-22s %5s %7s\n",
+      "d (m)", "method", "calibration", "eyes", "z_rms");
+  for (const ConsistencyRow& c : PredictionConsistency(rows)) {
+    std::printf("%-6.1f %-14s %-22s %5d %7.2f\n", c.distance_m,
+                c.method.c_str(), c.calibration.c_str(), c.eyes, c.z_rms);
   }
   std::printf(
       "limit error: 3 sigma of the %d repeats; predicted: 1 sigma "

@@ -1,6 +1,7 @@
 #include "cli/flags.h"
 
 #include <algorithm>
+#include <charconv>
 #include <stdexcept>
 #include <string>
 
@@ -42,6 +43,17 @@ std::vector<std::string> SplitCommas(const std::string& list) {
     start = comma + 1;
   }
   return items;
+}
+
+int ParseInt(const std::string& flag, const std::string& text) {
+  int value = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, error] = std::from_chars(text.data(), end, value);
+  if (error != std::errc() || ptr != end) {
+    throw std::invalid_argument(flag + ": expected an integer, got \"" + text +
+                                "\"");
+  }
+  return value;
 }
 
 }  // namespace omma::cli

@@ -20,6 +20,9 @@ namespace omma::cli {
 void RequireFlag(const char* name, const std::string& value);
 // "a,b,,c" -> {"a", "b", "c"}: empty items are dropped.
 std::vector<std::string> SplitCommas(const std::string& list);
+// The whole of `text` as an integer; otherwise std::invalid_argument
+// naming the flag and the text.
+int ParseInt(const std::string& flag, const std::string& text);
 // The eval modes that live in their own files.
 int RunEvalDistance(const std::vector<std::string>& calibration_files);
 }  // namespace omma::cli

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <map>
 #include <stdexcept>
+#include <tuple>
 
 #include "measure/measurement_unit.h"
 #include "measure/spot_views.h"
@@ -146,6 +147,7 @@ std::vector<DistanceRow> RunDistanceExperiment(
                               : triangulators[c].Estimate(kMethods[m], views);
               const double relative = p.distance_mm / distance_mm - 1.0;
               signed_errors[c][m].push_back(100.0 * relative);
+              row.signed_errors_pct.push_back(100.0 * relative);
               row.errors_pct.push_back(100.0 * std::abs(relative));
               if (repeat == 0) {
                 // sigma of d = |P - c| along the line of sight.
@@ -188,6 +190,44 @@ std::vector<DistanceRow> RunDistanceExperiment(
   return rows;
 }
 
+std::vector<int> EyesWithCompleteUnits(const CameraUnit& unit) {
+  std::vector<int> eyes;
+  for (int id = 1; id <= unit.EyeCount(); ++id) {
+    if (unit.Layout().UnitFor(id, TargetNeighbour(unit, id)).IsComplete()) {
+      eyes.push_back(id);
+    }
+  }
+  return eyes;
+}
+
+std::vector<ConsistencyRow> PredictionConsistency(
+    const std::vector<DistanceRow>& rows) {
+  std::map<std::tuple<double, std::string, std::string>, ConsistencyRow> groups;
+  std::map<std::tuple<double, std::string, std::string>, double> z_squares;
+  for (const DistanceRow& r : rows) {
+    if (r.signed_errors_pct.empty() || !(r.predicted_error_pct > 0) ||
+        !std::isfinite(r.predicted_error_pct)) {
+      continue;
+    }
+    const auto key = std::make_tuple(r.distance_m, r.method, r.calibration);
+    ConsistencyRow& g = groups[key];
+    g.distance_m = r.distance_m;
+    g.method = r.method;
+    g.calibration = r.calibration;
+    ++g.eyes;
+    for (double e : r.signed_errors_pct) {
+      z_squares[key] += std::pow(e / r.predicted_error_pct, 2);
+      ++g.measurements;
+    }
+  }
+  std::vector<ConsistencyRow> out;
+  for (auto& [key, g] : groups) {
+    g.z_rms = std::sqrt(z_squares[key] / g.measurements);
+    out.push_back(g);
+  }
+  return out;
+}
+
 nlohmann::json DistanceRowsToJson(const std::vector<DistanceRow>& rows,
                                   const DistanceExperimentConfig& config) {
   nlohmann::json list = nlohmann::json::array();
@@ -203,9 +243,19 @@ nlohmann::json DistanceRowsToJson(const std::vector<DistanceRow>& rows,
         {"predicted_error_pct", r.predicted_error_pct},
         {"predicted_pixel_error_pct", r.predicted_pixel_error_pct},
         {"mean_signed_error_pct", r.mean_signed_error_pct},
-        {"errors_pct", r.errors_pct}};
+        {"errors_pct", r.errors_pct},
+        {"signed_errors_pct", r.signed_errors_pct}};
     if (!r.failure.empty()) row["failure"] = r.failure;
     list.push_back(row);
+  }
+  nlohmann::json consistency = nlohmann::json::array();
+  for (const ConsistencyRow& c : PredictionConsistency(rows)) {
+    consistency.push_back({{"distance_m", c.distance_m},
+                           {"method", c.method},
+                           {"calibration", c.calibration},
+                           {"eyes", c.eyes},
+                           {"measurements", c.measurements},
+                           {"z_rms", c.z_rms}});
   }
   return {
       {"format", "omma.distance_experiment"},
@@ -219,7 +269,11 @@ nlohmann::json DistanceRowsToJson(const std::vector<DistanceRow>& rows,
       {"predicted_error",
        "100 sigma_d / d, first-order from centroid and calibration sigmas"},
       {"render", SpotRenderConfigToJson(config.render)},
-      {"rows", list}};
+      {"rows", list},
+      {"consistency", consistency},
+      {"consistency_note",
+       "z_rms = sqrt(mean over eyes and repeats of (signed error / "
+       "predicted sigma)^2); 1 when the propagated covariance is honest"}};
 }
 
 std::string DistanceRowsToCsv(const std::vector<DistanceRow>& rows) {

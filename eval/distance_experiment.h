@@ -71,8 +71,9 @@ struct DistanceRow {
   double predicted_error_pct = 0.0;
   double predicted_pixel_error_pct = 0.0;
   double mean_signed_error_pct = 0.0;
-  std::vector<double> errors_pct;  // p of every repeat
-  std::string failure;             // when no repeat gave a point
+  std::vector<double> errors_pct;         // p of every repeat
+  std::vector<double> signed_errors_pct;  // d_measured / d_true - 1, %
+  std::string failure;                    // when no repeat gave a point
 };
 
 // The experiment's spot: distance_mm from `eye`'s optical centre, offset_deg
@@ -87,6 +88,33 @@ std::vector<DistanceRow> RunDistanceExperiment(
     const CameraUnit& truth, const std::vector<NamedCalibration>& calibrations,
     const DistanceExperimentConfig& config,
     const DistanceProgress& progress = nullptr);
+
+// Every eye with a complete measurement unit towards its target neighbour:
+// the eyes a consistency study can use (`omma eval distance --eyes all`).
+std::vector<int> EyesWithCompleteUnits(const CameraUnit& unit);
+
+// Is the predicted error honest? Per (distance, method, calibration), over
+// every eye and repeat, z = signed error / predicted sigma; if the
+// propagated covariance is right, z has unit variance and
+//   z_rms = sqrt(mean z^2)
+// is 1 (within about 1/sqrt(2 n) for n independent measurements; the
+// repeats of one eye share its calibration error, so count eyes, not
+// measurements, as independent). One eye's error is one draw: its ratio
+// to the prediction is often far from 1 even when the prediction is right,
+// which is why the check pools the eyes.
+struct ConsistencyRow {
+  double distance_m = 0.0;
+  std::string method;
+  std::string calibration;
+  int eyes = 0;
+  int measurements = 0;
+  double z_rms = 0.0;
+  bool Agrees(double factor) const {
+    return z_rms <= factor && z_rms >= 1.0 / factor;
+  }
+};
+std::vector<ConsistencyRow> PredictionConsistency(
+    const std::vector<DistanceRow>& rows);
 
 nlohmann::json DistanceRowsToJson(const std::vector<DistanceRow>& rows,
                                   const DistanceExperimentConfig& config);

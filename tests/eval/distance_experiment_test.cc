@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -39,6 +40,10 @@ const DistanceRow& Row(const std::vector<DistanceRow>& rows, int eye,
 // covariance (3 sigma of 12 repeats has a spread of about 20 %, hence the
 // wide band).
 constexpr double kFloorErrorPct = 0.5;
+// Issue 6: measured and predicted errors agree within a factor 1.5. Over
+// 2 eyes x 12 repeats per distance and method the pooled z_rms (signed
+// error / predicted sigma) is 1 within its sampling spread (about 15 %).
+constexpr double kAgreementFactor = 1.5;
 constexpr double kPredictionBandLow = 0.4;
 constexpr double kPredictionBandHigh = 2.5;
 
@@ -58,6 +63,11 @@ TEST(DistanceExperimentTest, TheTrueCalibrationIsTheFloorAndIsPredicted) {
     const double ratio = r.limit_error_pct / (3.0 * r.predicted_error_pct);
     EXPECT_GT(ratio, kPredictionBandLow);
     EXPECT_LT(ratio, kPredictionBandHigh);
+  }
+  for (const ConsistencyRow& c : PredictionConsistency(rows)) {
+    EXPECT_EQ(c.measurements, 24);
+    EXPECT_TRUE(c.Agrees(kAgreementFactor))
+        << c.method << " at " << c.distance_m << " m: z_rms " << c.z_rms;
   }
   // Errors grow with distance (parallax falls as 1/d).
   EXPECT_GT(Row(rows, 19, 3.2, "binocular", "truth").limit_error_pct,
@@ -86,6 +96,50 @@ TEST(DistanceExperimentTest, AWrongCalibrationShowsASystematicError) {
   EXPECT_GT(bad.mean_error_pct, 5 * good.mean_error_pct);
   // Systematic: the mean error exceeds three sigma of the repeats.
   EXPECT_GT(bad.mean_error_pct, bad.limit_error_pct);
+}
+
+// The consistency statistic itself: signed errors of exactly +-2 predicted
+// sigmas give z_rms = 2; rows without a prediction are left out.
+TEST(DistanceExperimentTest, ConsistencyPoolsSignedErrorsOverPredictedSigmas) {
+  std::vector<DistanceRow> rows(3);
+  for (int k = 0; k < 3; ++k) {
+    rows[k].eye = k + 1;
+    rows[k].distance_m = 3.2;
+    rows[k].method = "nview";
+    rows[k].calibration = "global";
+    rows[k].predicted_error_pct = 0.1 * (k + 1);
+    rows[k].signed_errors_pct = {0.2 * (k + 1), -0.2 * (k + 1)};
+  }
+  rows[2].predicted_error_pct = 0.0;  // no prediction: not counted
+  const std::vector<ConsistencyRow> consistency = PredictionConsistency(rows);
+  ASSERT_EQ(consistency.size(), 1u);
+  EXPECT_EQ(consistency[0].eyes, 2);
+  EXPECT_EQ(consistency[0].measurements, 4);
+  EXPECT_NEAR(consistency[0].z_rms, 2.0, 1e-12);
+  EXPECT_FALSE(consistency[0].Agrees(1.5));
+}
+
+TEST(DistanceExperimentTest, EyesWithCompleteUnitsHaveTheirRhombus) {
+  const CameraUnit truth = SmallTrueUnit();
+  const std::vector<int> eyes = EyesWithCompleteUnits(truth);
+  EXPECT_FALSE(eyes.empty());
+  // The small unit's centre and inner ring always have one.
+  for (int id = 1; id <= 6; ++id) {
+    EXPECT_NE(std::find(eyes.begin(), eyes.end(), id), eyes.end()) << id;
+  }
+  EXPECT_NE(std::find(eyes.begin(), eyes.end(), 19), eyes.end());
+  for (int id : eyes) {
+    // The spot of each lies inside four discs: the experiment runs.
+    DistanceExperimentConfig config = ShortConfig();
+    config.eyes = {id};
+    config.repeats = 1;
+    config.step_m = 10.0;  // 0.8 m only
+    const std::vector<DistanceRow> rows = RunDistanceExperiment(
+        truth, {{"truth", CalibrationFromUnit(truth, "truth")}}, config);
+    for (const DistanceRow& r : rows) {
+      EXPECT_EQ(r.repeats, 1) << "eye " << id << ": " << r.failure;
+    }
+  }
 }
 
 }  // namespace
