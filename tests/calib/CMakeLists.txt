@@ -1,5 +1,6 @@
 add_executable(omma_calib_tests
   global_ba_test.cc
+  subimage_extraction_test.cc
   zhang_pairs_test.cc
 )
 target_link_libraries(omma_calib_tests PRIVATE
@@ -7,3 +8,10 @@ target_link_libraries(omma_calib_tests PRIVATE
 target_compile_definitions(omma_calib_tests PRIVATE
   OMMA_CONFIG_DIR="${PROJECT_SOURCE_DIR}/datasets-synthetic/configs")
 gtest_discover_tests(omma_calib_tests DISCOVERY_TIMEOUT 60)
+
+# Speed of sub-image extraction (scripts/bench-subimages); not a test.
+add_executable(omma_subimage_bench subimage_extraction_bench.cc)
+target_link_libraries(omma_subimage_bench PRIVATE
+  omma_calib omma_datasets_synthetic omma_warnings)
+target_compile_definitions(omma_subimage_bench PRIVATE
+  OMMA_CONFIG_DIR="${PROJECT_SOURCE_DIR}/datasets-synthetic/configs")
