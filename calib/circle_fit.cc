@@ -13,6 +13,9 @@ constexpr int kCandidates = 64;
 constexpr int kMaxRefinements = 6;
 constexpr int kGaussNewtonIterations = 10;
 constexpr double kGaussNewtonStepPx = 1e-9;
+constexpr double kMadToSigma = 1.4826;
+constexpr double kNarrowBandSigmas = 3.0;
+constexpr double kMinNarrowBandPx = 0.25;
 
 // The circle through three points, or none when they are (nearly)
 // collinear: the centre solves 2 (b - a) . c = |b|^2 - |a|^2 and likewise
@@ -61,10 +64,12 @@ double Residual(const Circle& circle, const Eigen::Vector2d& p) {
 }
 
 double TruncatedCost(const Circle& circle,
-                     const std::vector<Eigen::Vector2d>& points, double t) {
+                     const std::vector<Eigen::Vector2d>& points, double t,
+                     double outside_cost) {
   double cost = 0.0;
   for (const Eigen::Vector2d& p : points) {
-    cost += std::min(std::pow(Residual(circle, p), 2), t * t);
+    const double e = Residual(circle, p);
+    cost += e > t ? outside_cost * t * t : std::min(e * e, t * t);
   }
   return cost;
 }
@@ -113,25 +118,67 @@ Eigen::Matrix<double, kParams, kParams> GaussNewton(
   return normal;
 }
 
-// Step 2 of the header: refine the best candidate on its inliers.
+// Gauss-Newton and inlier re-selection within band t until the inliers no
+// longer change; false when fewer than min_inliers remain.
+template <int kParams>
+bool RefineInBand(const std::vector<Eigen::Vector2d>& points, double t,
+                  int min_inliers, Circle* circle, std::vector<bool>* inlier,
+                  Eigen::Matrix<double, kParams, kParams>* normal) {
+  *inlier = Inliers(*circle, points, t);
+  for (int round = 0; round < kMaxRefinements; ++round) {
+    if (std::count(inlier->begin(), inlier->end(), true) < min_inliers) {
+      return false;
+    }
+    *normal = GaussNewton<kParams>(points, *inlier, circle);
+    std::vector<bool> next = Inliers(*circle, points, t);
+    if (next == *inlier) break;
+    *inlier = std::move(next);
+  }
+  return std::count(inlier->begin(), inlier->end(), true) >= min_inliers &&
+         circle->radius > 0.0;
+}
+
+// 1.4826 MAD of the inliers' residuals.
+double RobustSigma(const Circle& circle,
+                   const std::vector<Eigen::Vector2d>& points,
+                   const std::vector<bool>& inlier) {
+  std::vector<double> magnitudes;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (inlier[i]) magnitudes.push_back(std::abs(Residual(circle, points[i])));
+  }
+  if (magnitudes.empty()) return 0.0;
+  const auto middle = magnitudes.begin() + magnitudes.size() / 2;
+  std::nth_element(magnitudes.begin(), middle, magnitudes.end());
+  return kMadToSigma * *middle;
+}
+
+// Steps 2 and 3 of the header.
 template <int kParams>
 CircleFit Refine(const std::vector<Eigen::Vector2d>& points, Circle circle,
                  double t, int min_inliers) {
   CircleFit fit;
-  std::vector<bool> inlier = Inliers(circle, points, t);
+  std::vector<bool> inlier;
   Eigen::Matrix<double, kParams, kParams> normal;
-  for (int round = 0; round < kMaxRefinements; ++round) {
-    if (std::count(inlier.begin(), inlier.end(), true) < min_inliers) {
-      return fit;
+  if (!RefineInBand<kParams>(points, t, min_inliers, &circle, &inlier,
+                             &normal)) {
+    return fit;
+  }
+  const double narrow =
+      std::clamp(kNarrowBandSigmas * RobustSigma(circle, points, inlier),
+                 std::min(kMinNarrowBandPx, t), t);
+  if (narrow < t) {
+    Circle narrowed = circle;
+    std::vector<bool> narrowed_inlier;
+    Eigen::Matrix<double, kParams, kParams> narrowed_normal;
+    if (RefineInBand<kParams>(points, narrow, min_inliers, &narrowed,
+                              &narrowed_inlier, &narrowed_normal)) {
+      circle = narrowed;
+      inlier = std::move(narrowed_inlier);
+      normal = narrowed_normal;
     }
-    normal = GaussNewton<kParams>(points, inlier, &circle);
-    std::vector<bool> next = Inliers(circle, points, t);
-    if (next == inlier) break;
-    inlier = std::move(next);
   }
   fit.inliers =
       static_cast<int>(std::count(inlier.begin(), inlier.end(), true));
-  if (fit.inliers < min_inliers || !(circle.radius > 0.0)) return fit;
 
   double squares = 0.0;
   std::vector<double> angles;
@@ -165,44 +212,48 @@ int CandidateStride(size_t n) {
 }  // namespace
 
 CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points,
-                    double inlier_px, int min_inliers) {
+                    const CircleFitOptions& options) {
   const int n = static_cast<int>(points.size());
-  if (n < std::max(3, min_inliers)) return {};
+  const int min_inliers = std::max(3, options.min_inliers);
+  if (n < min_inliers) return {};
   std::optional<Circle> best;
   double best_cost = 0.0;
   for (int i = 0; i < n; i += CandidateStride(points.size())) {
     const std::optional<Circle> candidate = CircleThrough(
         points[i], points[(i + n / 3) % n], points[(i + 2 * n / 3) % n]);
     if (!candidate) continue;
-    const double cost = TruncatedCost(*candidate, points, inlier_px);
+    const double cost = TruncatedCost(*candidate, points, options.inlier_px,
+                                      options.outside_cost);
     if (!best || cost < best_cost) {
       best = candidate;
       best_cost = cost;
     }
   }
   if (!best) return {};
-  return Refine<3>(points, *best, inlier_px, std::max(3, min_inliers));
+  return Refine<3>(points, *best, options.inlier_px, min_inliers);
 }
 
 CircleFit FitCircleOfRadius(const std::vector<Eigen::Vector2d>& points,
                             double radius, const Eigen::Vector2d& centre_guess,
-                            double inlier_px, int min_inliers) {
+                            const CircleFitOptions& options) {
   const int n = static_cast<int>(points.size());
-  if (n < std::max(2, min_inliers)) return {};
+  const int min_inliers = std::max(2, options.min_inliers);
+  if (n < min_inliers) return {};
   std::optional<Circle> best;
   double best_cost = 0.0;
   for (int i = 0; i < n; i += CandidateStride(points.size())) {
     const std::optional<Circle> candidate = CircleOfRadiusThrough(
         points[i], points[(i + std::max(1, n / 4)) % n], radius, centre_guess);
     if (!candidate) continue;
-    const double cost = TruncatedCost(*candidate, points, inlier_px);
+    const double cost = TruncatedCost(*candidate, points, options.inlier_px,
+                                      options.outside_cost);
     if (!best || cost < best_cost) {
       best = candidate;
       best_cost = cost;
     }
   }
   if (!best) return {};
-  return Refine<2>(points, *best, inlier_px, std::max(2, min_inliers));
+  return Refine<2>(points, *best, options.inlier_px, min_inliers);
 }
 
 }  // namespace omma

@@ -21,19 +21,26 @@ constexpr size_t kMinDarkSamples = 1000;
 // Without enough pixels away from every disc, the darkest share of all.
 constexpr double kDarkestShare = 0.2;
 
-// Edge rays (see the header).
-// Profile sample spacing: coarse (pass 1, with a quarter of the rays) and
-// fine.
+// Edge rays (see the header). Profile sample spacing: pass 1 (with a
+// quarter of the rays) and pass 2.
 constexpr double kCoarseStepPx = 1.0;
 constexpr double kFineStepPx = 0.5;
 constexpr int kCoarseRayDivisor = 4;
-constexpr double kInsideNearPx = 3.0;  // I_in: from 3 ...
-constexpr double kInsideFarPx = 7.0;   // ... to 7 px inside the edge
+constexpr double kInsideNearPx = 2.5;  // I_in: from 2.5 ...
+constexpr double kInsideFarPx = 5.0;   // ... to 5 px inside the edge
 constexpr int kHalfLevelIterations = 3;
+// Rim uniformity: no sample from 5 to 0.5 px inside the edge above, and
+// none from 5 to 2.5 px below, the inside level by more than 25 % of the
+// edge contrast (or 6 noise sigmas).
+constexpr double kRimPx = 0.5;
+constexpr double kUniformity = 0.25;
+constexpr double kNoiseSpreadSigmas = 6.0;
 constexpr double kNeighbourGuardPx = 2.0;
 constexpr double kCoarseBandExtraPx = 2.0;  // pass 1: w = max_offset + 2
 constexpr double kFineBandPx = 6.0;         // pass 2: w = 6
 constexpr double kCoarseInlierPx = 3.0;
+// Circle candidates with edges beyond them cost 4 times more (circle_fit.h).
+constexpr double kOutsideCost = 4.0;
 // Pass 2 starts from the pass-1 centre when it is this far from the
 // mounting's prediction (an eye off on its own).
 constexpr double kFineGuessPx = 4.0;
@@ -223,6 +230,7 @@ struct RayBand {
 
 struct EdgeThresholds {
   double dark = 0.0;
+  double noise = 0.0;     // s
   double lit = 0.0;       // D + lit_sigmas s
   double contrast = 0.0;  // edge_contrast_sigmas s
 };
@@ -270,11 +278,12 @@ std::optional<double> EdgeAlongRay(const cv::Mat& raw, const Eigen::Vector2d& c,
   if (lit < band_first) return std::nullopt;
 
   double edge = radius_at(lit);
+  double inside = 0.0;
   for (int iteration = 0; iteration < kHalfLevelIterations; ++iteration) {
     const int first = std::max(0, index_at(edge - kInsideFarPx) + 1);
     const int last = std::min(lit, index_at(edge - kInsideNearPx));
     if (last < first) return std::nullopt;
-    const double inside = MedianOfRange(p, first, last, scratch);
+    inside = MedianOfRange(p, first, last, scratch);
     if (inside - thresholds.dark < thresholds.contrast) return std::nullopt;
     const double half = 0.5 * (inside + thresholds.dark);
     int k = lit;
@@ -285,6 +294,22 @@ std::optional<double> EdgeAlongRay(const cv::Mat& raw, const Eigen::Vector2d& c,
     edge = radius_at(k) + step * (p[k] - half) / (p[k] - p[k + 1]);
   }
   if (edge < band.low) return std::nullopt;
+  // The rim must be uniform: a board edge within 7 px of the rim makes the
+  // inside level that of another square and biases the half level.
+  const double tolerance = std::max(kUniformity * (inside - thresholds.dark),
+                                    kNoiseSpreadSigmas * thresholds.noise);
+  const int first = std::max(0, index_at(edge - kInsideFarPx) + 1);
+  const int near = index_at(edge - kInsideNearPx);
+  const int rim = index_at(edge - kRimPx);
+  double low = p[first];
+  double high = p[first];
+  for (int k = first; k <= rim; ++k) {
+    if (k <= near) low = std::min(low, p[k]);
+    high = std::max(high, p[k]);
+  }
+  if (high - inside > tolerance || inside - low > tolerance) {
+    return std::nullopt;
+  }
   return edge;
 }
 
@@ -412,7 +437,7 @@ std::vector<EyeSearch> CoarsePass(const cv::Mat& raw,
                           NeighbourGuesses(guesses, nominal.neighbours[i]),
                           sampling, thresholds);
     s.fit = FitCircleOfRadius(s.edges.points, s.guess.radius, s.guess.centre,
-                              kCoarseInlierPx, min_inliers);
+                              {kCoarseInlierPx, min_inliers, kOutsideCost});
     s.found = Accept(s.fit, s.guess, sampling.band_px, min_inliers);
   });
   return searches;
@@ -454,7 +479,8 @@ std::vector<EyeSearch> FinePass(const cv::Mat& raw, const NominalDiscs& nominal,
     s.edges = CastRays<T>(raw, s.guess,
                           NeighbourGuesses(predicted, nominal.neighbours[i]),
                           sampling, thresholds);
-    s.fit = FitCircle(s.edges.points, options.inlier_px, min_inliers);
+    s.fit = FitCircle(s.edges.points,
+                      {options.inlier_px, min_inliers, kOutsideCost});
     s.found = s.fit.ok && s.fit.largest_gap_rad <= kMaxGapForFreeRadiusRad &&
               Accept(s.fit, s.guess, kFineBandPx, min_inliers);
     s.radius_fitted = s.found;
@@ -466,7 +492,7 @@ std::vector<EyeSearch> FinePass(const cv::Mat& raw, const NominalDiscs& nominal,
     EyeSearch& s = searches[i];
     if (s.found) return;
     s.fit = FitCircleOfRadius(s.edges.points, radius, s.guess.centre,
-                              options.inlier_px, min_inliers);
+                              {options.inlier_px, min_inliers, kOutsideCost});
     s.found = Accept(s.fit, s.guess, kFineBandPx, min_inliers);
   });
   return searches;
@@ -664,7 +690,8 @@ SubImageMap FindTyped(const cv::Mat& raw, const NominalDiscs& nominal,
   const Levels levels = EstimateLevels<T>(
       grid, nominal, options.max_offset_px + kCoarseBandExtraPx);
   const EdgeThresholds thresholds{
-      levels.dark, levels.dark + options.lit_sigmas * levels.noise,
+      levels.dark, levels.noise,
+      levels.dark + options.lit_sigmas * levels.noise,
       options.edge_contrast_sigmas * levels.noise};
 
   const std::vector<EyeSearch> coarse =

@@ -17,17 +17,26 @@
 //   would enter. The outer end of the band must be dark (p < D + lit s,
 //   `lit_sigmas`); the outermost lit sample marks the edge; the edge is then
 //   the outermost crossing of the half level (I_in + D) / 2, with I_in the
-//   median of p over 3 .. 7 px inside the edge (iterated three times, so
+//   median of p over 2.5 .. 5 px inside the edge (iterated three times, so
 //   that a blurred edge's tail does not bias it), linearly interpolated
-//   between samples. A ray whose I_in - D is under `edge_contrast_sigmas`
-//   s (a black square or an unlit part of the disc at its rim) has no edge.
-//   Circle: a robust geometric fit to the ray edges (calib/circle_fit.h).
-//   Pass 1 (coarse): rays from every layout centre, band w = max_offset_px
-//   + 2, radius held at the layout's, inliers within 3 px.
+//   between samples. A ray has no edge when I_in - D is under
+//   `edge_contrast_sigmas` s (a black square or an unlit part of the disc
+//   at its rim), or when the rim is not uniform: a sample from 5 to 0.5 px
+//   inside the edge above I_in, or one from 5 to 2.5 px below it, by more
+//   than 25 % of the contrast (or 6 s) - a board edge at the rim would put
+//   the half level of another square there.
+//   Circle: a robust geometric fit to the ray edges (calib/circle_fit.h),
+//   candidates with edges outside them penalised 4 times: texture can hide
+//   the rim (a black square darker than the lit threshold) and so put an
+//   edge inside it, never outside.
+//   Pass 1 (coarse): a quarter of the rays, 1 px steps, from every layout
+//   centre, band w = max_offset_px + 2, radius held at the layout's,
+//   inliers within 3 px.
 //   Sensor mounting: a similarity found = p + s R(theta) (n - p) + t about
-//   the sensor centre p, least squares over the found discs, discs whose
-//   residual exceeds misplaced_px dropped and the fit repeated (a shift or
-//   a rotation of the sensor against the relay; the scale is the relay's).
+//   the sensor centre p, least squares over the found discs, the worst disc
+//   dropped and the fit repeated while a residual exceeds misplaced_px (a
+//   shift or a rotation of the sensor against the relay; the scale is the
+//   relay's).
 //   Pass 2 (fine): rays from the mounting's prediction (or from the pass-1
 //   centre where that lies farther than 4 px from it), band w = 6 px,
 //   radius free when the inlier edges leave no angular gap over 120 deg,
@@ -37,9 +46,9 @@
 //   searched from; it is found when at least min_edge_fraction of the rays
 //   give inlier edges spanning at least 60 deg, and misplaced when its
 //   centre lies more than misplaced_px from the mounting's prediction.
-//   Unmatched blobs: lit pixels (> D + lit s) of the image binned 4 x 4,
-//   outside every eye's disc (found, or predicted) by 2 px, as 8-connected
-//   components of at least min_blob_area_px.
+//   Unmatched blobs: lit pixels (> D + lit s) of the 4 px grid farther than
+//   6 px outside every eye's disc (found, or predicted), as 8-connected
+//   components (of grid pixels, 16 px each) of at least min_blob_area_px.
 //
 // Cutting (CutUpright). The cut image is the layout's fixed window of the
 // eye, flipped into upright pixels exactly as model/shell_layout.h defines:
@@ -82,7 +91,8 @@ struct SubImageSearchOptions {
   double min_edge_fraction = 0.05;
   double inlier_px = 1.0;  // final circle fit: inlier band
   // A found disc farther than this from the mounting's prediction is
-  // misplaced (not this eye's disc, or a broken fit).
+  // misplaced (not this eye's disc, or a broken fit). A relay whose
+  // mapping departs from the layout's equidistant one by more needs more.
   double misplaced_px = 5.0;
   // Warn when a disc is farther than this from its layout centre.
   double offset_warning_px = 2.0;
@@ -162,10 +172,11 @@ struct SubImageMap {
 
   // Throws std::out_of_range for an eye that does not exist.
   const FoundDisc& disc(int eye) const;
-  // ok: no eye missing or misplaced and no unmatched blob. The message
-  // summarises the map in a few lines: counts, mounting, then the problems
-  // and warnings by eye.
+  // No eye missing or misplaced and no unmatched blob.
   bool AllFound() const;
+  // A few lines: counts and levels, the mounting, one line per missing or
+  // misplaced eye and per unmatched blob, then the warnings (discs off
+  // their layout places, masked discs the layout windows cut) as eye lists.
   std::string Summary() const;
 };
 

@@ -1,9 +1,15 @@
 // Speed of sub-image extraction on one raw image of the paper-default unit
 // (5120 x 5120, 127 discs): FindSubImages with 1 and 2 threads, and
-// CutUpright of every eye. Run by scripts/bench-subimages; not a test.
+// CutUpright of every eye. With `--accuracy SEEDS`, instead, the accuracy
+// over textured paper-default images in seven conditions (bit depth, PSF
+// blur, black print, background of the mostly dark discs), SEEDS images
+// each. Run by scripts/bench-subimages; not a test.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -20,16 +26,28 @@ double Seconds(std::chrono::steady_clock::duration d) {
   return std::chrono::duration<double>(d).count();
 }
 
+struct Timing {
+  double wall_s = 0.0;
+  double cpu_s = 0.0;  // process CPU time, all threads
+};
+
+// Medians over kRepeats runs. On a shared machine the CPU time of a
+// single-threaded run is the better measure of the work.
 template <typename Fn>
-double MedianSeconds(const Fn& fn) {
-  std::vector<double> times;
+Timing MedianTiming(const Fn& fn) {
+  std::vector<double> wall;
+  std::vector<double> cpu;
   for (int i = 0; i < kRepeats; ++i) {
     const auto start = std::chrono::steady_clock::now();
+    const std::clock_t cpu_start = std::clock();
     fn();
-    times.push_back(Seconds(std::chrono::steady_clock::now() - start));
+    cpu.push_back(static_cast<double>(std::clock() - cpu_start) /
+                  CLOCKS_PER_SEC);
+    wall.push_back(Seconds(std::chrono::steady_clock::now() - start));
   }
-  std::sort(times.begin(), times.end());
-  return times[times.size() / 2];
+  std::sort(wall.begin(), wall.end());
+  std::sort(cpu.begin(), cpu.end());
+  return {wall[wall.size() / 2], cpu[cpu.size() / 2]};
 }
 
 void Bench(const ShellLayout& layout, bool textured) {
@@ -42,31 +60,97 @@ void Bench(const ShellLayout& layout, bool textured) {
   for (int threads : {1, 2}) {
     SubImageSearchOptions options;
     options.threads = threads;
-    const double seconds =
-        MedianSeconds([&] { map = FindSubImages(raw, layout, options); });
+    const Timing t =
+        MedianTiming([&] { map = FindSubImages(raw, layout, options); });
     std::printf(
-        "%s %d x %d, %d thread%s: FindSubImages %.1f ms (%zu of %d "
-        "discs found)\n",
+        "%s %d x %d, %d thread%s: FindSubImages %.1f ms wall, %.1f ms "
+        "CPU (%zu of %d discs found)\n",
         textured ? "textured" : "flat field", raw.cols, raw.rows, threads,
-        threads > 1 ? "s" : "", 1e3 * seconds,
+        threads > 1 ? "s" : "", 1e3 * t.wall_s, 1e3 * t.cpu_s,
         map.discs.size() - map.missing_eyes.size(), layout.EyeCount());
   }
-  const double cut = MedianSeconds([&] {
+  const Timing cut = MedianTiming([&] {
     for (const NominalEye& eye : layout.Eyes()) {
       CutUpright(raw, eye.sub_image, map.disc(eye.id));
     }
   });
-  std::printf("  CutUpright of all %d eyes (1 thread): %.1f ms\n",
-              layout.EyeCount(), 1e3 * cut);
+  std::printf("  CutUpright of all %d eyes: %.1f ms wall, %.1f ms CPU\n",
+              layout.EyeCount(), 1e3 * cut.wall_s, 1e3 * cut.cpu_s);
+}
+
+struct Condition {
+  int bit_depth;
+  double blur_px;
+  double black;
+  double background;
+};
+
+// Found, missed and misplaced discs and the worst centre and radius errors
+// against the truth over `seeds` images of one condition.
+void Accuracy(const ShellLayout& layout, const Condition& c, int seeds) {
+  int missing = 0;
+  int misplaced = 0;
+  size_t blobs = 0;
+  double worst_centre = 0.0;
+  double worst_radius = 0.0;
+  for (int seed = 100; seed < 100 + seeds; ++seed) {
+    testing::RawImageSpec spec;
+    spec.shift_px = {3.3, -2.1};
+    spec.rotation_deg = 0.3;
+    spec.disc_radius_px = 189.4;
+    spec.textured = true;
+    spec.bit_depth = c.bit_depth;
+    spec.blur_sigma_px = c.blur_px;
+    spec.black_reflectance = c.black;
+    spec.background_reflectance = c.background;
+    if (c.bit_depth == 8) {
+      spec.pedestal_dn = 6.0;
+      spec.white_dn = 220.0;
+      spec.noise_dn = 1.5;
+    }
+    spec.seed = static_cast<unsigned>(seed);
+    testing::RawImageTruth truth;
+    const cv::Mat raw = testing::RenderRawImage(layout, spec, &truth);
+    SubImageSearchOptions options;
+    options.threads = 2;
+    const SubImageMap map = FindSubImages(raw, layout, options);
+    missing += static_cast<int>(map.missing_eyes.size());
+    misplaced += static_cast<int>(map.misplaced_eyes.size());
+    blobs += map.unmatched_blobs.size();
+    for (const FoundDisc& disc : map.discs) {
+      if (disc.status == DiscStatus::kNotFound) continue;
+      worst_centre = std::max(
+          worst_centre, (disc.centre_px - truth.centres[disc.eye - 1]).norm());
+      worst_radius =
+          std::max(worst_radius, std::abs(disc.radius_px - truth.radius_px));
+    }
+  }
+  std::printf(
+      "%2d-bit, blur %.1f px, black %.2f, background %.2f: %d of %d "
+      "discs missed, %d misplaced, %zu blobs; worst centre error "
+      "%.3f px, radius %.3f px\n",
+      c.bit_depth, c.blur_px, c.black, c.background, missing,
+      seeds * layout.EyeCount(), misplaced, blobs, worst_centre, worst_radius);
 }
 
 }  // namespace
 }  // namespace omma
 
-int main() {
+int main(int argc, char** argv) {
   const omma::SyntheticConfig config = omma::ReadSyntheticConfig(
       std::string(OMMA_CONFIG_DIR) + "/paper-default.json");
   const omma::ShellLayout layout(config.shell, config.sensor);
+  if (argc == 3 && std::string(argv[1]) == "--accuracy") {
+    const int seeds = std::max(1, std::atoi(argv[2]));
+    const omma::Condition conditions[] = {
+        {16, 0.0, 0.06, 0.0}, {8, 0.0, 0.06, 0.0}, {16, 1.5, 0.06, 0.0},
+        {8, 1.5, 0.06, 0.0},  {16, 1.0, 0.0, 0.0}, {8, 1.0, 0.0, 0.15},
+        {16, 2.5, 0.03, 0.1}};
+    for (const omma::Condition& c : conditions) {
+      omma::Accuracy(layout, c, seeds);
+    }
+    return 0;
+  }
   omma::Bench(layout, false);
   omma::Bench(layout, true);
   return 0;

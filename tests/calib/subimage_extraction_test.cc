@@ -118,25 +118,36 @@ TEST(SubImageExtractionTest, FlatFieldSmall8BitFindsEveryEye) {
   ExpectMounting(map);
 }
 
+// 8- and 16-bit, sharp and blurred (a 1.5 px PSF), black print at 6 % and
+// at 0 % of white (in 8 bits 6 % at the vignetted rim is below the lit
+// threshold too: black squares look like the gaps).
 TEST(SubImageExtractionTest, TexturedSmallFindsEveryEye) {
   const ShellLayout layout = LayoutOf("small");
+  unsigned seed = 21;
   for (int bit_depth : {8, 16}) {
-    SCOPED_TRACE("bit depth " + std::to_string(bit_depth));
-    for (unsigned seed = 21; seed < 24; ++seed) {
-      SCOPED_TRACE("seed " + std::to_string(seed));
-      RawImageTruth truth;
-      const cv::Mat raw =
-          RenderRawImage(layout, MountedSpec(true, bit_depth, seed), &truth);
-      const SubImageMap map = FindSubImages(raw, layout, TestOptions());
-      ExpectEveryEyeFound(map, truth, kTexturedCentrePx, kTexturedRadiusPx);
+    for (double blur_px : {0.0, 1.5}) {
+      for (double black : {0.06, 0.0}) {
+        SCOPED_TRACE("bit depth " + std::to_string(bit_depth) + ", blur " +
+                     std::to_string(blur_px) + " px, black " +
+                     std::to_string(black) + ", seed " + std::to_string(seed));
+        RawImageSpec spec = MountedSpec(true, bit_depth, seed++);
+        spec.blur_sigma_px = blur_px;
+        spec.black_reflectance = black;
+        RawImageTruth truth;
+        const cv::Mat raw = RenderRawImage(layout, spec, &truth);
+        const SubImageMap map = FindSubImages(raw, layout, TestOptions());
+        ExpectEveryEyeFound(map, truth, kTexturedCentrePx, kTexturedRadiusPx);
+      }
     }
   }
 }
 
 TEST(SubImageExtractionTest, TexturedPaperDefaultFindsEveryEye) {
   const ShellLayout layout = LayoutOf("paper-default");
+  RawImageSpec spec = MountedSpec(true, 16, 31);
+  spec.blur_sigma_px = 1.0;
   RawImageTruth truth;
-  const cv::Mat raw = RenderRawImage(layout, MountedSpec(true, 16, 31), &truth);
+  const cv::Mat raw = RenderRawImage(layout, spec, &truth);
   const SubImageMap map = FindSubImages(raw, layout, TestOptions());
   ExpectEveryEyeFound(map, truth, kTexturedCentrePx, kTexturedRadiusPx);
   ExpectMounting(map);
@@ -375,7 +386,7 @@ TEST(CircleFitTest, RobustToOutliersAndShortArcs) {
     points.push_back(truth.centre + radius * Eigen::Vector2d(std::cos(angle),
                                                              std::sin(angle)));
   }
-  const CircleFit fit = FitCircle(points, 1.0, 10);
+  const CircleFit fit = FitCircle(points, {1.0, 10, 1.0});
   ASSERT_TRUE(fit.ok);
   EXPECT_EQ(fit.inliers, 70);
   EXPECT_LT((fit.circle.centre - truth.centre).norm(), kFitPx);
@@ -384,7 +395,7 @@ TEST(CircleFitTest, RobustToOutliersAndShortArcs) {
   EXPECT_NEAR(fit.largest_gap_rad, 2.0 * M_PI - 0.96 * M_PI, 1e-9);
 
   const CircleFit fixed =
-      FitCircleOfRadius(points, truth.radius, {101.0, 52.0}, 1.0, 10);
+      FitCircleOfRadius(points, truth.radius, {101.0, 52.0}, {1.0, 10, 1.0});
   ASSERT_TRUE(fixed.ok);
   EXPECT_LT((fixed.circle.centre - truth.centre).norm(), kFitPx);
   EXPECT_EQ(fixed.radius_sigma_px, 0.0);

@@ -7,7 +7,8 @@
 // Pixel value = pedestal + white * coverage * (1 - vignetting rho^2) *
 // texture + noise, rho = distance / radius, coverage = clamp(radius -
 // distance + 1/2, 0, 1) (a 1 px linear ramp centred on the true edge, so the
-// half level lies on the circle), rounded and clipped to the bit depth.
+// half level lies on the circle), optionally blurred by a Gaussian PSF,
+// rounded and clipped to the bit depth.
 #ifndef OMMA_TESTS_CALIB_SYNTHETIC_RAW_IMAGE_H_
 #define OMMA_TESTS_CALIB_SYNTHETIC_RAW_IMAGE_H_
 
@@ -18,6 +19,7 @@
 #include <cstdint>
 #include <map>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <vector>
 
@@ -39,6 +41,10 @@ struct RawImageSpec {
   // segment of 15-30 % of their area beyond a random chord, dark elsewhere.
   double mostly_dark_share = 0.25;
   double black_reflectance = 0.06;  // black squares and cells
+  // What a mostly dark disc shows beyond the board (relative to white).
+  double background_reflectance = 0.0;
+  // Gaussian blur (the optics' PSF) of the light before the noise; 0: none.
+  double blur_sigma_px = 0.0;
   std::vector<int> blacked_out_eyes;
   // Extra displacement of single eyes' discs (raw px), on top of the
   // mounting.
@@ -68,9 +74,9 @@ struct DiscTexture {
 // A checkerboard whose squares carry a 4 x 4 block of random code cells
 // (cells 2..5 of 8), like CALTag markers.
 inline double Reflectance(const DiscTexture& t, const Eigen::Vector2d& local,
-                          double black) {
+                          double black, double background) {
   if (!t.textured) return 1.0;
-  if (t.segment_only && t.normal.dot(local) <= t.distance) return 0.0;
+  if (t.segment_only && t.normal.dot(local) <= t.distance) return background;
   const Eigen::Vector2d b = t.board_from_raw * local + t.phase;
   const double col = std::floor(b.x() / t.square_px);
   const double row = std::floor(b.y() / t.square_px);
@@ -131,7 +137,8 @@ inline void AddDisc(const Eigen::Vector2d& centre, double radius,
       const double rho = std::min(1.0, distance / radius);
       row[x] += static_cast<float>(
           spec.white_dn * coverage * (1.0 - spec.vignetting * rho * rho) *
-          Reflectance(texture, local, spec.black_reflectance));
+          Reflectance(texture, local, spec.black_reflectance,
+                      spec.background_reflectance));
     }
   }
 }
@@ -164,6 +171,9 @@ inline cv::Mat RenderRawImage(const ShellLayout& layout,
   }
   for (const auto& [centre, stray_radius] : spec.stray_discs) {
     AddDisc(centre, stray_radius, DiscTexture{}, spec, &signal);
+  }
+  if (spec.blur_sigma_px > 0.0) {
+    cv::GaussianBlur(signal, signal, cv::Size(), spec.blur_sigma_px);
   }
   cv::Mat noise(signal.size(), CV_32FC1);
   cv::RNG cv_rng(spec.seed);
