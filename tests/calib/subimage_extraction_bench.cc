@@ -93,6 +93,8 @@ void Accuracy(const ShellLayout& layout, const Condition& c, int seeds) {
   size_t blobs = 0;
   double worst_centre = 0.0;
   double worst_radius = 0.0;
+  double worst_shift = 0.0;
+  double worst_rotation_deg = 0.0;
   for (int seed = 100; seed < 100 + seeds; ++seed) {
     testing::RawImageSpec spec;
     spec.shift_px = {3.3, -2.1};
@@ -117,6 +119,11 @@ void Accuracy(const ShellLayout& layout, const Condition& c, int seeds) {
     missing += static_cast<int>(map.missing_eyes.size());
     misplaced += static_cast<int>(map.misplaced_eyes.size());
     blobs += map.unmatched_blobs.size();
+    worst_shift =
+        std::max(worst_shift, (map.mounting.shift_px - spec.shift_px).norm());
+    worst_rotation_deg = std::max(
+        worst_rotation_deg,
+        std::abs(map.mounting.rotation_rad * 180.0 / M_PI - spec.rotation_deg));
     for (const FoundDisc& disc : map.discs) {
       if (disc.status == DiscStatus::kNotFound) continue;
       worst_centre = std::max(
@@ -127,10 +134,11 @@ void Accuracy(const ShellLayout& layout, const Condition& c, int seeds) {
   }
   std::printf(
       "%2d-bit, blur %.1f px, black %.2f, background %.2f: %d of %d "
-      "discs missed, %d misplaced, %zu blobs; worst centre error "
-      "%.3f px, radius %.3f px\n",
+      "discs missed, %d misplaced, %zu blobs; worst errors: centre %.3f px, "
+      "radius %.3f px, mounting shift %.4f px, rotation %.5f deg\n",
       c.bit_depth, c.blur_px, c.black, c.background, missing,
-      seeds * layout.EyeCount(), misplaced, blobs, worst_centre, worst_radius);
+      seeds * layout.EyeCount(), misplaced, blobs, worst_centre, worst_radius,
+      worst_shift, worst_rotation_deg);
 }
 
 }  // namespace
