@@ -3,6 +3,7 @@ add_library(omma_eval
   calibration_errors.cc
   calibration_report.cc
   comparison.cc
+  detection_errors.cc
   distance_experiment.cc
 )
 target_link_libraries(omma_eval

@@ -3,6 +3,7 @@ add_executable(omma_eval_tests
   calibration_errors_test.cc
   calibration_report_test.cc
   comparison_test.cc
+  detection_errors_test.cc
   distance_experiment_test.cc
 )
 target_link_libraries(omma_eval_tests PRIVATE
