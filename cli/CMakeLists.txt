@@ -1,6 +1,7 @@
 # cli: the omma program; subcommands and flags only, each a thin call into
 # the libraries. The one place that wires all folders together.
 add_executable(omma
+  board.cc
   calibrate.cc
   eval.cc
   eval_distance.cc

@@ -1,11 +1,21 @@
 // omma simulate: a synthetic calibration dataset with its truth.
+#include <gflags/gflags.h>
+
 #include <chrono>
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 
 #include "cli/command.h"
 #include "cli/flags.h"
 #include "datasets-synthetic/synthetic_dataset.h"
+
+DEFINE_bool(render, false,
+            "simulate: also render each exposure's raw sensor image, a flat "
+            "field and the true corners into DIR/images (config key "
+            "\"render\", docs/simulator.md).");
+DEFINE_int32(render_limit, 0,
+             "simulate --render: render only the first N exposures (0: all).");
 
 namespace omma::cli {
 namespace {
@@ -16,14 +26,23 @@ int RunSimulate(const std::vector<std::string>&) {
   SyntheticConfig config = ReadSyntheticConfig(FLAGS_config);
   if (FLAGS_seed >= 0) config.seed = static_cast<uint64_t>(FLAGS_seed);
   const auto start = std::chrono::steady_clock::now();
+  if (FLAGS_render_limit < 0) {
+    throw std::invalid_argument("--render_limit: expected >= 0 (0: all)");
+  }
+  if (FLAGS_render_limit > 0 && !FLAGS_render) {
+    throw std::invalid_argument("--render_limit needs --render");
+  }
+  ImageRendering rendering;
+  rendering.enabled = FLAGS_render;
+  rendering.max_exposures = FLAGS_render_limit;
   AtomicDirectory out(FLAGS_out);
   const SyntheticDataset dataset = SimulateDataset(config, Progress);
   Progress("writing " + FLAGS_out);
-  WriteSyntheticDataset(out, dataset);
+  const DatasetManifest m =
+      WriteSyntheticDataset(out, dataset, rendering, Progress);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
           .count();
-  const DatasetManifest& m = dataset.manifest;
   std::printf(
       "dataset %s (config \"%s\", seed %llu)\n"
       "  eyes                              %d\n"
@@ -39,6 +58,12 @@ int RunSimulate(const std::vector<std::string>&) {
       dataset.simulated.outlier_rows.size(), m.min_qualifying_exposures_per_eye,
       m.median_qualifying_exposures_per_eye,
       config.exposures.min_markers_per_view, seconds);
+  if (rendering.enabled) {
+    std::printf(
+        "  raw images                        %d exposures + flat field in "
+        "%s/images\n",
+        static_cast<int>(m.images.exposures.size()), FLAGS_out.c_str());
+  }
   return 0;
 }
 
@@ -47,7 +72,8 @@ int RunSimulate(const std::vector<std::string>&) {
 Command SimulateCommand() {
   return {"simulate",
           "simulate a camera unit and its CALTag calibration dataset",
-          "omma simulate --config FILE --out DIR [--seed N]\n\n"
+          "omma simulate --config FILE --out DIR [--seed N]\n"
+          "              [--render [--render_limit N]]\n\n"
           "Generates a true camera unit from the config (nominal shell plus\n"
           "manufacturing and intrinsic spread), plans the paper's exposure\n"
           "procedure (pose sets swept over the field until every eye has\n"
@@ -55,9 +81,13 @@ Command SimulateCommand() {
           "Writes DIR/manifest.json, board.json, truth.json,\n"
           "observations.csv and coverage.csv (docs/formats.md). The same\n"
           "config and seed give byte-identical files.\n"
+          "--render also writes DIR/images: exposure_NNNN.png (raw sensor\n"
+          "images, the sheet traced through every true eye), flat_field.png\n"
+          "and the true corners (corners_truth.csv, corners_decodable.csv),\n"
+          "with each image's time on stderr.\n"
           "Configs: datasets-synthetic/configs/paper-default.json (127\n"
           "eyes, about 200 exposures) and small.json (for tests).",
-          {"config", "out", "seed"},
+          {"config", "out", "seed", "render", "render_limit"},
           RunSimulate};
 }
 

@@ -1,8 +1,13 @@
 # datasets-synthetic: the simulator (true units with manufacturing spread,
 # exposure planner, corner simulation) and its configs.
 add_library(omma_datasets_synthetic
+  board_printer.cc
   corner_simulator.cc
   exposure_planner.cc
+  png_file.cc
+  printed_sheet.cc
+  raw_renderer.cc
+  sensor_model.cc
   spot_renderer.cc
   synthetic_config.cc
   synthetic_dataset.cc
@@ -12,8 +17,8 @@ add_library(omma_datasets_synthetic
 target_link_libraries(omma_datasets_synthetic
   PUBLIC omma_model
   PRIVATE omma_warnings Threads::Threads)
-# The spot renderer's images are cv::Mat (in its header); PNG writing is
-# private.
+# The renderers' images are cv::Mat (in their headers); PNG writing and the
+# PSF blur are private.
 target_link_libraries(omma_datasets_synthetic
   PUBLIC opencv_core
-  PRIVATE opencv_imgcodecs)
+  PRIVATE opencv_imgcodecs opencv_imgproc)

@@ -3,13 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 #include <optional>
-#include <random>
 #include <stdexcept>
 
+#include "datasets-synthetic/png_file.h"
 #include "datasets-synthetic/synthetic_config.h"
-#include "model/parallel.h"
 
 namespace omma {
 namespace {
@@ -17,11 +15,6 @@ namespace {
 // The PSF is evaluated within this many sigmas of its centre (the light
 // beyond, a fraction 2e-9 of the spot, is dropped).
 constexpr double kPsfReachSigmas = 6.0;
-// Below this many expected electrons photon counts are drawn from the
-// Poisson law itself; above, from its Gaussian approximation.
-constexpr double kGaussianPhotonsFrom = 30.0;
-// Rows per noise band: each band has its own random stream.
-constexpr int kBandRows = 64;
 
 // Spot light landing on one raw pixel.
 struct Deposit {
@@ -90,197 +83,10 @@ void MergeDeposits(std::vector<Deposit>* deposits) {
   deposits->resize(out);
 }
 
-// SplitMix64 (Steele, Lea and Flood 2014; passes BigCrush): the cheap
-// generator of the background pixels, a few times faster than
-// std::mt19937_64, seeded from each band's mt19937_64.
-class SplitMix64 {
- public:
-  using result_type = uint64_t;
-  explicit SplitMix64(uint64_t seed) : state_(seed) {}
-  uint64_t operator()() {
-    uint64_t z = (state_ += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-
- private:
-  uint64_t state_;
-};
-
-// Electrons -> DN: clip to the full well, convert, round, clip to the
-// bit depth.
-double ElectronsToDn(double electrons, const SpotRenderConfig& config) {
-  electrons = std::clamp(electrons, 0.0, config.full_well_e);
-  return std::min<double>(config.MaxDn(),
-                          std::floor(electrons / config.EffectiveGain() + 0.5));
-}
-
-// The standard normal's upper tail, accurate far out.
-double NormalUpperTail(double x) { return 0.5 * std::erfc(x / std::sqrt(2.0)); }
-
-// The exact DN distribution of a background-only pixel, sampled with
-// Walker's alias method (one 64-bit random number per pixel, probabilities
-// resolved to 2^-32): photo-electrons n ~ Poisson(background_e) (n within
-// 12 sqrt(b) + 12 of b), read noise N(0, read_noise_e^2) integrated over
-// each DN bin's electron interval (within 9 read sigmas), the full-well and
-// bit-depth clips as in ElectronsToDn.
-class BackgroundSampler {
- public:
-  explicit BackgroundSampler(const SpotRenderConfig& config) {
-    const double b = config.background_e;
-    const double read = config.read_noise_e;
-    const double gain = config.EffectiveGain();
-    // The top DN a pixel can read: the full well's, or the bit depth's.
-    const int top = static_cast<int>(ElectronsToDn(HUGE_VAL, config));
-    // Electron counts n and their probabilities.
-    std::vector<std::pair<double, double>> counts;
-    if (config.photon_noise && b > 0.0) {
-      const double reach = 12.0 * std::sqrt(b) + 12.0;
-      const int first = static_cast<int>(std::max(0.0, std::floor(b - reach)));
-      const int last = static_cast<int>(std::ceil(b + reach));
-      for (int n = first; n <= last; ++n) {
-        counts.emplace_back(
-            n, std::exp(n * std::log(b) - b - std::lgamma(n + 1.0)));
-      }
-    } else {
-      counts.emplace_back(b, 1.0);
-    }
-    std::vector<double> mass(static_cast<size_t>(top) + 1, 0.0);
-    for (const auto& [n, p] : counts) {
-      if (read == 0.0) {
-        mass[static_cast<size_t>(ElectronsToDn(n, config))] += p;
-        continue;
-      }
-      // DN k holds electrons in [(k - 1/2) g, (k + 1/2) g); bin 0 takes
-      // everything below, bin `top` everything above.
-      const int k0 = std::clamp(
-          static_cast<int>(std::floor((n - 9.0 * read) / gain)), 0, top);
-      const int k1 = std::clamp(
-          static_cast<int>(std::ceil((n + 9.0 * read) / gain)), 0, top);
-      for (int k = k0; k <= k1; ++k) {
-        const double upper =
-            k == top ? 0.0 : NormalUpperTail(((k + 0.5) * gain - n) / read);
-        const double lower =
-            k == 0 ? 1.0 : NormalUpperTail(((k - 0.5) * gain - n) / read);
-        mass[static_cast<size_t>(k)] += p * (lower - upper);
-      }
-    }
-    size_t first = 0, last = mass.size() - 1;
-    while (first < last && mass[first] == 0.0) ++first;
-    while (last > first && mass[last] == 0.0) --last;
-    first_dn_ = static_cast<int>(first);
-    BuildAlias(
-        std::vector<double>(mass.begin() + first, mass.begin() + last + 1));
-  }
-
-  // One DN value.
-  template <typename Rng>
-  int Sample(Rng& rng) const {
-    const uint64_t u = rng();
-    const uint64_t column = ((u >> 32) * size_) >> 32;
-    const bool keep = (u & 0xffffffffu) < threshold_[column];
-    return keep ? first_dn_ + static_cast<int>(column) : alias_[column];
-  }
-
- private:
-  // Vose's construction: column i keeps its own DN with probability
-  // threshold_[i] / 2^32 and gives the rest to alias_[i].
-  void BuildAlias(std::vector<double> mass) {
-    size_ = mass.size();
-    double total = 0.0;
-    for (double m : mass) total += m;
-    for (double& m : mass) m *= size_ / total;
-    threshold_.assign(size_, uint64_t{1} << 32);
-    alias_.resize(size_);
-    std::vector<size_t> small, large;
-    for (size_t i = 0; i < size_; ++i) {
-      alias_[i] = first_dn_ + static_cast<int>(i);
-      (mass[i] < 1.0 ? small : large).push_back(i);
-    }
-    while (!small.empty() && !large.empty()) {
-      const size_t s = small.back();
-      small.pop_back();
-      const size_t l = large.back();
-      threshold_[s] = static_cast<uint64_t>(std::ldexp(mass[s], 32));
-      alias_[s] = first_dn_ + static_cast<int>(l);
-      mass[l] -= 1.0 - mass[s];
-      if (mass[l] < 1.0) {
-        large.pop_back();
-        small.push_back(l);
-      }
-    }
-    // Left-overs are 1 up to rounding: they keep their own DN.
-  }
-
-  int first_dn_ = 0;
-  uint64_t size_ = 1;
-  std::vector<uint64_t> threshold_;
-  std::vector<int> alias_;
-};
-
-// The noisy sensor: fills rows [band * kBandRows, ...) of `image` with
-// background + deposits, photon and read noise, clipping and quantisation.
-template <typename Pixel>
-void FillBand(int band, const SpotRenderConfig& config,
-              const BackgroundSampler& background_sampler, uint64_t stream_seed,
-              const std::vector<Deposit>& deposits, cv::Mat* image) {
-  const int width = image->cols;
-  const int row_begin = band * kBandRows;
-  const int row_end = std::min(image->rows, row_begin + kBandRows);
-  std::seed_seq band_seed{static_cast<uint32_t>(stream_seed),
-                          static_cast<uint32_t>(stream_seed >> 32),
-                          static_cast<uint32_t>(band)};
-  std::mt19937_64 rng(band_seed);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  SplitMix64 background_rng(rng());
-
-  const double read = config.read_noise_e;
-  const double read2 = read * read;
-  // Photo-electrons plus read noise for an expectation of lambda.
-  const auto draw = [&](double lambda) {
-    if (!config.photon_noise) {
-      return read > 0.0 ? lambda + read * normal(rng) : lambda;
-    }
-    if (lambda >= kGaussianPhotonsFrom) {
-      return lambda + std::sqrt(lambda + read2) * normal(rng);
-    }
-    double photons = 0.0;
-    if (lambda > 0.0) photons = std::poisson_distribution<int>(lambda)(rng);
-    return read > 0.0 ? photons + read * normal(rng) : photons;
-  };
-
-  auto next = std::lower_bound(
-      deposits.begin(), deposits.end(), static_cast<int64_t>(row_begin) * width,
-      [](const Deposit& d, int64_t index) { return d.index < index; });
-  for (int row = row_begin; row < row_end; ++row) {
-    Pixel* out = image->ptr<Pixel>(row);
-    const int64_t row_index = static_cast<int64_t>(row) * width;
-    for (int column = 0; column < width; ++column) {
-      if (next != deposits.end() && next->index == row_index + column) {
-        out[column] = static_cast<Pixel>(
-            ElectronsToDn(draw(config.background_e + next->electrons), config));
-        ++next;
-      } else {
-        out[column] =
-            static_cast<Pixel>(background_sampler.Sample(background_rng));
-      }
-    }
-  }
-}
-
 void CheckPositive(const char* name, double value) {
   if (!(value > 0.0) || !std::isfinite(value)) {
     throw std::invalid_argument("spot render config: " + std::string(name) +
                                 ": expected a finite number > 0, got " +
-                                std::to_string(value));
-  }
-}
-
-void CheckNonNegative(const char* name, double value) {
-  if (!(value >= 0.0) || !std::isfinite(value)) {
-    throw std::invalid_argument("spot render config: " + std::string(name) +
-                                ": expected a finite number >= 0, got " +
                                 std::to_string(value));
   }
 }
@@ -291,51 +97,31 @@ nlohmann::json VectorJson(const Eigen::Vector2d& v) {
 
 }  // namespace
 
-double SpotRenderConfig::EffectiveGain() const {
-  return gain_e_per_dn > 0.0 ? gain_e_per_dn : full_well_e / MaxDn();
-}
-
 void SpotRenderConfig::Check() const {
-  if (bit_depth != 8 && bit_depth != 16) {
-    throw std::invalid_argument(
-        "spot render config: bit_depth: expected 8 or 16, got " +
-        std::to_string(bit_depth));
-  }
+  sensor.Check("spot render config");
   CheckPositive("spot_sigma_px", spot_sigma_px);
-  CheckNonNegative("peak_signal_e", peak_signal_e);
-  CheckNonNegative("background_e", background_e);
-  CheckNonNegative("read_noise_e", read_noise_e);
-  CheckPositive("full_well_e", full_well_e);
-  CheckNonNegative("gain_e_per_dn", gain_e_per_dn);
+  if (!(peak_signal_e >= 0.0) || !std::isfinite(peak_signal_e)) {
+    throw std::invalid_argument(
+        "spot render config: peak_signal_e: expected a finite number >= 0, "
+        "got " +
+        std::to_string(peak_signal_e));
+  }
 }
 
 nlohmann::json SpotRenderConfigToJson(const SpotRenderConfig& config) {
-  return {{"spot_sigma_px", config.spot_sigma_px},
-          {"peak_signal_e", config.peak_signal_e},
-          {"background_e", config.background_e},
-          {"read_noise_e", config.read_noise_e},
-          {"full_well_e", config.full_well_e},
-          {"gain_e_per_dn", config.EffectiveGain()},
-          {"bit_depth", config.bit_depth},
-          {"photon_noise", config.photon_noise},
-          {"tails_from_outside", config.tails_from_outside}};
+  nlohmann::json json = {{"spot_sigma_px", config.spot_sigma_px},
+                         {"peak_signal_e", config.peak_signal_e},
+                         {"tails_from_outside", config.tails_from_outside}};
+  AddSensorChainJson(config.sensor, &json);
+  return json;
 }
 
 SpotRenderConfig SpotRenderConfigFromJson(const JsonNode& node) {
   SpotRenderConfig config;
   config.spot_sigma_px = node.NumberAbove("spot_sigma_px", 0.0);
   config.peak_signal_e = node.NumberAtLeast("peak_signal_e", 0.0);
-  config.background_e = node.NumberAtLeast("background_e", 0.0);
-  config.read_noise_e = node.NumberAtLeast("read_noise_e", 0.0);
-  config.full_well_e = node.NumberAbove("full_well_e", 0.0);
-  config.gain_e_per_dn = node.NumberAbove("gain_e_per_dn", 0.0);
-  const JsonNode depth = node["bit_depth"];
-  config.bit_depth = depth.Int();
-  if (config.bit_depth != 8 && config.bit_depth != 16) {
-    depth.Fail("expected 8 or 16, got " + std::to_string(config.bit_depth));
-  }
-  config.photon_noise = node["photon_noise"].Bool();
   config.tails_from_outside = node["tails_from_outside"].Bool();
+  config.sensor = SensorChainFromJson(node);
   return config;
 }
 
@@ -376,20 +162,18 @@ RenderedSpot RenderSpots(const CameraUnit& truth,
   }
   MergeDeposits(&deposits);
 
-  const int type = config.bit_depth == 16 ? CV_16UC1 : CV_8UC1;
-  result.raw.create(height, width, type);
-  const uint64_t stream_seed = StreamSeed(seed, RandomStream::kSpots);
-  const BackgroundSampler background(config);
-  const int bands = (height + kBandRows - 1) / kBandRows;
-  ParallelFor(static_cast<size_t>(bands), HardwareThreads(), [&](size_t b) {
-    if (type == CV_16UC1) {
-      FillBand<uint16_t>(static_cast<int>(b), config, background, stream_seed,
-                         deposits, &result.raw);
-    } else {
-      FillBand<uint8_t>(static_cast<int>(b), config, background, stream_seed,
-                        deposits, &result.raw);
+  // Row r's deposits are those with index in [r * width, (r + 1) * width).
+  const auto row_signal = [&](int row, double* signal) {
+    const int64_t row_index = static_cast<int64_t>(row) * width;
+    auto next = std::lower_bound(
+        deposits.begin(), deposits.end(), row_index,
+        [](const Deposit& d, int64_t index) { return d.index < index; });
+    for (; next != deposits.end() && next->index < row_index + width; ++next) {
+      signal[next->index - row_index] = next->electrons;
     }
-  });
+  };
+  result.raw = ExposeSensor(width, height, config.sensor,
+                            StreamSeed(seed, RandomStream::kSpots), row_signal);
   return result;
 }
 
@@ -432,11 +216,7 @@ void WriteSpotImage(const std::string& png_path, const RenderedSpot& spot) {
   if (spot.raw.empty()) {
     throw FormatError(png_path + ": nothing to write (empty image)");
   }
-  std::vector<uchar> buffer;
-  if (!cv::imencode(".png", spot.raw, buffer)) {
-    throw FormatError(png_path + ": PNG encoding failed");
-  }
-  WriteFileAtomically(png_path, std::string(buffer.begin(), buffer.end()));
+  WritePngFile(png_path, spot.raw);
   const std::string name = std::filesystem::path(png_path).filename().string();
   WriteJsonFile(SpotTruthPath(png_path), SpotTruthToJson(spot, name));
 }

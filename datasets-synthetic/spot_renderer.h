@@ -20,24 +20,10 @@
 //   6 s) also receives the tail that crosses its disc edge, as a sharp field
 //   stop would pass it; such an eye is still not a view.
 //
-// Sensor model, per pixel, with expected electrons
-//   lambda = background_e + (spot light):
-//   photo-electrons ~ Poisson(lambda), plus read noise N(0, read_noise_e^2);
-//   the sum is clipped to [0, full_well_e] (a full pixel reads full well
-//   whatever the read noise), converted with DN = round(e / gain) and
-//   clipped to [0, 2^bit_depth - 1]. Background light (dark paper, stray
-//   light) covers the whole sensor, gaps between the discs included, so
-//   every pixel is noisy. Background-only pixels (all but a few thousand)
-//   are drawn from the exact DN distribution of that chain, tabulated once
-//   (Walker's alias method: one 64-bit random number per pixel). Lit pixels
-//   draw their photons from Poisson(lambda) below 30 e- and from the
-//   Gaussian N(lambda, lambda) above (skewness 1/sqrt(lambda) < 0.18).
-//
-// Random numbers: the kSpots stream of the seed (StreamSeed); the sensor is
-// filled in bands of 64 rows, band b from its own std::mt19937_64 seeded
-// with seed_seq{stream seed, b} (lit pixels), whose first number seeds the
-// band's SplitMix64 (background pixels, the cheap generator), so the image
-// is the same for a seed whatever the number of threads.
+// Sensor: the shared chain of sensor_model.h, with signal = spot light on
+// the lit pixels (photon and read noise, full-well and bit-depth clipping;
+// background light everywhere), random numbers from the kSpots stream of
+// the seed (StreamSeed).
 #ifndef OMMA_DATASETS_SYNTHETIC_SPOT_RENDERER_H_
 #define OMMA_DATASETS_SYNTHETIC_SPOT_RENDERER_H_
 
@@ -48,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "datasets-synthetic/sensor_model.h"
 #include "model/camera_unit.h"
 #include "model/file_io.h"
 
@@ -58,29 +45,15 @@ struct SpotRenderConfig {
   double spot_sigma_px = 1.5;
   // Expected electrons per pixel at the spot centre, over the background
   // (the PSF density at its centre; the pixel there receives about 96 % of
-  // it for the default sigma). Above full_well_e the spot saturates.
+  // it for the default sigma). Above sensor.full_well_e the spot saturates.
   double peak_signal_e = 20000.0;
-  // Dark paper and stray light, electrons per pixel, everywhere.
-  double background_e = 40.0;
-  // Read noise, electrons, 1 sigma.
-  double read_noise_e = 5.0;
-  // Full-well capacity, electrons: every pixel is clipped to it.
-  double full_well_e = 30000.0;
-  // Conversion gain, electrons per DN; 0 picks full_well_e / (2^bit_depth
-  // - 1), so the full well reads the largest DN (30000 / 65535 = 0.458 e-
-  // per DN for the 16-bit default).
-  double gain_e_per_dn = 0.0;
-  // 16 (CV_16UC1) or 8 (CV_8UC1).
-  int bit_depth = 16;
-  // False draws no photon noise (read noise still applies; set
-  // read_noise_e = 0 as well for a noise-free image, rounded to DN only).
-  bool photon_noise = true;
   // Also light the disc edge of eyes a spot narrowly misses (see above).
   bool tails_from_outside = false;
+  // Background (dark paper and stray light, 40 e- per pixel everywhere),
+  // read noise 5 e-, full well 30000 e-, 16 bits (gain 30000 / 65535 =
+  // 0.458 e- per DN), photon noise on.
+  SensorChainConfig sensor;
 
-  // The gain in use: gain_e_per_dn, or the default above when it is 0.
-  double EffectiveGain() const;
-  int MaxDn() const { return (1 << bit_depth) - 1; }
   // Throws std::invalid_argument naming the first bad field.
   void Check() const;
 };

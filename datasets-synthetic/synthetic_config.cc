@@ -2,6 +2,7 @@
 
 #include <random>
 #include <stdexcept>
+#include <string>
 
 #include "model/camera_unit.h"
 #include "model/file_io.h"
@@ -78,7 +79,55 @@ RealismConfig RealismFromJson(const JsonNode& node) {
   return r;
 }
 
+RenderConfig RenderFromJson(const JsonNode& node) {
+  RenderConfig r;
+  r.white_e = node.NumberAbove("white_e", 0.0);
+  r.black_reflectance = node.NumberIn("black_reflectance", 0.0, 1.0);
+  r.surround_reflectance = node.NumberIn("surround_reflectance", 0.0, 1.0);
+  r.paper_margin_mm = node.NumberAtLeast("paper_margin_mm", 0.0);
+  r.psf_sigma_px = node.NumberIn("psf_sigma_px", 0.0, 10.0);
+  r.vignetting_edge = node.NumberIn("vignetting_edge", 0.01, 1.0);
+  r.supersampling = node.IntIn("supersampling", 1, 16);
+  r.decodable_margin_px = node.NumberAtLeast("decodable_margin_px", 0.0);
+  r.sensor = SensorChainFromJson(node);
+  return r;
+}
+
+void CheckIn(const char* name, double value, double min, double max) {
+  if (!(value >= min && value <= max)) {
+    throw std::invalid_argument(
+        "render config: " + std::string(name) + ": expected a number in [" +
+        std::to_string(min) + ", " + std::to_string(max) + "], got " +
+        std::to_string(value));
+  }
+}
+
 }  // namespace
+
+void RenderConfig::Check() const {
+  CheckIn("white_e", white_e, 1e-9, 1e12);
+  CheckIn("black_reflectance", black_reflectance, 0.0, 1.0);
+  CheckIn("surround_reflectance", surround_reflectance, 0.0, 1.0);
+  CheckIn("paper_margin_mm", paper_margin_mm, 0.0, 1e6);
+  CheckIn("psf_sigma_px", psf_sigma_px, 0.0, 10.0);
+  CheckIn("vignetting_edge", vignetting_edge, 0.01, 1.0);
+  CheckIn("supersampling", supersampling, 1, 16);
+  CheckIn("decodable_margin_px", decodable_margin_px, 0.0, 1e6);
+  sensor.Check("render config");
+}
+
+nlohmann::json RenderConfigToJson(const RenderConfig& config) {
+  nlohmann::json json = {{"white_e", config.white_e},
+                         {"black_reflectance", config.black_reflectance},
+                         {"surround_reflectance", config.surround_reflectance},
+                         {"paper_margin_mm", config.paper_margin_mm},
+                         {"psf_sigma_px", config.psf_sigma_px},
+                         {"vignetting_edge", config.vignetting_edge},
+                         {"supersampling", config.supersampling},
+                         {"decodable_margin_px", config.decodable_margin_px}};
+  AddSensorChainJson(config.sensor, &json);
+  return json;
+}
 
 SyntheticConfig SyntheticConfigFromJson(const nlohmann::json& json,
                                         const std::string& file) {
@@ -112,6 +161,7 @@ SyntheticConfig SyntheticConfigFromJson(const nlohmann::json& json,
   c.exposures = ExposurePlanFromJson(root["exposures"]);
   c.observations = ObservationsFromJson(root["observations"]);
   c.realism = RealismFromJson(root["realism"]);
+  if (root.Has("render")) c.render = RenderFromJson(root["render"]);
   c.source = json;
   return c;
 }

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "datasets-synthetic/printed_sheet.h"
+#include "datasets-synthetic/sensor_model.h"
 #include "model/board.h"
 #include "model/shell_layout.h"
 
@@ -81,6 +83,47 @@ struct RealismConfig {
   double detection_bias_sigma_px = 0.0;  // per-eye constant offset, 1 sigma
 };
 
+// The sensor chain of the raw images: the spot renderer's defaults, but
+// 8 bits (a machine-vision capture; half the disk space of 16 bits).
+inline SensorChainConfig RawImageSensorDefaults() {
+  SensorChainConfig sensor;
+  sensor.bit_depth = 8;
+  return sensor;
+}
+
+// The raw-image renderer (omma simulate --render; raw_renderer.h). The
+// JSON key "render" may be absent (these defaults); when present, every key
+// is required.
+struct RenderConfig {
+  // Electrons of white paper at a sub-image centre, over the background
+  // (2/3 of the full well: white reads 170 of 255 DN at the centre).
+  double white_e = 20000.0;
+  // Printed black and the room beyond the sheet, relative to white paper.
+  double black_reflectance = 0.05;
+  double surround_reflectance = 0.03;
+  // White paper around the printed border (printed_sheet.h); the
+  // orientation dot sits in it.
+  double paper_margin_mm = PrintedSheet::kDefaultMarginMm;
+  // Gaussian PSF of every eye, upright pixels, 1 sigma.
+  double psf_sigma_px = 0.8;
+  // Relative illumination at the sub-image disc's edge: a cos^4-like
+  // falloff 1 / (1 + (rho / rho0)^2)^2 over the distance rho from the disc
+  // centre, rho0 chosen to reach this value at the radius; 1 turns it off.
+  double vignetting_edge = 0.6;
+  // Samples per pixel side where an edge of the pattern crosses the pixel
+  // (other pixels take one sample: they are one shade).
+  int supersampling = 8;
+  // A marker is decodable when its four corners lie this far inside the
+  // disc (images/corners_decodable.csv).
+  double decodable_margin_px = 2.0;
+  SensorChainConfig sensor = RawImageSensorDefaults();
+
+  // Throws std::invalid_argument naming the first bad field.
+  void Check() const;
+};
+
+nlohmann::json RenderConfigToJson(const RenderConfig& config);
+
 struct SyntheticConfig {
   std::string name;
   uint64_t seed = 1;
@@ -94,6 +137,7 @@ struct SyntheticConfig {
   ExposurePlanConfig exposures;
   ObservationConfig observations;
   RealismConfig realism;
+  RenderConfig render;
   nlohmann::json source;  // the config as read, kept in the manifest
 
   Board MakeBoard() const {
@@ -111,6 +155,8 @@ enum class RandomStream : uint32_t {
   kUnit = 1,
   kObservations = 2,
   kSpots = 3,
+  kRawImages = 4,
+  kFlatField = 5,
 };
 uint64_t StreamSeed(uint64_t seed, RandomStream stream);
 

@@ -1,8 +1,14 @@
 #include "datasets-synthetic/synthetic_dataset.h"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <opencv2/core.hpp>
 
+#include "datasets-synthetic/png_file.h"
+#include "datasets-synthetic/raw_renderer.h"
 #include "datasets-synthetic/unit_generator.h"
 #include "model/file_io.h"
 
@@ -141,16 +147,94 @@ std::string CoverageCsv(const SyntheticDataset& d) {
   return csv;
 }
 
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+std::string ExposureImageName(int exposure) {
+  char name[48];
+  std::snprintf(name, sizeof(name), "images/exposure_%04d.png", exposure);
+  return name;
+}
+
+// Renders images/ (see WriteSyntheticDataset) and returns its listing.
+DatasetImages WriteRawImages(AtomicDirectory& out, const SyntheticDataset& d,
+                             const ImageRendering& rendering,
+                             const ProgressCallback& progress) {
+  const auto report = [&](const std::string& message) {
+    if (progress) progress(message);
+  };
+  std::error_code error;
+  std::filesystem::create_directory(out.FilePath("images"), error);
+  if (error) {
+    throw FormatError(out.FilePath("images") + ": cannot create (" +
+                      error.message() + ")");
+  }
+  const RenderConfig& config = d.config.render;
+  auto start = std::chrono::steady_clock::now();
+  const RawRenderer renderer(d.truth.unit, d.board, d.truth.board_warp, config);
+  char line[160];
+  std::snprintf(line, sizeof(line), "ray tables of %d eyes in %.1f s",
+                d.truth.unit.EyeCount(), SecondsSince(start));
+  report(line);
+
+  DatasetImages images;
+  images.flat_field = "images/flat_field.png";
+  images.corners_truth = "images/corners_truth.csv";
+  images.corners_decodable = "images/corners_decodable.csv";
+  WritePngFile(out.FilePath(images.flat_field),
+               renderer.RenderFlatField(FlatFieldNoiseSeed(d.config.seed)));
+  report("flat field written");
+
+  const int total = static_cast<int>(d.plan.exposures.size());
+  const int count = rendering.max_exposures > 0
+                        ? std::min(rendering.max_exposures, total)
+                        : total;
+  const double max_obliquity =
+      DegToRad(d.config.observations.max_obliquity_deg);
+  ImageCornerTruth corners;
+  for (int e = 0; e < count; ++e) {
+    const Pose& rig_from_board = d.plan.exposures[e].rig_from_board;
+    start = std::chrono::steady_clock::now();
+    const cv::Mat image = renderer.RenderExposure(
+        rig_from_board, ExposureNoiseSeed(d.config.seed, e));
+    const double render_seconds = SecondsSince(start);
+    start = std::chrono::steady_clock::now();
+    images.exposures.push_back({e, ExposureImageName(e)});
+    WritePngFile(out.FilePath(images.exposures.back().file), image);
+    AddImageCornerTruth(d.truth.unit, d.board, d.truth.board_warp,
+                        rig_from_board, e, config.decodable_margin_px,
+                        max_obliquity, &corners);
+    std::snprintf(line, sizeof(line),
+                  "image %d/%d rendered in %.2f s, written in %.2f s", e + 1,
+                  count, render_seconds, SecondsSince(start));
+    report(line);
+  }
+  WriteObservations(out.FilePath(images.corners_truth), corners.visible);
+  WriteObservations(out.FilePath(images.corners_decodable), corners.decodable);
+  return images;
+}
+
 }  // namespace
 
-void WriteSyntheticDataset(AtomicDirectory& out, const SyntheticDataset& d) {
-  WriteJsonFile(out.FilePath("manifest.json"), ManifestToJson(d.manifest));
+DatasetManifest WriteSyntheticDataset(AtomicDirectory& out,
+                                      const SyntheticDataset& d,
+                                      const ImageRendering& rendering,
+                                      const ProgressCallback& progress) {
+  DatasetManifest manifest = d.manifest;
+  if (rendering.enabled) {
+    manifest.images = WriteRawImages(out, d, rendering, progress);
+    manifest.extra["render"] = RenderConfigToJson(d.config.render);
+  }
+  WriteJsonFile(out.FilePath("manifest.json"), ManifestToJson(manifest));
   WriteBoard(out.FilePath(d.manifest.board_file), d.board);
   WriteJsonFile(out.FilePath(d.manifest.truth_file), TruthToJson(d.truth));
   WriteObservations(out.FilePath(d.manifest.observations_file),
                     d.simulated.observations);
   WriteFileAtomically(out.FilePath("coverage.csv"), CoverageCsv(d));
   out.Commit();
+  return manifest;
 }
 
 }  // namespace omma

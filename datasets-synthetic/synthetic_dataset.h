@@ -48,12 +48,24 @@ struct SyntheticDataset {
 SyntheticDataset SimulateDataset(const SyntheticConfig& config,
                                  const ProgressCallback& progress = nullptr);
 
+// Which raw images WriteSyntheticDataset renders (omma simulate --render).
+struct ImageRendering {
+  bool enabled = false;
+  int max_exposures = 0;  // render the first this many; 0: every exposure
+};
+
 // Writes manifest.json, board.json, truth.json, observations.csv and
 // coverage.csv into `out` and commits it: nothing is left behind on
 // failure. Create the AtomicDirectory before simulating so that an
-// unwritable output fails at once.
-void WriteSyntheticDataset(AtomicDirectory& out,
-                           const SyntheticDataset& dataset);
+// unwritable output fails at once. With rendering enabled, also images/:
+// the flat field, one raw image per rendered exposure (RawRenderer with
+// config.render) and their corner truth, all listed in the manifest;
+// progress reports each image's render and PNG times. Returns the manifest
+// as written.
+DatasetManifest WriteSyntheticDataset(
+    AtomicDirectory& out, const SyntheticDataset& dataset,
+    const ImageRendering& rendering = {},
+    const ProgressCallback& progress = nullptr);
 
 }  // namespace omma
 

@@ -1,14 +1,49 @@
 #include "model/dataset.h"
 
+#include <filesystem>
+
 #include "model/camera_unit.h"
 #include "model/file_io.h"
 
 namespace omma {
 
+namespace {
+
+nlohmann::json ImagesToJson(const DatasetImages& images) {
+  nlohmann::json exposures = nlohmann::json::array();
+  for (const ExposureImage& image : images.exposures) {
+    exposures.push_back({{"exposure", image.exposure}, {"file", image.file}});
+  }
+  return {{"exposures", exposures},
+          {"flat_field", images.flat_field},
+          {"corners_truth", images.corners_truth},
+          {"corners_decodable", images.corners_decodable}};
+}
+
+DatasetImages ImagesFromJson(const JsonNode& node, int exposure_count) {
+  DatasetImages images;
+  const JsonNode exposures = node["exposures"];
+  for (size_t i = 0; i < exposures.Size(); ++i) {
+    ExposureImage image;
+    const int first =
+        images.exposures.empty() ? 0 : images.exposures.back().exposure + 1;
+    image.exposure = exposures[i].IntIn("exposure", first, exposure_count - 1);
+    image.file = exposures[i].String("file");
+    images.exposures.push_back(image);
+  }
+  images.flat_field = node.String("flat_field");
+  images.corners_truth = node.String("corners_truth");
+  images.corners_decodable = node.String("corners_decodable");
+  return images;
+}
+
+}  // namespace
+
 nlohmann::json ManifestToJson(const DatasetManifest& m) {
   nlohmann::json files = {{"board", m.board_file},
                           {"observations", m.observations_file}};
   if (!m.truth_file.empty()) files["truth"] = m.truth_file;
+  if (!m.images.empty()) files["images"] = ImagesToJson(m.images);
   nlohmann::json json = {
       {"format", "omma.dataset"},
       {"version", 1},
@@ -55,11 +90,18 @@ DatasetManifest ManifestFromJson(const JsonNode& node) {
   m.board_file = files.String("board");
   m.observations_file = files.String("observations");
   if (files.Has("truth")) m.truth_file = files.String("truth");
+  if (files.Has("images")) {
+    m.images = ImagesFromJson(files["images"], m.exposures);
+  }
   return m;
 }
 
 std::string Dataset::TruthPath() const {
-  return manifest.truth_file.empty() ? "" : folder + "/" + manifest.truth_file;
+  return manifest.truth_file.empty() ? "" : FilePath(manifest.truth_file);
+}
+
+std::string Dataset::FilePath(const std::string& name) const {
+  return folder + "/" + name;
 }
 
 Dataset ReadDataset(const std::string& folder) {
@@ -78,6 +120,18 @@ Dataset ReadDataset(const std::string& folder) {
                       std::to_string(dataset.observations.size()) +
                       " observations, the manifest says " +
                       std::to_string(m.observations));
+  }
+  const DatasetImages& images = m.images;
+  std::vector<std::string> image_files = {
+      images.flat_field, images.corners_truth, images.corners_decodable};
+  for (const ExposureImage& image : images.exposures) {
+    image_files.push_back(image.file);
+  }
+  for (const std::string& file : image_files) {
+    if (!file.empty() && !std::filesystem::exists(dataset.FilePath(file))) {
+      throw FormatError(manifest_path + ": files.images: " + file +
+                        " is missing from " + folder);
+    }
   }
   const Board& board = dataset.board;
   for (size_t i = 0; i < dataset.observations.size(); ++i) {

@@ -6,6 +6,11 @@
 //   observations.csv   corner observations (observations.h)
 //   truth.json         "omma.truth" v1, synthetic datasets only
 //   coverage.csv       per-eye exposure coverage, synthetic datasets only
+//   images/            raw sensor images, when rendered (simulate --render):
+//     exposure_NNNN.png  one per rendered exposure
+//     flat_field.png     a uniform white target through every eye
+//     corners_truth.csv  true corner projections (observations format)
+//     corners_decodable.csv  those with a decodable marker beside them
 // All formats are described in docs/formats.md.
 #ifndef OMMA_MODEL_DATASET_H_
 #define OMMA_MODEL_DATASET_H_
@@ -21,6 +26,22 @@
 
 namespace omma {
 
+// One raw sensor image of an exposure.
+struct ExposureImage {
+  int exposure = 0;
+  std::string file;  // relative to the dataset folder
+};
+
+// The raw images of a dataset and the truth beside them; all empty when
+// none were rendered. File names are relative to the dataset folder.
+struct DatasetImages {
+  std::vector<ExposureImage> exposures;  // ascending exposure, no repeats
+  std::string flat_field;
+  std::string corners_truth;
+  std::string corners_decodable;
+  bool empty() const { return exposures.empty() && flat_field.empty(); }
+};
+
 struct DatasetManifest {
   std::string name;
   uint64_t seed = 0;
@@ -35,6 +56,7 @@ struct DatasetManifest {
   std::string board_file = "board.json";
   std::string observations_file = "observations.csv";
   std::string truth_file;  // empty for a dataset without truth
+  DatasetImages images;
   nlohmann::json extra = nlohmann::json::object();  // e.g. the config
 };
 
@@ -47,11 +69,14 @@ struct Dataset {
   Board board = Board::PaperA0();
   std::vector<Observation> observations;
   std::string TruthPath() const;  // empty when there is none
+  // The folder-qualified path of a file the manifest names.
+  std::string FilePath(const std::string& name) const;
 };
 
 // Reads and cross-checks a dataset folder: observation eye ids within the
 // unit, grid corners on the board, exposures below the manifest's count,
-// the row count equal to the manifest's. Errors name the file.
+// the row count equal to the manifest's, every listed image file present
+// (images are not loaded). Errors name the file.
 Dataset ReadDataset(const std::string& folder);
 
 }  // namespace omma

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 
 #include "model/dataset.h"
 #include "model/file_io.h"
@@ -100,6 +101,49 @@ TEST(SyntheticDatasetTest, AnObservationOfAnUnknownEyeIsNamed) {
     EXPECT_NE(what.find(line), std::string::npos) << what;
     EXPECT_NE(what.find("eye 99"), std::string::npos) << what;
   }
+}
+
+// --render: the first exposure's raw image, the flat field and the true
+// corners are written, listed in the manifest and read back.
+TEST(SyntheticDatasetTest, RenderedImagesAreListedInTheManifest) {
+  const SyntheticDataset simulated = SimulateDataset(testing::SmallConfig());
+  const std::string folder = FreshFolder("rendered");
+  ImageRendering rendering;
+  rendering.enabled = true;
+  rendering.max_exposures = 1;
+  {
+    AtomicDirectory out(folder);
+    WriteSyntheticDataset(out, simulated, rendering);
+  }
+  const Dataset read = ReadDataset(folder);
+  const DatasetImages& images = read.manifest.images;
+  ASSERT_EQ(images.exposures.size(), 1u);
+  EXPECT_EQ(images.exposures[0].exposure, 0);
+  const cv::Mat raw =
+      cv::imread(read.FilePath(images.exposures[0].file), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(raw.cols, simulated.config.sensor.width_px);
+  EXPECT_EQ(raw.rows, simulated.config.sensor.height_px);
+  EXPECT_EQ(raw.type(), CV_8UC1);  // the render default
+  EXPECT_FALSE(
+      cv::imread(read.FilePath(images.flat_field), cv::IMREAD_UNCHANGED)
+          .empty());
+  const std::vector<Observation> visible =
+      ReadObservations(read.FilePath(images.corners_truth));
+  const std::vector<Observation> decodable =
+      ReadObservations(read.FilePath(images.corners_decodable));
+  EXPECT_GT(decodable.size(), 100u);
+  EXPECT_GE(visible.size(), decodable.size());
+  for (const Observation& o : visible) EXPECT_EQ(o.exposure, 0);
+  // The truth's corners are those the corner simulator observes, without
+  // its noise (the small config has no outliers, dropouts or bias).
+  size_t simulated_in_exposure_0 = 0;
+  for (const Observation& o : simulated.simulated.observations) {
+    simulated_in_exposure_0 += o.exposure == 0;
+  }
+  EXPECT_GE(visible.size(), simulated_in_exposure_0);
+
+  std::filesystem::remove(read.FilePath(images.flat_field));
+  EXPECT_THROW(ReadDataset(folder), FormatError);
 }
 
 }  // namespace

@@ -238,8 +238,8 @@ TEST(SpotCentroidTest, NoiseFreeCentroidIsExact) {
   const CameraUnit unit = SmallNominalUnit();
   const int centre = unit.Layout().CentreEyeId();
   SpotRenderConfig config;
-  config.photon_noise = false;
-  config.read_noise_e = 0.0;
+  config.sensor.photon_noise = false;
+  config.sensor.read_noise_e = 0.0;
   // Off the principal point, at a fractional pixel.
   const RenderedSpot spot = RenderSpots(
       unit,
@@ -323,7 +323,7 @@ TEST(SpotCentroidTest, SpotAboveTheFullWellIsSaturated) {
   const CameraUnit unit = SmallNominalUnit();
   const int centre = unit.Layout().CentreEyeId();
   SpotRenderConfig config;
-  config.peak_signal_e = 2.0 * config.full_well_e;
+  config.peak_signal_e = 2.0 * config.sensor.full_well_e;
   const RenderedSpot spot = RenderSpots(
       unit, {PointOnAxis(unit, centre, kDistanceMm)}, config, kSeed);
   const std::vector<SubImageSpot> found =
@@ -344,11 +344,11 @@ TEST(SpotCentroidTest, EightBitImage) {
   const CameraUnit unit = SmallNominalUnit();
   const int centre = unit.Layout().CentreEyeId();
   SpotRenderConfig config;
-  config.bit_depth = 8;
+  config.sensor.bit_depth = 8;
   const RenderedSpot spot = RenderSpots(
       unit, {PointOnAxis(unit, centre, kDistanceMm)}, config, kSeed);
   SpotDetectionOptions options;
-  options.gain_e_per_dn = config.EffectiveGain();
+  options.gain_e_per_dn = config.sensor.EffectiveGain();
   const SubImageSpot s = FindSpotInEye(spot.raw, unit, centre, options);
   ASSERT_EQ(s.status, SpotStatus::kFound) << s.message;
   EXPECT_LT((s.raw_px - ViewsByEye(spot).at(centre).raw_px).norm(),

@@ -31,8 +31,8 @@ constexpr double kStatisticsRel = 0.02;
 
 SpotRenderConfig NoiseFree() {
   SpotRenderConfig config;
-  config.photon_noise = false;
-  config.read_noise_e = 0.0;
+  config.sensor.photon_noise = false;
+  config.sensor.read_noise_e = 0.0;
   return config;
 }
 
@@ -103,9 +103,9 @@ TEST(SpotRendererTest, NoiseFreeLightSitsOnTheTruthInsideTheDiscs) {
   const Eigen::Vector3d point =
       PointOnAxis(unit, centre, kDistanceMm) + Eigen::Vector3d(50.0, 20.0, 0);
   SpotRenderConfig config = NoiseFree();
-  config.background_e = 0.0;
+  config.sensor.background_e = 0.0;
   const RenderedSpot spot = RenderSpots(unit, {point}, config, kSeed);
-  const double gain = config.EffectiveGain();
+  const double gain = config.sensor.EffectiveGain();
 
   // Every lit pixel is inside the disc of an eye that sees the spot.
   std::set<int> seeing;
@@ -155,7 +155,7 @@ TEST(SpotRendererTest, TailsFromOutsideLightTheEdgeOfNarrowlyMissedDiscs) {
   const int centre = unit.Layout().CentreEyeId();
   const Eigen::Vector3d point = PointOnAxis(unit, centre, kDistanceMm);
   SpotRenderConfig config = NoiseFree();
-  config.background_e = 0.0;
+  config.sensor.background_e = 0.0;
   const auto lit_pixels = [&](const cv::Mat& raw, int id) {
     const SubImage& sub = unit.eye(id).sub_image;
     const cv::Rect window(sub.window_x, sub.window_y, sub.window_size,
@@ -189,13 +189,13 @@ TEST(SpotRendererTest, BackgroundNoiseCoversTheWholeSensor) {
   EXPECT_TRUE(spot.views.empty());
   cv::Scalar mean, stddev;
   cv::meanStdDev(spot.raw, mean, stddev);
-  const double gain = config.EffectiveGain();
+  const double gain = config.sensor.EffectiveGain();
   const double expected_sigma =
-      std::sqrt(config.background_e +
-                config.read_noise_e * config.read_noise_e) /
+      std::sqrt(config.sensor.background_e +
+                config.sensor.read_noise_e * config.sensor.read_noise_e) /
       gain;
-  EXPECT_NEAR(mean[0], config.background_e / gain,
-              kStatisticsRel * config.background_e / gain);
+  EXPECT_NEAR(mean[0], config.sensor.background_e / gain,
+              kStatisticsRel * config.sensor.background_e / gain);
   EXPECT_NEAR(stddev[0], expected_sigma, kStatisticsRel * expected_sigma);
   // The corner of the sensor lies outside every disc and is noisy too.
   cv::Scalar corner_mean, corner_stddev;
@@ -208,9 +208,9 @@ TEST(SpotRendererTest, BackgroundNoiseCoversTheWholeSensor) {
 TEST(SpotRendererTest, FaintBackgroundIsPoisson) {
   const CameraUnit unit = TinyNominalUnit();
   SpotRenderConfig config;
-  config.background_e = 4.0;
-  config.read_noise_e = 0.0;
-  config.gain_e_per_dn = 1.0;
+  config.sensor.background_e = 4.0;
+  config.sensor.read_noise_e = 0.0;
+  config.sensor.gain_e_per_dn = 1.0;
   const RenderedSpot spot = RenderSpots(unit, {}, config, kSeed);
   cv::Scalar mean, stddev;
   cv::meanStdDev(spot.raw, mean, stddev);
@@ -221,7 +221,7 @@ TEST(SpotRendererTest, FaintBackgroundIsPoisson) {
 TEST(SpotRendererTest, BrightSpotClipsAtTheFullWell) {
   const CameraUnit unit = TinyNominalUnit();
   SpotRenderConfig config;
-  config.peak_signal_e = 2.0 * config.full_well_e;
+  config.peak_signal_e = 2.0 * config.sensor.full_well_e;
   const RenderedSpot spot =
       RenderSpots(unit, {PointOnAxis(unit, 7, kDistanceMm)}, config, kSeed);
   double max_value = 0;
@@ -234,9 +234,9 @@ TEST(SpotRendererTest, BrightSpotClipsAtTheFullWell) {
 TEST(SpotRendererTest, EightBitImagesMapTheFullWellTo255) {
   const CameraUnit unit = TinyNominalUnit();
   SpotRenderConfig config;
-  config.bit_depth = 8;
-  config.peak_signal_e = 2.0 * config.full_well_e;
-  EXPECT_DOUBLE_EQ(config.EffectiveGain(), config.full_well_e / 255.0);
+  config.sensor.bit_depth = 8;
+  config.peak_signal_e = 2.0 * config.sensor.full_well_e;
+  EXPECT_DOUBLE_EQ(config.sensor.EffectiveGain(), config.sensor.full_well_e / 255.0);
   const RenderedSpot spot =
       RenderSpots(unit, {PointOnAxis(unit, 7, kDistanceMm)}, config, kSeed);
   ASSERT_EQ(spot.raw.type(), CV_8UC1);
@@ -251,7 +251,7 @@ TEST(SpotRendererTest, BadConfigIsRejected) {
   config.spot_sigma_px = 0.0;
   EXPECT_THROW(RenderSpots(unit, {}, config, kSeed), std::invalid_argument);
   config = SpotRenderConfig();
-  config.bit_depth = 12;
+  config.sensor.bit_depth = 12;
   try {
     config.Check();
     FAIL() << "bit_depth 12 accepted";
@@ -291,9 +291,9 @@ TEST(SpotRendererTest, WritesImageAndTruthThatReadBack) {
     EXPECT_LT((truth.views[i].upright_px - spot.views[i].upright_px).norm(),
               1e-9);
   }
-  EXPECT_EQ(truth.config.bit_depth, 16);
-  EXPECT_DOUBLE_EQ(truth.config.gain_e_per_dn,
-                   SpotRenderConfig().EffectiveGain());
+  EXPECT_EQ(truth.config.sensor.bit_depth, 16);
+  EXPECT_DOUBLE_EQ(truth.config.sensor.gain_e_per_dn,
+                   SpotRenderConfig().sensor.EffectiveGain());
 
   // The same config and seed render the same image again.
   const RenderedSpot again =

@@ -1,0 +1,44 @@
+// Print-ready files of a CALTag sheet (printed_sheet.h) at true scale:
+// a vector PDF and an antialiased PNG raster (`omma board`).
+#ifndef OMMA_DATASETS_SYNTHETIC_BOARD_PRINTER_H_
+#define OMMA_DATASETS_SYNTHETIC_BOARD_PRINTER_H_
+
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "datasets-synthetic/printed_sheet.h"
+
+namespace omma {
+
+// PDF points per millimetre: 1 pt = 1/72 inch.
+constexpr double kPointsPerMm = 72.0 / 25.4;
+
+// A one-page PDF 1.4 of the sheet: the page (MediaBox) is the sheet,
+// width_mm x height_mm at kPointsPerMm, its origin (bottom-left) at the
+// sheet's bottom-left corner, y up as in the board frame. The content
+// stream fills black rectangles: the pattern's cells (pitch / 8) merged
+// into horizontal runs and runs of equal extent on consecutive rows merged
+// into one rectangle; the mark is a circle of four Bezier arcs. The paper
+// stays unpainted (white). Uncompressed; cross-reference offsets exact.
+std::string SheetPdf(const PrintedSheet& sheet);
+
+// An 8-bit grey raster of the sheet at `dots_per_inch`: ceil(size / pixel)
+// pixels of 25.4 / dots_per_inch mm, row 0 at the sheet's top edge, column
+// 0 at its left edge (pixels past the sheet's right or top edge are
+// paper). Pixel value = 255 x the white fraction of the pixel: one sample
+// where the pixel is one shade, else the mean of supersampling^2 samples
+// on a regular grid. Throws std::invalid_argument for dots_per_inch <= 0
+// or supersampling < 1.
+cv::Mat RasterizeSheet(const PrintedSheet& sheet, double dots_per_inch,
+                       int supersampling = 4);
+
+// Writes the sheet to `path` by its extension: ".pdf" (SheetPdf) or ".png"
+// (RasterizeSheet at dots_per_inch, the scale in a pHYs chunk); atomically.
+// Throws std::invalid_argument for another extension, FormatError naming
+// the path when it cannot be written.
+void WriteSheet(const std::string& path, const PrintedSheet& sheet,
+                double dots_per_inch);
+
+}  // namespace omma
+
+#endif  // OMMA_DATASETS_SYNTHETIC_BOARD_PRINTER_H_

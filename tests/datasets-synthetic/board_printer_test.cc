@@ -1,0 +1,225 @@
+#include "datasets-synthetic/board_printer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <opencv2/imgcodecs.hpp>
+#include <random>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "datasets-synthetic/png_file.h"
+#include "datasets-synthetic/printed_sheet.h"
+#include "model/file_io.h"
+#include "tests/model/test_dir.h"
+
+namespace omma {
+namespace {
+
+// Page size and rectangle coordinates are written with 4 decimals.
+constexpr double kPdfPrecisionPt = 1e-4;
+
+// A board small enough to check cell by cell, with an odd pitch.
+Board SmallBoard() { return Board(3, 5, 30.0, 7); }
+
+struct PdfRectangle {
+  double x, y, w, h;
+  bool Contains(double px, double py) const {
+    return px > x && px < x + w && py > y && py < y + h;
+  }
+};
+
+// The "x y w h re" operators of a content stream.
+std::vector<PdfRectangle> Rectangles(const std::string& content) {
+  std::vector<PdfRectangle> out;
+  std::istringstream lines(content);
+  std::string line;
+  while (std::getline(lines, line)) {
+    PdfRectangle r;
+    char op[3] = {0};
+    if (std::sscanf(line.c_str(), "%lf %lf %lf %lf %2s", &r.x, &r.y, &r.w, &r.h,
+                    op) == 5 &&
+        std::string(op) == "re") {
+      out.push_back(r);
+    }
+  }
+  return out;
+}
+
+// The structure of a PDF file as a reader sees it: each xref entry points
+// at its "N 0 obj", startxref at "xref", and the content stream's /Length
+// is its byte count. Returns the content stream.
+std::string CheckedContent(const std::string& pdf) {
+  EXPECT_EQ(pdf.rfind("%PDF-1.4\n", 0), 0u);
+  const size_t eof = pdf.rfind("startxref\n");
+  EXPECT_NE(eof, std::string::npos);
+  const size_t xref = std::stoul(pdf.substr(eof + 10));
+  EXPECT_EQ(pdf.compare(xref, 5, "xref\n"), 0);
+  std::istringstream table(pdf.substr(xref + 5));
+  int first = 0, count = 0;
+  table >> first >> count;
+  EXPECT_EQ(first, 0);
+  std::string offset, generation, kind;
+  table >> offset >> generation >> kind;  // the free entry
+  EXPECT_EQ(kind, "f");
+  for (int object = 1; object < count; ++object) {
+    table >> offset >> generation >> kind;
+    EXPECT_EQ(offset.size(), 10u);
+    const std::string header = std::to_string(object) + " 0 obj\n";
+    EXPECT_EQ(pdf.compare(std::stoul(offset), header.size(), header), 0)
+        << "object " << object;
+  }
+  std::smatch match;
+  const std::regex stream("/Length (\\d+) >>\nstream\n");
+  EXPECT_TRUE(std::regex_search(pdf, match, stream));
+  const size_t begin = match.position(0) + match.length(0);
+  const size_t length = std::stoul(match[1]);
+  EXPECT_EQ(pdf.compare(begin + length, 9, "endstream"), 0);
+  return pdf.substr(begin, length);
+}
+
+TEST(BoardPrinterTest, PdfIsWellFormedAndThePageIsTheSheetInPoints) {
+  const PrintedSheet sheet(Board::PaperA0());
+  const std::string pdf = SheetPdf(sheet);
+  CheckedContent(pdf);
+  std::smatch match;
+  ASSERT_TRUE(std::regex_search(
+      pdf, match,
+      std::regex("/MediaBox \\[0.0000 0.0000 ([0-9.]+) ([0-9.]+)\\]")));
+  // 1168.4 mm of board and border plus 2 x 10 mm of margin, at 72 / 25.4.
+  EXPECT_NEAR(std::stod(match[1]), (1168.4 + 20.0) * 72.0 / 25.4,
+              kPdfPrecisionPt);
+  EXPECT_NEAR(std::stod(match[2]), (812.8 + 20.0) * 72.0 / 25.4,
+              kPdfPrecisionPt);
+  // Merged runs keep the A0 board small.
+  EXPECT_LT(pdf.size(), 200000u);
+}
+
+// Every cell of the printed area, the border included, is covered by a
+// rectangle exactly when Board::IsWhiteAt says it is black.
+TEST(BoardPrinterTest, PdfRectanglesArePreciselyTheBlackCells) {
+  const PrintedSheet sheet(SmallBoard());
+  const std::vector<PdfRectangle> rectangles =
+      Rectangles(CheckedContent(SheetPdf(sheet)));
+  ASSERT_FALSE(rectangles.empty());
+  const double cell = sheet.CellMm();
+  const Board& board = sheet.board();
+  for (int j = -4; j < board.rows() * 8 + 4; ++j) {
+    for (int i = -4; i < board.cols() * 8 + 4; ++i) {
+      const double x = (i + 0.5) * cell, y = (j + 0.5) * cell;
+      const double px = (x - sheet.min_x_mm()) * kPointsPerMm;
+      const double py = (y - sheet.min_y_mm()) * kPointsPerMm;
+      int covering = 0;
+      for (const PdfRectangle& r : rectangles) covering += r.Contains(px, py);
+      EXPECT_EQ(covering, board.IsWhiteAt(x, y) ? 0 : 1)
+          << "cell (" << i << ", " << j << ")";
+    }
+  }
+}
+
+TEST(BoardPrinterTest, PngPixelsAtCellCentresHaveTheCellsShadeAtTheDpi) {
+  const PrintedSheet sheet(SmallBoard());
+  constexpr double kDpi = 150.0;
+  const cv::Mat raster = RasterizeSheet(sheet, kDpi);
+  const double pixel_mm = 25.4 / kDpi;
+  EXPECT_EQ(raster.cols,
+            static_cast<int>(std::ceil(sheet.width_mm() / pixel_mm)));
+  EXPECT_EQ(raster.rows,
+            static_cast<int>(std::ceil(sheet.height_mm() / pixel_mm)));
+  const Board& board = sheet.board();
+  const double cell = sheet.CellMm();
+  int black = 0;
+  for (int j = -4; j < board.rows() * 8 + 4; ++j) {
+    for (int i = -4; i < board.cols() * 8 + 4; ++i) {
+      const double x = (i + 0.5) * cell, y = (j + 0.5) * cell;
+      const int column =
+          static_cast<int>(std::floor((x - sheet.min_x_mm()) / pixel_mm));
+      const int row =
+          static_cast<int>(std::floor((sheet.max_y_mm() - y) / pixel_mm));
+      const bool white = board.IsWhiteAt(x, y);
+      EXPECT_EQ(raster.at<uint8_t>(row, column), white ? 255 : 0)
+          << "cell (" << i << ", " << j << ")";
+      black += !white;
+    }
+  }
+  EXPECT_GT(black, 0);
+  // The orientation dot, and paper beside it.
+  const Eigen::Vector2d mark = sheet.MarkCentre();
+  const auto at = [&](double x, double y) {
+    return raster.at<uint8_t>(
+        static_cast<int>((sheet.max_y_mm() - y) / pixel_mm),
+        static_cast<int>((x - sheet.min_x_mm()) / pixel_mm));
+  };
+  EXPECT_EQ(at(mark.x(), mark.y()), 0);
+  EXPECT_EQ(at(mark.x() + 2 * sheet.MarkRadiusMm(), mark.y()), 255);
+}
+
+TEST(BoardPrinterTest, WrittenPngCarriesItsScaleAndPdfItsPage) {
+  ScopedTestDir dir;
+  const PrintedSheet sheet(SmallBoard());
+  WriteSheet(dir.File("board.png"), sheet, 200.0);
+  WriteSheet(dir.File("board.PDF"), sheet, 200.0);
+  const std::string png = ReadFileToString(dir.File("board.png"));
+  EXPECT_DOUBLE_EQ(PngPixelsPerMetre(png), std::round(200.0 / 0.0254));
+  const cv::Mat back = cv::imread(dir.File("board.png"), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(cv::countNonZero(back != RasterizeSheet(sheet, 200.0)), 0);
+  CheckedContent(ReadFileToString(dir.File("board.PDF")));
+  EXPECT_EQ(dir.Entries(),
+            std::vector<std::string>({"board.PDF", "board.png"}));
+}
+
+TEST(BoardPrinterTest, UnknownExtensionAndBadDpiAreErrors) {
+  ScopedTestDir dir;
+  const PrintedSheet sheet(SmallBoard());
+  EXPECT_THROW(WriteSheet(dir.File("board.svg"), sheet, 300.0),
+               std::invalid_argument);
+  EXPECT_THROW(RasterizeSheet(sheet, 0.0), std::invalid_argument);
+  EXPECT_THROW(PrintedSheet(SmallBoard(), -1.0), std::invalid_argument);
+  EXPECT_TRUE(dir.Entries().empty());
+}
+
+// UniformShadeIn never claims one shade for a box that holds another.
+TEST(PrintedSheetTest, UniformBoxesHoldOneShade) {
+  const PrintedSheet sheet(SmallBoard());
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> x(sheet.min_x_mm() - 5,
+                                           sheet.max_x_mm() + 5);
+  std::uniform_real_distribution<double> y(sheet.min_y_mm() - 5,
+                                           sheet.max_y_mm() + 5);
+  std::uniform_real_distribution<double> size(0.01, 8.0);
+  int uniform = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const double x0 = x(rng), y0 = y(rng);
+    const double x1 = x0 + size(rng), y1 = y0 + size(rng);
+    const std::optional<Shade> shade = sheet.UniformShadeIn(x0, y0, x1, y1);
+    if (!shade) continue;
+    ++uniform;
+    for (int k = 0; k <= 8; ++k) {
+      for (int l = 0; l <= 8; ++l) {
+        const double px = x0 + (x1 - x0) * k / 8.0;
+        const double py = y0 + (y1 - y0) * l / 8.0;
+        if (px >= sheet.max_x_mm() || py >= sheet.max_y_mm()) continue;
+        ASSERT_EQ(sheet.ShadeAt(px, py), *shade) << px << ", " << py;
+      }
+    }
+  }
+  EXPECT_GT(uniform, 5000);
+}
+
+TEST(PrintedSheetTest, MarkSitsInTheBottomLeftMargin) {
+  const PrintedSheet sheet(SmallBoard(), 12.0);
+  const Eigen::Vector2d mark = sheet.MarkCentre();
+  EXPECT_DOUBLE_EQ(mark.x(), -15.0 - 6.0);
+  EXPECT_EQ(sheet.ShadeAt(mark.x(), mark.y()), Shade::kBlack);
+  EXPECT_EQ(sheet.ShadeAt(-15.0 - 11.0, -15.0 - 11.0), Shade::kWhite);
+  EXPECT_EQ(sheet.ShadeAt(-15.0 - 12.5, 0.0), Shade::kOffSheet);
+  const PrintedSheet bare(SmallBoard(), 0.0);
+  EXPECT_FALSE(bare.HasMark());
+}
+
+}  // namespace
+}  // namespace omma
