@@ -236,7 +236,8 @@ TEST(SpotRendererTest, EightBitImagesMapTheFullWellTo255) {
   SpotRenderConfig config;
   config.sensor.bit_depth = 8;
   config.peak_signal_e = 2.0 * config.sensor.full_well_e;
-  EXPECT_DOUBLE_EQ(config.sensor.EffectiveGain(), config.sensor.full_well_e / 255.0);
+  EXPECT_DOUBLE_EQ(config.sensor.EffectiveGain(),
+                   config.sensor.full_well_e / 255.0);
   const RenderedSpot spot =
       RenderSpots(unit, {PointOnAxis(unit, 7, kDistanceMm)}, config, kSeed);
   ASSERT_EQ(spot.raw.type(), CV_8UC1);
