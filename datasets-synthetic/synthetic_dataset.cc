@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <opencv2/core.hpp>
 
@@ -147,10 +148,23 @@ std::string CoverageCsv(const SyntheticDataset& d) {
   return csv;
 }
 
-double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-      .count();
-}
+// Wall-clock and process CPU seconds (all threads) since construction.
+class Stopwatch {
+ public:
+  double Wall() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                         wall_)
+        .count();
+  }
+  double Cpu() const {
+    return static_cast<double>(std::clock() - cpu_) / CLOCKS_PER_SEC;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point wall_ =
+      std::chrono::steady_clock::now();
+  std::clock_t cpu_ = std::clock();
+};
 
 std::string ExposureImageName(int exposure) {
   char name[48];
@@ -158,26 +172,64 @@ std::string ExposureImageName(int exposure) {
   return name;
 }
 
+// Renders the raw image of exposures 0 .. count-1 into `out` and adds
+// their corner truth.
+void WriteExposureImages(AtomicDirectory& out, const SyntheticDataset& d,
+                         const RawRenderer& renderer, int count,
+                         const ProgressCallback& progress,
+                         DatasetImages* images, ImageCornerTruth* corners) {
+  const double max_obliquity =
+      DegToRad(d.config.observations.max_obliquity_deg);
+  double render_wall = 0.0, render_cpu = 0.0, write_wall = 0.0;
+  char line[160];
+  for (int e = 0; e < count; ++e) {
+    const Pose& rig_from_board = d.plan.exposures[e].rig_from_board;
+    const Stopwatch render;
+    const cv::Mat image = renderer.RenderExposure(
+        rig_from_board, ExposureNoiseSeed(d.config.seed, e));
+    const double wall = render.Wall(), cpu = render.Cpu();
+    const Stopwatch write;
+    images->exposures.push_back({e, ExposureImageName(e)});
+    WritePngFile(out.FilePath(images->exposures.back().file), image);
+    AddImageCornerTruth(d.truth.unit, d.board, d.truth.board_warp,
+                        rig_from_board, e, d.config.render.decodable_margin_px,
+                        max_obliquity, corners);
+    render_wall += wall;
+    render_cpu += cpu;
+    write_wall += write.Wall();
+    std::snprintf(line, sizeof(line),
+                  "image %d/%d rendered in %.2f s (%.2f s CPU), written in "
+                  "%.2f s",
+                  e + 1, count, wall, cpu, write.Wall());
+    if (progress) progress(line);
+  }
+  if (count > 0 && progress) {
+    std::snprintf(line, sizeof(line),
+                  "%d images: %.2f s (%.2f s CPU) to render and %.2f s to "
+                  "write each, on average",
+                  count, render_wall / count, render_cpu / count,
+                  write_wall / count);
+    progress(line);
+  }
+}
+
 // Renders images/ (see WriteSyntheticDataset) and returns its listing.
 DatasetImages WriteRawImages(AtomicDirectory& out, const SyntheticDataset& d,
                              const ImageRendering& rendering,
                              const ProgressCallback& progress) {
-  const auto report = [&](const std::string& message) {
-    if (progress) progress(message);
-  };
   std::error_code error;
   std::filesystem::create_directory(out.FilePath("images"), error);
   if (error) {
     throw FormatError(out.FilePath("images") + ": cannot create (" +
                       error.message() + ")");
   }
-  const RenderConfig& config = d.config.render;
-  auto start = std::chrono::steady_clock::now();
-  const RawRenderer renderer(d.truth.unit, d.board, d.truth.board_warp, config);
+  const Stopwatch tables;
+  const RawRenderer renderer(d.truth.unit, d.board, d.truth.board_warp,
+                             d.config.render);
   char line[160];
   std::snprintf(line, sizeof(line), "ray tables of %d eyes in %.1f s",
-                d.truth.unit.EyeCount(), SecondsSince(start));
-  report(line);
+                d.truth.unit.EyeCount(), tables.Wall());
+  if (progress) progress(line);
 
   DatasetImages images;
   images.flat_field = "images/flat_field.png";
@@ -185,32 +237,14 @@ DatasetImages WriteRawImages(AtomicDirectory& out, const SyntheticDataset& d,
   images.corners_decodable = "images/corners_decodable.csv";
   WritePngFile(out.FilePath(images.flat_field),
                renderer.RenderFlatField(FlatFieldNoiseSeed(d.config.seed)));
-  report("flat field written");
+  if (progress) progress("flat field written");
 
   const int total = static_cast<int>(d.plan.exposures.size());
   const int count = rendering.max_exposures > 0
                         ? std::min(rendering.max_exposures, total)
                         : total;
-  const double max_obliquity =
-      DegToRad(d.config.observations.max_obliquity_deg);
   ImageCornerTruth corners;
-  for (int e = 0; e < count; ++e) {
-    const Pose& rig_from_board = d.plan.exposures[e].rig_from_board;
-    start = std::chrono::steady_clock::now();
-    const cv::Mat image = renderer.RenderExposure(
-        rig_from_board, ExposureNoiseSeed(d.config.seed, e));
-    const double render_seconds = SecondsSince(start);
-    start = std::chrono::steady_clock::now();
-    images.exposures.push_back({e, ExposureImageName(e)});
-    WritePngFile(out.FilePath(images.exposures.back().file), image);
-    AddImageCornerTruth(d.truth.unit, d.board, d.truth.board_warp,
-                        rig_from_board, e, config.decodable_margin_px,
-                        max_obliquity, &corners);
-    std::snprintf(line, sizeof(line),
-                  "image %d/%d rendered in %.2f s, written in %.2f s", e + 1,
-                  count, render_seconds, SecondsSince(start));
-    report(line);
-  }
+  WriteExposureImages(out, d, renderer, count, progress, &images, &corners);
   WriteObservations(out.FilePath(images.corners_truth), corners.visible);
   WriteObservations(out.FilePath(images.corners_decodable), corners.decodable);
   return images;

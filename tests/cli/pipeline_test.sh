@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The omma program end to end on the small config: simulate, calibrate with
-# both methods, judge and compare them, render a laser spot and measure it,
-# and the one-line errors of bad input. Arguments: the omma binary and the
+# The omma program end to end on the small config: simulate (with one raw
+# image), calibrate with both methods, judge and compare them, render a
+# laser spot and measure it, print a board, and the one-line errors of bad
+# input. Arguments: the omma binary and the
 # configs folder.
 set -euo pipefail
 omma="$1"
@@ -10,8 +11,22 @@ work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
-"$omma" simulate --config "$configs/small.json" --out "$work/d" >"$work/sim.txt" 2>/dev/null
+"$omma" simulate --config "$configs/small.json" --out "$work/d" \
+  --render --render-limit 1 >"$work/sim.txt" 2>"$work/sim.err"
 grep -Eq "eyes +19" "$work/sim.txt" || fail "simulate summary: $(cat "$work/sim.txt")"
+grep -q "image 1/1 rendered" "$work/sim.err" || fail "no render progress: $(cat "$work/sim.err")"
+for f in exposure_0000.png flat_field.png corners_truth.csv corners_decodable.csv; do
+  [ -s "$work/d/images/$f" ] || fail "simulate --render: images/$f missing"
+done
+head -1 "$work/d/images/corners_truth.csv" | grep -qx "exposure,eye,grid_row,grid_col,x_px,y_px" \
+  || fail "corners_truth.csv header"
+
+# A print-ready board: PDF and PNG with the board JSON beside them.
+"$omma" board --out "$work/board.pdf" --rows 4 --cols 6 >/dev/null
+head -c 8 "$work/board.pdf" | grep -q "%PDF-1.4" || fail "board.pdf is not a PDF"
+grep -q '"rows": 4' "$work/board.json" || fail "board.json: $(cat "$work/board.json")"
+"$omma" board --out "$work/board.png" --rows 4 --cols 6 --dpi 50 >/dev/null
+[ -s "$work/board.png" ] || fail "board.png missing"
 
 # Flag names with dashes work as well as gflags' underscores.
 "$omma" calibrate --dataset "$work/d" --method zhang-pairs --out "$work/zp.json" \
@@ -55,4 +70,16 @@ if "$omma" calibrate --dataset "$work/nothing" --out "$work/x.json" 2>"$work/err
   fail "a missing dataset was accepted"
 fi
 grep -q "nothing/manifest.json" "$work/err.txt" || fail "error text: $(cat "$work/err.txt")"
+for bad in "--rows=0:--rows" "--pitch-mm=-1:--pitch_mm" \
+           "--rows=40 --cols=40:692" "--out=$work/bad.svg:unknown extension"; do
+  args="${bad%%:*}"
+  expected="${bad#*:}"
+  # shellcheck disable=SC2086
+  if "$omma" board --out "$work/bad.pdf" $args 2>"$work/err.txt"; then
+    fail "omma board $args was accepted"
+  fi
+  grep -q -- "$expected" "$work/err.txt" || fail "board $args: $(cat "$work/err.txt")"
+  [ "$(wc -l <"$work/err.txt")" -eq 1 ] || fail "board error is not one line"
+  [ ! -e "$work/bad.pdf" ] && [ ! -e "$work/bad.svg" ] || fail "a failed board left output"
+done
 echo "pipeline: all checks passed"

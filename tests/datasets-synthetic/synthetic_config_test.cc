@@ -43,6 +43,35 @@ TEST(SyntheticConfigTest, ShippedConfigsLoadWithTheBriefsDefaults) {
   EXPECT_LE(small.shell.rings, 2);
 }
 
+TEST(SyntheticConfigTest, ShippedConfigsSpellOutTheRenderDefaults) {
+  const RenderConfig defaults;
+  for (const SyntheticConfig& config :
+       {testing::PaperDefaultConfig(), testing::SmallConfig()}) {
+    EXPECT_EQ(RenderConfigToJson(config.render), RenderConfigToJson(defaults))
+        << config.name;
+  }
+  EXPECT_EQ(defaults.sensor.bit_depth, 8);
+}
+
+TEST(SyntheticConfigTest, RenderBlockIsOptionalButCompleteWhenGiven) {
+  nlohmann::json json = SmallJson();
+  json.erase("render");
+  EXPECT_EQ(
+      RenderConfigToJson(SyntheticConfigFromJson(json, "old.json").render),
+      RenderConfigToJson(RenderConfig()));
+
+  json = SmallJson();
+  json["render"].erase("psf_sigma_px");
+  EXPECT_NE(LoadError(json).find("render.psf_sigma_px"), std::string::npos);
+  json = SmallJson();
+  json["render"]["bit_depth"] = 12;
+  EXPECT_NE(LoadError(json).find("render.bit_depth"), std::string::npos);
+  json = SmallJson();
+  json["render"]["black_reflectance"] = 1.5;
+  EXPECT_NE(LoadError(json).find("render.black_reflectance"),
+            std::string::npos);
+}
+
 TEST(SyntheticConfigTest, MissingKeyIsNamed) {
   nlohmann::json json = SmallJson();
   json["observations"].erase("noise_px");
