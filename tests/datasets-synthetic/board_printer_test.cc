@@ -121,6 +121,34 @@ TEST(BoardPrinterTest, PdfRectanglesArePreciselyTheBlackCells) {
   }
 }
 
+// A real PDF reader draws the same sheet as the raster: poppler's
+// pdftoppm, when installed (skipped otherwise; not a build dependency).
+TEST(BoardPrinterTest, PopplerRendersThePdfAsTheRaster) {
+  if (std::system("command -v pdftoppm >/dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "pdftoppm (poppler-utils) is not installed";
+  }
+  constexpr double kDpi = 50.0;
+  // Pixels an edge crosses may round either way.
+  constexpr double kMaxDifferentFraction = 0.002;
+  ScopedTestDir dir;
+  const PrintedSheet sheet(SmallBoard());
+  WriteSheet(dir.File("board.pdf"), sheet, kDpi);
+  const std::string command =
+      "pdftoppm -r 50 -gray " + dir.File("board.pdf") + " " + dir.File("page");
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  const cv::Mat page = cv::imread(dir.File("page-1.pgm"), cv::IMREAD_GRAYSCALE);
+  const cv::Mat raster = RasterizeSheet(sheet, kDpi);
+  ASSERT_FALSE(page.empty());
+  ASSERT_LE(std::abs(page.cols - raster.cols), 1);
+  ASSERT_LE(std::abs(page.rows - raster.rows), 1);
+  const cv::Rect common(0, 0, std::min(page.cols, raster.cols),
+                        std::min(page.rows, raster.rows));
+  cv::Mat difference;
+  cv::absdiff(page(common), raster(common), difference);
+  EXPECT_LT(cv::countNonZero(difference > 128),
+            kMaxDifferentFraction * common.area());
+}
+
 TEST(BoardPrinterTest, PngPixelsAtCellCentresHaveTheCellsShadeAtTheDpi) {
   const PrintedSheet sheet(SmallBoard());
   constexpr double kDpi = 150.0;
