@@ -66,6 +66,41 @@ uint64_t FlatFieldNoiseSeed(uint64_t seed) {
   return StreamSeed(seed, RandomStream::kFlatField);
 }
 
+RawRenderer::EyeRays RawRenderer::BuildEyeRays(const Eye& eye,
+                                               double vignetting_edge) {
+  const SubImage& sub = eye.sub_image;
+  EyeRays rays;
+  rays.eye_id = eye.id;
+  rays.size = sub.window_size;
+  rays.disc_centre = sub.UprightCentre();
+  rays.radius = sub.radius_px;
+  // V(radius) = vignetting_edge: (1 + radius^2 / rho0^2)^-2 = edge.
+  rays.inverse_rho0_squared = (1.0 / std::sqrt(vignetting_edge) - 1.0) /
+                              (sub.radius_px * sub.radius_px);
+  const int corners = rays.size + 1;
+  rays.corner_rays.resize(static_cast<size_t>(corners) * corners);
+  for (int j = 0; j < corners; ++j) {
+    for (int k = 0; k < corners; ++k) {
+      const std::optional<Eigen::Vector3d> ray =
+          eye.intrinsics.Unproject(Eigen::Vector2d(k - 0.5, j - 0.5));
+      rays.corner_rays[static_cast<size_t>(j) * corners + k] =
+          ray ? Eigen::Vector2f(static_cast<float>(ray->x()),
+                                static_cast<float>(ray->y()))
+              : Eigen::Vector2f(kNaN, kNaN);
+    }
+  }
+  rays.disc_span.assign(static_cast<size_t>(rays.size), {0, -1});
+  for (int y = 0; y < rays.size; ++y) {
+    auto& span = rays.disc_span[static_cast<size_t>(y)];
+    for (int x = 0; x < rays.size; ++x) {
+      if (!sub.ContainsUpright(Eigen::Vector2d(x, y))) continue;
+      if (span.first > span.second) span.first = x;
+      span.second = x;
+    }
+  }
+  return rays;
+}
+
 RawRenderer::RawRenderer(const CameraUnit& truth, const Board& board,
                          const BoardWarp& warp, const RenderConfig& config)
     : truth_(truth),
@@ -73,39 +108,9 @@ RawRenderer::RawRenderer(const CameraUnit& truth, const Board& board,
       warp_(warp),
       config_(config) {
   config.Check();
-  const double edge = config.vignetting_edge;
   rays_.resize(static_cast<size_t>(truth.EyeCount()));
   ParallelFor(rays_.size(), HardwareThreads(), [&](size_t i) {
-    const Eye& eye = truth_.eyes()[i];
-    const SubImage& sub = eye.sub_image;
-    EyeRays& rays = rays_[i];
-    rays.eye_id = eye.id;
-    rays.size = sub.window_size;
-    rays.disc_centre = sub.UprightCentre();
-    rays.radius = sub.radius_px;
-    rays.inverse_rho0_squared =
-        (1.0 / std::sqrt(edge) - 1.0) / (sub.radius_px * sub.radius_px);
-    const int corners = rays.size + 1;
-    rays.corner_rays.resize(static_cast<size_t>(corners) * corners);
-    for (int j = 0; j < corners; ++j) {
-      for (int k = 0; k < corners; ++k) {
-        const std::optional<Eigen::Vector3d> ray =
-            eye.intrinsics.Unproject(Eigen::Vector2d(k - 0.5, j - 0.5));
-        rays.corner_rays[static_cast<size_t>(j) * corners + k] =
-            ray ? Eigen::Vector2f(static_cast<float>(ray->x()),
-                                  static_cast<float>(ray->y()))
-                : Eigen::Vector2f(kNaN, kNaN);
-      }
-    }
-    rays.disc_span.assign(static_cast<size_t>(rays.size), {0, -1});
-    for (int y = 0; y < rays.size; ++y) {
-      auto& span = rays.disc_span[static_cast<size_t>(y)];
-      for (int x = 0; x < rays.size; ++x) {
-        if (!sub.ContainsUpright(Eigen::Vector2d(x, y))) continue;
-        if (span.first > span.second) span.first = x;
-        span.second = x;
-      }
-    }
+    rays_[i] = BuildEyeRays(truth_.eyes()[i], config.vignetting_edge);
   });
   const int height = truth.sensor().height_px;
   eyes_of_row_.resize(static_cast<size_t>(height));

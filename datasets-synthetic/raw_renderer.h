@@ -96,6 +96,7 @@ class RawRenderer {
     double inverse_rho0_squared = 0.0;  // vignetting: 1 / rho0^2
   };
 
+  static EyeRays BuildEyeRays(const Eye& eye, double vignetting_edge);
   // An eye in the board frame: board_from_eye's rotation and the eye's
   // centre.
   struct EyeInBoard {

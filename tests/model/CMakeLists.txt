@@ -5,6 +5,7 @@ add_executable(omma_model_tests
   board_test.cc
   camera_unit_test.cc
   caltag_codes_test.cc
+  dataset_test.cc
   eye_camera_test.cc
   file_io_test.cc
   observations_test.cc
