@@ -281,8 +281,10 @@ cv::Mat RawRenderer::Expose(const std::vector<cv::Mat>& windows,
       const size_t index = static_cast<size_t>(id - 1);
       const EyeRays& rays = rays_[index];
       const SubImage& sub = truth_.eye(id).sub_image;
+      // SubImage::RawToUpright for whole pixels: upright (x, y) is raw
+      // (window_x + S - 1 - x, window_y + S - 1 - y).
       const int last = rays.size - 1;
-      const int y = sub.window_y + last - row;  // upright row
+      const int y = sub.window_y + last - row;
       const auto& span = rays.disc_span[static_cast<size_t>(y)];
       const float* window = index < windows.size() && !windows[index].empty()
                                 ? windows[index].ptr<float>(y)

@@ -41,12 +41,20 @@ RenderConfig NoiseFree16Bit() {
   return config;
 }
 
-// The small config's true unit photographing the board once, centred on
-// the centre eye's axis at 2.2 m, tilted and rolled; rendered noise-free
-// at 16 bits. Built once for all tests (the ray tables take a while).
+// The small config with one ring of eyes around the centre (7 eyes, so
+// that the ray tables take a fraction of a second).
+SyntheticConfig OneRingConfig() {
+  SyntheticConfig config = testing::SmallConfig();
+  config.shell.rings = 1;
+  return config;
+}
+
+// That unit photographing the board once, centred on the centre eye's axis
+// at 2.2 m, tilted and rolled; rendered noise-free at 16 bits. Built once
+// per test process.
 struct Scene {
   Scene()
-      : config(testing::SmallConfig()),
+      : config(OneRingConfig()),
         unit(GenerateTrueUnit(config).unit),
         board(config.MakeBoard()),
         warp{kSagXmm, kSagYmm},
