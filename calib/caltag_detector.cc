@@ -1,6 +1,6 @@
 #include "calib/caltag_detector.h"
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -163,23 +163,51 @@ int ThresholdWindow(const cv::Size& size, const CaltagDetectorOptions& o) {
   return std::max(31, std::min(size.width, size.height) / 5) | 1;
 }
 
-// Dark and bright pixels against the mean of the valid pixels in the
-// window, each eroded by one pixel (3 x 3) so that squares that touch at a
-// grid corner become separate regions.
-std::pair<cv::Mat, cv::Mat> DarkAndBright(const PreparedImage& image,
-                                          const CaltagDetectorOptions& o) {
-  const int window = ThresholdWindow(image.grey.size(), o);
+// The mean of the valid pixels in a window x window box around each pixel.
+// The mean is smooth on the scale of the window: it is computed on the
+// image area-averaged by a factor of about window / 16 and interpolated
+// back (bilinear), a few times faster than at full resolution.
+cv::Mat LocalMean(const PreparedImage& image, int window) {
   cv::Mat valid_f;
   image.valid.convertTo(valid_f, CV_32F, 1.0 / 255.0);
+  cv::Mat weighted = image.grey.mul(valid_f);
+  const int factor = std::max(1, window / 16);
+  const cv::Size small((image.grey.cols + factor - 1) / factor,
+                       (image.grey.rows + factor - 1) / factor);
+  if (factor > 1) {
+    cv::resize(weighted, weighted, small, 0, 0, cv::INTER_AREA);
+    cv::resize(valid_f, valid_f, small, 0, 0, cv::INTER_AREA);
+  }
+  const int small_window = std::max(3, (window / factor) | 1);
   cv::Mat sum, count;
-  cv::boxFilter(image.grey.mul(valid_f), sum, CV_32F, cv::Size(window, window),
-                cv::Point(-1, -1), false);
-  cv::boxFilter(valid_f, count, CV_32F, cv::Size(window, window),
-                cv::Point(-1, -1), false);
-  const cv::Mat mean = sum / cv::max(count, 1.0f);
+  const cv::Size box(small_window, small_window);
+  cv::boxFilter(weighted, sum, CV_32F, box, cv::Point(-1, -1), false);
+  cv::boxFilter(valid_f, count, CV_32F, box, cv::Point(-1, -1), false);
+  cv::Mat mean = sum / cv::max(count, 1e-3f);
+  if (factor > 1)
+    cv::resize(mean, mean, image.grey.size(), 0, 0, cv::INTER_LINEAR);
+  return mean;
+}
+
+// Dark and bright pixels against the local mean, each eroded by one pixel
+// (3 x 3) so that squares that touch at a grid corner become separate
+// regions.
+std::pair<cv::Mat, cv::Mat> DarkAndBright(const PreparedImage& image,
+                                          const CaltagDetectorOptions& o) {
+  const cv::Mat mean = LocalMean(image, ThresholdWindow(image.grey.size(), o));
   const float offset = static_cast<float>(o.threshold_offset);
-  cv::Mat dark = (image.grey < mean - offset) & image.valid;
-  cv::Mat bright = (image.grey > mean + offset) & image.valid;
+  cv::Mat dark(image.grey.size(), CV_8UC1), bright(image.grey.size(), CV_8UC1);
+  for (int y = 0; y < image.grey.rows; ++y) {
+    const float* g = image.grey.ptr<float>(y);
+    const float* m = mean.ptr<float>(y);
+    const uint8_t* v = image.valid.ptr<uint8_t>(y);
+    uint8_t* d = dark.ptr<uint8_t>(y);
+    uint8_t* b = bright.ptr<uint8_t>(y);
+    for (int x = 0; x < image.grey.cols; ++x) {
+      d[x] = (v[x] && g[x] < m[x] - offset) ? 255 : 0;
+      b[x] = (v[x] && g[x] > m[x] + offset) ? 255 : 0;
+    }
+  }
   const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
   cv::erode(dark, dark, kernel);
   cv::erode(bright, bright, kernel);
@@ -504,28 +532,35 @@ cv::Matx33d Normalisation(const std::vector<cv::Point2d>& points) {
   return {s, 0, -s * centroid.x, 0, s, -s * centroid.y, 0, 0, 1};
 }
 
-// Least-squares homography with to ~ H from (the normalised DLT: the
-// eigenvector of A^T A with the smallest eigenvalue); needs 4 points or
-// more, no three of four collinear.
+// Least-squares homography with to ~ H from, by the normalised DLT with
+// h33 = 1 in the normalised frames (the centroid of `from` maps to a finite
+// point): the normal equations of the 8 other entries, solved by LDLT.
+// Needs 4 points or more, no three of four collinear.
 std::optional<cv::Matx33d> FitHomography(const std::vector<cv::Point2d>& from,
                                          const std::vector<cv::Point2d>& to) {
   if (from.size() < 4 || from.size() != to.size()) return std::nullopt;
   const cv::Matx33d t_from = Normalisation(from);
   const cv::Matx33d t_to = Normalisation(to);
-  Eigen::Matrix<double, 9, 9> ata = Eigen::Matrix<double, 9, 9>::Zero();
+  Eigen::Matrix<double, 8, 8> ata = Eigen::Matrix<double, 8, 8>::Zero();
+  Eigen::Matrix<double, 8, 1> atb = Eigen::Matrix<double, 8, 1>::Zero();
   for (size_t i = 0; i < from.size(); ++i) {
     const cv::Point2d a = Apply(t_from, from[i].x, from[i].y);
     const cv::Point2d b = Apply(t_to, to[i].x, to[i].y);
-    Eigen::Matrix<double, 9, 1> row_x, row_y;
-    row_x << a.x, a.y, 1, 0, 0, 0, -b.x * a.x, -b.x * a.y, -b.x;
-    row_y << 0, 0, 0, a.x, a.y, 1, -b.y * a.x, -b.y * a.y, -b.y;
-    ata += row_x * row_x.transpose() + row_y * row_y.transpose();
+    Eigen::Matrix<double, 8, 1> row_x, row_y;
+    row_x << a.x, a.y, 1, 0, 0, 0, -b.x * a.x, -b.x * a.y;
+    row_y << 0, 0, 0, a.x, a.y, 1, -b.y * a.x, -b.y * a.y;
+    ata.selfadjointView<Eigen::Lower>().rankUpdate(row_x);
+    ata.selfadjointView<Eigen::Lower>().rankUpdate(row_y);
+    atb += b.x * row_x + b.y * row_y;
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> solver(ata);
-  if (solver.info() != Eigen::Success) return std::nullopt;
-  const Eigen::Matrix<double, 9, 1> h = solver.eigenvectors().col(0);
+  const Eigen::LDLT<Eigen::Matrix<double, 8, 8>, Eigen::Lower> ldlt(ata);
+  const Eigen::VectorXd d = ldlt.vectorD().cwiseAbs();
+  if (ldlt.info() != Eigen::Success || !(d.minCoeff() > 1e-10 * d.maxCoeff())) {
+    return std::nullopt;
+  }
+  const Eigen::Matrix<double, 8, 1> h = ldlt.solve(atb);
   const cv::Matx33d normalised(h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7),
-                               h(8));
+                               1.0);
   cv::Matx33d result = t_to.inv() * normalised * t_from;
   if (std::abs(result(2, 2)) < 1e-12) return std::nullopt;
   return result * (1.0 / result(2, 2));
@@ -844,6 +879,33 @@ class CornerLocator {
     }
     stats_->corners_predicted = static_cast<int>(predicted_.size());
     stats_->corners_refined = static_cast<int>(refined_.size());
+  }
+
+  // Drops the corners farther than max_neighbour_residual pitches from the
+  // homography fitted to their refined neighbours: refinements gone astray
+  // (in strong noise beside the mask, say) that passed validation.
+  void DropNeighbourOutliers() {
+    std::vector<int> outliers;
+    for (const auto& [id, corner] : found_) {
+      std::vector<cv::Point2d> grid, pixels;
+      Support(corner.grid_row, corner.grid_col, &grid, &pixels);
+      if (static_cast<int>(grid.size()) < o_.min_prediction_support ||
+          !SpansTwoByTwo(grid)) {
+        continue;
+      }
+      const std::optional<cv::Matx33d> local = FitHomography(grid, pixels);
+      if (!local) continue;
+      const cv::Point2d predicted =
+          Apply(*local, corner.grid_col, corner.grid_row);
+      const double pitch =
+          PitchPx(Jacobian(*local, corner.grid_col, corner.grid_row));
+      if (cv::norm(predicted - corner.position_px) >
+          o_.max_neighbour_residual * pitch) {
+        outliers.push_back(id);
+      }
+    }
+    for (int id : outliers) found_.erase(id);
+    stats_->corners_off_grid = static_cast<int>(outliers.size());
     stats_->corners_validated = static_cast<int>(found_.size());
   }
 
@@ -867,14 +929,16 @@ class CornerLocator {
     found_[id] = CaltagCorner{row, col, *refined, predicted};
   }
 
-  // Refined corners within prediction_radius grid steps of (row, col).
+  // Refined corners within prediction_radius grid steps of (row, col),
+  // itself excluded.
   void Support(int row, int col, std::vector<cv::Point2d>* grid,
                std::vector<cv::Point2d>* pixels) const {
     const int r = o_.prediction_radius;
     for (int dr = -r; dr <= r; ++dr) {
       for (int dc = -r; dc <= r; ++dc) {
         const int nr = row + dr, nc = col + dc;
-        if (nr < 0 || nc < 0 || nr > board_.rows() || nc > board_.cols()) {
+        if (nr < 0 || nc < 0 || nr > board_.rows() || nc > board_.cols() ||
+            (dr == 0 && dc == 0)) {
           continue;
         }
         const auto it = found_.find(board_.CornerId(nr, nc));
@@ -987,6 +1051,8 @@ void CaltagDetectorOptions::Check() const {
   require(min_corner_contrast > 0 && min_corner_contrast < 1,
           "min_corner_contrast must be in (0, 1)");
   require(mask_margin_px >= 0, "mask_margin_px must be >= 0");
+  require(max_neighbour_residual > 0 && max_neighbour_residual < 0.5,
+          "max_neighbour_residual must be in (0, 0.5) pitches");
   require(refinement_smoothing_px >= 0, "refinement_smoothing_px must be >= 0");
 }
 
@@ -1054,6 +1120,7 @@ CaltagDetection DetectCaltag(const cv::Mat& image, const Board& board,
                         &stats);
   locator.AddMarkerCorners(consistent.markers);
   locator.AddPredictedCorners();
+  locator.DropNeighbourOutliers();
   detection.corners = locator.Corners();
   detection.markers = std::move(consistent.markers);
   return detection;

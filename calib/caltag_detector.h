@@ -24,7 +24,8 @@
 //  6. each refined corner is validated: on an ellipse around it (a circle
 //     on the board) the four quadrants must show the board's colours at
 //     that corner with enough contrast and exactly four black/white
-//     transitions. A corner that fails any test is left out.
+//     transitions; at the end, a corner must also lie near the homography
+//     fitted to its neighbours. A corner that fails any test is left out.
 //
 // Pixels follow OpenCV's convention (centre of the first pixel = (0, 0));
 // grid corners are (grid_row, grid_col) as in model/board.h, grid_row
@@ -60,7 +61,7 @@ struct CaltagDetectorOptions {
   // Every code cell must lie this fraction of the code's contrast away from
   // the bit threshold (midway between the two colours); else the marker's
   // bits are unclear and it is rejected.
-  double min_bit_margin = 0.2;
+  double min_bit_margin = 0.1;
   // A decoded marker is kept when each of its corners lies within this
   // fraction of its side of the grid-to-image homography fitted (RANSAC)
   // to all decoded markers. A wrong id or orientation is a full side off.
@@ -92,6 +93,10 @@ struct CaltagDetectorOptions {
   // The validation ellipse's two darkest and two brightest quadrants must
   // differ by this fraction of the black-to-white range at least.
   double min_corner_contrast = 0.25;
+  // A validated corner is dropped when it lies farther than this fraction
+  // of the pitch from the homography fitted to the refined corners around
+  // it (prediction_radius, min_prediction_support).
+  double max_neighbour_residual = 0.04;
   // Refinement windows and validation ellipses keep this distance from the
   // image border and from invalid (masked) pixels, px.
   double mask_margin_px = 1.0;
@@ -125,7 +130,8 @@ struct CaltagDetectionStats {
   int corners_from_markers = 0;  // corners estimated from decoded markers
   int corners_predicted = 0;     // missing corners predicted (in the image)
   int corners_refined = 0;       // refinement stayed near the estimate
-  int corners_validated = 0;     // passed validation: the output
+  int corners_off_grid = 0;      // validated, but off their neighbours' grid
+  int corners_validated = 0;     // passed validation and the grid: the output
 
   int MarkersRejected() const;
   int MarkersRejected(MarkerRejection reason) const {
