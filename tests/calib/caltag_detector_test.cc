@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "model/caltag_codes.h"
@@ -216,6 +217,129 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<SyntheticCase>& info) {
       return info.param.name;
     });
+
+TEST(CaltagDetector, UpsideDownBoardKeepsItsIds) {
+  const Board board = Board::PaperA0();
+  BoardView view{2300, 0, 0, 180, {558.8, 381.0}};
+  const RenderedBoard rendered = RenderBoard(board, view, SubImageSettings(3));
+  const CaltagDetection detection =
+      DetectCaltag(rendered.image, board, {}, rendered.mask);
+  const TruthComparison truth = CompareWithTruth(board, rendered, detection);
+  EXPECT_EQ(truth.wrong_ids, 0);
+  EXPECT_GE(truth.expected_found, kMinRecall * truth.expected);
+  // Upside down, the board's bottom-left corner (0, 0) appears to the
+  // upper right of corner (1, 1).
+  std::map<std::pair<int, int>, cv::Point2d> found;
+  for (const CaltagCorner& c : detection.corners) {
+    found[{c.grid_row, c.grid_col}] = c.position_px;
+  }
+  const auto lower = found.find({7, 11});
+  const auto upper = found.find({8, 12});
+  ASSERT_NE(lower, found.end());
+  ASSERT_NE(upper, found.end());
+  EXPECT_LT(upper->second.x, lower->second.x);
+  EXPECT_GT(upper->second.y, lower->second.y);
+}
+
+TEST(CaltagDetector, NoCornersWithoutABoard) {
+  const Board board = Board::PaperA0();
+  const cv::Mat grey(380, 380, CV_8UC1, cv::Scalar(128));
+  const cv::Mat black(380, 380, CV_8UC1, cv::Scalar(0));
+  cv::Mat noise(380, 380, CV_8UC1);
+  cv::RNG random(5);
+  random.fill(noise, cv::RNG::UNIFORM, 0, 256);
+  for (const cv::Mat& image : {grey, black, noise}) {
+    const CaltagDetection detection = DetectCaltag(image, board);
+    EXPECT_TRUE(detection.corners.empty());
+    EXPECT_TRUE(detection.markers.empty());
+  }
+}
+
+TEST(CaltagDetector, NoCornersOnABoardWithOtherCodes) {
+  // The same layout carrying the next 330 codes of the table.
+  const Board other(15, 22, kPaperPitchMm, 330);
+  const RenderedBoard rendered = RenderBoard(
+      other, {2300, 20, 30, 10, {558.8, 381.0}}, SubImageSettings(9));
+  const CaltagDetection detection =
+      DetectCaltag(rendered.image, Board::PaperA0(), {}, rendered.mask);
+  EXPECT_TRUE(detection.corners.empty());
+  EXPECT_GT(detection.stats.MarkersRejected(MarkerRejection::kNotOnBoard), 50);
+}
+
+TEST(CaltagDetector, SixteenBitAndColourImagesGiveTheSameCorners) {
+  const Board board = Board::PaperA0();
+  const BoardView view{2300, 25, 40, 15, {400.0, 300.0}};
+  RenderSettings settings = SubImageSettings(11);
+  const RenderedBoard grey8 = RenderBoard(board, view, settings);
+  settings.sixteen_bit = true;
+  const RenderedBoard grey16 = RenderBoard(board, view, settings);
+  cv::Mat colour;
+  cv::cvtColor(grey8.image, colour, cv::COLOR_GRAY2BGR);
+  const CaltagDetection from8 =
+      DetectCaltag(grey8.image, board, {}, grey8.mask);
+  const CaltagDetection from16 =
+      DetectCaltag(grey16.image, board, {}, grey16.mask);
+  const CaltagDetection from_colour =
+      DetectCaltag(colour, board, {}, grey8.mask);
+  ASSERT_GT(from8.corners.size(), 50u);
+  // 16-bit keeps the quantisation noise of 8 bits out: the corners agree
+  // to within the refinement's noise.
+  constexpr double kMaxDifferencePx = 0.05;
+  ASSERT_EQ(from16.corners.size(), from8.corners.size());
+  ASSERT_EQ(from_colour.corners.size(), from8.corners.size());
+  for (size_t i = 0; i < from8.corners.size(); ++i) {
+    EXPECT_EQ(from16.corners[i].grid_row, from8.corners[i].grid_row);
+    EXPECT_EQ(from16.corners[i].grid_col, from8.corners[i].grid_col);
+    EXPECT_LE(
+        cv::norm(from16.corners[i].position_px - from8.corners[i].position_px),
+        kMaxDifferencePx);
+    EXPECT_EQ(from_colour.corners[i].position_px, from8.corners[i].position_px);
+  }
+  const TruthComparison truth = CompareWithTruth(board, grey16, from16);
+  EXPECT_EQ(truth.wrong_ids, 0);
+  EXPECT_LE(truth.rms_px, kMaxRmsVsTruthPx);
+}
+
+TEST(CaltagDetector, StatisticsAccountForEveryQuad) {
+  const Board board = Board::PaperA0();
+  const RenderedBoard rendered = RenderBoard(
+      board, {2200, 30, 150, 40, {500.0, 420.0}}, SubImageSettings(13));
+  const CaltagDetection detection =
+      DetectCaltag(rendered.image, board, {}, rendered.mask);
+  const CaltagDetectionStats& s = detection.stats;
+  EXPECT_EQ(s.quad_candidates, s.markers_decoded + s.MarkersRejected());
+  EXPECT_EQ(s.markers_decoded, static_cast<int>(detection.markers.size()));
+  EXPECT_EQ(s.corners_validated, static_cast<int>(detection.corners.size()));
+  EXPECT_LE(s.corners_validated + s.corners_off_grid, s.corners_refined);
+  EXPECT_LE(s.corners_refined, s.corners_from_markers + s.corners_predicted);
+  // Markers cut by the disc edge are rejected as outside the mask.
+  EXPECT_GT(s.MarkersRejected(MarkerRejection::kOutsideImage), 0);
+  for (size_t i = 1; i < detection.corners.size(); ++i) {
+    EXPECT_LT(board.CornerId(detection.corners[i - 1].grid_row,
+                             detection.corners[i - 1].grid_col),
+              board.CornerId(detection.corners[i].grid_row,
+                             detection.corners[i].grid_col));
+  }
+}
+
+TEST(CaltagDetector, BadArgumentsThrow) {
+  const Board board = Board::PaperA0();
+  const cv::Mat image(100, 100, CV_8UC1, cv::Scalar(128));
+  EXPECT_THROW(DetectCaltag(cv::Mat(), board), std::invalid_argument);
+  EXPECT_THROW(DetectCaltag(cv::Mat(10, 10, CV_64FC1), board),
+               std::invalid_argument);
+  EXPECT_THROW(DetectCaltag(image, board, {}, cv::Mat(50, 50, CV_8UC1)),
+               std::invalid_argument);
+  EXPECT_THROW(DetectCaltag(image, board, {}, cv::Mat(100, 100, CV_32FC1)),
+               std::invalid_argument);
+  CaltagDetectorOptions options;
+  options.threshold_window_px = 40;  // even
+  EXPECT_THROW(options.Check(), std::invalid_argument);
+  options = {};
+  options.validation_radius = 0.3;  // beyond the plain border cells
+  EXPECT_THROW(DetectCaltag(image, board, options), std::invalid_argument);
+  EXPECT_NO_THROW(CaltagDetectorOptions().Check());
+}
 
 }  // namespace
 }  // namespace omma
