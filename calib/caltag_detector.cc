@@ -19,7 +19,20 @@ namespace {
 // ---------------------------------------------------------------------------
 // Image preparation.
 
-// The image as the detector sees it.
+// Scratch images kept per thread from call to call: allocating
+// image-sized buffers anew costs a page fault per page every time.
+struct Workspace {
+  cv::Mat single_channel, grey, valid, invalid, invalid_integral, smoothed;
+  cv::Mat valid_f, weighted, small_weighted, small_valid, sum, count;
+  cv::Mat small_mean, mean, dark, bright;
+};
+
+Workspace& ThreadWorkspace() {
+  thread_local Workspace workspace;
+  return workspace;
+}
+
+// The image as the detector sees it (headers of the workspace's images).
 struct PreparedImage {
   cv::Mat grey;              // CV_32FC1, robust black level 0, white level 1
   cv::Mat valid;             // CV_8UC1, 255 where a pixel may be used
@@ -29,7 +42,8 @@ struct PreparedImage {
   bool has_contrast = false;
 };
 
-cv::Mat GreyFloat(const cv::Mat& image) {
+// The image's one grey channel (colour converted), of any accepted depth.
+cv::Mat SingleChannel(const cv::Mat& image, Workspace* ws) {
   const int depth = image.depth();
   if (depth != CV_8U && depth != CV_16U && depth != CV_32F) {
     throw std::invalid_argument(
@@ -37,25 +51,31 @@ cv::Mat GreyFloat(const cv::Mat& image) {
         "image, got " +
         cv::typeToString(image.type()));
   }
-  cv::Mat grey;
   switch (image.channels()) {
     case 1:
-      grey = image;
-      break;
+      return image;
     case 3:
-      cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-      break;
+      cv::cvtColor(image, ws->single_channel, cv::COLOR_BGR2GRAY);
+      return ws->single_channel;
     case 4:
-      cv::cvtColor(image, grey, cv::COLOR_BGRA2GRAY);
-      break;
+      cv::cvtColor(image, ws->single_channel, cv::COLOR_BGRA2GRAY);
+      return ws->single_channel;
     default:
       throw std::invalid_argument(
           "DetectCaltag: expected 1, 3 or 4 channels, got " +
           std::to_string(image.channels()));
   }
-  cv::Mat result;
-  grey.convertTo(result, CV_32F);
-  return result;
+}
+
+float ValueAt(const cv::Mat& image, int y, int x) {
+  switch (image.depth()) {
+    case CV_8U:
+      return image.at<uint8_t>(y, x);
+    case CV_16U:
+      return image.at<uint16_t>(y, x);
+    default:
+      return image.at<float>(y, x);
+  }
 }
 
 // The 1st and 99th percentiles of the valid pixels (on a sparse sample).
@@ -66,10 +86,9 @@ std::pair<float, float> RobustLevels(const cv::Mat& grey,
       1, static_cast<int>(std::ceil(std::sqrt(grey.total() / kMaxSamples))));
   std::vector<float> samples;
   for (int y = 0; y < grey.rows; y += step) {
-    const float* g = grey.ptr<float>(y);
     const uint8_t* v = valid.ptr<uint8_t>(y);
     for (int x = 0; x < grey.cols; x += step) {
-      if (v[x]) samples.push_back(g[x]);
+      if (v[x]) samples.push_back(ValueAt(grey, y, x));
     }
   }
   if (samples.empty()) return {0.0f, 0.0f};
@@ -84,41 +103,53 @@ std::pair<float, float> RobustLevels(const cv::Mat& grey,
   return {black, white};
 }
 
+void PrepareMask(const cv::Mat& image, const cv::Mat& mask, Workspace* ws,
+                 PreparedImage* prepared) {
+  if (mask.empty()) {
+    ws->valid.create(image.size(), CV_8UC1);
+    ws->valid.setTo(255);
+    prepared->valid = ws->valid;
+    return;
+  }
+  if (mask.type() != CV_8UC1 || mask.size() != image.size()) {
+    throw std::invalid_argument(
+        "DetectCaltag: the mask must be CV_8UC1 of the image's size " +
+        std::to_string(image.cols) + " x " + std::to_string(image.rows) +
+        ", got " + cv::typeToString(mask.type()) + " " +
+        std::to_string(mask.cols) + " x " + std::to_string(mask.rows));
+  }
+  cv::compare(mask, 0, ws->valid, cv::CMP_NE);
+  prepared->valid = ws->valid;
+  prepared->masked =
+      cv::countNonZero(ws->valid) < static_cast<int>(ws->valid.total());
+  if (prepared->masked) {
+    cv::compare(mask, 0, ws->invalid, cv::CMP_EQ);
+    ws->invalid &= 1;  // 0 or 1
+    cv::integral(ws->invalid, ws->invalid_integral, CV_32S);
+    prepared->invalid_integral = ws->invalid_integral;
+  }
+}
+
 PreparedImage PrepareImage(const cv::Mat& image, const cv::Mat& mask,
-                           const CaltagDetectorOptions& o) {
+                           const CaltagDetectorOptions& o, Workspace* ws) {
   if (image.empty()) throw std::invalid_argument("DetectCaltag: empty image");
   PreparedImage prepared;
-  prepared.grey = GreyFloat(image);
-  if (mask.empty()) {
-    prepared.valid = cv::Mat(image.size(), CV_8UC1, cv::Scalar(255));
-  } else {
-    if (mask.type() != CV_8UC1 || mask.size() != image.size()) {
-      throw std::invalid_argument(
-          "DetectCaltag: the mask must be CV_8UC1 of the image's size " +
-          std::to_string(image.cols) + " x " + std::to_string(image.rows) +
-          ", got " + cv::typeToString(mask.type()) + " " +
-          std::to_string(mask.cols) + " x " + std::to_string(mask.rows));
-    }
-    prepared.valid = (mask != 0);
-    prepared.masked = cv::countNonZero(prepared.valid) <
-                      static_cast<int>(prepared.valid.total());
-    if (prepared.masked) {
-      const cv::Mat invalid = (prepared.valid == 0) / 255;  // 0 or 1
-      cv::integral(invalid, prepared.invalid_integral, CV_32S);
-    }
-  }
-  const auto [black, white] = RobustLevels(prepared.grey, prepared.valid);
+  const cv::Mat single = SingleChannel(image, ws);
+  PrepareMask(image, mask, ws, &prepared);
+  const auto [black, white] = RobustLevels(single, prepared.valid);
   // A range below 1e-6 of the black level (or of 1) is no picture.
   prepared.has_contrast =
       white - black > 1e-6f * std::max(1.0f, std::abs(black));
   if (!prepared.has_contrast) return prepared;
-  prepared.grey.convertTo(prepared.grey, CV_32F, 1.0 / (white - black),
-                          -black / (white - black));
+  single.convertTo(ws->grey, CV_32F, 1.0 / (white - black),
+                   -black / (white - black));
+  prepared.grey = ws->grey;
   if (o.refinement_smoothing_px > 0) {
-    cv::GaussianBlur(prepared.grey, prepared.smoothed, cv::Size(0, 0),
+    cv::GaussianBlur(ws->grey, ws->smoothed, cv::Size(0, 0),
                      o.refinement_smoothing_px);
+    prepared.smoothed = ws->smoothed;
   } else {
-    prepared.smoothed = prepared.grey;
+    prepared.smoothed = ws->grey;
   }
   return prepared;
 }
@@ -167,51 +198,65 @@ int ThresholdWindow(const cv::Size& size, const CaltagDetectorOptions& o) {
 // The mean is smooth on the scale of the window: it is computed on the
 // image area-averaged by a factor of about window / 16 and interpolated
 // back (bilinear), a few times faster than at full resolution.
-cv::Mat LocalMean(const PreparedImage& image, int window) {
-  cv::Mat valid_f;
-  image.valid.convertTo(valid_f, CV_32F, 1.0 / 255.0);
-  cv::Mat weighted = image.grey.mul(valid_f);
+const cv::Mat& LocalMean(const PreparedImage& image, int window,
+                         Workspace* ws) {
   const int factor = std::max(1, window / 16);
   const cv::Size small((image.grey.cols + factor - 1) / factor,
                        (image.grey.rows + factor - 1) / factor);
-  if (factor > 1) {
-    cv::resize(weighted, weighted, small, 0, 0, cv::INTER_AREA);
-    cv::resize(valid_f, valid_f, small, 0, 0, cv::INTER_AREA);
-  }
   const int small_window = std::max(3, (window / factor) | 1);
-  cv::Mat sum, count;
   const cv::Size box(small_window, small_window);
-  cv::boxFilter(weighted, sum, CV_32F, box, cv::Point(-1, -1), false);
-  cv::boxFilter(valid_f, count, CV_32F, box, cv::Point(-1, -1), false);
-  cv::Mat mean = sum / cv::max(count, 1e-3f);
-  if (factor > 1)
-    cv::resize(mean, mean, image.grey.size(), 0, 0, cv::INTER_LINEAR);
-  return mean;
+  const auto shrink = [&](const cv::Mat& full, cv::Mat* out) {
+    if (factor > 1) {
+      cv::resize(full, *out, small, 0, 0, cv::INTER_AREA);
+    } else {
+      full.copyTo(*out);
+    }
+  };
+  if (image.masked) {
+    image.valid.convertTo(ws->valid_f, CV_32F, 1.0 / 255.0);
+    cv::multiply(image.grey, ws->valid_f, ws->weighted);
+    shrink(ws->weighted, &ws->small_weighted);
+    shrink(ws->valid_f, &ws->small_valid);
+    cv::boxFilter(ws->small_weighted, ws->sum, CV_32F, box, cv::Point(-1, -1),
+                  false);
+    cv::boxFilter(ws->small_valid, ws->count, CV_32F, box, cv::Point(-1, -1),
+                  false);
+    cv::max(ws->count, 1e-3, ws->count);
+    cv::divide(ws->sum, ws->count, ws->small_mean);
+  } else {
+    shrink(image.grey, &ws->small_weighted);
+    cv::boxFilter(ws->small_weighted, ws->small_mean, CV_32F, box);
+  }
+  if (factor == 1) return ws->small_mean;
+  cv::resize(ws->small_mean, ws->mean, image.grey.size(), 0, 0,
+             cv::INTER_LINEAR);
+  return ws->mean;
 }
 
 // Dark and bright pixels against the local mean, each eroded by one pixel
 // (3 x 3) so that squares that touch at a grid corner become separate
 // regions.
-std::pair<cv::Mat, cv::Mat> DarkAndBright(const PreparedImage& image,
-                                          const CaltagDetectorOptions& o) {
-  const cv::Mat mean = LocalMean(image, ThresholdWindow(image.grey.size(), o));
+void DarkAndBright(const PreparedImage& image, const CaltagDetectorOptions& o,
+                   Workspace* ws) {
+  const cv::Mat& mean =
+      LocalMean(image, ThresholdWindow(image.grey.size(), o), ws);
   const float offset = static_cast<float>(o.threshold_offset);
-  cv::Mat dark(image.grey.size(), CV_8UC1), bright(image.grey.size(), CV_8UC1);
+  ws->dark.create(image.grey.size(), CV_8UC1);
+  ws->bright.create(image.grey.size(), CV_8UC1);
   for (int y = 0; y < image.grey.rows; ++y) {
     const float* g = image.grey.ptr<float>(y);
     const float* m = mean.ptr<float>(y);
     const uint8_t* v = image.valid.ptr<uint8_t>(y);
-    uint8_t* d = dark.ptr<uint8_t>(y);
-    uint8_t* b = bright.ptr<uint8_t>(y);
+    uint8_t* d = ws->dark.ptr<uint8_t>(y);
+    uint8_t* b = ws->bright.ptr<uint8_t>(y);
     for (int x = 0; x < image.grey.cols; ++x) {
       d[x] = (v[x] && g[x] < m[x] - offset) ? 255 : 0;
       b[x] = (v[x] && g[x] > m[x] + offset) ? 255 : 0;
     }
   }
   const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
-  cv::erode(dark, dark, kernel);
-  cv::erode(bright, bright, kernel);
-  return {dark, bright};
+  cv::erode(ws->dark, ws->dark, kernel);
+  cv::erode(ws->bright, ws->bright, kernel);
 }
 
 // A quad candidate: four corners in clockwise order on the screen (positive
@@ -1006,10 +1051,10 @@ class CornerLocator {
 };
 
 std::vector<Quad> FindAllQuads(const PreparedImage& image,
-                               const CaltagDetectorOptions& o) {
-  const auto [dark, bright] = DarkAndBright(image, o);
-  std::vector<Quad> quads = FindQuads(dark, true, o);
-  const std::vector<Quad> white = FindQuads(bright, false, o);
+                               const CaltagDetectorOptions& o, Workspace* ws) {
+  DarkAndBright(image, o, ws);
+  std::vector<Quad> quads = FindQuads(ws->dark, true, o);
+  const std::vector<Quad> white = FindQuads(ws->bright, false, o);
   quads.insert(quads.end(), white.begin(), white.end());
   return quads;
 }
@@ -1094,9 +1139,10 @@ CaltagDetection DetectCaltag(const cv::Mat& image, const Board& board,
   options.Check();
   CaltagDetection detection;
   CaltagDetectionStats& stats = detection.stats;
-  const PreparedImage prepared = PrepareImage(image, mask, options);
+  Workspace& workspace = ThreadWorkspace();
+  const PreparedImage prepared = PrepareImage(image, mask, options, &workspace);
   if (!prepared.has_contrast) return detection;
-  const std::vector<Quad> quads = FindAllQuads(prepared, options);
+  const std::vector<Quad> quads = FindAllQuads(prepared, options, &workspace);
   stats.quad_candidates = static_cast<int>(quads.size());
   std::vector<CaltagMarker> decoded;
   for (const Quad& quad : quads) {

@@ -2,6 +2,7 @@
 # the libraries. The one place that wires all folders together.
 add_executable(omma
   calibrate.cc
+  detect.cc
   eval.cc
   eval_distance.cc
   flags.cc

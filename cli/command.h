@@ -26,6 +26,7 @@ void Progress(const std::string& message);
 // Registered commands (one file each).
 Command SimulateCommand();
 Command CalibrateCommand();
+Command DetectCommand();
 Command EvalCommand();
 Command InfoCommand();
 Command MeasureCommand();

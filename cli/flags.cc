@@ -20,6 +20,11 @@ DEFINE_string(calib, "",
               "eval distance a comma-separated list of them (more may follow "
               "as arguments).");
 
+DEFINE_string(image, "",
+              "Image file (PNG, 8 or 16 bit; colour is converted to grey): "
+              "for measure a raw compound image with one laser spot, for "
+              "detect an image of a CALTag board.");
+
 DEFINE_double(offset_deg, 2.5,
               "Laser spot: its angle off the eye's axis towards n3, so that "
               "the four eyes of the unit see it whole (0: on the axis, "

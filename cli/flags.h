@@ -14,6 +14,7 @@ DECLARE_int64(seed);
 DECLARE_string(truth);
 DECLARE_string(calib);
 DECLARE_double(offset_deg);
+DECLARE_string(image);
 
 namespace omma::cli {
 // Throws std::invalid_argument "--NAME is required" when `value` is empty.

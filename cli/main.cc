@@ -127,8 +127,8 @@ void Progress(const std::string& message) {
 
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
-      SimulateCommand(), CalibrateCommand(), EvalCommand(),
-      InfoCommand(),     MeasureCommand(),   RenderSpotCommand()};
+      SimulateCommand(), DetectCommand(),  CalibrateCommand(), EvalCommand(),
+      InfoCommand(),     MeasureCommand(), RenderSpotCommand()};
   return commands;
 }
 

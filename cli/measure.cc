@@ -19,9 +19,6 @@
 #include "model/calibration.h"
 #include "model/file_io.h"
 
-DEFINE_string(image, "",
-              "Raw compound image (PNG, 8 or 16 bit) with one "
-              "laser spot.");
 DEFINE_string(correspondences, "",
               "CSV of pixel correspondences: point,eye,x_px,y_px[,sigma_px] "
               "in upright sub-image pixels; a point's first row is its "

@@ -450,6 +450,18 @@ cv::Mat ReadRawImage(const std::string& path) {
   if (bytes.empty()) {
     throw FormatError(path + ": empty file, expected an 8- or 16-bit PNG");
   }
+  // A JPEG cut short still decodes (the rest grey): its end-of-image
+  // marker FF D9 (which entropy-coded data never holds) must be near the
+  // end, trailers of a few kB allowed.
+  constexpr size_t kMaxJpegTrailer = 4096;
+  const bool jpeg = bytes.size() >= 2 &&
+                    static_cast<uint8_t>(bytes[0]) == 0xFF &&
+                    static_cast<uint8_t>(bytes[1]) == 0xD8;
+  const size_t eoi = bytes.rfind("\xFF\xD9");
+  if (jpeg &&
+      (eoi == std::string::npos || bytes.size() - eoi > kMaxJpegTrailer + 2)) {
+    throw FormatError(path + ": truncated JPEG (no end-of-image marker)");
+  }
   cv::Mat image;
   try {
     const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1,

@@ -3,3 +3,9 @@ add_test(NAME cli.pipeline
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_test.sh $<TARGET_FILE:omma>
           ${PROJECT_SOURCE_DIR}/datasets-synthetic/configs)
 set_tests_properties(cli.pipeline PROPERTIES TIMEOUT 300)
+
+# omma detect on the real photograph, a synthetic sub-image and bad input.
+add_test(NAME cli.detect
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/detect_test.sh $<TARGET_FILE:omma>
+          ${OMMA_SHARED_DATA_DIR} ${PROJECT_SOURCE_DIR}/tests/calib/data)
+set_tests_properties(cli.detect PROPERTIES TIMEOUT 60)

@@ -1,0 +1,151 @@
+// omma detect: the CALTag grid corners of one image, as a CSV.
+#include <gflags/gflags.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "calib/caltag_detector.h"
+#include "cli/command.h"
+#include "cli/flags.h"
+#include "measure/spot_centroid.h"
+#include "model/board.h"
+#include "model/file_io.h"
+
+DEFINE_int32(board_rows, 0, "detect: markers per board column (rows).");
+DEFINE_int32(board_cols, 0, "detect: markers per board row (columns).");
+DEFINE_int32(first_code, 0,
+             "detect: the code-table entry of the bottom-left marker.");
+DEFINE_string(mask, "",
+              "detect: optional mask image of the same size, non-zero "
+              "where pixels are valid (e.g. a sub-image's disc).");
+DEFINE_int32(repeat, 1,
+             "detect: run the detection this many times and print the "
+             "first and the median time (a benchmark).");
+
+namespace omma::cli {
+namespace {
+
+// The board's pitch plays no part in detection.
+constexpr double kAnyPitchMm = 1.0;
+
+Board BoardFromFlags() {
+  if (FLAGS_board_rows < 1 || FLAGS_board_cols < 1) {
+    throw std::invalid_argument(
+        "--board_rows and --board_cols are required (markers, >= 1)");
+  }
+  return Board(FLAGS_board_rows, FLAGS_board_cols, kAnyPitchMm,
+               FLAGS_first_code);
+}
+
+std::string CornersCsv(const CaltagDetection& detection) {
+  std::string csv = "grid_row,grid_col,x_px,y_px\n";
+  char line[96];
+  for (const CaltagCorner& c : detection.corners) {
+    std::snprintf(line, sizeof(line), "%d,%d,%.6f,%.6f\n", c.grid_row,
+                  c.grid_col, c.position_px.x, c.position_px.y);
+    csv += line;
+  }
+  return csv;
+}
+
+void PrintStats(const CaltagDetectionStats& s) {
+  std::printf("  quad candidates %d, markers decoded %d, rejected %d",
+              s.quad_candidates, s.markers_decoded, s.MarkersRejected());
+  const char* separator = " (";
+  for (int i = 0; i < kMarkerRejectionCount; ++i) {
+    if (s.markers_rejected[i] == 0) continue;
+    std::printf("%s%s %d", separator,
+                MarkerRejectionName(static_cast<MarkerRejection>(i)).c_str(),
+                s.markers_rejected[i]);
+    separator = ", ";
+  }
+  std::printf("%s\n", separator[0] == ',' ? ")" : "");
+  std::printf(
+      "  corners: from markers %d, predicted %d, refined %d, off the grid "
+      "%d, validated %d\n",
+      s.corners_from_markers, s.corners_predicted, s.corners_refined,
+      s.corners_off_grid, s.corners_validated);
+}
+
+cv::Mat MaskFromFlag(const cv::Mat& image) {
+  if (FLAGS_mask.empty()) return cv::Mat();
+  const cv::Mat mask = ReadRawImage(FLAGS_mask);
+  if (mask.size() != image.size()) {
+    throw FormatError(
+        FLAGS_mask + ": mask of " + std::to_string(mask.cols) + " x " +
+        std::to_string(mask.rows) + " px, expected the image's " +
+        std::to_string(image.cols) + " x " + std::to_string(image.rows));
+  }
+  return mask != 0;
+}
+
+int RunDetect(const std::vector<std::string>&) {
+  RequireFlag("image", FLAGS_image);
+  RequireFlag("out", FLAGS_out);
+  if (FLAGS_repeat < 1) throw std::invalid_argument("--repeat must be >= 1");
+  const Board board = BoardFromFlags();
+  const cv::Mat image = ReadRawImage(FLAGS_image);
+  const cv::Mat mask = MaskFromFlag(image);
+  CaltagDetection detection;
+  std::vector<double> ms;
+  for (int run = 0; run < FLAGS_repeat; ++run) {
+    const auto start = std::chrono::steady_clock::now();
+    detection = DetectCaltag(image, board, {}, mask);
+    ms.push_back(std::chrono::duration<double, std::milli>(
+                     std::chrono::steady_clock::now() - start)
+                     .count());
+  }
+  WriteFileAtomically(FLAGS_out, CornersCsv(detection));
+  std::printf("%s: %d x %d px, board %d x %d markers from code %d\n",
+              FLAGS_image.c_str(), image.cols, image.rows, board.rows(),
+              board.cols(), board.first_code());
+  PrintStats(detection.stats);
+  if (FLAGS_repeat == 1) {
+    std::printf("detected %zu corners in %.2f ms\n", detection.corners.size(),
+                ms[0]);
+  } else {
+    const double first = ms[0];
+    std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
+    std::printf(
+        "detected %zu corners in %.2f ms (median of %d runs; the first, "
+        "with one-time set-up, %.2f ms)\n",
+        detection.corners.size(), ms[ms.size() / 2], FLAGS_repeat, first);
+  }
+  std::printf("written %s\n", FLAGS_out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+Command DetectCommand() {
+  Command command;
+  command.name = "detect";
+  command.summary = "detect the CALTag grid corners of one image";
+  command.usage =
+      "omma detect --image FILE --board-rows R --board-cols C\n"
+      "            [--first-code 0] [--mask FILE] [--repeat 1]\n"
+      "            --out corners.csv\n\n"
+      "Finds the grid corners of a CALTag board (layout 1: R x C markers\n"
+      "carrying the code table's entries from --first-code in row-major\n"
+      "order from the bottom row) in one image (PNG or any format OpenCV\n"
+      "reads, 8 or 16 bit, colour converted to grey) and writes them as\n"
+      "CSV with the header grid_row,grid_col,x_px,y_px: grid_row counts\n"
+      "up from the board's bottom edge and grid_col from its left edge\n"
+      "((R + 1) x (C + 1) corners, the outer border included), positions\n"
+      "in OpenCV pixels (centre of the first pixel = 0,0), sorted by\n"
+      "corner. Corners are reported only where --mask (if given) is\n"
+      "non-zero around them. Prints the detector's counts and its time\n"
+      "(--repeat N times it N times). A corner that fails any check is\n"
+      "left out; an unreadable image is an error and writes nothing.\n"
+      "Steps, options and accuracy: docs/detection.md.";
+  command.flags = {"image", "board_rows", "board_cols", "first_code",
+                   "mask",  "repeat",     "out"};
+  command.run = RunDetect;
+  return command;
+}
+
+}  // namespace omma::cli
