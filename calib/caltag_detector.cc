@@ -158,6 +158,8 @@ PreparedImage PrepareImage(const cv::Mat& image, const cv::Mat& mask,
 // the pixel nearest to p are all inside the image and valid: a box sum of
 // the invalid pixels' integral image.
 bool IsClear(const PreparedImage& image, const cv::Point2d& p, double half_px) {
+  constexpr double kFar = 1e9;  // also false for NaN
+  if (!(std::abs(p.x) < kFar && std::abs(p.y) < kFar)) return false;
   const int half = static_cast<int>(std::ceil(half_px));
   const int x0 = static_cast<int>(std::lround(p.x)) - half;
   const int y0 = static_cast<int>(std::lround(p.y)) - half;
@@ -529,13 +531,15 @@ DecodeResult DecodeQuad(const Quad& quad, const PreparedImage& image,
   for (int k = 0; k < 4; ++k, code = RotateCode90(code)) {
     if (!IsValidCodeword(code)) continue;
     ++valid_count;
-    const int i = CodeIndexByWord()[code] - board.first_code();
-    if (CodeIndexByWord()[code] < 0 || i < 0 || i >= board.MarkerCount()) {
+    const int table_index = CodeIndexByWord()[code];
+    const int marker_index = table_index - board.first_code();
+    if (table_index < 0 || marker_index < 0 ||
+        marker_index >= board.MarkerCount()) {
       continue;
     }
     ++on_board_count;
     rotation = k;
-    index = i;
+    index = marker_index;
   }
   if (valid_count == 0) return Reject(MarkerRejection::kNoValidCode);
   if (on_board_count == 0) return Reject(MarkerRejection::kNotOnBoard);

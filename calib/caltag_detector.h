@@ -73,7 +73,7 @@ struct CaltagDetectorOptions {
   // on the board, projected); the window stays inside the X of plain
   // border cells.
   double refinement_window_fraction = 0.55;
-  int min_refinement_window_px = 2;
+  int min_refinement_window_px = 3;
   // Gaussian sigma of the image the refinement sees, px: a sharp image's
   // gradients are sampled too coarsely and pull the corners towards pixel
   // centres (pixel locking).
