@@ -24,7 +24,7 @@ namespace {
 struct Workspace {
   cv::Mat single_channel, grey, valid, invalid, invalid_integral, smoothed;
   cv::Mat valid_f, weighted, small_weighted, small_valid, sum, count;
-  cv::Mat small_mean, mean, dark, bright;
+  cv::Mat small_mean, mean, dark, bright, smoothed_valid;
 };
 
 Workspace& ThreadWorkspace() {
@@ -130,6 +130,25 @@ void PrepareMask(const cv::Mat& image, const cv::Mat& mask, Workspace* ws,
   }
 }
 
+// The image for corner refinement: grey with a Gaussian blur of sigma_px,
+// normalised by the blurred mask where there is one (a masked convolution),
+// so that the dark outside of a sub-image's disc does not bleed in.
+void Smooth(double sigma_px, Workspace* ws, PreparedImage* prepared) {
+  if (sigma_px <= 0) {
+    prepared->smoothed = ws->grey;
+    return;
+  }
+  if (!prepared->masked) {
+    cv::GaussianBlur(ws->grey, ws->smoothed, cv::Size(0, 0), sigma_px);
+  } else {
+    cv::GaussianBlur(ws->weighted, ws->smoothed, cv::Size(0, 0), sigma_px);
+    cv::GaussianBlur(ws->valid_f, ws->smoothed_valid, cv::Size(0, 0), sigma_px);
+    cv::max(ws->smoothed_valid, 1e-3, ws->smoothed_valid);
+    cv::divide(ws->smoothed, ws->smoothed_valid, ws->smoothed);
+  }
+  prepared->smoothed = ws->smoothed;
+}
+
 PreparedImage PrepareImage(const cv::Mat& image, const cv::Mat& mask,
                            const CaltagDetectorOptions& o, Workspace* ws) {
   if (image.empty()) throw std::invalid_argument("DetectCaltag: empty image");
@@ -144,13 +163,11 @@ PreparedImage PrepareImage(const cv::Mat& image, const cv::Mat& mask,
   single.convertTo(ws->grey, CV_32F, 1.0 / (white - black),
                    -black / (white - black));
   prepared.grey = ws->grey;
-  if (o.refinement_smoothing_px > 0) {
-    cv::GaussianBlur(ws->grey, ws->smoothed, cv::Size(0, 0),
-                     o.refinement_smoothing_px);
-    prepared.smoothed = ws->smoothed;
-  } else {
-    prepared.smoothed = ws->grey;
+  if (prepared.masked) {
+    prepared.valid.convertTo(ws->valid_f, CV_32F, 1.0 / 255.0);
+    cv::multiply(ws->grey, ws->valid_f, ws->weighted);
   }
+  Smooth(o.refinement_smoothing_px, ws, &prepared);
   return prepared;
 }
 
@@ -214,9 +231,7 @@ const cv::Mat& LocalMean(const PreparedImage& image, int window,
       full.copyTo(*out);
     }
   };
-  if (image.masked) {
-    image.valid.convertTo(ws->valid_f, CV_32F, 1.0 / 255.0);
-    cv::multiply(image.grey, ws->valid_f, ws->weighted);
+  if (image.masked) {  // PrepareImage made valid_f and weighted
     shrink(ws->weighted, &ws->small_weighted);
     shrink(ws->valid_f, &ws->small_valid);
     cv::boxFilter(ws->small_weighted, ws->sum, CV_32F, box, cv::Point(-1, -1),

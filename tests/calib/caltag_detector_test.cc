@@ -218,6 +218,47 @@ INSTANTIATE_TEST_SUITE_P(
       return info.param.name;
     });
 
+// Seeded random views over the whole paper-default range: 2.1 - 2.5 m,
+// tilts up to 35 degrees about any axis, any roll, the viewing axis
+// anywhere on the board or up to 150 mm beyond its edges.
+TEST(CaltagDetector, RandomViewsRightIdsMostCornersSubPixel) {
+  constexpr int kViews = 16;
+  const Board board = Board::PaperA0();
+  std::mt19937 random(2024);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  TruthComparison total;
+  double sum_squared = 0.0;
+  int matched = 0;
+  for (int i = 0; i < kViews; ++i) {
+    BoardView view;
+    view.distance_mm = 2100.0 + 400.0 * uniform(random);
+    view.tilt_deg = 35.0 * uniform(random);
+    view.tilt_axis_deg = 360.0 * uniform(random);
+    view.roll_deg = 360.0 * uniform(random);
+    view.centre_mm = {-150.0 + (board.width_mm() + 300.0) * uniform(random),
+                      -150.0 + (board.height_mm() + 300.0) * uniform(random)};
+    const RenderedBoard rendered =
+        RenderBoard(board, view, SubImageSettings(100 + i));
+    const CaltagDetection detection =
+        DetectCaltag(rendered.image, board, {}, rendered.mask);
+    const TruthComparison truth = CompareWithTruth(board, rendered, detection);
+    EXPECT_EQ(truth.wrong_ids, 0) << "view " << i;
+    total.expected += truth.expected;
+    total.expected_found += truth.expected_found;
+    const int good = static_cast<int>(detection.corners.size());
+    sum_squared += truth.rms_px * truth.rms_px * good;
+    matched += good;
+    total.max_px = std::max(total.max_px, truth.max_px);
+  }
+  const double rms = std::sqrt(sum_squared / matched);
+  std::printf(
+      "%d random views: %d of %d expected corners, RMS %.4f max %.4f px\n",
+      kViews, total.expected_found, total.expected, rms, total.max_px);
+  ASSERT_GT(total.expected, 20 * kViews);
+  EXPECT_GE(total.expected_found, kMinRecall * total.expected);
+  EXPECT_LE(rms, kMaxRmsVsTruthPx);
+}
+
 TEST(CaltagDetector, UpsideDownBoardKeepsItsIds) {
   const Board board = Board::PaperA0();
   BoardView view{2300, 0, 0, 180, {558.8, 381.0}};
