@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -71,6 +72,12 @@ void PrintStats(const CaltagDetectionStats& s) {
       s.corners_off_grid, s.corners_validated);
 }
 
+double Median(std::vector<double> values) {
+  std::nth_element(values.begin(), values.begin() + values.size() / 2,
+                   values.end());
+  return values[values.size() / 2];
+}
+
 cv::Mat MaskFromFlag(const cv::Mat& image) {
   if (FLAGS_mask.empty()) return cv::Mat();
   const cv::Mat mask = ReadRawImage(FLAGS_mask);
@@ -91,13 +98,17 @@ int RunDetect(const std::vector<std::string>&) {
   const cv::Mat image = ReadRawImage(FLAGS_image);
   const cv::Mat mask = MaskFromFlag(image);
   CaltagDetection detection;
-  std::vector<double> ms;
+  // Wall and process CPU time per run: on a shared machine the CPU time
+  // is the detector's own cost.
+  std::vector<double> wall_ms, cpu_ms;
   for (int run = 0; run < FLAGS_repeat; ++run) {
     const auto start = std::chrono::steady_clock::now();
+    const std::clock_t cpu_start = std::clock();
     detection = DetectCaltag(image, board, {}, mask);
-    ms.push_back(std::chrono::duration<double, std::milli>(
-                     std::chrono::steady_clock::now() - start)
-                     .count());
+    cpu_ms.push_back(1000.0 * (std::clock() - cpu_start) / CLOCKS_PER_SEC);
+    wall_ms.push_back(std::chrono::duration<double, std::milli>(
+                          std::chrono::steady_clock::now() - start)
+                          .count());
   }
   WriteFileAtomically(FLAGS_out, CornersCsv(detection));
   std::printf("%s: %d x %d px, board %d x %d markers from code %d\n",
@@ -105,15 +116,15 @@ int RunDetect(const std::vector<std::string>&) {
               board.cols(), board.first_code());
   PrintStats(detection.stats);
   if (FLAGS_repeat == 1) {
-    std::printf("detected %zu corners in %.2f ms\n", detection.corners.size(),
-                ms[0]);
+    std::printf("detected %zu corners in %.2f ms (%.2f ms CPU)\n",
+                detection.corners.size(), wall_ms[0], cpu_ms[0]);
   } else {
-    const double first = ms[0];
-    std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
+    const double first = wall_ms[0];
     std::printf(
-        "detected %zu corners in %.2f ms (median of %d runs; the first, "
-        "with one-time set-up, %.2f ms)\n",
-        detection.corners.size(), ms[ms.size() / 2], FLAGS_repeat, first);
+        "detected %zu corners in %.2f ms (%.2f ms CPU; median of %d runs; "
+        "the first, with one-time set-up, %.2f ms)\n",
+        detection.corners.size(), Median(wall_ms), Median(cpu_ms), FLAGS_repeat,
+        first);
   }
   std::printf("written %s\n", FLAGS_out.c_str());
   return 0;
