@@ -32,6 +32,25 @@ Workspace& ThreadWorkspace() {
   return workspace;
 }
 
+// The workspace holds about 32 bytes per pixel; it is kept for images up
+// to this size (sub-images, photographs) and released after larger ones.
+constexpr size_t kMaxKeptPixels = size_t{1} << 22;
+
+// Releases the thread's workspace on leaving a call on a large image,
+// whichever way the call ends.
+class WorkspaceGuard {
+ public:
+  explicit WorkspaceGuard(size_t pixels) : release_(pixels > kMaxKeptPixels) {}
+  ~WorkspaceGuard() {
+    if (release_) ThreadWorkspace() = Workspace();
+  }
+  WorkspaceGuard(const WorkspaceGuard&) = delete;
+  WorkspaceGuard& operator=(const WorkspaceGuard&) = delete;
+
+ private:
+  bool release_;
+};
+
 // The image as the detector sees it (headers of the workspace's images).
 struct PreparedImage {
   cv::Mat grey;              // CV_32FC1, robust black level 0, white level 1
@@ -1158,6 +1177,7 @@ CaltagDetection DetectCaltag(const cv::Mat& image, const Board& board,
   options.Check();
   CaltagDetection detection;
   CaltagDetectionStats& stats = detection.stats;
+  const WorkspaceGuard guard(image.total());
   Workspace& workspace = ThreadWorkspace();
   const PreparedImage prepared = PrepareImage(image, mask, options, &workspace);
   if (!prepared.has_contrast) return detection;

@@ -73,12 +73,14 @@ struct CaltagDetectorOptions {
   // on the board, projected); the window stays inside the X of plain
   // border cells.
   double refinement_window_fraction = 0.55;
+  // Bounds of the half-window, px; near the mask it shrinks down to the
+  // lower bound, below which the corner is left out.
   int min_refinement_window_px = 3;
+  int max_refinement_window_px = 20;
   // Gaussian sigma of the image the refinement sees, px: a sharp image's
   // gradients are sampled too coarsely and pull the corners towards pixel
   // centres (pixel locking).
   double refinement_smoothing_px = 1.0;
-  int max_refinement_window_px = 20;
   // A refined corner may move this fraction of the local pitch from its
   // estimate at most.
   double max_refinement_shift = 0.12;
@@ -90,8 +92,10 @@ struct CaltagDetectorOptions {
   // Validation ellipse radius on the board, as a fraction of the pitch
   // (inside the plain-border X, whose cells reach a quarter pitch).
   double validation_radius = 0.14;
-  // The validation ellipse's two darkest and two brightest quadrants must
-  // differ by this fraction of the black-to-white range at least.
+  // On the validation ellipse, the mean of the arcs that must be white
+  // and the mean of those that must be black (the board's colours around
+  // the corner) differ by this fraction of the black-to-white range at
+  // least.
   double min_corner_contrast = 0.25;
   // A validated corner is dropped when it lies farther than this fraction
   // of the pitch from the homography fitted to the refined corners around
@@ -114,7 +118,7 @@ enum class MarkerRejection {
   kSeveralOnBoard,  // more than one rotation is on the board
   kNotOnBoard,      // a valid code that this board does not carry
   kWrongColour,     // the board's marker has the other colour
-  kDuplicate,       // another quad decoded to the same marker elsewhere
+  kDuplicate,       // another quad decoded to the same marker
   kInconsistent,    // disagrees with the other markers' homography
   kTooFewMarkers,   // fewer than min_markers consistent markers
 };
@@ -166,7 +170,9 @@ struct CaltagDetection {
 // valid (e.g. a sub-image's disc); corners are reported only where their
 // refinement window and validation ellipse lie on valid pixels. The board's
 // pitch is not used. Throws std::invalid_argument for an empty image, an
-// unsupported type or a mask that does not fit. Thread-safe.
+// unsupported type or a mask that does not fit. Thread-safe; each thread
+// keeps its scratch images (about 32 bytes per pixel) for the next call,
+// except after images of more than 4 Mpx.
 CaltagDetection DetectCaltag(const cv::Mat& image, const Board& board,
                              const CaltagDetectorOptions& options = {},
                              const cv::Mat& mask = cv::Mat());
