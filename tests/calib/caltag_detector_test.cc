@@ -12,7 +12,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "model/caltag_codes.h"
 #include "tests/calib/caltag_render.h"
 
 namespace omma {
