@@ -1,7 +1,9 @@
 # calib: detection (CALTag, sub-images), the zhang-pairs baseline, global BA.
 add_library(omma_calib
+  caltag_detector.cc
   circle_fit.cc
   global_ba.cc
+  raw_detection.cc
   subimage_extraction.cc
   views.cc
   zhang_pairs.cc

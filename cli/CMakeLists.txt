@@ -3,6 +3,7 @@
 add_executable(omma
   board.cc
   calibrate.cc
+  detect.cc
   eval.cc
   eval_distance.cc
   flags.cc

@@ -27,6 +27,7 @@ void Progress(const std::string& message);
 Command SimulateCommand();
 Command BoardCommand();
 Command CalibrateCommand();
+Command DetectCommand();
 Command EvalCommand();
 Command InfoCommand();
 Command MeasureCommand();
