@@ -97,8 +97,10 @@ struct SubImageSearchOptions {
   // Warn when a disc is farther than this from its layout centre.
   double offset_warning_px = 2.0;
   // The validity mask stops this far inside the found disc edge (the
-  // blurred, vignetted rim).
-  double mask_margin_px = 3.0;
+  // blurred, vignetted rim). The CALTag detector keeps its own margin from
+  // the mask; 1 px lets it reach corners 8 px inside the disc (a quarter
+  // of a marker) at unchanged accuracy.
+  double mask_margin_px = 1.0;
   // Lit regions outside every disc smaller than this are ignored.
   double min_blob_area_px = 400.0;
   int threads = 0;  // worker threads over eyes; 0 = all hardware threads

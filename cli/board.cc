@@ -15,9 +15,6 @@
 DEFINE_int32(rows, 15, "board: markers per column (the paper's A0: 15).");
 DEFINE_int32(cols, 22, "board: markers per row (the paper's A0: 22).");
 DEFINE_double(pitch_mm, 50.8, "board: marker side, mm (the paper's: 50.8).");
-DEFINE_int32(first_code, 0,
-             "board: the code-table entry of the bottom-left marker; markers "
-             "take consecutive codes row by row from the bottom.");
 DEFINE_double(dpi, 300.0, "board: PNG resolution, dots per inch.");
 DEFINE_double(margin_mm, omma::PrintedSheet::kDefaultMarginMm,
               "board: white paper around the printed border, mm; the "

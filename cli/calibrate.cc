@@ -70,7 +70,6 @@ DEFINE_bool(refine_pair_intrinsics, false,
 DEFINE_bool(allow_missing, false,
             "Write the calibration even when eyes or pairs could not be "
             "calibrated (they are listed with the reason either way).");
-DEFINE_int32(threads, 0, "Worker threads; 0 uses every core.");
 
 namespace omma::cli {
 namespace {

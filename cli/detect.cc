@@ -5,21 +5,26 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
+#include <filesystem>
+#include <opencv2/core.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "calib/caltag_detector.h"
+#include "calib/raw_detection.h"
 #include "cli/command.h"
 #include "cli/flags.h"
+#include "eval/detection_errors.h"
 #include "measure/spot_centroid.h"
 #include "model/board.h"
+#include "model/dataset.h"
 #include "model/file_io.h"
+#include "model/observations.h"
+#include "model/parallel.h"
 
 DEFINE_int32(board_rows, 0, "detect: markers per board column (rows).");
 DEFINE_int32(board_cols, 0, "detect: markers per board row (columns).");
-DEFINE_int32(first_code, 0,
-             "detect: the code-table entry of the bottom-left marker.");
 DEFINE_string(mask, "",
               "detect: optional mask image of the same size, non-zero "
               "where pixels are valid (e.g. a sub-image's disc).");
@@ -90,7 +95,157 @@ cv::Mat MaskFromFlag(const cv::Mat& image) {
   return mask != 0;
 }
 
+struct ImageReport {
+  int exposure = 0;
+  std::string file;
+  std::string error;  // why it was skipped
+  int discs = 0;
+  int corners = 0;
+  double seconds = 0.0;
+};
+
+nlohmann::json DetectionReportJson(const std::string& dataset,
+                                   const std::vector<ImageReport>& images,
+                                   const std::vector<int>& eye_corners) {
+  nlohmann::json list = nlohmann::json::array();
+  int skipped = 0;
+  for (const ImageReport& r : images) {
+    nlohmann::json row = {{"exposure", r.exposure},
+                          {"file", r.file},
+                          {"discs_found", r.discs},
+                          {"corners", r.corners},
+                          {"seconds", r.seconds}};
+    if (!r.error.empty()) {
+      row["skipped"] = r.error;
+      ++skipped;
+    }
+    list.push_back(row);
+  }
+  nlohmann::json eyes = nlohmann::json::array();
+  for (size_t i = 0; i < eye_corners.size(); ++i) {
+    eyes.push_back({{"eye", i + 1}, {"corners", eye_corners[i]}});
+  }
+  return {{"format", "omma.detection"}, {"version", 1},   {"dataset", dataset},
+          {"images_skipped", skipped},  {"images", list}, {"eyes", eyes}};
+}
+
+// --dataset: every raw image of the dataset's manifest, into a new dataset
+// folder that `omma calibrate` reads.
+int RunDetectDataset() {
+  RequireFlag("out", FLAGS_out);
+  const Dataset dataset = ReadDataset(FLAGS_dataset);
+  const DatasetManifest& source = dataset.manifest;
+  if (source.images.exposures.empty()) {
+    throw std::invalid_argument(
+        FLAGS_dataset +
+        "/manifest.json: files.images.exposures: no raw "
+        "images (simulate with --render)");
+  }
+  AtomicDirectory out(FLAGS_out);
+  const ShellLayout layout(source.shell, source.sensor);
+  RawDetectionOptions options;
+  options.threads = FLAGS_threads > 0 ? FLAGS_threads : HardwareThreads();
+  // One detection per thread: OpenCV's own threads would only compete.
+  cv::setNumThreads(1);
+  std::vector<Observation> observations;
+  std::vector<ImageReport> reports;
+  std::vector<int> eye_corners(layout.EyeCount(), 0);
+  for (const ExposureImage& image : source.images.exposures) {
+    ImageReport report;
+    report.exposure = image.exposure;
+    report.file = image.file;
+    const std::string path =
+        (std::filesystem::path(FLAGS_dataset) / image.file).string();
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      const cv::Mat raw = ReadRawImage(path);
+      const RawImageDetection detection = DetectRawImage(
+          raw, image.exposure, layout, dataset.board, options, path);
+      report.discs = detection.DiscsFound();
+      report.corners = static_cast<int>(detection.observations.size());
+      for (const EyeDetection& eye : detection.eyes) {
+        eye_corners[eye.eye - 1] += eye.corners;
+      }
+      observations.insert(observations.end(), detection.observations.begin(),
+                          detection.observations.end());
+    } catch (const std::exception& e) {
+      report.error = e.what();
+      std::fprintf(stderr, "skipped: %s\n", e.what());
+    }
+    report.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count();
+    char text[160];
+    std::snprintf(text, sizeof(text),
+                  "detect: exposure %d: %d discs, %d corners, %.2f s%s",
+                  report.exposure, report.discs, report.corners, report.seconds,
+                  report.error.empty() ? "" : " (skipped)");
+    Progress(text);
+    reports.push_back(report);
+  }
+  std::sort(observations.begin(), observations.end(), ObservationLess);
+
+  DatasetManifest manifest = source;
+  manifest.observations = static_cast<int>(observations.size());
+  manifest.images = DatasetImages{};
+  manifest.extra["detected_from"] = FLAGS_dataset;
+  manifest.truth_file.clear();
+  if (!dataset.TruthPath().empty()) {
+    manifest.truth_file = "truth.json";
+    std::filesystem::copy_file(dataset.TruthPath(), out.FilePath("truth.json"));
+  }
+  WriteJsonFile(out.FilePath("manifest.json"), ManifestToJson(manifest));
+  WriteBoard(out.FilePath(manifest.board_file), dataset.board);
+  WriteObservations(out.FilePath(manifest.observations_file), observations);
+  WriteJsonFile(out.FilePath("detection.json"),
+                DetectionReportJson(FLAGS_dataset, reports, eye_corners));
+
+  int skipped = 0;
+  double seconds = 0.0;
+  for (const ImageReport& r : reports) {
+    skipped += !r.error.empty();
+    seconds += r.seconds;
+  }
+  std::vector<int> sorted = eye_corners;
+  std::sort(sorted.begin(), sorted.end());
+  std::printf(
+      "%zu images (%d skipped), %zu corners; per eye min %d, median %d, "
+      "max %d; %.2f s per image\n",
+      reports.size(), skipped, observations.size(), sorted.front(),
+      sorted[sorted.size() / 2], sorted.back(),
+      seconds / std::max<size_t>(1, reports.size()));
+  for (const ImageReport& r : reports) {
+    if (!r.error.empty()) std::printf("  skipped %s\n", r.error.c_str());
+  }
+  const DatasetImages& truth_files = source.images;
+  if (!truth_files.corners_truth.empty() &&
+      !truth_files.corners_decodable.empty()) {
+    const std::filesystem::path folder(FLAGS_dataset);
+    const DetectionErrors errors = CompareDetections(
+        observations,
+        ReadObservations((folder / truth_files.corners_truth).string()),
+        ReadObservations((folder / truth_files.corners_decodable).string()));
+    WriteJsonFile(out.FilePath("detection_errors.json"),
+                  DetectionErrorsToJson(errors));
+    std::printf(
+        "against the truth: %.2f %% of the %d corners beside a decodable "
+        "marker found, %d wrong ids, RMS %.4f px (max %.3f px)\n",
+        100.0 * errors.recall, errors.decodable, errors.wrong, errors.rms_px,
+        errors.max_error_px);
+  }
+  out.Commit();
+  std::printf("written %s (observations.csv, detection.json)\n",
+              FLAGS_out.c_str());
+  return 0;
+}
+
 int RunDetect(const std::vector<std::string>&) {
+  if (!FLAGS_dataset.empty()) {
+    if (!FLAGS_image.empty()) {
+      throw std::invalid_argument("--dataset and --image exclude each other");
+    }
+    return RunDetectDataset();
+  }
   RequireFlag("image", FLAGS_image);
   RequireFlag("out", FLAGS_out);
   if (FLAGS_repeat < 1) throw std::invalid_argument("--repeat must be >= 1");
@@ -135,12 +290,27 @@ int RunDetect(const std::vector<std::string>&) {
 Command DetectCommand() {
   Command command;
   command.name = "detect";
-  command.summary = "detect the CALTag grid corners of one image";
+  command.summary =
+      "detect CALTag corners: a dataset's raw images, or one image";
   command.usage =
+      "omma detect --dataset D --out D2 [--threads N]\n"
       "omma detect --image FILE --board-rows R --board-cols C\n"
       "            [--first-code 0] [--mask FILE] [--repeat 1]\n"
       "            --out corners.csv\n\n"
-      "Finds the grid corners of a CALTag board (layout 1: R x C markers\n"
+      "--dataset: every raw image listed in D/manifest.json\n"
+      "(files.images, omma simulate --render): the sub-image discs are\n"
+      "found and numbered with the layout, each is cut upright and its\n"
+      "CALTag corners detected with D's board. Writes the folder D2, a\n"
+      "dataset that omma calibrate reads as it reads simulated corners:\n"
+      "manifest.json, board.json, truth.json (when D has one),\n"
+      "observations.csv (upright sub-image pixels) and detection.json\n"
+      "(per image and per eye counts, skipped images with the reason).\n"
+      "An unreadable, truncated or wrong-size image is skipped and named;\n"
+      "the others go on. When D holds the true corners, the detections\n"
+      "are judged against them (detection_errors.json: recall of the\n"
+      "corners beside a decodable marker, wrong ids, RMS).\n\n"
+      "--image: finds the grid corners of a CALTag board (layout 1: R x C "
+      "markers\n"
       "carrying the code table's entries from --first-code in row-major\n"
       "order from the bottom row) in one image (PNG or any format OpenCV\n"
       "reads, 8 or 16 bit, colour converted to grey) and writes them as\n"
@@ -153,8 +323,9 @@ Command DetectCommand() {
       "(--repeat N times it N times). A corner that fails any check is\n"
       "left out; an unreadable image is an error and writes nothing.\n"
       "Steps, options and accuracy: docs/detection.md.";
-  command.flags = {"image", "board_rows", "board_cols", "first_code",
-                   "mask",  "repeat",     "out"};
+  command.flags = {"dataset",    "threads",    "image",
+                   "board_rows", "board_cols", "first_code",
+                   "mask",       "repeat",     "out"};
   command.run = RunDetect;
   return command;
 }

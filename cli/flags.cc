@@ -21,6 +21,11 @@ DEFINE_string(calib, "",
               "eval distance a comma-separated list of them (more may follow "
               "as arguments).");
 
+DEFINE_int32(threads, 0, "Worker threads; 0 uses every core.");
+DEFINE_int32(first_code, 0,
+             "board, detect: the code-table entry of the board's bottom-left "
+             "marker; markers take consecutive codes row by row from the "
+             "bottom.");
 DEFINE_string(image, "",
               "Image file (PNG, 8 or 16 bit; colour is converted to grey): "
               "for measure a raw compound image with one laser spot, for "

@@ -10,6 +10,8 @@
 DECLARE_string(config);
 DECLARE_string(out);
 DECLARE_string(dataset);
+DECLARE_int32(first_code);
+DECLARE_int32(threads);
 DECLARE_int64(seed);
 DECLARE_string(truth);
 DECLARE_string(calib);

@@ -114,8 +114,10 @@ struct RenderConfig {
   // (other pixels take one sample: they are one shade).
   int supersampling = 8;
   // A marker is decodable when its four corners lie this far inside the
-  // disc (images/corners_decodable.csv).
-  double decodable_margin_px = 2.0;
+  // disc (images/corners_decodable.csv): about a quarter of a marker, the
+  // image a corner's saddle needs around it; nearer the field stop the
+  // stop's edge would be in any refinement window.
+  double decodable_margin_px = 8.0;
   SensorChainConfig sensor = RawImageSensorDefaults();
 
   // Throws std::invalid_argument naming the first bad field.
