@@ -9,3 +9,9 @@ add_test(NAME cli.detect
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/detect_test.sh $<TARGET_FILE:omma>
           ${OMMA_SHARED_DATA_DIR} ${PROJECT_SOURCE_DIR}/tests/calib/data)
 set_tests_properties(cli.detect PROPERTIES TIMEOUT 60)
+
+# Raw images -> detected corners -> calibration, against the corner level.
+add_test(NAME cli.raw_pipeline
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/raw_pipeline_test.sh $<TARGET_FILE:omma>
+          ${PROJECT_SOURCE_DIR}/datasets-synthetic/configs)
+set_tests_properties(cli.raw_pipeline PROPERTIES TIMEOUT 300)
