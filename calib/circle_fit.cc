@@ -209,18 +209,18 @@ int CandidateStride(size_t n) {
   return std::max(1, static_cast<int>(n) / kCandidates);
 }
 
-}  // namespace
-
-CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points,
-                    const CircleFitOptions& options) {
-  const int n = static_cast<int>(points.size());
-  const int min_inliers = std::max(3, options.min_inliers);
-  if (n < min_inliers) return {};
+// The candidate circle of lowest truncated cost: candidate(i) proposes one
+// from point i and points spread around the list (every
+// CandidateStride-th i).
+template <typename CandidateFn>
+std::optional<Circle> BestCandidate(const std::vector<Eigen::Vector2d>& points,
+                                    const CircleFitOptions& options,
+                                    const CandidateFn& candidate_at) {
   std::optional<Circle> best;
   double best_cost = 0.0;
+  const int n = static_cast<int>(points.size());
   for (int i = 0; i < n; i += CandidateStride(points.size())) {
-    const std::optional<Circle> candidate = CircleThrough(
-        points[i], points[(i + n / 3) % n], points[(i + 2 * n / 3) % n]);
+    const std::optional<Circle> candidate = candidate_at(i);
     if (!candidate) continue;
     const double cost = TruncatedCost(*candidate, points, options.inlier_px,
                                       options.outside_cost);
@@ -229,6 +229,20 @@ CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points,
       best_cost = cost;
     }
   }
+  return best;
+}
+
+}  // namespace
+
+CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points,
+                    const CircleFitOptions& options) {
+  const int n = static_cast<int>(points.size());
+  const int min_inliers = std::max(3, options.min_inliers);
+  if (n < min_inliers) return {};
+  const std::optional<Circle> best = BestCandidate(points, options, [&](int i) {
+    return CircleThrough(points[i], points[(i + n / 3) % n],
+                         points[(i + 2 * n / 3) % n]);
+  });
   if (!best) return {};
   return Refine<3>(points, *best, options.inlier_px, min_inliers);
 }
@@ -239,19 +253,10 @@ CircleFit FitCircleOfRadius(const std::vector<Eigen::Vector2d>& points,
   const int n = static_cast<int>(points.size());
   const int min_inliers = std::max(2, options.min_inliers);
   if (n < min_inliers) return {};
-  std::optional<Circle> best;
-  double best_cost = 0.0;
-  for (int i = 0; i < n; i += CandidateStride(points.size())) {
-    const std::optional<Circle> candidate = CircleOfRadiusThrough(
+  const std::optional<Circle> best = BestCandidate(points, options, [&](int i) {
+    return CircleOfRadiusThrough(
         points[i], points[(i + std::max(1, n / 4)) % n], radius, centre_guess);
-    if (!candidate) continue;
-    const double cost = TruncatedCost(*candidate, points, options.inlier_px,
-                                      options.outside_cost);
-    if (!best || cost < best_cost) {
-      best = candidate;
-      best_cost = cost;
-    }
-  }
+  });
   if (!best) return {};
   return Refine<2>(points, *best, options.inlier_px, min_inliers);
 }
