@@ -51,11 +51,18 @@ for group, key in (("pairs", "rotation_error_deg"), ("pairs", "translation_error
 sys.exit(0 if ok else 1)
 PY
 
-# A truncated image is named and skipped; the rest is detected.
+# A truncated, an empty and a wrong-size image are named and skipped; the
+# rest is detected.
 cp -r "$work/d" "$work/broken"
 head -c 2000 "$work/d/images/exposure_0003.png" >"$work/broken/images/exposure_0003.png"
+: >"$work/broken/images/exposure_0004.png"
+"$omma" board --out "$work/broken/images/exposure_0005.png" --rows 2 --cols 2 \
+  --dpi 20 --board-json "$work/small-board.json" >/dev/null
 "$omma" detect --dataset "$work/broken" --out "$work/broken-det" >"$work/b.txt" 2>"$work/b.err" \
   || fail "detect with a truncated image failed: $(cat "$work/b.err")"
-grep -q "exposure_0003.png" "$work/b.txt" || fail "skipped image not named: $(cat "$work/b.txt")"
-grep -q "(1 skipped)" "$work/b.txt" || fail "skip count: $(cat "$work/b.txt")"
+for n in 3 4 5; do
+  grep -q "exposure_000$n.png" "$work/b.txt" || fail "skipped image $n not named: $(cat "$work/b.txt")"
+done
+grep -q "(3 skipped)" "$work/b.txt" || fail "skip count: $(cat "$work/b.txt")"
+grep -q "21 images\|24 images" "$work/b.txt" || fail "summary: $(cat "$work/b.txt")"
 echo "raw pipeline: OK"
