@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
@@ -67,6 +68,11 @@ std::vector<ReferenceCorner> ReadReferenceCorners(const std::string& path) {
 }
 
 TEST(CaltagDetector, RealPhotographAllCornersWithReferenceIds) {
+  // The photograph lives beside the repository (../shared/data, or
+  // -DOMMA_SHARED_DATA_DIR=...); a checkout without it cannot run this.
+  if (!std::filesystem::exists(SharedData("test1.png"))) {
+    GTEST_SKIP() << SharedData("test1.png") << " not found";
+  }
   const cv::Mat image = cv::imread(SharedData("test1.png"), cv::IMREAD_COLOR);
   ASSERT_FALSE(image.empty());
   const Board board(8, 4, kPaperPitchMm);
