@@ -111,8 +111,6 @@ std::vector<DistanceRow> RunDistanceExperiment(
           row.calibration = calibrations[c].label;
         }
       }
-      std::vector<std::vector<std::vector<double>>> signed_errors(
-          calibrations.size(), std::vector<std::vector<double>>(3));
       for (int repeat = 0; repeat < config.repeats; ++repeat) {
         const uint64_t seed = config.seed + 1000003ull * eye + 1009ull * step +
                               static_cast<uint64_t>(repeat);
@@ -146,7 +144,6 @@ std::vector<DistanceRow> RunDistanceExperiment(
                   repeat == 0 ? triangulators[c].Triangulate(kMethods[m], views)
                               : triangulators[c].Estimate(kMethods[m], views);
               const double relative = p.distance_mm / distance_mm - 1.0;
-              signed_errors[c][m].push_back(100.0 * relative);
               row.signed_errors_pct.push_back(100.0 * relative);
               row.errors_pct.push_back(100.0 * std::abs(relative));
               if (repeat == 0) {
@@ -173,8 +170,8 @@ std::vector<DistanceRow> RunDistanceExperiment(
           DistanceRow& row = here[c][m];
           row.repeats = static_cast<int>(row.errors_pct.size());
           row.mean_error_pct = Mean(row.errors_pct);
-          row.mean_signed_error_pct = Mean(signed_errors[c][m]);
-          row.limit_error_pct = 3.0 * StandardDeviation(signed_errors[c][m]);
+          row.mean_signed_error_pct = Mean(row.signed_errors_pct);
+          row.limit_error_pct = 3.0 * StandardDeviation(row.signed_errors_pct);
           if (row.repeats > 0) row.failure.clear();
           rows.push_back(row);
         }
