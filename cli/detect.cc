@@ -106,19 +106,16 @@ struct ImageReport {
 
 nlohmann::json DetectionReportJson(const std::string& dataset,
                                    const std::vector<ImageReport>& images,
+                                   int skipped,
                                    const std::vector<int>& eye_corners) {
   nlohmann::json list = nlohmann::json::array();
-  int skipped = 0;
   for (const ImageReport& r : images) {
     nlohmann::json row = {{"exposure", r.exposure},
                           {"file", r.file},
                           {"discs_found", r.discs},
                           {"corners", r.corners},
                           {"seconds", r.seconds}};
-    if (!r.error.empty()) {
-      row["skipped"] = r.error;
-      ++skipped;
-    }
+    if (!r.error.empty()) row["skipped"] = r.error;
     list.push_back(row);
   }
   nlohmann::json eyes = nlohmann::json::array();
@@ -197,15 +194,15 @@ int RunDetectDataset() {
   WriteJsonFile(out.FilePath("manifest.json"), ManifestToJson(manifest));
   WriteBoard(out.FilePath(manifest.board_file), dataset.board);
   WriteObservations(out.FilePath(manifest.observations_file), observations);
-  WriteJsonFile(out.FilePath("detection.json"),
-                DetectionReportJson(FLAGS_dataset, reports, eye_corners));
-
   int skipped = 0;
   double seconds = 0.0;
   for (const ImageReport& r : reports) {
     skipped += !r.error.empty();
     seconds += r.seconds;
   }
+  WriteJsonFile(
+      out.FilePath("detection.json"),
+      DetectionReportJson(FLAGS_dataset, reports, skipped, eye_corners));
   std::vector<int> sorted = eye_corners;
   std::sort(sorted.begin(), sorted.end());
   std::printf(

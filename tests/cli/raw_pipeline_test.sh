@@ -63,6 +63,6 @@ head -c 2000 "$work/d/images/exposure_0003.png" >"$work/broken/images/exposure_0
 for n in 3 4 5; do
   grep -q "exposure_000$n.png" "$work/b.txt" || fail "skipped image $n not named: $(cat "$work/b.txt")"
 done
-grep -q "(3 skipped)" "$work/b.txt" || fail "skip count: $(cat "$work/b.txt")"
-grep -q "21 images\|24 images" "$work/b.txt" || fail "summary: $(cat "$work/b.txt")"
+grep -q "^24 images (3 skipped)" "$work/b.txt" || fail "skip count: $(cat "$work/b.txt")"
+grep -q '"images_skipped": 3' "$work/broken-det/detection.json" || fail "detection.json skip count"
 echo "raw pipeline: OK"
