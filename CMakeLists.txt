@@ -29,8 +29,19 @@ add_library(omma_warnings INTERFACE)
 target_compile_options(omma_warnings INTERFACE -Wall -Wextra)
 target_compile_features(omma_warnings INTERFACE cxx_std_17)
 
+# The layers and their include roots; every build checks that no include
+# points up a layer.
+include(cmake/OmmaLayers.cmake)
+add_custom_target(omma_check_layers ALL
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayers.cmake
+  COMMENT "Checking that includes point down the layers"
+  VERBATIM)
+
 add_subdirectory(model)
+add_subdirectory(image)
 add_subdirectory(datasets-synthetic)
+add_subdirectory(detect)
 add_subdirectory(calib)
 add_subdirectory(measure)
 add_subdirectory(eval)

@@ -1,13 +1,10 @@
-# calib: detection (CALTag, sub-images), the zhang-pairs baseline, global BA.
+# calib: the zhang-pairs baseline and the global bundle adjustment.
 add_library(omma_calib
-  caltag_detector.cc
-  circle_fit.cc
   global_ba.cc
-  raw_detection.cc
-  subimage_extraction.cc
   views.cc
   zhang_pairs.cc
 )
+omma_expose_folder(omma_calib calib)
 target_link_libraries(omma_calib
   PUBLIC omma_model opencv_core
   PRIVATE omma_warnings Threads::Threads Ceres::ceres opencv_imgproc

@@ -13,7 +13,9 @@ add_executable(omma
   main.cc
   simulate.cc
 )
+omma_expose_folder(omma cli PRIVATE)
 target_compile_definitions(omma PRIVATE OMMA_VERSION="${PROJECT_VERSION}")
 target_link_libraries(omma PRIVATE
-  omma_model omma_datasets_synthetic omma_calib omma_eval omma_measure gflags
+  omma_model omma_image omma_datasets_synthetic omma_detect omma_calib
+  omma_measure omma_eval gflags
   omma_warnings)

@@ -1,5 +1,6 @@
 // omma detect: the CALTag grid corners of one image, as a CSV.
 #include <gflags/gflags.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -11,12 +12,13 @@
 #include <string>
 #include <vector>
 
-#include "calib/caltag_detector.h"
-#include "calib/raw_detection.h"
 #include "cli/command.h"
 #include "cli/flags.h"
+#include "detect/caltag_detector.h"
+#include "detect/image_set_detection.h"
+#include "detect/raw_detection.h"
 #include "eval/detection_errors.h"
-#include "measure/spot_centroid.h"
+#include "image/raw_image.h"
 #include "model/board.h"
 #include "model/dataset.h"
 #include "model/file_io.h"
@@ -95,35 +97,49 @@ cv::Mat MaskFromFlag(const cv::Mat& image) {
   return mask != 0;
 }
 
-struct ImageReport {
-  int exposure = 0;
-  std::string file;
-  std::string error;  // why it was skipped
-  int discs = 0;
-  int corners = 0;
-  double seconds = 0.0;
-};
+// The terminal progress line of a long detection: done/total, images per
+// second and the time left; one plain line per image when stdout is not a
+// terminal (a log).
+ImageDetectionProgress DetectionProgressPrinter() {
+  const bool terminal = isatty(fileno(stdout)) != 0;
+  const auto start = std::chrono::steady_clock::now();
+  return [terminal, start](const ImageDetectionReport& image, int done,
+                           int total) {
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count();
+    const double rate = done / std::max(elapsed, 1e-9);
+    const double left = (total - done) / std::max(rate, 1e-9);
+    if (!image.skipped.empty()) {
+      std::fprintf(stderr, "%sskipped: %s\n", terminal ? "\r\033[K" : "",
+                   image.skipped.c_str());
+    }
+    if (terminal) {
+      std::printf("\r\033[Kdetect: %d/%d images, %.2f images/s, ETA %.0f s",
+                  done, total, rate, left);
+      if (done == total) std::printf("\n");
+    } else {
+      std::printf(
+          "detect: %d/%d %s: %d discs, %d corners, %.2f s%s; %.2f images/s, "
+          "ETA %.0f s\n",
+          done, total, image.file.c_str(), image.discs, image.corners,
+          image.seconds, image.skipped.empty() ? "" : " (skipped)", rate, left);
+    }
+    std::fflush(stdout);
+  };
+}
 
-nlohmann::json DetectionReportJson(const std::string& dataset,
-                                   const std::vector<ImageReport>& images,
-                                   int skipped,
-                                   const std::vector<int>& eye_corners) {
-  nlohmann::json list = nlohmann::json::array();
-  for (const ImageReport& r : images) {
-    nlohmann::json row = {{"exposure", r.exposure},
-                          {"file", r.file},
-                          {"discs_found", r.discs},
-                          {"corners", r.corners},
-                          {"seconds", r.seconds}};
-    if (!r.error.empty()) row["skipped"] = r.error;
-    list.push_back(row);
+RawDetectionOptions DetectionOptionsFromFlags() {
+  RawDetectionOptions options;
+  options.threads = FLAGS_threads > 0 ? FLAGS_threads : HardwareThreads();
+  return options;
+}
+
+void PrintDetectionSummary(const ImageSetDetection& detection) {
+  std::printf("%s\n", DetectionSummary(detection).c_str());
+  for (const ImageDetectionReport& r : detection.images) {
+    if (!r.skipped.empty()) std::printf("  skipped %s\n", r.skipped.c_str());
   }
-  nlohmann::json eyes = nlohmann::json::array();
-  for (size_t i = 0; i < eye_corners.size(); ++i) {
-    eyes.push_back({{"eye", i + 1}, {"corners", eye_corners[i]}});
-  }
-  return {{"format", "omma.detection"}, {"version", 1},   {"dataset", dataset},
-          {"images_skipped", skipped},  {"images", list}, {"eyes", eyes}};
 }
 
 // --dataset: every raw image of the dataset's manifest, into a new dataset
@@ -138,52 +154,19 @@ int RunDetectDataset() {
         "/manifest.json: files.images.exposures: no raw "
         "images (simulate with --render)");
   }
+  std::vector<ImageToDetect> images;
+  for (const ExposureImage& image : source.images.exposures) {
+    images.push_back(
+        {image.exposure, dataset.FilePath(image.file), image.file});
+  }
   AtomicDirectory out(FLAGS_out);
   const ShellLayout layout(source.shell, source.sensor);
-  RawDetectionOptions options;
-  options.threads = FLAGS_threads > 0 ? FLAGS_threads : HardwareThreads();
-  // One detection per thread: OpenCV's own threads would only compete.
-  cv::setNumThreads(1);
-  std::vector<Observation> observations;
-  std::vector<ImageReport> reports;
-  std::vector<int> eye_corners(layout.EyeCount(), 0);
-  for (const ExposureImage& image : source.images.exposures) {
-    ImageReport report;
-    report.exposure = image.exposure;
-    report.file = image.file;
-    const std::string path =
-        (std::filesystem::path(FLAGS_dataset) / image.file).string();
-    const auto start = std::chrono::steady_clock::now();
-    try {
-      const cv::Mat raw = ReadRawImage(path);
-      const RawImageDetection detection = DetectRawImage(
-          raw, image.exposure, layout, dataset.board, options, path);
-      report.discs = detection.DiscsFound();
-      report.corners = static_cast<int>(detection.observations.size());
-      for (const EyeDetection& eye : detection.eyes) {
-        eye_corners[eye.eye - 1] += eye.corners;
-      }
-      observations.insert(observations.end(), detection.observations.begin(),
-                          detection.observations.end());
-    } catch (const std::exception& e) {
-      report.error = e.what();
-      std::fprintf(stderr, "skipped: %s\n", e.what());
-    }
-    report.seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-            .count();
-    char text[160];
-    std::snprintf(text, sizeof(text),
-                  "detect: exposure %d: %d discs, %d corners, %.2f s%s",
-                  report.exposure, report.discs, report.corners, report.seconds,
-                  report.error.empty() ? "" : " (skipped)");
-    Progress(text);
-    reports.push_back(report);
-  }
-  std::sort(observations.begin(), observations.end(), ObservationLess);
+  const ImageSetDetection detection =
+      DetectImageSet(images, layout, dataset.board, DetectionOptionsFromFlags(),
+                     FlatDarkCorrection(), DetectionProgressPrinter());
 
   DatasetManifest manifest = source;
-  manifest.observations = static_cast<int>(observations.size());
+  manifest.observations = static_cast<int>(detection.observations.size());
   manifest.images = DatasetImages{};
   manifest.extra["detected_from"] = FLAGS_dataset;
   manifest.truth_file.clear();
@@ -193,35 +176,18 @@ int RunDetectDataset() {
   }
   WriteJsonFile(out.FilePath("manifest.json"), ManifestToJson(manifest));
   WriteBoard(out.FilePath(manifest.board_file), dataset.board);
-  WriteObservations(out.FilePath(manifest.observations_file), observations);
-  int skipped = 0;
-  double seconds = 0.0;
-  for (const ImageReport& r : reports) {
-    skipped += !r.error.empty();
-    seconds += r.seconds;
-  }
-  WriteJsonFile(
-      out.FilePath("detection.json"),
-      DetectionReportJson(FLAGS_dataset, reports, skipped, eye_corners));
-  std::vector<int> sorted = eye_corners;
-  std::sort(sorted.begin(), sorted.end());
-  std::printf(
-      "%zu images (%d skipped), %zu corners; per eye min %d, median %d, "
-      "max %d; %.2f s per image\n",
-      reports.size(), skipped, observations.size(), sorted.front(),
-      sorted[sorted.size() / 2], sorted.back(),
-      seconds / std::max<size_t>(1, reports.size()));
-  for (const ImageReport& r : reports) {
-    if (!r.error.empty()) std::printf("  skipped %s\n", r.error.c_str());
-  }
+  WriteObservations(out.FilePath(manifest.observations_file),
+                    detection.observations);
+  WriteJsonFile(out.FilePath("detection.json"),
+                DetectionReportToJson(FLAGS_dataset, detection));
+  PrintDetectionSummary(detection);
   const DatasetImages& truth_files = source.images;
   if (!truth_files.corners_truth.empty() &&
       !truth_files.corners_decodable.empty()) {
-    const std::filesystem::path folder(FLAGS_dataset);
     const DetectionErrors errors = CompareDetections(
-        observations,
-        ReadObservations((folder / truth_files.corners_truth).string()),
-        ReadObservations((folder / truth_files.corners_decodable).string()));
+        detection.observations,
+        ReadObservations(dataset.FilePath(truth_files.corners_truth)),
+        ReadObservations(dataset.FilePath(truth_files.corners_decodable)));
     WriteJsonFile(out.FilePath("detection_errors.json"),
                   DetectionErrorsToJson(errors));
     std::printf(

@@ -12,6 +12,7 @@
 
 #include "cli/command.h"
 #include "cli/flags.h"
+#include "image/raw_image.h"
 #include "measure/measurement_unit.h"
 #include "measure/spot_centroid.h"
 #include "measure/spot_views.h"

@@ -14,6 +14,7 @@ add_library(omma_datasets_synthetic
   unit_generator.cc
   visibility.cc
 )
+omma_expose_folder(omma_datasets_synthetic datasets-synthetic)
 target_link_libraries(omma_datasets_synthetic
   PUBLIC omma_model
   PRIVATE omma_warnings Threads::Threads)

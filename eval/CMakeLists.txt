@@ -6,6 +6,7 @@ add_library(omma_eval
   detection_errors.cc
   distance_experiment.cc
 )
+omma_expose_folder(omma_eval eval)
 target_link_libraries(omma_eval
   PUBLIC omma_model omma_datasets_synthetic omma_measure
   PRIVATE omma_warnings)

@@ -1,11 +1,12 @@
-# measure: spot centroids, measurement units, triangulation, depth maps.
-# Needs model only (brief section 3), never calib's solvers.
+# measure: spot centroids, measurement units, triangulation.
+# Needs model and image only, never calib's solvers.
 add_library(omma_measure
   measurement_unit.cc
   spot_centroid.cc
   spot_views.cc
   triangulation.cc
 )
+omma_expose_folder(omma_measure measure)
 target_link_libraries(omma_measure
   PUBLIC omma_model opencv_core
-  PRIVATE omma_warnings Threads::Threads opencv_imgproc opencv_imgcodecs)
+  PRIVATE omma_image omma_warnings Threads::Threads opencv_imgproc)

@@ -3,18 +3,17 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "image/raw_image.h"
+#include "image/robust_statistics.h"
 #include "model/file_io.h"
 #include "model/parallel.h"
 
 namespace omma {
 namespace {
 
-// 1.4826 MAD is the sigma of a Gaussian.
-constexpr double kMadToSigma = 1.4826;
 // Rounding to integer DN: a uniform error of variance 1/12 DN^2.
 constexpr double kQuantisationVariance = 1.0 / 12.0;
 // The spot size below which the edge test uses this size (a spot narrower
@@ -101,27 +100,12 @@ DiscStatistics RobustStatistics(const cv::Mat& image, const cv::Mat& disc) {
     for (int c = 0; c < image.cols; ++c) {
       if (inside[c] == 0) continue;
       ++histogram[static_cast<size_t>(ValueAt(image, r, c))];
-      ++out.count;
     }
   }
-  if (out.count == 0) return out;
-  const int64_t rank = static_cast<int64_t>(out.count / 2);
-  const int64_t bins = static_cast<int64_t>(histogram.size());
-  int64_t median = 0;
-  for (int64_t below = 0; median < bins; ++median) {
-    below += histogram[static_cast<size_t>(median)];
-    if (below > rank) break;
-  }
-  // Values within t of the median, for t = 0, 1, ...
-  int64_t within = histogram[static_cast<size_t>(median)];
-  int64_t t = 0;
-  while (within <= rank) {
-    ++t;
-    if (median - t >= 0) within += histogram[static_cast<size_t>(median - t)];
-    if (median + t < bins) within += histogram[static_cast<size_t>(median + t)];
-  }
-  out.median = static_cast<double>(median);
-  out.mad = static_cast<double>(t);
+  const HistogramMedianMad statistics = MedianAndMad(histogram);
+  out.count = static_cast<size_t>(statistics.count);
+  out.median = statistics.median;
+  out.mad = statistics.mad;
   return out;
 }
 
@@ -355,20 +339,8 @@ const char* SpotStatusName(SpotStatus status) {
 
 void CheckRawImage(const cv::Mat& raw, const CameraUnit& unit,
                    const std::string& name) {
-  const SensorConfig& sensor = unit.sensor();
-  const bool fits = raw.cols == sensor.width_px &&
-                    raw.rows == sensor.height_px &&
-                    (raw.type() == CV_16UC1 || raw.type() == CV_8UC1);
-  if (fits) return;
-  const std::string got = raw.empty() ? std::string("an empty image")
-                                      : std::to_string(raw.cols) + " x " +
-                                            std::to_string(raw.rows) + " " +
-                                            cv::typeToString(raw.type());
-  throw FormatError(name + ": expected a " + std::to_string(sensor.width_px) +
-                    " x " + std::to_string(sensor.height_px) +
-                    " single-channel 8- or 16-bit image (the unit's "
-                    "sensor), got " +
-                    got);
+  CheckRawImage(raw, unit.sensor().width_px, unit.sensor().height_px, name,
+                "the unit's sensor");
 }
 
 SubImageSpot FindSpotInEye(const cv::Mat& raw, const CameraUnit& unit,
@@ -443,61 +415,6 @@ SpotImageSummary SummariseSpots(const std::vector<SubImageSpot>& spots) {
                       JoinComma(summary.eyes) + ")";
   }
   return summary;
-}
-
-cv::Mat ReadRawImage(const std::string& path) {
-  const std::string bytes = ReadFileToString(path);  // names a missing file
-  if (bytes.empty()) {
-    throw FormatError(path + ": empty file, expected an 8- or 16-bit PNG");
-  }
-  // A JPEG cut short still decodes (the rest grey): its end-of-image
-  // marker FF D9 (which entropy-coded data never holds) must be near the
-  // end, trailers of a few kB allowed.
-  constexpr size_t kMaxJpegTrailer = 4096;
-  const bool jpeg = bytes.size() >= 2 &&
-                    static_cast<uint8_t>(bytes[0]) == 0xFF &&
-                    static_cast<uint8_t>(bytes[1]) == 0xD8;
-  const size_t eoi = bytes.rfind("\xFF\xD9");
-  if (jpeg &&
-      (eoi == std::string::npos || bytes.size() - eoi > kMaxJpegTrailer + 2)) {
-    throw FormatError(path + ": truncated JPEG (no end-of-image marker)");
-  }
-  cv::Mat image;
-  try {
-    const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1,
-                         const_cast<char*>(bytes.data()));
-    image = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw FormatError(path + ": not a readable image (" + e.what() + ")");
-  }
-  if (image.empty()) {
-    throw FormatError(path +
-                      ": not a readable image (corrupt or of an unknown "
-                      "format), expected an 8- or 16-bit PNG");
-  }
-  if (image.depth() != CV_8U && image.depth() != CV_16U) {
-    throw FormatError(path + ": expected 8 or 16 bits per sample, got " +
-                      cv::typeToString(image.type()));
-  }
-  cv::Mat grey;
-  switch (image.channels()) {
-    case 1:
-      grey = image;
-      break;
-    case 2:  // grey + alpha
-      cv::extractChannel(image, grey, 0);
-      break;
-    case 3:
-      cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-      break;
-    case 4:
-      cv::cvtColor(image, grey, cv::COLOR_BGRA2GRAY);
-      break;
-    default:
-      throw FormatError(path + ": expected 1, 3 or 4 channels, got " +
-                        std::to_string(image.channels()));
-  }
-  return grey;
 }
 
 }  // namespace omma

@@ -134,11 +134,6 @@ struct SpotImageSummary {
 };
 SpotImageSummary SummariseSpots(const std::vector<SubImageSpot>& spots);
 
-// Loads a PNG (or any format OpenCV reads) as one 8- or 16-bit channel;
-// colour images are converted to grey. Throws FormatError naming the file
-// when it is missing, unreadable, corrupt or empty, or of another depth.
-cv::Mat ReadRawImage(const std::string& path);
-
 }  // namespace omma
 
 #endif  // OMMA_MEASURE_SPOT_CENTROID_H_

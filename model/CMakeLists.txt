@@ -12,7 +12,8 @@ add_library(omma_model
   pose.cc
   shell_layout.cc
 )
-target_include_directories(omma_model PUBLIC ${PROJECT_SOURCE_DIR})
+omma_expose_folder(omma_model model)
+add_dependencies(omma_model omma_check_layers)
 target_link_libraries(omma_model
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE omma_warnings)

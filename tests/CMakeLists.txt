@@ -14,8 +14,15 @@ if(NOT EXISTS "${OMMA_SHARED_DATA_DIR}/caltag-real/test1.png")
     "the real-photograph tests will be skipped")
 endif()
 
+# Test helpers are included as "tests/<folder>/<name>.h".
+add_library(omma_test_support INTERFACE)
+target_include_directories(omma_test_support INTERFACE ${PROJECT_SOURCE_DIR})
+
+add_subdirectory(layers)
 add_subdirectory(model)
+add_subdirectory(image)
 add_subdirectory(datasets-synthetic)
+add_subdirectory(detect)
 add_subdirectory(calib)
 add_subdirectory(measure)
 add_subdirectory(eval)

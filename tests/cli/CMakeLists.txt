@@ -7,7 +7,7 @@ set_tests_properties(cli.pipeline PROPERTIES TIMEOUT 300)
 # omma detect on the real photograph, a synthetic sub-image and bad input.
 add_test(NAME cli.detect
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/detect_test.sh $<TARGET_FILE:omma>
-          ${OMMA_SHARED_DATA_DIR} ${PROJECT_SOURCE_DIR}/tests/calib/data)
+          ${OMMA_SHARED_DATA_DIR} ${PROJECT_SOURCE_DIR}/tests/detect/data)
 set_tests_properties(cli.detect PROPERTIES TIMEOUT 60)
 
 # Raw images -> detected corners -> calibration, against the corner level.

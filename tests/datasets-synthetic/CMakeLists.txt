@@ -9,6 +9,7 @@ add_executable(omma_datasets_synthetic_tests
   unit_generator_test.cc
 )
 target_link_libraries(omma_datasets_synthetic_tests PRIVATE
+  omma_test_support
   omma_datasets_synthetic omma_warnings opencv_imgcodecs opencv_imgproc
   GTest::gtest_main)
 target_compile_definitions(omma_datasets_synthetic_tests PRIVATE

@@ -7,6 +7,7 @@ add_executable(omma_eval_tests
   distance_experiment_test.cc
 )
 target_link_libraries(omma_eval_tests PRIVATE
+  omma_test_support
   omma_eval omma_warnings GTest::gtest_main)
 target_compile_definitions(omma_eval_tests PRIVATE
   OMMA_CONFIG_DIR="${PROJECT_SOURCE_DIR}/datasets-synthetic/configs")

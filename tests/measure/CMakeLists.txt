@@ -7,6 +7,7 @@ add_executable(omma_measure_tests
   triangulation_test.cc
 )
 target_link_libraries(omma_measure_tests PRIVATE
+  omma_test_support
   omma_measure omma_datasets_synthetic omma_warnings opencv_imgcodecs
   GTest::gtest_main)
 target_compile_definitions(omma_measure_tests PRIVATE

@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "datasets-synthetic/spot_renderer.h"
+#include "image/raw_image.h"
 #include "model/file_io.h"
 #include "tests/measure/spot_test_util.h"
 #include "tests/model/test_dir.h"
@@ -376,43 +377,6 @@ TEST(SpotCentroidTest, BadOptionsAreRejected) {
   SpotDetectionOptions options;
   options.min_pixels = 0;
   EXPECT_THROW(FindSpots(image, unit, options), std::invalid_argument);
-}
-
-TEST(SpotCentroidTest, ReadRawImageRejectsMissingEmptyAndCorruptFiles) {
-  ScopedTestDir dir;
-  const std::string missing = dir.File("missing.png");
-  const std::string empty = dir.File("empty.png");
-  const std::string corrupt = dir.File("corrupt.png");
-  std::ofstream(empty).close();
-  {
-    // A PNG signature followed by garbage.
-    std::ofstream out(corrupt, std::ios::binary);
-    out << "\x89PNG\r\n\x1a\n" << std::string(200, 'x');
-  }
-  for (const std::string& path : {missing, empty, corrupt}) {
-    try {
-      ReadRawImage(path);
-      FAIL() << path << " was read";
-    } catch (const FormatError& e) {
-      EXPECT_TRUE(Contains(e.what(), path)) << e.what();
-    }
-  }
-}
-
-TEST(SpotCentroidTest, ReadRawImageReadsGreyAndColourPngs) {
-  ScopedTestDir dir;
-  cv::Mat grey16(30, 40, CV_16UC1);
-  cv::randu(grey16, 0, 65535);
-  ASSERT_TRUE(cv::imwrite(dir.File("grey16.png"), grey16));
-  const cv::Mat back = ReadRawImage(dir.File("grey16.png"));
-  ASSERT_EQ(back.type(), CV_16UC1);
-  EXPECT_EQ(cv::countNonZero(back != grey16), 0);
-
-  const cv::Mat colour(30, 40, CV_8UC3, cv::Scalar(100, 100, 100));
-  ASSERT_TRUE(cv::imwrite(dir.File("colour.png"), colour));
-  const cv::Mat grey = ReadRawImage(dir.File("colour.png"));
-  ASSERT_EQ(grey.type(), CV_8UC1);
-  EXPECT_EQ(grey.at<uint8_t>(5, 5), 100);
 }
 
 // The whole path on disk: render, write, read back, find.

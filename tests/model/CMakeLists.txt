@@ -14,6 +14,7 @@ add_executable(omma_model_tests
   shell_layout_test.cc
 )
 target_link_libraries(omma_model_tests PRIVATE
+  omma_test_support
   omma_model omma_warnings Ceres::ceres ${OpenCV_LIBS} GTest::gtest_main)
 # Prefixed so that `ctest -R model` selects this suite.
 gtest_discover_tests(omma_model_tests TEST_PREFIX "model." DISCOVERY_TIMEOUT 60)

@@ -1,4 +1,4 @@
-#include "calib/caltag_detector.h"
+#include "detect/caltag_detector.h"
 
 #include <gtest/gtest.h>
 
@@ -13,7 +13,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "tests/calib/caltag_render.h"
+#include "tests/detect/caltag_render.h"
 
 namespace omma {
 namespace {

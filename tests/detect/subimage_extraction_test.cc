@@ -1,4 +1,4 @@
-#include "calib/subimage_extraction.h"
+#include "detect/subimage_extraction.h"
 
 #include <gtest/gtest.h>
 
@@ -6,10 +6,10 @@
 #include <cmath>
 #include <string>
 
-#include "calib/circle_fit.h"
+#include "detect/circle_fit.h"
 #include "datasets-synthetic/synthetic_config.h"
 #include "model/file_io.h"
-#include "tests/calib/synthetic_raw_image.h"
+#include "tests/detect/synthetic_raw_image.h"
 
 namespace omma {
 namespace {

@@ -1,4 +1,4 @@
-#include "calib/subimage_extraction.h"
+#include "detect/subimage_extraction.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,16 +7,17 @@
 #include <optional>
 #include <stdexcept>
 
-#include "calib/circle_fit.h"
+#include "detect/circle_fit.h"
+#include "image/raw_image.h"
+#include "image/robust_statistics.h"
 #include "model/file_io.h"
 #include "model/parallel.h"
 
 namespace omma {
 namespace {
 
-constexpr double kMadToSigma = 1.4826;  // 1.4826 MAD is a Gaussian's sigma
-constexpr double kMinNoiseDn = 0.5;     // noise floor of a noise-free image
-constexpr int kGridPx = 4;              // levels and blobs: every 4th pixel
+constexpr double kMinNoiseDn = 0.5;  // noise floor of a noise-free image
+constexpr int kGridPx = 4;           // levels and blobs: every 4th pixel
 constexpr size_t kMinDarkSamples = 1000;
 // Without enough pixels away from every disc, the darkest share of all.
 constexpr double kDarkestShare = 0.2;
@@ -81,24 +82,6 @@ struct NominalDiscs {
   }
 };
 
-void CheckRawImage(const cv::Mat& raw, const NominalDiscs& nominal,
-                   const std::string& name) {
-  const bool fits = !raw.empty() && raw.channels() == 1 &&
-                    (raw.depth() == CV_8U || raw.depth() == CV_16U) &&
-                    raw.cols == nominal.width_px &&
-                    raw.rows == nominal.height_px;
-  if (fits) return;
-  const std::string got = raw.empty() ? std::string("an empty image")
-                                      : std::to_string(raw.cols) + " x " +
-                                            std::to_string(raw.rows) + " " +
-                                            cv::typeToString(raw.type());
-  throw FormatError(name + ": expected a " + std::to_string(nominal.width_px) +
-                    " x " + std::to_string(nominal.height_px) +
-                    " single-channel 8- or 16-bit image (the layout's "
-                    "sensor), got " +
-                    got);
-}
-
 // ------------------------------------------- grid samples and levels
 
 // Every 4th pixel of every 4th row: grid pixel (i, j) is raw pixel
@@ -133,29 +116,12 @@ struct Levels {
   double noise = 0.0;  // s
 };
 
-// The value of 0-based rank `rank` in a histogram of integer values.
-int ValueAtRank(const std::vector<int64_t>& counts, int64_t rank) {
-  int64_t below = 0;
-  for (size_t value = 0; value < counts.size(); ++value) {
-    below += counts[value];
-    if (below > rank) return static_cast<int>(value);
-  }
-  return static_cast<int>(counts.size()) - 1;
-}
-
 // Median and 1.4826 MAD, exact for integer DN.
 Levels LevelsOf(const std::vector<int64_t>& counts) {
-  int64_t total = 0;
-  for (int64_t c : counts) total += c;
-  const int median = ValueAtRank(counts, total / 2);
-  std::vector<int64_t> deviations(counts.size(), 0);
-  for (size_t value = 0; value < counts.size(); ++value) {
-    deviations[std::abs(static_cast<int>(value) - median)] += counts[value];
-  }
+  const HistogramMedianMad statistics = MedianAndMad(counts);
   Levels levels;
-  levels.dark = median;
-  levels.noise =
-      std::max(kMinNoiseDn, kMadToSigma * ValueAtRank(deviations, total / 2));
+  levels.dark = statistics.median;
+  levels.noise = std::max(kMinNoiseDn, kMadToSigma * statistics.mad);
   return levels;
 }
 
@@ -235,16 +201,10 @@ struct EdgeThresholds {
   double contrast = 0.0;  // edge_contrast_sigmas s
 };
 
-double MedianOf(std::vector<double>* values) {
-  const auto middle = values->begin() + values->size() / 2;
-  std::nth_element(values->begin(), middle, values->end());
-  return *middle;
-}
-
 double MedianOfRange(const std::vector<double>& p, int first, int last,
                      std::vector<double>* scratch) {
   scratch->assign(p.begin() + first, p.begin() + last + 1);
-  return MedianOf(scratch);
+  return UpperMedian(scratch);
 }
 
 // The edge radius along one ray (header: "Edge rays"), or none; profile
@@ -449,7 +409,7 @@ double MedianFreeRadius(const std::vector<EyeSearch>& searches,
   for (const EyeSearch& s : searches) {
     if (s.found) radii.push_back(s.fit.circle.radius);
   }
-  return radii.empty() ? fallback : MedianOf(&radii);
+  return radii.empty() ? fallback : UpperMedian(&radii);
 }
 
 template <typename T>
@@ -748,7 +708,8 @@ SubImageMap Find(const cv::Mat& raw, const NominalDiscs& nominal,
                  const SubImageSearchOptions& options,
                  const std::string& image_name) {
   options.Check();
-  CheckRawImage(raw, nominal, image_name);
+  CheckRawImage(raw, nominal.width_px, nominal.height_px, image_name,
+                "the layout's sensor");
   const double radius = nominal.windows.front().radius_px;
   if (options.max_offset_px >= 0.25 * radius) {
     throw std::invalid_argument(

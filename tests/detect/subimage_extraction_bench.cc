@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "calib/subimage_extraction.h"
+#include "detect/subimage_extraction.h"
 #include "datasets-synthetic/synthetic_config.h"
-#include "tests/calib/synthetic_raw_image.h"
+#include "tests/detect/synthetic_raw_image.h"
 
 namespace omma {
 namespace {

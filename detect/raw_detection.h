@@ -1,20 +1,20 @@
 // Corner observations from one raw compound image (data flow: raw image ->
 // sub-image extraction -> CALTag detection -> observations): the discs are
-// found and numbered with the layout (calib/subimage_extraction.h), every
+// found and numbered with the layout (detect/subimage_extraction.h), every
 // disc that is not missing is cut upright in its layout window with its
-// validity mask, and the CALTag detector (calib/caltag_detector.h) runs on
+// validity mask, and the CALTag detector (detect/caltag_detector.h) runs on
 // it. Corners come out in the eye's upright window pixels, the frame of
 // observations.csv, so `omma calibrate` reads them exactly like simulated
 // corners.
-#ifndef OMMA_CALIB_RAW_DETECTION_H_
-#define OMMA_CALIB_RAW_DETECTION_H_
+#ifndef OMMA_DETECT_RAW_DETECTION_H_
+#define OMMA_DETECT_RAW_DETECTION_H_
 
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
-#include "calib/caltag_detector.h"
-#include "calib/subimage_extraction.h"
+#include "detect/caltag_detector.h"
+#include "detect/subimage_extraction.h"
 #include "model/board.h"
 #include "model/observations.h"
 #include "model/shell_layout.h"
@@ -51,4 +51,4 @@ RawImageDetection DetectRawImage(const cv::Mat& raw, int exposure,
 
 }  // namespace omma
 
-#endif  // OMMA_CALIB_RAW_DETECTION_H_
+#endif  // OMMA_DETECT_RAW_DETECTION_H_

@@ -25,7 +25,7 @@
 //   inside the edge above I_in, or one from 5 to 2.5 px below it, by more
 //   than 25 % of the contrast (or 6 s) - a board edge at the rim would put
 //   the half level of another square there.
-//   Circle: a robust geometric fit to the ray edges (calib/circle_fit.h),
+//   Circle: a robust geometric fit to the ray edges (detect/circle_fit.h),
 //   candidates with edges outside them penalised 4 times: texture can hide
 //   the rim (a black square darker than the lit threshold) and so put an
 //   edge inside it, never outside.
@@ -62,8 +62,8 @@
 // is where the layout says: FoundDisc::offset_px, with a warning when it
 // exceeds offset_warning_px and window_clip_px when the masked disc leaves
 // the window (its outer part is then lost).
-#ifndef OMMA_CALIB_SUBIMAGE_EXTRACTION_H_
-#define OMMA_CALIB_SUBIMAGE_EXTRACTION_H_
+#ifndef OMMA_DETECT_SUBIMAGE_EXTRACTION_H_
+#define OMMA_DETECT_SUBIMAGE_EXTRACTION_H_
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
@@ -215,4 +215,4 @@ UprightSubImage CutUpright(const cv::Mat& raw, const SubImage& window,
 
 }  // namespace omma
 
-#endif  // OMMA_CALIB_SUBIMAGE_EXTRACTION_H_
+#endif  // OMMA_DETECT_SUBIMAGE_EXTRACTION_H_

@@ -20,8 +20,8 @@
 //      less than t but more than the edge noise (a board edge next to the
 //      rim) drop out.
 // No random sampling, so the same points always give the same circle.
-#ifndef OMMA_CALIB_CIRCLE_FIT_H_
-#define OMMA_CALIB_CIRCLE_FIT_H_
+#ifndef OMMA_DETECT_CIRCLE_FIT_H_
+#define OMMA_DETECT_CIRCLE_FIT_H_
 
 #include <Eigen/Core>
 #include <vector>
@@ -67,4 +67,4 @@ CircleFit FitCircleOfRadius(const std::vector<Eigen::Vector2d>& points,
 
 }  // namespace omma
 
-#endif  // OMMA_CALIB_CIRCLE_FIT_H_
+#endif  // OMMA_DETECT_CIRCLE_FIT_H_

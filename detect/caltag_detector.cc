@@ -1,4 +1,4 @@
-#include "calib/caltag_detector.h"
+#include "detect/caltag_detector.h"
 
 #include <Eigen/Cholesky>
 #include <algorithm>

@@ -1,4 +1,4 @@
-#include "calib/raw_detection.h"
+#include "detect/raw_detection.h"
 
 #include <algorithm>
 #include <stdexcept>

@@ -30,8 +30,8 @@
 // Pixels follow OpenCV's convention (centre of the first pixel = (0, 0));
 // grid corners are (grid_row, grid_col) as in model/board.h, grid_row
 // counted up from the board's bottom edge, the outer border included.
-#ifndef OMMA_CALIB_CALTAG_DETECTOR_H_
-#define OMMA_CALIB_CALTAG_DETECTOR_H_
+#ifndef OMMA_DETECT_CALTAG_DETECTOR_H_
+#define OMMA_DETECT_CALTAG_DETECTOR_H_
 
 #include <array>
 #include <opencv2/core.hpp>
@@ -179,4 +179,4 @@ CaltagDetection DetectCaltag(const cv::Mat& image, const Board& board,
 
 }  // namespace omma
 
-#endif  // OMMA_CALIB_CALTAG_DETECTOR_H_
+#endif  // OMMA_DETECT_CALTAG_DETECTOR_H_

@@ -1,9 +1,11 @@
-#include "calib/circle_fit.h"
+#include "detect/circle_fit.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <optional>
+
+#include "image/robust_statistics.h"
 
 namespace omma {
 namespace {
@@ -13,7 +15,6 @@ constexpr int kCandidates = 64;
 constexpr int kMaxRefinements = 6;
 constexpr int kGaussNewtonIterations = 10;
 constexpr double kGaussNewtonStepPx = 1e-9;
-constexpr double kMadToSigma = 1.4826;
 constexpr double kNarrowBandSigmas = 3.0;
 constexpr double kMinNarrowBandPx = 0.25;
 
@@ -147,9 +148,7 @@ double RobustSigma(const Circle& circle,
     if (inlier[i]) magnitudes.push_back(std::abs(Residual(circle, points[i])));
   }
   if (magnitudes.empty()) return 0.0;
-  const auto middle = magnitudes.begin() + magnitudes.size() / 2;
-  std::nth_element(magnitudes.begin(), middle, magnitudes.end());
-  return kMadToSigma * *middle;
+  return kMadToSigma * UpperMedian(&magnitudes);
 }
 
 // Steps 2 and 3 of the header.

@@ -1,0 +1,7 @@
+# GoogleTest suite for image/.
+add_executable(omma_image_tests raw_image_test.cc)
+target_link_libraries(omma_image_tests PRIVATE
+  omma_test_support
+  omma_image omma_warnings opencv_imgcodecs GTest::gtest_main)
+# Prefixed so that `ctest -R image` selects this suite.
+gtest_discover_tests(omma_image_tests TEST_PREFIX "image." DISCOVERY_TIMEOUT 60)
