@@ -628,9 +628,7 @@ Calibration GlobalProblem::Run() {
   Calibration calibration;
   calibration.method = config_.MethodName();
   calibration.dataset = dataset_.folder;
-  const DatasetManifest& m = dataset_.manifest;
-  calibration.unit =
-      CameraUnit::Nominal(m.shell, m.sensor, NominalFocalPx(m.shell, m.sensor));
+  calibration.unit = dataset_.NominalUnit();
   rejected_per_eye_.assign(layout_.EyeCount(), 0);
   Initialise(calibration);
   BuildProblem();

@@ -222,10 +222,6 @@ void ZhangPairsOptions::Check() const {
   require(threads >= 1, "threads must be >= 1");
 }
 
-double NominalFocalPx(const ShellConfig& shell, const SensorConfig& sensor) {
-  return sensor.subimage_radius_px / std::tan(DegToRad(shell.half_fov_deg));
-}
-
 Calibration CalibrateZhangPairs(const Dataset& dataset,
                                 const ZhangPairsOptions& options,
                                 const ProgressFunction& progress) {
@@ -234,8 +230,7 @@ Calibration CalibrateZhangPairs(const Dataset& dataset,
   Calibration calibration;
   calibration.method = "zhang-pairs";
   calibration.dataset = dataset.folder;
-  calibration.unit =
-      CameraUnit::Nominal(m.shell, m.sensor, NominalFocalPx(m.shell, m.sensor));
+  calibration.unit = dataset.NominalUnit();
   const ShellLayout& layout = calibration.unit.Layout();
   const ViewIndex index(dataset.board, dataset.observations, m.eyes);
 

@@ -52,9 +52,6 @@ struct EyeZhangResult {
 EyeZhangResult CalibrateEyeZhang(const ViewIndex& index, const Eye& nominal,
                                  const ZhangPairsOptions& options);
 
-// The nominal focal length of an eye: sub-image radius / tan(half field).
-double NominalFocalPx(const ShellConfig& shell, const SensorConfig& sensor);
-
 }  // namespace omma
 
 #endif  // OMMA_CALIB_ZHANG_PAIRS_H_

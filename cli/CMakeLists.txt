@@ -3,6 +3,7 @@
 add_executable(omma
   board.cc
   calibrate.cc
+  design.cc
   detect.cc
   eval.cc
   eval_distance.cc

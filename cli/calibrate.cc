@@ -31,10 +31,6 @@ DEFINE_string(init_intrinsics, "nominal",
               "global: initial intrinsics, nominal (pinhole from the "
               "design) or zhang (per eye); the variant fixed-intrinsics "
               "always starts from, and keeps, Zhang's.");
-DEFINE_double(position_sigma_mm, 0.2,
-              "global: manufacturing spread of eye positions (shell prior).");
-DEFINE_double(axis_sigma_deg, 0.3,
-              "global: manufacturing spread of eye axes (shell prior).");
 DEFINE_double(noise_sigma_px, 0.25,
               "global: a priori corner noise (px, per coordinate); weighs "
               "corners against the prior and scales the robust loss.");
@@ -101,6 +97,21 @@ int ReportMissing(const Calibration& calibration) {
   return missing;
 }
 
+// The shell prior's spread: the design's manufacturing tolerances, unless
+// a flag sets it (or the dataset has no design).
+void ShellPriorFromDesignOrFlags(const Dataset& dataset, GlobalConfig* config) {
+  config->position_sigma_mm = FLAGS_position_sigma_mm;
+  config->axis_sigma_deg = FLAGS_axis_sigma_deg;
+  if (!dataset.design) return;
+  const ShellTolerances& tolerances = dataset.design->tolerances;
+  if (gflags::GetCommandLineFlagInfoOrDie("position_sigma_mm").is_default) {
+    config->position_sigma_mm = tolerances.position_sigma_mm;
+  }
+  if (gflags::GetCommandLineFlagInfoOrDie("axis_sigma_deg").is_default) {
+    config->axis_sigma_deg = tolerances.axis_sigma_deg;
+  }
+}
+
 int RunCalibrate(const std::vector<std::string>&) {
   RequireFlag("dataset", FLAGS_dataset);
   RequireFlag("out", FLAGS_out);
@@ -136,8 +147,7 @@ int RunCalibrate(const std::vector<std::string>&) {
         FLAGS_init_intrinsics == "zhang" || config.fix_intrinsics;
     config.estimate_board_warp = FLAGS_board_warp;
     config.estimate_shell_radius = FLAGS_estimate_shell_radius;
-    config.position_sigma_mm = FLAGS_position_sigma_mm;
-    config.axis_sigma_deg = FLAGS_axis_sigma_deg;
+    ShellPriorFromDesignOrFlags(dataset, &config);
     config.min_markers_per_view = FLAGS_min_markers;
     GlobalSolverOptions options;
     options.noise_sigma_px = FLAGS_noise_sigma_px;

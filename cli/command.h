@@ -25,6 +25,7 @@ void Progress(const std::string& message);
 
 // Registered commands (one file each).
 Command SimulateCommand();
+Command DesignCommand();
 Command BoardCommand();
 Command CalibrateCommand();
 Command DetectCommand();

@@ -24,6 +24,7 @@
 #include "model/file_io.h"
 #include "model/observations.h"
 #include "model/parallel.h"
+#include "model/unit_design.h"
 
 DEFINE_int32(board_rows, 0, "detect: markers per board column (rows).");
 DEFINE_int32(board_cols, 0, "detect: markers per board row (columns).");
@@ -33,6 +34,22 @@ DEFINE_string(mask, "",
 DEFINE_int32(repeat, 1,
              "detect: run the detection this many times and print the "
              "first and the median time (a benchmark).");
+
+DEFINE_string(images, "",
+              "detect: a folder of photographs of the board (PNG, TIFF, "
+              "JPEG, PGM; 8 or 16 bit; colour converted to grey), taken in "
+              "the natural order of their names.");
+DEFINE_string(design, "",
+              "The unit's design file (omma.unit_design, `omma design`).");
+DEFINE_string(board, "",
+              "The board file (omma.board, the board.json `omma board` "
+              "writes).");
+DEFINE_string(flat, "",
+              "detect --images: a flat-field image (a uniformly lit white "
+              "target through every eye), for the vignetting correction.");
+DEFINE_string(dark, "",
+              "detect --images: a dark frame (lens capped, the same exposure "
+              "settings), subtracted first.");
 
 namespace omma::cli {
 namespace {
@@ -175,6 +192,9 @@ int RunDetectDataset() {
     std::filesystem::copy_file(dataset.TruthPath(), out.FilePath("truth.json"));
   }
   WriteJsonFile(out.FilePath("manifest.json"), ManifestToJson(manifest));
+  if (dataset.design) {
+    WriteUnitDesign(out.FilePath(manifest.design_file), *dataset.design);
+  }
   WriteBoard(out.FilePath(manifest.board_file), dataset.board);
   WriteObservations(out.FilePath(manifest.observations_file),
                     detection.observations);
@@ -202,11 +222,90 @@ int RunDetectDataset() {
   return 0;
 }
 
+// An output folder that is, or holds, an input would destroy it.
+void RefuseOutputOverInput(const std::string& out, const std::string& input) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  const fs::path out_path = fs::weakly_canonical(out, error);
+  const fs::path in_path = fs::weakly_canonical(input, error);
+  const auto [in_end, out_end] = std::mismatch(
+      in_path.begin(), in_path.end(), out_path.begin(), out_path.end());
+  if (out_end == out_path.end()) {
+    throw std::invalid_argument("--out " + out + " would replace the input " +
+                                input + "; choose another folder");
+  }
+}
+
+FlatDarkCorrection CorrectionFromFlags() {
+  const cv::Mat flat =
+      FLAGS_flat.empty() ? cv::Mat() : ReadRawImage(FLAGS_flat);
+  const cv::Mat dark =
+      FLAGS_dark.empty() ? cv::Mat() : ReadRawImage(FLAGS_dark);
+  return FlatDarkCorrection(flat, dark, FLAGS_flat, FLAGS_dark);
+}
+
+// --images: a folder of photographs, the unit's design and the board, into
+// a dataset folder without truth that `omma calibrate` reads.
+int RunDetectImages() {
+  RequireFlag("design", FLAGS_design);
+  RequireFlag("board", FLAGS_board);
+  RequireFlag("out", FLAGS_out);
+  for (const std::string& input :
+       {FLAGS_images, FLAGS_design, FLAGS_board, FLAGS_flat, FLAGS_dark}) {
+    if (!input.empty()) RefuseOutputOverInput(FLAGS_out, input);
+  }
+  const UnitDesign design = ReadUnitDesign(FLAGS_design);
+  const Board board = ReadBoard(FLAGS_board);
+  const std::vector<ImageToDetect> images = ImagesOfFolder(FLAGS_images);
+  const FlatDarkCorrection correction = CorrectionFromFlags();
+  const ShellLayout layout = design.Layout();
+  AtomicDirectory out(FLAGS_out);
+  std::printf("detect: %zu images in %s, unit \"%s\" (%d eyes)\n",
+              images.size(), FLAGS_images.c_str(), design.name.c_str(),
+              layout.EyeCount());
+  const ImageSetDetection detection =
+      DetectImageSet(images, layout, board, DetectionOptionsFromFlags(),
+                     correction, DetectionProgressPrinter());
+  if (detection.Used() == 0) {
+    throw std::runtime_error("no image of " + FLAGS_images +
+                             " could be used (each is named above)");
+  }
+  DatasetManifest manifest;
+  manifest.name = design.name;
+  manifest.shell = design.shell;
+  manifest.sensor = design.sensor;
+  manifest.eyes = layout.EyeCount();
+  manifest.pairs = static_cast<int>(layout.AdjacentPairs().size());
+  manifest.exposures = static_cast<int>(images.size());
+  manifest.observations = static_cast<int>(detection.observations.size());
+  manifest.design_file = "design.json";
+  manifest.extra["detected_from"] = FLAGS_images;
+  WriteJsonFile(out.FilePath("manifest.json"), ManifestToJson(manifest));
+  WriteUnitDesign(out.FilePath(manifest.design_file), design);
+  WriteBoard(out.FilePath(manifest.board_file), board);
+  WriteObservations(out.FilePath(manifest.observations_file),
+                    detection.observations);
+  WriteJsonFile(out.FilePath("detection.json"),
+                DetectionReportToJson(FLAGS_images, detection));
+  PrintDetectionSummary(detection);
+  out.Commit();
+  std::printf(
+      "written %s (manifest.json, design.json, board.json, observations.csv, "
+      "detection.json)\n",
+      FLAGS_out.c_str());
+  return 0;
+}
+
 int RunDetect(const std::vector<std::string>&) {
+  const int modes =
+      !FLAGS_dataset.empty() + !FLAGS_images.empty() + !FLAGS_image.empty();
+  if (modes > 1) {
+    throw std::invalid_argument(
+        "--dataset, --images and --image exclude each other");
+  }
+  if (!FLAGS_images.empty()) return RunDetectImages();
   if (!FLAGS_dataset.empty()) {
-    if (!FLAGS_image.empty()) {
-      throw std::invalid_argument("--dataset and --image exclude each other");
-    }
+    RefuseOutputOverInput(FLAGS_out, FLAGS_dataset);
     return RunDetectDataset();
   }
   RequireFlag("image", FLAGS_image);
@@ -256,10 +355,25 @@ Command DetectCommand() {
   command.summary =
       "detect CALTag corners: a dataset's raw images, or one image";
   command.usage =
+      "omma detect --images DIR --design unit.json --board board.json\n"
+      "            [--flat FILE] [--dark FILE] [--threads N] --out D\n"
       "omma detect --dataset D --out D2 [--threads N]\n"
       "omma detect --image FILE --board-rows R --board-cols C\n"
       "            [--first-code 0] [--mask FILE] [--repeat 1]\n"
       "            --out corners.csv\n\n"
+      "--images: every image file in DIR (.png .tif .tiff .jpg .jpeg .pgm\n"
+      ".pnm; 8 or 16 bit; colour converted to grey), in the natural order\n"
+      "of their names (shot2 before shot10), numbered as exposures 0, 1,\n"
+      "...; no manifest is needed. Each is corrected by --dark (subtracted)\n"
+      "and --flat (vignetting gain) when given, its sub-image discs found\n"
+      "and numbered with the design's layout, and its CALTag corners\n"
+      "detected with the board of --board. Writes the folder D, a dataset\n"
+      "without truth that omma calibrate reads: manifest.json,\n"
+      "design.json, board.json, observations.csv (upright sub-image\n"
+      "pixels) and detection.json (per image and per eye counts; each\n"
+      "skipped image with the reason). A progress line shows images done,\n"
+      "images per second and the time left (plain lines when stdout is not\n"
+      "a terminal).\n\n"
       "--dataset: every raw image listed in D/manifest.json\n"
       "(files.images, omma simulate --render): the sub-image discs are\n"
       "found and numbered with the layout, each is cut upright and its\n"
@@ -286,9 +400,10 @@ Command DetectCommand() {
       "(--repeat N times it N times). A corner that fails any check is\n"
       "left out; an unreadable image is an error and writes nothing.\n"
       "Steps, options and accuracy: docs/detection.md.";
-  command.flags = {"dataset",    "threads",    "image",
-                   "board_rows", "board_cols", "first_code",
-                   "mask",       "repeat",     "out"};
+  command.flags = {"images",     "design",     "board",      "flat",
+                   "dark",       "dataset",    "threads",    "image",
+                   "board_rows", "board_cols", "first_code", "mask",
+                   "repeat",     "out"};
   command.run = RunDetect;
   return command;
 }

@@ -31,6 +31,17 @@ DEFINE_string(image, "",
               "for measure a raw compound image with one laser spot, for "
               "detect an image of a CALTag board.");
 
+DEFINE_double(position_sigma_mm, 0.2,
+              "Manufacturing spread of eye positions about the shell (mm, 1 "
+              "sigma per axis). design: the tolerance written; calibrate "
+              "(global): the shell prior's, by default the dataset design's "
+              "tolerance (0.2 without a design).");
+DEFINE_double(axis_sigma_deg, 0.3,
+              "Manufacturing spread of eye axes (deg, 1 sigma per tilt "
+              "axis). design: the tolerance written; calibrate (global): the "
+              "shell prior's, by default the dataset design's tolerance (0.3 "
+              "without a design).");
+
 DEFINE_double(offset_deg, 2.5,
               "Laser spot: its angle off the eye's axis towards n3, so that "
               "the four eyes of the unit see it whole (0: on the axis, "

@@ -17,6 +17,8 @@ DECLARE_string(truth);
 DECLARE_string(calib);
 DECLARE_double(offset_deg);
 DECLARE_string(image);
+DECLARE_double(position_sigma_mm);
+DECLARE_double(axis_sigma_deg);
 
 namespace omma::cli {
 // Throws std::invalid_argument "--NAME is required" when `value` is empty.

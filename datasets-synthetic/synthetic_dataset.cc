@@ -88,6 +88,18 @@ CameraUnit ReadTrueUnit(const std::string& path) {
       "\"");
 }
 
+UnitDesign DesignOfConfig(const SyntheticConfig& config) {
+  UnitDesign design;
+  design.name = config.name;
+  design.shell = config.shell;
+  design.sensor = config.sensor;
+  design.nominal_focal_px = config.intrinsics.focal_px;
+  design.tolerances.position_sigma_mm = config.manufacturing.position_sigma_mm;
+  design.tolerances.axis_sigma_deg = config.manufacturing.axis_tilt_sigma_deg;
+  design.tolerances.roll_sigma_deg = config.manufacturing.roll_sigma_deg;
+  return design;
+}
+
 SyntheticDataset SimulateDataset(const SyntheticConfig& config,
                                  const ProgressCallback& progress) {
   SyntheticDataset d;
@@ -110,10 +122,13 @@ SyntheticDataset SimulateDataset(const SyntheticConfig& config,
                                 config.observations, config.seed);
   d.truth.outlier_rows = d.simulated.outlier_rows;
 
+  d.design = DesignOfConfig(config);
   DatasetManifest& m = d.manifest;
   const ShellLayout& layout = d.truth.unit.Layout();
   m.name = config.name;
+  m.simulated = true;
   m.seed = config.seed;
+  m.design_file = "design.json";
   m.shell = config.shell;
   m.sensor = config.sensor;
   m.eyes = layout.EyeCount();
@@ -263,6 +278,7 @@ DatasetManifest WriteSyntheticDataset(AtomicDirectory& out,
   }
   WriteJsonFile(out.FilePath("manifest.json"), ManifestToJson(manifest));
   WriteBoard(out.FilePath(d.manifest.board_file), d.board);
+  WriteUnitDesign(out.FilePath(d.manifest.design_file), d.design);
   WriteJsonFile(out.FilePath(d.manifest.truth_file), TruthToJson(d.truth));
   WriteObservations(out.FilePath(d.manifest.observations_file),
                     d.simulated.observations);

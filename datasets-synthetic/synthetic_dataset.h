@@ -15,6 +15,7 @@
 #include "model/camera_unit.h"
 #include "model/dataset.h"
 #include "model/file_io.h"
+#include "model/unit_design.h"
 
 namespace omma {
 
@@ -36,12 +37,18 @@ CameraUnit ReadTrueUnit(const std::string& path);
 
 struct SyntheticDataset {
   SyntheticConfig config;
+  UnitDesign design;  // what a lab would know of this unit (design.json)
   Board board = Board::PaperA0();
   SyntheticTruth truth;
   ExposurePlan plan;
   SimulatedObservations simulated;
   DatasetManifest manifest;
 };
+
+// The design of the units a config simulates: its shell and sensor, the
+// mean focal length as the nominal one and the manufacturing spread as
+// the tolerances.
+UnitDesign DesignOfConfig(const SyntheticConfig& config);
 
 // Generates the unit, plans the exposures and simulates the corners.
 // Throws PlanError when an eye cannot be covered.

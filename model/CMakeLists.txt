@@ -11,6 +11,7 @@ add_library(omma_model
   observations.cc
   pose.cc
   shell_layout.cc
+  unit_design.cc
 )
 omma_expose_folder(omma_model model)
 add_dependencies(omma_model omma_check_layers)

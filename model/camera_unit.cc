@@ -41,9 +41,9 @@ SubImage SubImageFromJson(const JsonNode& node, const SensorConfig& sensor) {
 CameraUnit CameraUnit::Nominal(const ShellConfig& shell,
                                const SensorConfig& sensor, double focal_px) {
   CameraUnit unit;
-  unit.shell_ = shell;
   unit.sensor_ = sensor;
   unit.layout_ = std::make_shared<const ShellLayout>(shell, sensor);
+  unit.shell_ = unit.layout_->shell();  // rings of an explicit eye list
   for (const NominalEye& nominal : unit.layout_->Eyes()) {
     Eye eye;
     eye.id = nominal.id;
@@ -81,18 +81,74 @@ Pose CameraUnit::EyeBFromEyeA(int a, int b) const {
 }
 
 nlohmann::json ShellConfigToJson(const ShellConfig& shell) {
-  return {{"rings", shell.rings},
-          {"radius_mm", shell.radius_mm},
-          {"pitch_deg", shell.pitch_deg},
-          {"half_fov_deg", shell.half_fov_deg}};
+  nlohmann::json json = {{"radius_mm", shell.radius_mm},
+                         {"pitch_deg", shell.pitch_deg},
+                         {"half_fov_deg", shell.half_fov_deg}};
+  if (!shell.IsExplicit()) {
+    json["rings"] = shell.rings;
+    return json;
+  }
+  nlohmann::json eyes = nlohmann::json::array();
+  for (const DesignEye& e : shell.eyes) {
+    nlohmann::json eye = {{"id", e.id},
+                          {"polar_deg", e.polar_deg},
+                          {"azimuth_deg", e.azimuth_deg}};
+    if (e.has_subimage_centre) {
+      eye["subimage_centre_px"] = {e.subimage_centre_px.x(),
+                                   e.subimage_centre_px.y()};
+    }
+    eyes.push_back(eye);
+  }
+  json["eyes"] = eyes;
+  return json;
 }
+
+namespace {
+
+constexpr int kMaxRings = 20;
+constexpr int kMaxExplicitEyes = 3 * kMaxRings * (kMaxRings + 1) + 1;
+
+std::vector<DesignEye> DesignEyesFromJson(const JsonNode& list) {
+  const size_t n = list.Size();
+  if (n < 2 || n > static_cast<size_t>(kMaxExplicitEyes)) {
+    list.Fail("expected 2 to " + std::to_string(kMaxExplicitEyes) +
+              " eyes, got " + std::to_string(n));
+  }
+  std::vector<DesignEye> eyes;
+  for (size_t i = 0; i < n; ++i) {
+    const JsonNode e = list[i];
+    DesignEye eye;
+    eye.id = e.IntIn("id", 1, static_cast<int>(n));
+    eye.polar_deg = e.NumberIn("polar_deg", 0.0, 90.0);
+    eye.azimuth_deg = e.NumberIn("azimuth_deg", -360.0, 360.0);
+    if (e.Has("subimage_centre_px")) {
+      const std::vector<double> centre = e["subimage_centre_px"].Numbers(2);
+      eye.has_subimage_centre = true;
+      eye.subimage_centre_px = {centre[0], centre[1]};
+    }
+    eyes.push_back(eye);
+  }
+  return eyes;
+}
+
+}  // namespace
 
 ShellConfig ShellConfigFromJson(const JsonNode& node) {
   ShellConfig shell;
-  shell.rings = node.IntIn("rings", 1, 20);
   shell.radius_mm = node.NumberAbove("radius_mm", 0.0);
   shell.pitch_deg = node.NumberIn("pitch_deg", 0.1, 30.0);
   shell.half_fov_deg = node.NumberIn("half_fov_deg", 0.1, 60.0);
+  if (node.Has("eyes")) {
+    if (node.Has("rings")) {
+      node["rings"].Fail(
+          "expected either rings (a regular hexagonal shell) or an eye "
+          "list, not both");
+    }
+    shell.eyes = DesignEyesFromJson(node["eyes"]);
+    shell.rings = 0;  // set from the neighbour graph by ShellLayout
+  } else {
+    shell.rings = node.IntIn("rings", 1, kMaxRings);
+  }
   return shell;
 }
 
@@ -175,12 +231,12 @@ CameraUnit CameraUnitFromJson(const JsonNode& node) {
   } catch (const std::invalid_argument& e) {
     node["sensor"].Fail(e.what());
   }
+  unit.shell_ = unit.layout_->shell();  // rings of an explicit eye list
   const ShellLayout& layout = *unit.layout_;
   const JsonNode eyes = node["eyes"];
   if (static_cast<int>(eyes.Size()) != layout.EyeCount()) {
-    eyes.Fail("expected " + std::to_string(layout.EyeCount()) + " eyes for " +
-              std::to_string(unit.shell_.rings) + " rings, got " +
-              std::to_string(eyes.Size()));
+    eyes.Fail("expected " + std::to_string(layout.EyeCount()) +
+              " eyes (the shell's), got " + std::to_string(eyes.Size()));
   }
   for (size_t index = 0; index < eyes.Size(); ++index) {
     const JsonNode e = eyes[index];

@@ -1,5 +1,6 @@
 #include "model/dataset.h"
 
+#include <cmath>
 #include <filesystem>
 
 #include "model/camera_unit.h"
@@ -43,22 +44,25 @@ nlohmann::json ManifestToJson(const DatasetManifest& m) {
   nlohmann::json files = {{"board", m.board_file},
                           {"observations", m.observations_file}};
   if (!m.truth_file.empty()) files["truth"] = m.truth_file;
+  if (!m.design_file.empty()) files["design"] = m.design_file;
   if (!m.images.empty()) files["images"] = ImagesToJson(m.images);
-  nlohmann::json json = {
-      {"format", "omma.dataset"},
-      {"version", 1},
-      {"name", m.name},
-      {"seed", m.seed},
-      {"shell", ShellConfigToJson(m.shell)},
-      {"sensor", SensorConfigToJson(m.sensor)},
-      {"eyes", m.eyes},
-      {"pairs", m.pairs},
-      {"exposures", m.exposures},
-      {"observations", m.observations},
-      {"min_qualifying_exposures_per_eye", m.min_qualifying_exposures_per_eye},
-      {"median_qualifying_exposures_per_eye",
-       m.median_qualifying_exposures_per_eye},
-      {"files", files}};
+  nlohmann::json json = {{"format", "omma.dataset"},
+                         {"version", 1},
+                         {"name", m.name},
+                         {"shell", ShellConfigToJson(m.shell)},
+                         {"sensor", SensorConfigToJson(m.sensor)},
+                         {"eyes", m.eyes},
+                         {"pairs", m.pairs},
+                         {"exposures", m.exposures},
+                         {"observations", m.observations},
+                         {"files", files}};
+  if (m.simulated) {
+    json["seed"] = m.seed;
+    json["min_qualifying_exposures_per_eye"] =
+        m.min_qualifying_exposures_per_eye;
+    json["median_qualifying_exposures_per_eye"] =
+        m.median_qualifying_exposures_per_eye;
+  }
   for (const auto& [key, value] : m.extra.items()) json[key] = value;
   return json;
 }
@@ -67,29 +71,33 @@ DatasetManifest ManifestFromJson(const JsonNode& node) {
   node.CheckFormat("omma.dataset", 1);
   DatasetManifest m;
   m.name = node.String("name");
-  if (!node["seed"].Raw().is_number_unsigned()) {
-    node["seed"].Fail("expected a non-negative integer");
+  m.simulated = node.Has("seed");
+  if (m.simulated) {
+    if (!node["seed"].Raw().is_number_unsigned()) {
+      node["seed"].Fail("expected a non-negative integer");
+    }
+    m.seed = node["seed"].Raw().get<uint64_t>();
+    m.min_qualifying_exposures_per_eye =
+        node.IntAtLeast("min_qualifying_exposures_per_eye", 0);
+    m.median_qualifying_exposures_per_eye =
+        node.NumberAtLeast("median_qualifying_exposures_per_eye", 0.0);
   }
-  m.seed = node["seed"].Raw().get<uint64_t>();
   m.shell = ShellConfigFromJson(node["shell"]);
   m.sensor = SensorConfigFromJson(node["sensor"]);
   m.eyes = node.IntAtLeast("eyes", 1);
-  const int layout_eyes = ShellLayout::EyeCountForRings(m.shell.rings);
+  const int layout_eyes = m.shell.EyeCount();
   if (m.eyes != layout_eyes) {
-    node["eyes"].Fail("expected " + std::to_string(layout_eyes) + " for " +
-                      std::to_string(m.shell.rings) + " rings");
+    node["eyes"].Fail("expected " + std::to_string(layout_eyes) +
+                      " (the shell's eyes)");
   }
   m.pairs = node.IntAtLeast("pairs", 0);
   m.exposures = node.IntAtLeast("exposures", 0);
   m.observations = node.IntAtLeast("observations", 0);
-  m.min_qualifying_exposures_per_eye =
-      node.IntAtLeast("min_qualifying_exposures_per_eye", 0);
-  m.median_qualifying_exposures_per_eye =
-      node.NumberAtLeast("median_qualifying_exposures_per_eye", 0.0);
   const JsonNode files = node["files"];
   m.board_file = files.String("board");
   m.observations_file = files.String("observations");
   if (files.Has("truth")) m.truth_file = files.String("truth");
+  if (files.Has("design")) m.design_file = files.String("design");
   if (files.Has("images")) {
     m.images = ImagesFromJson(files["images"], m.exposures);
   }
@@ -104,6 +112,36 @@ std::string Dataset::FilePath(const std::string& name) const {
   return folder + "/" + name;
 }
 
+CameraUnit Dataset::NominalUnit() const {
+  if (design) return design->NominalUnit();
+  const double focal_px = manifest.sensor.subimage_radius_px /
+                          std::tan(DegToRad(manifest.shell.half_fov_deg));
+  return CameraUnit::Nominal(manifest.shell, manifest.sensor, focal_px);
+}
+
+namespace {
+
+// The manifest repeats the design's shell and sensor (for readers that do
+// not know designs); the two must agree.
+void CheckDesignMatchesManifest(const UnitDesign& design,
+                                const DatasetManifest& m,
+                                const std::string& design_path,
+                                const std::string& manifest_path) {
+  if (ShellConfigToJson(design.shell) != ShellConfigToJson(m.shell)) {
+    throw FormatError(design_path + ": shell: expected the shell of " +
+                      manifest_path + " (" + ShellConfigToJson(m.shell).dump() +
+                      "), got " + ShellConfigToJson(design.shell).dump());
+  }
+  if (SensorConfigToJson(design.sensor) != SensorConfigToJson(m.sensor)) {
+    throw FormatError(design_path + ": sensor: expected the sensor of " +
+                      manifest_path + " (" +
+                      SensorConfigToJson(m.sensor).dump() + "), got " +
+                      SensorConfigToJson(design.sensor).dump());
+  }
+}
+
+}  // namespace
+
 Dataset ReadDataset(const std::string& folder) {
   Dataset dataset;
   dataset.folder = folder;
@@ -112,6 +150,11 @@ Dataset ReadDataset(const std::string& folder) {
   dataset.manifest =
       ManifestFromJson(JsonNode::Root(manifest_json, manifest_path));
   const DatasetManifest& m = dataset.manifest;
+  if (!m.design_file.empty()) {
+    const std::string design_path = dataset.FilePath(m.design_file);
+    dataset.design = ReadUnitDesign(design_path);
+    CheckDesignMatchesManifest(*dataset.design, m, design_path, manifest_path);
+  }
   dataset.board = ReadBoard(folder + "/" + m.board_file);
   const std::string observations_path = folder + "/" + m.observations_file;
   dataset.observations = ReadObservations(observations_path);

@@ -1,7 +1,11 @@
 // A dataset folder: what `omma simulate` writes and `omma calibrate` reads.
 //
 //   manifest.json      "omma.dataset" v1: the unit's shell and sensor, the
-//                      counts, the seed and the file names below
+//                      counts, the file names below, and for simulated
+//                      datasets the seed and the exposure plan's counts
+//   design.json        "omma.unit_design" v1 (model/unit_design.h), when
+//                      the manifest names it: every simulated dataset and
+//                      every dataset detected from photographs
 //   board.json         "omma.board" v1
 //   observations.csv   corner observations (observations.h)
 //   truth.json         "omma.truth" v1, synthetic datasets only
@@ -17,12 +21,15 @@
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "model/board.h"
+#include "model/camera_unit.h"
 #include "model/observations.h"
 #include "model/shell_layout.h"
+#include "model/unit_design.h"
 
 namespace omma {
 
@@ -44,15 +51,19 @@ struct DatasetImages {
 
 struct DatasetManifest {
   std::string name;
-  uint64_t seed = 0;
   ShellConfig shell;
   SensorConfig sensor;
   int eyes = 0;
   int pairs = 0;
   int exposures = 0;
   int observations = 0;
+  // The simulator's seed and its exposure plan's counts; all three are
+  // written (and required) only when `simulated`.
+  bool simulated = false;
+  uint64_t seed = 0;
   int min_qualifying_exposures_per_eye = 0;
   double median_qualifying_exposures_per_eye = 0.0;
+  std::string design_file;  // empty for an older dataset without one
   std::string board_file = "board.json";
   std::string observations_file = "observations.csv";
   std::string truth_file;  // empty for a dataset without truth
@@ -66,15 +77,20 @@ DatasetManifest ManifestFromJson(const JsonNode& node);
 struct Dataset {
   std::string folder;
   DatasetManifest manifest;
+  std::optional<UnitDesign> design;  // when the manifest names one
   Board board = Board::PaperA0();
   std::vector<Observation> observations;
   std::string TruthPath() const;  // empty when there is none
   // The folder-qualified path of a file the manifest names.
   std::string FilePath(const std::string& name) const;
+  // The nominal unit calibration starts from: the design's, or for a
+  // dataset without one a pinhole of f = subimage_radius / tan(half_fov).
+  CameraUnit NominalUnit() const;
 };
 
-// Reads and cross-checks a dataset folder: observation eye ids within the
-// unit, grid corners on the board, exposures below the manifest's count,
+// Reads and cross-checks a dataset folder: the design's shell and sensor
+// equal to the manifest's, observation eye ids within the unit, grid
+// corners on the board, exposures below the manifest's count,
 // the row count equal to the manifest's, every listed image file present
 // (images are not loaded). Errors name the file.
 Dataset ReadDataset(const std::string& folder);

@@ -21,6 +21,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -28,11 +29,34 @@
 
 namespace omma {
 
+// One eye of a unit whose eyes are listed explicitly (a shell that is not
+// a regular hexagonal patch): its nominal optical axis as polar angle from
+// the rig z axis and azimuth counter-clockwise from +x, and optionally its
+// sub-image centre on the sensor (otherwise the equidistant relay mapping
+// places it, as for the regular shell).
+struct DesignEye {
+  int id = 0;
+  double polar_deg = 0.0;
+  double azimuth_deg = 0.0;
+  bool has_subimage_centre = false;
+  Eigen::Vector2d subimage_centre_px = Eigen::Vector2d::Zero();
+};
+
 struct ShellConfig {
+  // Rings of the regular hexagonal patch; for an explicit eye list, the
+  // largest ring (the hop count from the reference eye, see ShellLayout).
   int rings = 6;
   double radius_mm = 68.0;
   double pitch_deg = 7.0;     // angle between neighbouring optical axes
   double half_fov_deg = 7.0;  // alpha, half the field of one eye
+  // Empty for the regular patch; otherwise every eye, ids 1..N, eye N on
+  // the rig z axis (the reference eye of the rig frame).
+  std::vector<DesignEye> eyes;
+  bool IsExplicit() const { return !eyes.empty(); }
+  int EyeCount() const {
+    return IsExplicit() ? static_cast<int>(eyes.size())
+                        : 3 * rings * (rings + 1) + 1;
+  }
 };
 
 struct SensorConfig {
@@ -61,7 +85,8 @@ struct SubImage {
 struct NominalEye {
   int id = 0;
   int ring = 0;                 // 0 for the centre eye
-  Eigen::Vector2i lattice;      // axial coordinates (i, j)
+  Eigen::Vector2i lattice;      // axial coordinates (i, j), nearest ones
+                                // for an explicit eye list
   Eigen::Vector2d lattice_xy;   // i * (1, 0) + j * (1/2, sqrt(3)/2)
   Eigen::Vector3d axis;         // unit optical axis in the rig frame
   Eigen::Vector3d position_mm;  // optical centre: radius * axis
@@ -88,6 +113,14 @@ class ShellLayout {
   // Throws std::invalid_argument on an impossible layout (rings < 1, a
   // sub-image window that leaves the sensor, overlapping sub-image discs).
   // Windows of neighbouring eyes may overlap; their discs may not.
+  //
+  // An explicit eye list (ShellConfig::eyes) gives each eye's axis; then
+  // eyes are neighbours when their axes are less than 1.25 pitch apart
+  // (1 pitch on a hexagonal patch, the next eyes sqrt(3) pitch), each
+  // eye's ring is its hop count from the reference eye N over that
+  // neighbour graph, and lattice_xy = (polar / pitch)(cos, sin)(azimuth).
+  // For the axes of a regular patch this gives the regular layout.
+  // shell.rings is then set to the largest ring.
   ShellLayout(const ShellConfig& shell, const SensorConfig& sensor);
 
   const ShellConfig& shell() const { return shell_; }
@@ -96,7 +129,6 @@ class ShellLayout {
   int CentreEyeId() const { return EyeCount(); }
   const NominalEye& Eye(int id) const;
   const std::vector<NominalEye>& Eyes() const { return eyes_; }
-  static int EyeCountForRings(int rings) { return 3 * rings * (rings + 1) + 1; }
 
   // All nearest-neighbour pairs (first < second), 9K^2 + 3K of them.
   const std::vector<std::pair<int, int>>& AdjacentPairs() const {
@@ -116,6 +148,8 @@ class ShellLayout {
   std::vector<std::pair<int, int>> UnitPairs() const;
 
  private:
+  void CheckDiscsApart() const;
+
   ShellConfig shell_;
   SensorConfig sensor_;
   std::vector<NominalEye> eyes_;  // eyes_[id - 1]

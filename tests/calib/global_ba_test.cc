@@ -244,13 +244,8 @@ TEST(GlobalBaTest, FixedIntrinsicsKeepZhangsValues) {
   EXPECT_EQ(calibration.method, "global/fixed-intrinsics");
   ZhangPairsOptions zhang;
   const ViewIndex index(c.dataset.board, c.dataset.observations, 19);
-  const EyeZhangResult eye7 = CalibrateEyeZhang(
-      index,
-      CameraUnit::Nominal(
-          c.dataset.manifest.shell, c.dataset.manifest.sensor,
-          NominalFocalPx(c.dataset.manifest.shell, c.dataset.manifest.sensor))
-          .eye(7),
-      zhang);
+  const EyeZhangResult eye7 =
+      CalibrateEyeZhang(index, c.dataset.NominalUnit().eye(7), zhang);
   EXPECT_EQ(calibration.unit.eye(7).intrinsics.parameters(),
             eye7.intrinsics.parameters());
 }

@@ -25,6 +25,7 @@ inline SimulatedCase Simulate(const SyntheticConfig& config) {
   c.simulated = SimulateDataset(config);
   c.dataset.folder = "(in memory)";
   c.dataset.manifest = c.simulated.manifest;
+  c.dataset.design = c.simulated.design;
   c.dataset.board = c.simulated.board;
   c.dataset.observations = c.simulated.simulated.observations;
   return c;

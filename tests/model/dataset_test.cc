@@ -13,7 +13,7 @@ namespace {
 DatasetManifest ManifestWithImages() {
   DatasetManifest m;
   m.name = "test";
-  m.eyes = ShellLayout::EyeCountForRings(m.shell.rings);
+  m.eyes = m.shell.EyeCount();
   m.exposures = 5;
   m.images.exposures = {{0, "images/exposure_0000.png"},
                         {3, "images/exposure_0003.png"}};

@@ -57,13 +57,78 @@ TEST(ShellLayoutTest, CountsEyesAndPairsForOneToSevenRings) {
     shell.rings = k;
     const ShellLayout layout(shell, LargeSensor());
     EXPECT_EQ(layout.EyeCount(), 3 * k * (k + 1) + 1);
-    EXPECT_EQ(ShellLayout::EyeCountForRings(k), 3 * k * (k + 1) + 1);
+    EXPECT_EQ(shell.EyeCount(), 3 * k * (k + 1) + 1);
     EXPECT_EQ(static_cast<int>(layout.AdjacentPairs().size()),
               9 * k * k + 3 * k);
     EXPECT_EQ(layout.CentreEyeId(), layout.EyeCount());
   }
   EXPECT_EQ(PaperLayout().EyeCount(), 127);
   EXPECT_EQ(PaperLayout().AdjacentPairs().size(), 342u);
+}
+
+// The regular patch's axes, listed explicitly (shuffled), give the same
+// layout: numbering, rings, neighbours, pairs and sub-images.
+TEST(ShellLayoutTest, AnExplicitEyeListOfTheRegularAxesIsTheRegularLayout) {
+  constexpr double kDirectionTolerance = 1e-12;
+  constexpr double kPixelTolerance = 1e-9;
+  ShellConfig regular;
+  regular.rings = 3;
+  const ShellLayout expected(regular, LargeSensor());
+  ShellConfig listed = regular;
+  for (const NominalEye& eye : expected.Eyes()) {
+    DesignEye e;
+    e.id = eye.id;
+    e.polar_deg = RadToDeg(std::acos(std::clamp(eye.axis.z(), -1.0, 1.0)));
+    e.azimuth_deg = RadToDeg(std::atan2(eye.axis.y(), eye.axis.x()));
+    listed.eyes.push_back(e);
+  }
+  std::reverse(listed.eyes.begin(), listed.eyes.end());
+  listed.rings = 0;
+  const ShellLayout layout(listed, LargeSensor());
+  EXPECT_EQ(layout.shell().rings, 3);
+  ASSERT_EQ(layout.EyeCount(), expected.EyeCount());
+  EXPECT_EQ(layout.AdjacentPairs(), expected.AdjacentPairs());
+  EXPECT_EQ(layout.Triangles(), expected.Triangles());
+  for (const NominalEye& eye : expected.Eyes()) {
+    const NominalEye& got = layout.Eye(eye.id);
+    EXPECT_EQ(got.ring, eye.ring) << eye.id;
+    EXPECT_EQ(got.lattice, eye.lattice) << eye.id;
+    EXPECT_EQ(got.neighbours, eye.neighbours) << eye.id;
+    EXPECT_LT((got.axis - eye.axis).norm(), kDirectionTolerance) << eye.id;
+    EXPECT_LT((got.sub_image.centre_px - eye.sub_image.centre_px).norm(),
+              kPixelTolerance)
+        << eye.id;
+  }
+}
+
+TEST(ShellLayoutTest, BadExplicitEyeListsAreNamed) {
+  ShellConfig shell;
+  shell.eyes = {{1, 7.0, 0.0}, {2, 7.0, 60.0}, {3, 0.0, 0.0}};
+  EXPECT_NO_THROW(ShellLayout(shell, LargeSensor()));
+  const auto message = [](const ShellConfig& s) -> std::string {
+    try {
+      ShellLayout layout(s, LargeSensor());
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  ShellConfig twice = shell;
+  twice.eyes[1].id = 1;
+  EXPECT_NE(message(twice).find("eye 1 is listed twice"), std::string::npos)
+      << message(twice);
+  ShellConfig off_axis = shell;
+  off_axis.eyes[2].polar_deg = 1.0;
+  EXPECT_NE(message(off_axis).find("reference eye"), std::string::npos);
+  ShellConfig far = shell;
+  far.eyes[1].polar_deg = 40.0;  // no neighbour chain to eye 3
+  EXPECT_NE(message(far).find("eye 2 has no chain"), std::string::npos)
+      << message(far);
+  ShellConfig overlapping = shell;
+  overlapping.eyes[1].has_subimage_centre = true;
+  overlapping.eyes[1].subimage_centre_px =
+      ShellLayout(shell, LargeSensor()).Eye(1).sub_image.centre_px;
+  EXPECT_NE(message(overlapping).find("overlap"), std::string::npos);
 }
 
 TEST(ShellLayoutTest, CriticalDistancesMatchThePaper) {
