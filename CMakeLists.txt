@@ -30,6 +30,7 @@ target_compile_options(omma_warnings INTERFACE -Wall -Wextra)
 target_compile_features(omma_warnings INTERFACE cxx_std_17)
 
 add_subdirectory(model)
+add_subdirectory(export)
 add_subdirectory(datasets-synthetic)
 add_subdirectory(calib)
 add_subdirectory(measure)

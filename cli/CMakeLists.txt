@@ -6,6 +6,7 @@ add_executable(omma
   detect.cc
   eval.cc
   eval_distance.cc
+  export.cc
   flags.cc
   info.cc
   measure.cc
@@ -15,5 +16,6 @@ add_executable(omma
 )
 target_compile_definitions(omma PRIVATE OMMA_VERSION="${PROJECT_VERSION}")
 target_link_libraries(omma PRIVATE
-  omma_model omma_datasets_synthetic omma_calib omma_eval omma_measure gflags
+  omma_model omma_datasets_synthetic omma_calib omma_eval omma_export
+  omma_measure gflags
   omma_warnings)

@@ -29,6 +29,7 @@ Command BoardCommand();
 Command CalibrateCommand();
 Command DetectCommand();
 Command EvalCommand();
+Command ExportCommand();
 Command InfoCommand();
 Command MeasureCommand();
 Command RenderSpotCommand();

@@ -127,8 +127,9 @@ void Progress(const std::string& message) {
 
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
-      SimulateCommand(), BoardCommand(), DetectCommand(),  CalibrateCommand(),
-      EvalCommand(),     InfoCommand(),  MeasureCommand(), RenderSpotCommand()};
+      SimulateCommand(),  BoardCommand(),   DetectCommand(),
+      CalibrateCommand(), EvalCommand(),    ExportCommand(),
+      InfoCommand(),      MeasureCommand(), RenderSpotCommand()};
   return commands;
 }
 

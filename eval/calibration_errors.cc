@@ -11,44 +11,107 @@
 namespace omma {
 namespace {
 
-// Projection error of `estimate` against `truth` over a square grid of
-// pitch `step` centred on the disc (centre, radius): every grid pixel p with
-// |p - centre| <= radius is unprojected with the true intrinsics to the ray
-// (x, y, 1) of the eye frame and projected with the estimate to p'; the
-// error is sqrt(mean |p' - p|^2). Points whose unprojection does not
-// converge, or that project behind the estimated eye, are counted as failed.
+// The pixels of a square grid of pitch `step` centred on the disc (centre,
+// radius): centre + (i, j) step with |(i, j) step| <= radius.
+std::vector<Eigen::Vector2d> DiscGrid(const Eigen::Vector2d& centre,
+                                      double radius, double step) {
+  const int half = static_cast<int>(std::floor(radius / step));
+  std::vector<Eigen::Vector2d> pixels;
+  for (int j = -half; j <= half; ++j) {
+    for (int i = -half; i <= half; ++i) {
+      const Eigen::Vector2d offset(i * step, j * step);
+      if (offset.norm() <= radius) pixels.push_back(centre + offset);
+    }
+  }
+  return pixels;
+}
+
+// Projection error of `estimate` against `truth` over the disc grid
+// (DiscGrid): every grid pixel p is unprojected with the true intrinsics
+// to the ray (x, y, 1) of the eye frame and projected with the estimate to
+// p'; the error is sqrt(mean |p' - p|^2). Points whose unprojection does
+// not converge, or that project behind the estimated eye, are counted as
+// failed.
 void ProjectionError(const EyeIntrinsics& truth, const EyeIntrinsics& estimate,
                      const Eigen::Vector2d& centre, double radius, double step,
                      EyeError* error) {
-  const int half = static_cast<int>(std::floor(radius / step));
   double sum_squared = 0.0;
   double max = 0.0;
   int used = 0;
   error->grid_points = 0;
   error->grid_points_failed = 0;
-  for (int j = -half; j <= half; ++j) {
-    for (int i = -half; i <= half; ++i) {
-      const Eigen::Vector2d offset(i * step, j * step);
-      if (offset.norm() > radius) continue;
-      ++error->grid_points;
-      const Eigen::Vector2d pixel = centre + offset;
-      const std::optional<Eigen::Vector3d> ray = truth.Unproject(pixel);
-      const std::optional<Eigen::Vector2d> projected =
-          ray ? estimate.Project(*ray) : std::nullopt;
-      if (!projected || !projected->allFinite()) {
-        ++error->grid_points_failed;
-        continue;
-      }
-      const double d = (*projected - pixel).norm();
-      sum_squared += d * d;
-      max = std::max(max, d);
-      ++used;
+  for (const Eigen::Vector2d& pixel : DiscGrid(centre, radius, step)) {
+    ++error->grid_points;
+    const std::optional<Eigen::Vector3d> ray = truth.Unproject(pixel);
+    const std::optional<Eigen::Vector2d> projected =
+        ray ? estimate.Project(*ray) : std::nullopt;
+    if (!projected || !projected->allFinite()) {
+      ++error->grid_points_failed;
+      continue;
     }
+    const double d = (*projected - pixel).norm();
+    sum_squared += d * d;
+    max = std::max(max, d);
+    ++used;
   }
   error->projection_error_px = used > 0
                                    ? std::sqrt(sum_squared / used)
                                    : std::numeric_limits<double>::quiet_NaN();
   error->projection_max_px = max;
+}
+
+// The disc grid of a pair's first eye with each pixel's ray (x, y, 1) in
+// the true and in the estimated first eye; pixels either eye cannot
+// unproject are left out. Shared by the pairs with the same first eye.
+struct FirstEyeRays {
+  int id = 0;
+  std::vector<Eigen::Vector3d> true_rays;
+  std::vector<Eigen::Vector3d> estimated_rays;
+};
+
+FirstEyeRays RaysOfFirstEye(const Eye& truth, const Eye& estimate,
+                            double step) {
+  FirstEyeRays rays;
+  rays.id = truth.id;
+  for (const Eigen::Vector2d& pixel : DiscGrid(
+           truth.sub_image.UprightCentre(), truth.sub_image.radius_px, step)) {
+    const std::optional<Eigen::Vector3d> t = truth.intrinsics.Unproject(pixel);
+    const std::optional<Eigen::Vector3d> e =
+        estimate.intrinsics.Unproject(pixel);
+    if (!t || !e) continue;
+    rays.true_rays.push_back(*t);
+    rays.estimated_rays.push_back(*e);
+  }
+  return rays;
+}
+
+// The pair's disparity errors (PairError::disparity_error_px): rays of unit
+// z scaled to depth d in each first eye, mapped into each second eye.
+void DisparityErrors(const FirstEyeRays& rays, const Eye& true_second,
+                     const Pose& true_second_from_first,
+                     const Eye& estimated_second,
+                     const Pose& estimated_second_from_first,
+                     PairError* error) {
+  for (int k = 0; k < kDisparityDistanceCount; ++k) {
+    const double depth = kDisparityDistancesMm[k];
+    double sum_squared = 0.0;
+    int used = 0;
+    for (size_t i = 0; i < rays.true_rays.size(); ++i) {
+      const std::optional<Eigen::Vector2d> q = true_second.intrinsics.Project(
+          true_second_from_first * (depth * rays.true_rays[i]));
+      if (!q || !true_second.sub_image.ContainsUpright(*q)) continue;
+      const std::optional<Eigen::Vector2d> q_estimated =
+          estimated_second.intrinsics.Project(estimated_second_from_first *
+                                              (depth * rays.estimated_rays[i]));
+      if (!q_estimated || !q_estimated->allFinite()) continue;
+      sum_squared += (*q_estimated - *q).squaredNorm();
+      ++used;
+    }
+    error->disparity_points[k] = used;
+    error->disparity_error_px[k] =
+        used > 0 ? std::sqrt(sum_squared / used)
+                 : std::numeric_limits<double>::quiet_NaN();
+  }
 }
 
 EyeError EvaluateEye(const Eye& truth, const Eye& estimate,
@@ -80,6 +143,26 @@ EyeError EvaluateEye(const Eye& truth, const Eye& estimate,
     e.position_error_mm = std::numeric_limits<double>::quiet_NaN();
   }
   return e;
+}
+
+PairError EvaluatePair(const CameraUnit& truth, const Calibration& estimate,
+                       const FirstEyeRays& first_rays, int first, int second) {
+  PairError p;
+  p.first = first;
+  p.second = second;
+  p.disparity_error_px.fill(std::numeric_limits<double>::quiet_NaN());
+  const std::optional<Pose> estimated = estimate.PairPose(first, second);
+  p.calibrated = estimated.has_value();
+  if (!p.calibrated) return p;
+  const Pose true_pose = truth.EyeBFromEyeA(first, second);
+  const PoseDifference d = ComparePoses(true_pose, *estimated);
+  p.rotation_error_deg = RadToDeg(d.rotation_rad);
+  p.translation_error_mm = d.translation_mm;
+  if (estimate.eye(first).calibrated && estimate.eye(second).calibrated) {
+    DisparityErrors(first_rays, truth.eye(second), true_pose,
+                    estimate.unit.eye(second), *estimated, &p);
+  }
+  return p;
 }
 
 // Eyes whose eye_from_rig the calibration did not estimate: those listed in
@@ -130,6 +213,11 @@ double Squared(double x) { return x * x; }
 
 }  // namespace
 
+std::string DisparityDistanceName(int k) {
+  return std::to_string(static_cast<int>(kDisparityDistancesMm.at(k) / 1000)) +
+         "m";
+}
+
 SummaryStats Summarize(std::vector<double> values) {
   values.erase(std::remove_if(values.begin(), values.end(),
                               [](double v) { return !std::isfinite(v); }),
@@ -174,19 +262,14 @@ CalibrationErrors EvaluateCalibration(const CameraUnit& truth,
   }
 
   const ShellLayout& layout = truth.Layout();
+  std::optional<FirstEyeRays> first_rays;
   for (const auto& [first, second] : layout.AdjacentPairs()) {
-    PairError p;
-    p.first = first;
-    p.second = second;
-    const std::optional<Pose> estimated = estimate.PairPose(first, second);
-    p.calibrated = estimated.has_value();
-    if (p.calibrated) {
-      const PoseDifference d =
-          ComparePoses(truth.EyeBFromEyeA(first, second), *estimated);
-      p.rotation_error_deg = RadToDeg(d.rotation_rad);
-      p.translation_error_mm = d.translation_mm;
+    if (!first_rays || first_rays->id != first) {
+      first_rays = RaysOfFirstEye(truth.eye(first), estimate.unit.eye(first),
+                                  options.grid_step_px);
     }
-    errors.pairs.push_back(p);
+    errors.pairs.push_back(
+        EvaluatePair(truth, estimate, *first_rays, first, second));
   }
 
   errors.loops_total = static_cast<int>(layout.Triangles().size());
@@ -242,15 +325,22 @@ void SummarizeRows(CalibrationErrors* errors) {
   r.position_error_mm = Summarize(position);
 
   std::vector<double> rotation, translation;
+  std::array<std::vector<double>, kDisparityDistanceCount> disparity;
   r.pairs_calibrated = 0;
   for (const PairError& p : r.pairs) {
     if (!p.calibrated) continue;
     ++r.pairs_calibrated;
     rotation.push_back(p.rotation_error_deg);
     translation.push_back(p.translation_error_mm);
+    for (int k = 0; k < kDisparityDistanceCount; ++k) {
+      disparity[k].push_back(p.disparity_error_px[k]);
+    }
   }
   r.pair_rotation_error_deg = Summarize(rotation);
   r.pair_translation_error_mm = Summarize(translation);
+  r.pair_disparity_error_2m_px = Summarize(disparity[0]);
+  r.pair_disparity_error_5m_px = Summarize(disparity[1]);
+  r.pair_disparity_error_10m_px = Summarize(disparity[2]);
 
   rotation.clear();
   translation.clear();

@@ -60,6 +60,17 @@ struct EyeError {
   int corners_used = 0;
 };
 
+// The depths (mm) at which the pair disparity error is measured: 2, 5 and
+// 10 m (report keys disparity_error_2m_px, _5m_px, _10m_px).
+constexpr int kDisparityDistanceCount = 3;
+constexpr std::array<double, kDisparityDistanceCount> kDisparityDistancesMm = {
+    2000.0, 5000.0, 10000.0};
+// "2m", "5m", "10m": the distance's part of the report keys; the summaries
+// of CalibrationErrors are named for them.
+static_assert(kDisparityDistanceCount == 3,
+              "CalibrationErrors has one disparity summary per distance");
+std::string DisparityDistanceName(int k);
+
 // One adjacent pair of the layout (first < second): rotation angle and
 // translation norm of  true_second_from_first^-1 * estimated_second_from_first.
 struct PairError {
@@ -68,6 +79,20 @@ struct PairError {
   bool calibrated = false;
   double rotation_error_deg = 0.0;
   double translation_error_mm = 0.0;
+  // Disparity error at each depth d of kDisparityDistancesMm: over a grid
+  // of the true first eye's disc (the projection error's grid), pixel p is
+  // unprojected with the true first eye to the point at depth d along its
+  // z axis and projected into the true second eye (q), and likewise with
+  // the estimate: unprojected with the estimated first eye, at depth d
+  // along the estimated eye's z, through the estimated second_from_first
+  // (Calibration::PairPose) into the estimated second eye (q'). The value
+  // is sqrt(mean |q' - q|^2) over the points whose true q lies in the true
+  // second eye's disc; NaN when there is none (or the pair or an eye is
+  // not calibrated), and then left out of the statistics. It judges what
+  // stereo needs, the predicted correspondence, so a principal point error
+  // that a rotation of the eye compensates costs nothing at long range.
+  std::array<double, kDisparityDistanceCount> disparity_error_px{};
+  std::array<int, kDisparityDistanceCount> disparity_points{};  // counted
 };
 
 // A triangle of mutually adjacent eyes a < b < c whose three pairs are
@@ -116,6 +141,10 @@ struct CalibrationErrors {
   SummaryStats position_error_mm;  // over eyes with a pose (finite values)
   SummaryStats pair_rotation_error_deg;
   SummaryStats pair_translation_error_mm;
+  // Over the pairs with a finite disparity error at 2, 5 and 10 m.
+  SummaryStats pair_disparity_error_2m_px;
+  SummaryStats pair_disparity_error_5m_px;
+  SummaryStats pair_disparity_error_10m_px;
   SummaryStats loop_rotation_closure_deg;
   SummaryStats loop_translation_closure_mm;
   std::vector<RingRms> rings;  // ring 0 (centre eye) .. K
@@ -125,7 +154,8 @@ struct CalibrationErrors {
 
 struct EvaluationOptions {
   // Spacing of the square pixel grid, centred on the true sub-image disc
-  // centre, on which the intrinsic projection error is sampled.
+  // centre, on which the intrinsic projection error and the pair disparity
+  // error (over the pair's first eye) are sampled.
   double grid_step_px = 5.0;
   void Check() const;  // throws std::invalid_argument
 };

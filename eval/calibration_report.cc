@@ -101,6 +101,11 @@ EyeError EyeRowFromJson(const JsonNode& node) {
   return e;
 }
 
+// "disparity_error_5m_px" for k = 1.
+std::string DisparityKey(int k) {
+  return "disparity_error_" + DisparityDistanceName(k) + "_px";
+}
+
 nlohmann::json PairRowToJson(const PairError& p) {
   nlohmann::json row = {
       {"first", p.first}, {"second", p.second}, {"calibrated", p.calibrated}};
@@ -108,6 +113,11 @@ nlohmann::json PairRowToJson(const PairError& p) {
       p.calibrated ? NumberOrNull(p.rotation_error_deg) : nullptr;
   row["translation_error_mm"] =
       p.calibrated ? NumberOrNull(p.translation_error_mm) : nullptr;
+  for (int k = 0; k < kDisparityDistanceCount; ++k) {
+    row[DisparityKey(k)] =
+        p.calibrated ? NumberOrNull(p.disparity_error_px[k]) : nullptr;
+  }
+  row["disparity_points"] = p.disparity_points;
   return row;
 }
 
@@ -117,9 +127,30 @@ PairError PairRowFromJson(const JsonNode& node) {
   p.second = node.IntAtLeast("second", 1);
   if (p.first >= p.second) node["second"].Fail("expected first < second");
   p.calibrated = node["calibrated"].Bool();
+  p.disparity_error_px.fill(std::numeric_limits<double>::quiet_NaN());
+  // The disparity errors came after the first reports: absent reads as
+  // unknown (NaN), like null.
+  if (node.Has("disparity_points")) {
+    const JsonNode points = node["disparity_points"];
+    if (points.Size() != kDisparityDistanceCount) {
+      points.Fail("expected " + std::to_string(kDisparityDistanceCount) +
+                  " counts, one per distance");
+    }
+    for (int k = 0; k < kDisparityDistanceCount; ++k) {
+      p.disparity_points[k] = points[k].Int();
+      if (p.disparity_points[k] < 0) points[k].Fail("expected a count >= 0");
+    }
+  }
   if (!p.calibrated) return p;
   p.rotation_error_deg = NumberOrNaN(node, "rotation_error_deg");
   p.translation_error_mm = NumberOrNaN(node, "translation_error_mm");
+  for (int k = 0; k < kDisparityDistanceCount; ++k) {
+    if (!node.Has(DisparityKey(k))) continue;
+    p.disparity_error_px[k] = NumberOrNaN(node, DisparityKey(k));
+    if (p.disparity_error_px[k] < 0.0) {
+      node[DisparityKey(k)].Fail("expected a number >= 0 or null");
+    }
+  }
   return p;
 }
 
@@ -170,6 +201,12 @@ const Metric kMetrics[] = {
      Style::kFixed},
     {"pair translation error (mm)",
      &CalibrationErrors::pair_translation_error_mm, Style::kFixed},
+    {"pair disparity at 2 m (px) [2]",
+     &CalibrationErrors::pair_disparity_error_2m_px, Style::kFixed},
+    {"pair disparity at 5 m (px) [2]",
+     &CalibrationErrors::pair_disparity_error_5m_px, Style::kFixed},
+    {"pair disparity at 10 m (px) [2]",
+     &CalibrationErrors::pair_disparity_error_10m_px, Style::kFixed},
     {"loop rotation closure (deg)",
      &CalibrationErrors::loop_rotation_closure_deg, Style::kFixed},
     {"loop translation closure (mm)",
@@ -196,13 +233,17 @@ std::string FormatValue(double x, Style style) {
   return style == Style::kFixed ? Printf("%.4f", x) : Printf("%.2e", x);
 }
 
-// The footnote of the position error in every table.
-constexpr char kPositionNote[] =
+// The footnotes of every table: the position error, the disparity error.
+constexpr char kNotes[] =
     "  [1] |centre_est - centre_true| of eye_from_rig.InverseTranslation(), "
     "each in the\n"
     "      calibration's own rig frame, no alignment (global: the shell "
     "frame;\n"
-    "      zhang-pairs: chained from the centre eye's nominal pose).\n";
+    "      zhang-pairs: chained from the centre eye's nominal pose).\n"
+    "  [2] per pair, RMS over the first eye's disc of |q_est - q_true| in "
+    "the second eye,\n"
+    "      q the projection of the first eye's pixel at that depth along "
+    "its axis.\n";
 
 std::string Count(int part, int whole) {
   return std::to_string(part) + " of " + std::to_string(whole);
@@ -273,7 +314,10 @@ nlohmann::json ReportToJson(const CalibrationErrors& r) {
         {"position_error_mm", StatsToJson(r.position_error_mm)}}},
       {"pairs",
        {{"rotation_error_deg", StatsToJson(r.pair_rotation_error_deg)},
-        {"translation_error_mm", StatsToJson(r.pair_translation_error_mm)}}},
+        {"translation_error_mm", StatsToJson(r.pair_translation_error_mm)},
+        {DisparityKey(0), StatsToJson(r.pair_disparity_error_2m_px)},
+        {DisparityKey(1), StatsToJson(r.pair_disparity_error_5m_px)},
+        {DisparityKey(2), StatsToJson(r.pair_disparity_error_10m_px)}}},
       {"loops",
        {{"rotation_closure_deg", StatsToJson(r.loop_rotation_closure_deg)},
         {"translation_closure_mm",
@@ -363,7 +407,7 @@ std::string FormatReportTable(const CalibrationErrors& r) {
     out += Printf(" %9s", RingValue(r, static_cast<int>(k)).c_str());
   }
   out += "\n\n";
-  out += kPositionNote;
+  out += kNotes;
   return out;
 }
 
@@ -431,7 +475,7 @@ std::string FormatComparisonTable(const std::vector<CalibrationErrors>& reports,
     });
   }
   out += "\n";
-  out += kPositionNote;
+  out += kNotes;
   return out;
 }
 

@@ -89,6 +89,20 @@ TEST_F(EvaluateCalibrationTest, TruthAsCalibrationHasZeroErrors) {
     EXPECT_EQ(s->count, 24);
     EXPECT_LT(s->max, kExactTolerance);
   }
+  for (const SummaryStats* s :
+       {&r.pair_disparity_error_2m_px, &r.pair_disparity_error_5m_px,
+        &r.pair_disparity_error_10m_px}) {
+    EXPECT_EQ(s->count, 42);
+    EXPECT_LT(s->max, kExactTolerance);
+  }
+  for (const PairError& p : r.pairs) {
+    for (int k = 0; k < kDisparityDistanceCount; ++k) {
+      // Neighbours 7 deg apart with 7 deg half fields share a good part
+      // of their discs at these distances.
+      EXPECT_GT(p.disparity_points[k], 500)
+          << p.first << "-" << p.second << " at " << DisparityDistanceName(k);
+    }
+  }
   ASSERT_EQ(r.rings.size(), 3u);
   EXPECT_EQ(r.rings[0].eyes_calibrated, 1);
   EXPECT_EQ(r.rings[1].eyes_calibrated, 6);
@@ -172,6 +186,105 @@ TEST_F(EvaluateCalibrationTest, PerturbedPairGivesItsRotationAndTranslation) {
   EXPECT_NEAR(r.pair_translation_error_mm.max, 0.1, kExactTolerance);
   EXPECT_LT(r.pair_rotation_error_deg.max, kExactTolerance);
   EXPECT_NEAR(r.loop_translation_closure_mm.max, 0.1, kExactTolerance);
+}
+
+// The estimate with eye `id` turned by `rotation_vector` about its own
+// optical centre (eye_from_rig -> R * eye_from_rig) and every pair derived
+// from that rig, as the global method derives them.
+Calibration WithEyeRotated(const Calibration& calibration, int id,
+                           const Eigen::Vector3d& rotation_vector) {
+  CameraUnit unit = calibration.unit;
+  Pose& eye_from_rig = unit.mutable_eye(id).eye_from_rig;
+  eye_from_rig =
+      Pose::FromRotationVector(rotation_vector, Eigen::Vector3d::Zero()) *
+      eye_from_rig;
+  Calibration rotated = CalibrationFromUnit(unit, calibration.method);
+  rotated.eyes = calibration.eyes;
+  return rotated;
+}
+
+bool HasEye(const PairError& p, int id) {
+  return p.first == id || p.second == id;
+}
+
+TEST_F(EvaluateCalibrationTest, RotatedEyeGivesDisparityOfFocalTimesAngle) {
+  // A rotation theta of one eye about its y axis moves what it sees, or
+  // where its rays go, by fx theta (1 + x^2) px along u: fx theta to
+  // within the field's x^2 <= 0.016.
+  constexpr int kEye = 6;
+  constexpr double kAngleRad = 1e-3;
+  constexpr double kFieldCurvature = 0.02;
+  const Calibration rotated =
+      WithEyeRotated(estimate_, kEye, Eigen::Vector3d(0, kAngleRad, 0));
+  const CalibrationErrors r = EvaluateCalibration(truth_, rotated);
+  int pairs_of_the_eye = 0;
+  for (const PairError& p : r.pairs) {
+    const std::string pair =
+        std::to_string(p.first) + "-" + std::to_string(p.second);
+    if (!HasEye(p, kEye)) {
+      for (double e : p.disparity_error_px) EXPECT_LT(e, 1e-9) << pair;
+      continue;
+    }
+    ++pairs_of_the_eye;
+    const double expected = truth_.eye(kEye).intrinsics.fx() * kAngleRad;
+    for (int k = 0; k < kDisparityDistanceCount; ++k) {
+      EXPECT_NEAR(p.disparity_error_px[k], expected, kFieldCurvature * expected)
+          << pair << " at " << DisparityDistanceName(k);
+    }
+    EXPECT_NEAR(DegToRad(p.rotation_error_deg), kAngleRad, 1e-12) << pair;
+  }
+  EXPECT_EQ(pairs_of_the_eye, 6);  // eye 6 of ring 1 has six neighbours
+}
+
+TEST_F(EvaluateCalibrationTest, DisparityIsFreeOfThePrincipalPointTradeOff) {
+  // cx + delta with the eye turned by -atan(delta / fx) about its y axis
+  // keeps every pixel's ray to within fx phi x^2 (0.06 px at the rim for
+  // 4 px): what the narrow field cannot tell apart (docs/calibration.md).
+  // The pair rotation error calls it 0.15 deg; the disparity error, which
+  // judges the rays, sees next to nothing.
+  constexpr int kEye = 6;
+  constexpr double kShiftPx = 4.0;
+  constexpr double kCompensatedDisparityPx = 0.05;
+  const double fx = truth_.eye(kEye).intrinsics.fx();
+  const double phi = -std::atan(kShiftPx / fx);
+  Calibration traded =
+      WithEyeRotated(estimate_, kEye, Eigen::Vector3d(0, phi, 0));
+  traded.unit.mutable_eye(kEye).intrinsics.mutable_parameters()[kCx] +=
+      kShiftPx;
+  Calibration shifted = estimate_;
+  shifted.unit.mutable_eye(kEye).intrinsics.mutable_parameters()[kCx] +=
+      kShiftPx;
+  const CalibrationErrors r = EvaluateCalibration(truth_, traded);
+  const CalibrationErrors uncompensated = EvaluateCalibration(truth_, shifted);
+  for (size_t i = 0; i < r.pairs.size(); ++i) {
+    const PairError& p = r.pairs[i];
+    if (!HasEye(p, kEye)) continue;
+    const std::string pair =
+        std::to_string(p.first) + "-" + std::to_string(p.second);
+    EXPECT_NEAR(p.rotation_error_deg, RadToDeg(std::abs(phi)), 1e-9) << pair;
+    EXPECT_LT(p.disparity_error_px[2], kCompensatedDisparityPx) << pair;
+    EXPECT_NEAR(uncompensated.pairs[i].disparity_error_px[2], kShiftPx,
+                kCompensatedDisparityPx)
+        << pair;
+  }
+  EXPECT_NEAR(r.eyes[kEye - 1].principal_point_error_px, kShiftPx, 1e-12);
+  EXPECT_LT(r.pair_disparity_error_10m_px.max, kCompensatedDisparityPx);
+}
+
+TEST_F(EvaluateCalibrationTest, DisparityNeedsBothEyesCalibrated) {
+  constexpr int kFailedEye = 7;
+  estimate_.eyes[kFailedEye - 1].calibrated = false;
+  const CalibrationErrors r = EvaluateCalibration(truth_, estimate_);
+  int without = 0;
+  for (const PairError& p : r.pairs) {
+    EXPECT_TRUE(p.calibrated);
+    if (!HasEye(p, kFailedEye)) continue;
+    ++without;
+    for (double e : p.disparity_error_px) EXPECT_TRUE(std::isnan(e));
+  }
+  EXPECT_GE(without, 3);
+  EXPECT_EQ(r.pair_disparity_error_5m_px.count, 42 - without);
+  EXPECT_EQ(r.pair_rotation_error_deg.count, 42);
 }
 
 TEST_F(EvaluateCalibrationTest, UncalibratedEyesAndPairsAreSkippedButCounted) {

@@ -74,6 +74,14 @@ TEST(CalibrationReportTest, JsonHasTheRequiredKeys) {
            "/pairs/translation_error_mm/median",
            "/pairs/translation_error_mm/p95",
            "/pairs/translation_error_mm/max",
+           "/pairs/disparity_error_2m_px/count",
+           "/pairs/disparity_error_2m_px/median",
+           "/pairs/disparity_error_5m_px/p95",
+           "/pairs/disparity_error_10m_px/max",
+           "/pair_rows/0/disparity_error_2m_px",
+           "/pair_rows/0/disparity_error_5m_px",
+           "/pair_rows/0/disparity_error_10m_px",
+           "/pair_rows/0/disparity_points",
            "/loops/rotation_closure_deg/median",
            "/loops/rotation_closure_deg/max",
            "/loops/translation_closure_mm/median",
@@ -179,6 +187,48 @@ TEST(CalibrationReportTest, PositionErrorsRoundTripAndMayBeAbsent) {
   EXPECT_TRUE(std::isnan(legacy.eyes[1].position_error_mm));
 }
 
+TEST(CalibrationReportTest, DisparityErrorsRoundTripAndMayBeAbsent) {
+  const CalibrationErrors report = MixedReport();
+  const nlohmann::json json = ReportToJson(report);
+  // Eye 3's cx is off by 0.5 px: its pairs see it in the disparity.
+  EXPECT_GT(
+      json.at("pairs").at("disparity_error_5m_px").at("max").get<double>(),
+      0.4);
+  // Pairs of the uncalibrated eye 9 have no disparity error.
+  EXPECT_LT(json.at("pairs").at("disparity_error_5m_px").at("count").get<int>(),
+            41);
+  const CalibrationErrors back =
+      CalibrationErrorsFromJson(JsonNode::Root(json, "report.json"));
+  EXPECT_EQ(ReportToJson(back), json);
+  for (size_t i = 0; i < report.pairs.size(); ++i) {
+    EXPECT_EQ(back.pairs[i].disparity_points, report.pairs[i].disparity_points);
+  }
+
+  // Reports written before the disparity error read back without it.
+  nlohmann::json old = json;
+  for (nlohmann::json& row : old.at("pair_rows")) {
+    for (const char* key : {"disparity_error_2m_px", "disparity_error_5m_px",
+                            "disparity_error_10m_px", "disparity_points"}) {
+      row.erase(key);
+    }
+  }
+  const CalibrationErrors legacy =
+      CalibrationErrorsFromJson(JsonNode::Root(old, "old.json"));
+  EXPECT_EQ(legacy.pair_disparity_error_2m_px.count, 0);
+  EXPECT_EQ(legacy.pair_rotation_error_deg.count,
+            report.pair_rotation_error_deg.count);
+
+  nlohmann::json negative = json;
+  negative.at("pair_rows").at(0).at("disparity_error_5m_px") = -1.0;
+  try {
+    CalibrationErrorsFromJson(JsonNode::Root(negative, "bad.json"));
+    ADD_FAILURE() << "expected a FormatError";
+  } catch (const FormatError& e) {
+    EXPECT_TRUE(Contains(e.what(), "pair_rows[0].disparity_error_5m_px"))
+        << e.what();
+  }
+}
+
 TEST(CalibrationReportTest, TableShowsCountsStatisticsAndRings) {
   const std::string table = FormatReportTable(MixedReport());
   EXPECT_TRUE(Contains(table, "eyes calibrated    18 of 19")) << table;
@@ -189,6 +239,8 @@ TEST(CalibrationReportTest, TableShowsCountsStatisticsAndRings) {
   EXPECT_TRUE(Contains(table, "truth        truth.json")) << table;
   EXPECT_TRUE(Contains(table, "eye position error (mm)")) << table;
   EXPECT_TRUE(Contains(table, "no alignment")) << table;
+  EXPECT_TRUE(Contains(table, "pair disparity at 2 m (px)")) << table;
+  EXPECT_TRUE(Contains(table, "pair disparity at 10 m (px)")) << table;
 }
 
 TEST(CalibrationReportTest, ComparisonTableHasOneColumnPerReport) {
