@@ -83,10 +83,10 @@ ExportPlan PlanExport(const Calibration& calibration) {
 std::string RigFrameDescription(const Calibration& calibration) {
   const std::string& method = calibration.method;
   const std::string shell =
-      "the shell frame: origin at the sphere centre, z along the centre "
-      "eye's nominal axis (towards the scene), x towards the ring start";
+      "the shell frame: origin at the sphere centre, z along the nominal "
+      "axis of the centre eye (towards the scene), x towards the ring start";
   if (method == "zhang-pairs") {
-    return "the centre eye's nominal pose in " + shell +
+    return "the nominal pose of the centre eye in " + shell +
            "; the other eyes chained from it through the pair extrinsics";
   }
   if (method == "global/no-shell-prior") {

@@ -36,7 +36,7 @@ void WriteHeader(cv::FileStorage& fs, const Calibration& calibration,
      << "eye nodes: R, T of eye_from_rig, x_eye = R x_rig + T; pair nodes: "
         "R, T of second_from_first, x_second = R x_first + T; T in mm";
   fs << "pixel_frame"
-     << "each eye's upright sub-image: upright pixel (x, y) is raw sensor "
+     << "the upright sub-image of each eye: upright pixel (x, y) is raw sensor "
         "pixel (window_x + S - 1 - x, window_y + S - 1 - y), pixel centres "
         "at integers";
   fs << "eye_ids"

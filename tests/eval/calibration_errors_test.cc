@@ -245,6 +245,7 @@ TEST_F(EvaluateCalibrationTest, DisparityIsFreeOfThePrincipalPointTradeOff) {
   constexpr int kEye = 6;
   constexpr double kShiftPx = 4.0;
   constexpr double kCompensatedDisparityPx = 0.05;
+  constexpr double kDistortionSlope = 0.01;
   const double fx = truth_.eye(kEye).intrinsics.fx();
   const double phi = -std::atan(kShiftPx / fx);
   Calibration traded =
@@ -263,8 +264,14 @@ TEST_F(EvaluateCalibrationTest, DisparityIsFreeOfThePrincipalPointTradeOff) {
         std::to_string(p.first) + "-" + std::to_string(p.second);
     EXPECT_NEAR(p.rotation_error_deg, RadToDeg(std::abs(phi)), 1e-9) << pair;
     EXPECT_LT(p.disparity_error_px[2], kCompensatedDisparityPx) << pair;
-    EXPECT_NEAR(uncompensated.pairs[i].disparity_error_px[2], kShiftPx,
-                kCompensatedDisparityPx)
+    // Uncompensated, the shift reaches the second eye scaled by its focal
+    // length over the first's (small.json: 1 % spread), to within the
+    // distortion's slope over the field.
+    const double scale = truth_.eye(p.second).intrinsics.fx() /
+                         truth_.eye(p.first).intrinsics.fx();
+    EXPECT_NEAR(uncompensated.pairs[i].disparity_error_px[2],
+                kShiftPx * (p.first == kEye ? scale : 1.0),
+                kDistortionSlope * kShiftPx)
         << pair;
   }
   EXPECT_NEAR(r.eyes[kEye - 1].principal_point_error_px, kShiftPx, 1e-12);

@@ -38,8 +38,12 @@ constexpr double kPoseTolerance = 1e-13;
 // from x1's epipolar line, round-off only.
 constexpr double kEpipolarTolerancePx = 1e-7;
 // A refit without k3 may cost this much (px) for the test unit's
-// |k3| <= 115: the refit leaves r^6's remainder after r^2 and r^4.
-constexpr double kRefitErrorPx = 2e-3;
+// |k3| <= 115: what r^2 and r^4 leave of r^6 over the disc, measured at
+// 0.0021-0.0040 px for |k3| 65-115 (dropping k3 alone: ~20 times more).
+constexpr double kRefitErrorPx = 5e-3;
+// The fit's maximum is over 360 rim points 1 deg apart; between them the
+// error differs by far less than this fraction.
+constexpr double kRimSampleRelativeTolerance = 1e-3;
 
 bool Contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
@@ -248,7 +252,9 @@ TEST(RadtanFitTest, RefittingK1K2CostsFarLessThanDroppingK3) {
       refit_error = std::max(
           refit_error, (*EyeIntrinsics(refitted).Project(ray) - rim).norm());
     }
-    EXPECT_LE(refit_error, fit.max_error_px + 1e-9) << "eye " << eye.id;
+    EXPECT_LE(refit_error,
+              fit.max_error_px * (1.0 + kRimSampleRelativeTolerance))
+        << "eye " << eye.id;
     EXPECT_GT(drop_error, 10 * fit.max_error_px) << "eye " << eye.id;
   }
 }
@@ -345,7 +351,7 @@ TEST_F(ExportTest, PlanSkipsEyesWithoutIntrinsicsOrPoseAndSaysWhy) {
   result.plan = plan;
   result.out = "x.yaml";
   const std::string text = FormatExportResult(result);
-  EXPECT_TRUE(Contains(text, "skipped 2 eyes: 7 9")) << text;
+  EXPECT_TRUE(Contains(text, "eyes skipped (2): 7 9")) << text;
 
   for (EyeCalibration& e : calibration_.eyes) e.calibrated = false;
   EXPECT_THROW(PlanExport(calibration_), std::invalid_argument);
