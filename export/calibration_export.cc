@@ -131,15 +131,15 @@ std::string FormatExportResult(const ExportResult& r) {
   if (!plan.skipped_eyes.empty()) {
     std::vector<int> ids;
     for (const SkippedEye& e : plan.skipped_eyes) ids.push_back(e.id);
-    out += "  skipped " + std::to_string(ids.size()) + " eyes: " + IdList(ids) +
-           "\n";
+    out += "  eyes skipped (" + std::to_string(ids.size()) +
+           "): " + IdList(ids) + "\n";
     for (const SkippedEye& e : plan.skipped_eyes) {
       out += "    eye " + std::to_string(e.id) + ": " + e.reason + "\n";
     }
   }
   if (!plan.skipped_pairs.empty()) {
-    out +=
-        "  skipped " + std::to_string(plan.skipped_pairs.size()) + " pairs:\n";
+    out += "  pairs skipped (" + std::to_string(plan.skipped_pairs.size()) +
+           "):\n";
     for (const SkippedPair& p : plan.skipped_pairs) {
       out += "    pair " + std::to_string(p.first) + "-" +
              std::to_string(p.second) + ": " + p.reason + "\n";

@@ -4,12 +4,14 @@
 //
 // Kalibr's radtan has four coefficients [k1, k2, r1, r2] = OpenCV's k1 k2
 // p1 p2; it has no k3. Dropping k3 alone would move the image by up to
-// f |k3| r^7 at the rim (r the normalised radius, about 0.12 for a 7 deg
-// half field: 0.07 px for k3 = 100). Over so narrow a field r^6 is nearly a
-// combination of r^2 and r^4, so the export refits k1 and k2 with k3 = 0
-// (the other parameters kept) to the eye's own projection over its disc,
-// and refuses the export when the refit still moves some disc point by
-// more than a bound (ExportOptions in calibration_export.h).
+// about f |k3| r^7 at the rim (r the normalised radius, about 0.12 for a
+// 7 deg half field), and estimates' k3 wander to thousands along the
+// narrow field's flat valley (docs/calibration.md): 0.7-2 px. Over so
+// narrow a field r^6 is nearly a combination of r^2 and r^4, so the export
+// refits k1 and k2 with k3 = 0 (the other parameters kept) to the eye's
+// own projection over its disc, and refuses the export when the refit
+// still moves some disc point by more than a bound (ExportOptions in
+// calibration_export.h).
 #ifndef OMMA_EXPORT_KALIBR_EXPORT_H_
 #define OMMA_EXPORT_KALIBR_EXPORT_H_
 
