@@ -59,7 +59,7 @@ Command ExportCommand() {
   command.summary = "write a calibration for OpenCV, Kalibr or mrcal";
   command.usage =
       "omma export --calib C.json --format opencv|kalibr|mrcal --out PATH\n"
-      "            [--kalibr_max_refit_px 0.2]\n\n"
+      "            [--kalibr_max_refit_px 0.25]\n\n"
       "Writes the calibration C.json (omma calibrate) for other tools; the\n"
       "files are documented key by key in docs/formats.md (\"Exports\").\n"
       "Intrinsics are in each eye's upright sub-image pixels: upright\n"

@@ -90,7 +90,7 @@ struct PairError {
   // second eye's disc; NaN when there is none (or the pair or an eye is
   // not calibrated), and then left out of the statistics. It judges what
   // stereo needs, the predicted correspondence, so a principal point error
-  // that a rotation of the eye compensates costs nothing at long range.
+  // that a rotation of the eye compensates costs next to nothing.
   std::array<double, kDisparityDistanceCount> disparity_error_px{};
   std::array<int, kDisparityDistanceCount> disparity_points{};  // counted
 };

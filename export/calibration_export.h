@@ -28,9 +28,10 @@ std::string ExportFormatName(ExportFormat format);
 struct ExportOptions {
   // kalibr: the largest projection change (px) over an eye's disc that the
   // radtan refit (kalibr_export.h) may cost; beyond it the export fails
-  // naming the eye. Below the paper's 0.25 px corner noise; paper-default's
-  // estimates (|k3| up to about 3000) need at most 0.12 px.
-  double kalibr_max_refit_px = 0.2;
+  // naming the eye. The paper's 0.25 px corner noise at the worst rim
+  // point; paper-default's estimates (|k3| up to about 3000) need at most
+  // 0.12 px.
+  double kalibr_max_refit_px = 0.25;
   void Check() const;  // throws std::invalid_argument
 };
 

@@ -226,7 +226,8 @@ TEST_F(EvaluateCalibrationTest, RotatedEyeGivesDisparityOfFocalTimesAngle) {
       continue;
     }
     ++pairs_of_the_eye;
-    const double expected = truth_.eye(kEye).intrinsics.fx() * kAngleRad;
+    // The shift shows in the second eye, whichever of the two turned.
+    const double expected = truth_.eye(p.second).intrinsics.fx() * kAngleRad;
     for (int k = 0; k < kDisparityDistanceCount; ++k) {
       EXPECT_NEAR(p.disparity_error_px[k], expected, kFieldCurvature * expected)
           << pair << " at " << DisparityDistanceName(k);
