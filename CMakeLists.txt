@@ -40,6 +40,7 @@ add_custom_target(omma_check_layers ALL
 
 add_subdirectory(model)
 add_subdirectory(image)
+add_subdirectory(export)
 add_subdirectory(datasets-synthetic)
 add_subdirectory(detect)
 add_subdirectory(calib)

@@ -7,6 +7,7 @@ add_executable(omma
   detect.cc
   eval.cc
   eval_distance.cc
+  export.cc
   flags.cc
   info.cc
   measure.cc
@@ -18,5 +19,5 @@ omma_expose_folder(omma cli PRIVATE)
 target_compile_definitions(omma PRIVATE OMMA_VERSION="${PROJECT_VERSION}")
 target_link_libraries(omma PRIVATE
   omma_model omma_image omma_datasets_synthetic omma_detect omma_calib
-  omma_measure omma_eval gflags
+  omma_measure omma_eval omma_export gflags
   omma_warnings)

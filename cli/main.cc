@@ -129,7 +129,8 @@ const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       SimulateCommand(), DesignCommand(),    BoardCommand(),
       DetectCommand(),   CalibrateCommand(), EvalCommand(),
-      InfoCommand(),     MeasureCommand(),   RenderSpotCommand()};
+      ExportCommand(),   InfoCommand(),      MeasureCommand(),
+      RenderSpotCommand()};
   return commands;
 }
 

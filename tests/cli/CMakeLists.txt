@@ -15,3 +15,10 @@ add_test(NAME cli.raw_pipeline
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/raw_pipeline_test.sh $<TARGET_FILE:omma>
           ${PROJECT_SOURCE_DIR}/datasets-synthetic/configs)
 set_tests_properties(cli.raw_pipeline PROPERTIES TIMEOUT 300)
+
+# A lab's folder of photographs (no manifest, no truth) -> design, detect,
+# calibrate, export; as accurate as the simulator route on the same images.
+add_test(NAME cli.photographs
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/photographs_test.sh $<TARGET_FILE:omma>
+          ${PROJECT_SOURCE_DIR}/datasets-synthetic/configs)
+set_tests_properties(cli.photographs PROPERTIES TIMEOUT 300)
