@@ -22,3 +22,9 @@ add_test(NAME cli.photographs
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/photographs_test.sh $<TARGET_FILE:omma>
           ${PROJECT_SOURCE_DIR}/datasets-synthetic/configs)
 set_tests_properties(cli.photographs PROPERTIES TIMEOUT 300)
+
+# Every README command block runs as written, in order.
+add_test(NAME cli.readme
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_test.sh ${PROJECT_SOURCE_DIR}
+          $<TARGET_FILE:omma>)
+set_tests_properties(cli.readme PROPERTIES TIMEOUT 400)
