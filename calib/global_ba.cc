@@ -629,6 +629,14 @@ Calibration GlobalProblem::Run() {
   calibration.method = config_.MethodName();
   calibration.dataset = dataset_.folder;
   calibration.unit = dataset_.NominalUnit();
+  calibration.extrinsics = ExtrinsicsKind::kRig;
+  calibration.rig_frame.description =
+      config_.shell_prior
+          ? "the shell frame: origin at the sphere centre, z along the "
+            "centre eye's nominal axis, x towards the ring start; the eyes "
+            "fit their nominal places on the shell (the shell prior)"
+          : "the centre eye " + std::to_string(layout_.CentreEyeId()) +
+                " held at its nominal pose in the shell frame";
   rejected_per_eye_.assign(layout_.EyeCount(), 0);
   Initialise(calibration);
   BuildProblem();

@@ -270,6 +270,12 @@ Calibration CalibrateZhangPairs(const Dataset& dataset,
   });
 
   const std::vector<int> unreached = ChainRig(calibration);
+  calibration.extrinsics = ExtrinsicsKind::kPairs;
+  calibration.rig_frame.description =
+      "the nominal pose of eye " + std::to_string(m.eyes) +
+      " in the shell frame; the other eyes chained from it through the pair "
+      "extrinsics along a maximum spanning tree (for reference only)";
+  calibration.rig_frame.eyes_without_pose = unreached;
   calibration.solver = {
       {"library", "OpenCV " CV_VERSION},
       {"per_eye", "cv::calibrateCamera, k1 k2 p1 p2 k3, nominal start"},

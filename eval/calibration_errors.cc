@@ -165,24 +165,6 @@ PairError EvaluatePair(const CameraUnit& truth, const Calibration& estimate,
   return p;
 }
 
-// Eyes whose eye_from_rig the calibration did not estimate: those listed in
-// solver.rig_unreached_eyes (zhang-pairs), when present.
-std::vector<char> EyesWithoutPose(const Calibration& estimate) {
-  std::vector<char> without(estimate.eyes.size(), 0);
-  const nlohmann::json& solver = estimate.solver;
-  if (!solver.is_object() || !solver.contains("rig_unreached_eyes")) {
-    return without;
-  }
-  const nlohmann::json& unreached = solver["rig_unreached_eyes"];
-  if (!unreached.is_array()) return without;
-  for (const nlohmann::json& id : unreached) {
-    if (!id.is_number_integer()) continue;
-    const int i = id.get<int>();
-    if (1 <= i && i <= static_cast<int>(without.size())) without[i - 1] = 1;
-  }
-  return without;
-}
-
 void CheckSameLayout(const CameraUnit& truth, const Calibration& estimate) {
   const auto fail = [](const std::string& what) {
     throw std::invalid_argument("calibration does not match the truth: " +
@@ -254,11 +236,10 @@ CalibrationErrors EvaluateCalibration(const CameraUnit& truth,
   errors.dataset = estimate.dataset;
   errors.grid_step_px = options.grid_step_px;
 
-  const std::vector<char> without_pose = EyesWithoutPose(estimate);
   for (const Eye& eye : truth.eyes()) {
     errors.eyes.push_back(
         EvaluateEye(eye, estimate.unit.eye(eye.id), estimate.eye(eye.id),
-                    !without_pose[eye.id - 1], options.grid_step_px));
+                    estimate.HasRigPose(eye.id), options.grid_step_px));
   }
 
   const ShellLayout& layout = truth.Layout();

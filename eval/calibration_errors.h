@@ -52,7 +52,7 @@ struct EyeError {
   // both are the shell frame; for zhang-pairs the rig is chained from the
   // centre eye's nominal pose, so the error includes that choice of frame.
   // NaN when the calibration has no pose for the eye (an eye the
-  // zhang-pairs spanning tree did not reach, solver.rig_unreached_eyes).
+  // zhang-pairs spanning tree did not reach, rig_frame.eyes_without_pose).
   std::array<double, 3> position_delta_mm{};
   double position_error_mm = 0.0;  // |position_delta_mm|
   // From the calibration itself (EyeCalibration).

@@ -9,19 +9,6 @@
 namespace omma {
 namespace {
 
-// solver.rig_unreached_eyes of a zhang-pairs calibration, when present.
-std::set<int> EyesWithoutPose(const Calibration& calibration) {
-  std::set<int> ids;
-  const nlohmann::json& solver = calibration.solver;
-  if (!solver.is_object() || !solver.contains("rig_unreached_eyes")) return ids;
-  const nlohmann::json& unreached = solver["rig_unreached_eyes"];
-  if (!unreached.is_array()) return ids;
-  for (const nlohmann::json& id : unreached) {
-    if (id.is_number_integer()) ids.insert(id.get<int>());
-  }
-  return ids;
-}
-
 std::string PairSkipReason(const Calibration& calibration,
                            const std::set<int>& exported, int first,
                            int second) {
@@ -43,18 +30,16 @@ std::string PairSkipReason(const Calibration& calibration,
 
 ExportPlan PlanExport(const Calibration& calibration) {
   ExportPlan plan;
-  const std::set<int> without_pose = EyesWithoutPose(calibration);
   for (const EyeCalibration& eye : calibration.eyes) {
     if (!eye.calibrated) {
       plan.skipped_eyes.push_back(
           {eye.id,
            "not calibrated" +
                (eye.failure.empty() ? std::string() : ": " + eye.failure)});
-    } else if (without_pose.count(eye.id)) {
+    } else if (!calibration.HasRigPose(eye.id)) {
       plan.skipped_eyes.push_back(
           {eye.id,
-           "no pose: the zhang-pairs rig did not reach it "
-           "(solver.rig_unreached_eyes)"});
+           "no pose: the rig did not reach it (rig_frame.eyes_without_pose)"});
     } else {
       plan.eyes.push_back(eye.id);
     }
@@ -81,18 +66,9 @@ ExportPlan PlanExport(const Calibration& calibration) {
 }
 
 std::string RigFrameDescription(const Calibration& calibration) {
-  const std::string& method = calibration.method;
-  const std::string shell =
-      "the shell frame: origin at the sphere centre, z along the nominal "
-      "axis of the centre eye (towards the scene), x towards the ring start";
-  if (method == "zhang-pairs") {
-    return "the nominal pose of the centre eye in " + shell +
-           "; the other eyes chained from it through the pair extrinsics";
-  }
-  if (method == "global/no-shell-prior") {
-    return "the centre eye held at its nominal pose in " + shell;
-  }
-  return shell;
+  return calibration.rig_frame.description.empty()
+             ? std::string("not stated by the calibration")
+             : calibration.rig_frame.description;
 }
 
 }  // namespace omma

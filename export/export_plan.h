@@ -41,16 +41,15 @@ struct ExportPlan {
   std::vector<SkippedPair> skipped_pairs;
 };
 
-// An eye is exported when it is calibrated and has a pose (zhang-pairs
-// lists in solver.rig_unreached_eyes the eyes its spanning tree did not
-// reach: their eye_from_rig is a nominal placeholder). A pair is exported
+// An eye is exported when it is calibrated and has a pose
+// (Calibration::HasRigPose: a rig chained from pairs may not reach every
+// eye, whose eye_from_rig is then a nominal placeholder). A pair is exported
 // when both eyes are and its pair pose is calibrated. Throws
 // std::invalid_argument when no eye can be exported.
 ExportPlan PlanExport(const Calibration& calibration);
 
-// A description of the calibration's rig frame for the files' headers,
-// from its method (global: the shell frame; zhang-pairs and
-// global/no-shell-prior: the centre eye held at its nominal pose).
+// The calibration's rig frame in words, for the files' headers
+// (Calibration::rig_frame).
 std::string RigFrameDescription(const Calibration& calibration);
 
 }  // namespace omma

@@ -100,7 +100,7 @@ Eigen::Vector3d RayMidpoint(const Eigen::Vector3d& origin_a,
 
 Triangulator::Triangulator(const Calibration& calibration)
     : calibration_(calibration),
-      poses_from_rig_(calibration.method.rfind("global", 0) == 0) {}
+      poses_from_rig_(calibration.extrinsics == ExtrinsicsKind::kRig) {}
 
 Pose Triangulator::EyeFromReference(int eye, int reference) const {
   for (int id : {eye, reference}) {

@@ -152,6 +152,14 @@ int Calibration::CalibratedEyeCount() const {
   return n;
 }
 
+bool Calibration::HasRigPose(int id) const {
+  if (id < 1 || id > static_cast<int>(eyes.size()) || !eye(id).calibrated) {
+    return false;
+  }
+  const std::vector<int>& without = rig_frame.eyes_without_pose;
+  return !std::binary_search(without.begin(), without.end(), id);
+}
+
 int Calibration::CalibratedPairCount() const {
   int n = 0;
   for (const PairCalibration& p : pairs) n += p.calibrated;
@@ -173,6 +181,8 @@ Calibration CalibrationFromUnit(const CameraUnit& unit,
                                 const std::string& method) {
   Calibration c;
   c.method = method;
+  c.extrinsics = ExtrinsicsKind::kRig;
+  c.rig_frame.description = "the shell frame of the unit itself";
   c.unit = unit;
   for (const Eye& eye : unit.eyes()) {
     EyeCalibration e;
@@ -209,17 +219,22 @@ nlohmann::json CalibrationToJson(const Calibration& c) {
   for (const EyeCalibration& e : c.eyes) eyes.push_back(EyeToJson(e));
   nlohmann::json pairs = nlohmann::json::array();
   for (const PairCalibration& p : c.pairs) pairs.push_back(PairToJson(p));
-  nlohmann::json json = {{"format", "omma.calibration"},
-                         {"version", 1},
-                         {"method", c.method},
-                         {"dataset", c.dataset},
-                         {"eyes_calibrated", c.CalibratedEyeCount()},
-                         {"pairs_calibrated", c.CalibratedPairCount()},
-                         {"reprojection_rms_px", c.ReprojectionRms()},
-                         {"unit", CameraUnitToJson(c.unit)},
-                         {"eyes", eyes},
-                         {"pairs", pairs},
-                         {"solver", c.solver}};
+  nlohmann::json json = {
+      {"format", "omma.calibration"},
+      {"version", 1},
+      {"method", c.method},
+      {"extrinsics", ExtrinsicsKindName(c.extrinsics)},
+      {"rig_frame",
+       {{"description", c.rig_frame.description},
+        {"eyes_without_pose", c.rig_frame.eyes_without_pose}}},
+      {"dataset", c.dataset},
+      {"eyes_calibrated", c.CalibratedEyeCount()},
+      {"pairs_calibrated", c.CalibratedPairCount()},
+      {"reprojection_rms_px", c.ReprojectionRms()},
+      {"unit", CameraUnitToJson(c.unit)},
+      {"eyes", eyes},
+      {"pairs", pairs},
+      {"solver", c.solver}};
   if (!c.cross_covariances.empty()) {
     nlohmann::json cross = nlohmann::json::array();
     for (const EyeCrossCovariance& x : c.cross_covariances) {
@@ -231,12 +246,56 @@ nlohmann::json CalibrationToJson(const Calibration& c) {
   return json;
 }
 
+const char* ExtrinsicsKindName(ExtrinsicsKind kind) {
+  return kind == ExtrinsicsKind::kRig ? "rig" : "pairs";
+}
+
+namespace {
+
+// "extrinsics" and "rig_frame"; a file written before they existed reads
+// as pair extrinsics (valid for every method: a rig's pairs are its own),
+// with the eyes without pose from solver.rig_unreached_eyes.
+void ReadExtrinsicsKind(const JsonNode& node, Calibration* c) {
+  c->extrinsics = ExtrinsicsKind::kPairs;
+  if (node.Has("extrinsics")) {
+    const std::string kind = node.String("extrinsics");
+    if (kind == "rig") {
+      c->extrinsics = ExtrinsicsKind::kRig;
+    } else if (kind != "pairs") {
+      node["extrinsics"].Fail("expected \"rig\" or \"pairs\", got \"" + kind +
+                              "\"");
+    }
+  }
+  const int eyes = c->unit.EyeCount();
+  const auto read_eyes = [&](const JsonNode& list) {
+    for (size_t i = 0; i < list.Size(); ++i) {
+      const int id = list[i].Int();
+      if (id < 1 || id > eyes) {
+        list[i].Fail("expected an eye id in 1.." + std::to_string(eyes));
+      }
+      c->rig_frame.eyes_without_pose.push_back(id);
+    }
+  };
+  if (node.Has("rig_frame")) {
+    const JsonNode frame = node["rig_frame"];
+    c->rig_frame.description = frame.String("description");
+    read_eyes(frame["eyes_without_pose"]);
+  } else if (node.Has("solver") && node["solver"].Has("rig_unreached_eyes")) {
+    read_eyes(node["solver"]["rig_unreached_eyes"]);
+  }
+  std::sort(c->rig_frame.eyes_without_pose.begin(),
+            c->rig_frame.eyes_without_pose.end());
+}
+
+}  // namespace
+
 Calibration CalibrationFromJson(const JsonNode& node) {
   node.CheckFormat("omma.calibration", 1);
   Calibration c;
   c.method = node.String("method");
   c.dataset = node.String("dataset");
   c.unit = CameraUnitFromJson(node["unit"]);
+  ReadExtrinsicsKind(node, &c);
   const JsonNode eyes = node["eyes"];
   if (static_cast<int>(eyes.Size()) != c.unit.EyeCount()) {
     eyes.Fail("expected one entry per eye of the unit (" +

@@ -84,10 +84,31 @@ struct PairCalibration {
   double rms_px = 0.0;
 };
 
+// What a calibration holds, whatever method made it; measurement and
+// evaluation read this, never the method's name.
+//   kRig:   every calibrated eye's eye_from_rig in one rig frame; the pair
+//           extrinsics are derived from it (loops close exactly), and any
+//           two eyes are related through the rig.
+//   kPairs: per-pair stereo extrinsics, each its own estimate; the rig in
+//           `unit` is chained from them for reference only, so adjacent
+//           eyes are related through their pair and others through the
+//           chained rig.
+enum class ExtrinsicsKind { kRig, kPairs };
+const char* ExtrinsicsKindName(ExtrinsicsKind kind);  // "rig", "pairs"
+
+// The rig frame of a calibration's eye_from_rig poses, in words, and the
+// eyes that have no estimated pose (kept at nominal).
+struct RigFrame {
+  std::string description;
+  std::vector<int> eyes_without_pose;  // ascending
+};
+
 struct Calibration {
-  std::string method;   // "zhang-pairs", "global", ...
+  std::string method;   // "zhang-pairs", "global", ... (reports only)
   std::string dataset;  // the dataset folder it came from
-  CameraUnit unit;      // estimates; uncalibrated eyes keep nominal
+  ExtrinsicsKind extrinsics = ExtrinsicsKind::kRig;
+  RigFrame rig_frame;
+  CameraUnit unit;  // estimates; uncalibrated eyes keep nominal
   std::vector<EyeCalibration> eyes;    // index id - 1
   std::vector<PairCalibration> pairs;  // sorted by (first, second)
   // Where the method gives them: for every pair of eyes that can share a
@@ -105,6 +126,8 @@ struct Calibration {
   // covariance when a == b, the stored cross-covariance otherwise; nullopt
   // when the calibration does not give it.
   std::optional<double> ParameterCovariance(int a, int i, int b, int j) const;
+  // The eye is calibrated and its eye_from_rig was estimated.
+  bool HasRigPose(int id) const;
   int CalibratedEyeCount() const;
   int CalibratedPairCount() const;
   // Overall reprojection RMS over every calibrated eye's corners.
@@ -112,7 +135,8 @@ struct Calibration {
 };
 
 // The calibration that is exactly `unit`: every eye calibrated to its
-// values, every adjacent pair from its rig; the floor of every study.
+// values, a rig (kRig) and every adjacent pair from it; the floor of every
+// study.
 Calibration CalibrationFromUnit(const CameraUnit& unit,
                                 const std::string& method = "truth");
 

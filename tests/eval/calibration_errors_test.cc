@@ -390,7 +390,7 @@ TEST_F(EvaluateCalibrationTest, PositionErrorIsTheMoveOfTheEyeCentre) {
 
 TEST_F(EvaluateCalibrationTest, EyesTheRigDidNotReachHaveNoPositionError) {
   constexpr int kUnreached = 9;
-  estimate_.solver = {{"rig_unreached_eyes", {kUnreached}}};
+  estimate_.rig_frame.eyes_without_pose = {kUnreached};
   estimate_.unit.mutable_eye(kUnreached).eye_from_rig = Pose::Identity();
   const CalibrationErrors r = EvaluateCalibration(truth_, estimate_);
   EXPECT_TRUE(r.eyes[kUnreached - 1].calibrated);

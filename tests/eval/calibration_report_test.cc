@@ -158,7 +158,7 @@ TEST(CalibrationReportTest, PositionErrorsRoundTripAndMayBeAbsent) {
   Calibration c = testing::PerfectCalibration(truth);
   Pose& moved = c.unit.mutable_eye(2).eye_from_rig;
   moved = moved * Pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, -1));
-  c.solver = {{"rig_unreached_eyes", {3}}};
+  c.rig_frame.eyes_without_pose = {3};
   const nlohmann::json json = ReportToJson(EvaluateCalibration(truth, c));
   const nlohmann::json& rows = json.at("eye_rows");
   EXPECT_NEAR(rows.at(1).at("position_error_mm").get<double>(), 1.0, 1e-9);

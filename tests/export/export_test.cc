@@ -322,8 +322,9 @@ TEST_F(ExportTest, MrcalFolderHasOneModelPerEye) {
 
 TEST_F(ExportTest, PlanSkipsEyesWithoutIntrinsicsOrPoseAndSaysWhy) {
   constexpr int kUnreached = 9;
-  calibration_.method = "zhang-pairs";
-  calibration_.solver = {{"rig_unreached_eyes", {kUnreached}}};
+  calibration_.extrinsics = ExtrinsicsKind::kPairs;
+  calibration_.rig_frame.eyes_without_pose = {kUnreached};
+  calibration_.rig_frame.description = "chained from eye 19";
   calibration_.pairs[0].calibrated = false;
   calibration_.pairs[0].failure = "no common view";
   const ExportPlan plan = PlanExport(calibration_);
@@ -331,7 +332,7 @@ TEST_F(ExportTest, PlanSkipsEyesWithoutIntrinsicsOrPoseAndSaysWhy) {
   EXPECT_EQ(plan.skipped_eyes[0].id, testing::kUncalibratedEye);
   EXPECT_TRUE(Contains(plan.skipped_eyes[0].reason, "too few views"));
   EXPECT_EQ(plan.skipped_eyes[1].id, kUnreached);
-  EXPECT_TRUE(Contains(plan.skipped_eyes[1].reason, "rig_unreached_eyes"));
+  EXPECT_TRUE(Contains(plan.skipped_eyes[1].reason, "eyes_without_pose"));
   for (const ExportedPair& p : plan.pairs) {
     EXPECT_NE(p.first, kUnreached);
     EXPECT_NE(p.second, kUnreached);

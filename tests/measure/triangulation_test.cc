@@ -68,8 +68,11 @@ constexpr double kExactRelativeError = 1e-6;
 
 TEST(TriangulationTest, ExactCentroidsGiveTheTruePointFrom0p1To10m) {
   const CameraUnit truth = PaperDefaultTrueUnit();
-  for (const std::string method_name : {"global", "zhang-pairs"}) {
-    const Triangulator triangulator(CalibrationFromUnit(truth, method_name));
+  for (const ExtrinsicsKind kind :
+       {ExtrinsicsKind::kRig, ExtrinsicsKind::kPairs}) {
+    Calibration calibration = CalibrationFromUnit(truth);
+    calibration.extrinsics = kind;
+    const Triangulator triangulator(calibration);
     for (int n2 : {127, 25, 71}) {
       const int n3 = truth.Layout().Eye(n2).neighbours[0];
       for (double d = 100.0; d <= 10000.0; d *= 1.6) {
@@ -179,9 +182,11 @@ TEST(TriangulationTest, MoreEyesGiveSmallerErrorsAt3p2m) {
   }
 }
 
-TEST(TriangulationTest, ZhangPairsUsesThePairExtrinsics) {
+// What the calibration holds decides, never its method's name.
+TEST(TriangulationTest, PairExtrinsicsAreUsedWhenTheCalibrationHoldsPairs) {
   const CameraUnit truth = PaperDefaultTrueUnit();
-  Calibration calibration = CalibrationFromUnit(truth, "zhang-pairs");
+  Calibration calibration = CalibrationFromUnit(truth, "any-method");
+  calibration.extrinsics = ExtrinsicsKind::kPairs;
   // Move the pair 24-25 away from the rig: the pair, not the rig, counts.
   PairCalibration* pair = nullptr;
   for (PairCalibration& p : calibration.pairs) {
@@ -196,7 +201,7 @@ TEST(TriangulationTest, ZhangPairsUsesThePairExtrinsics) {
                pair->second_from_first.translation())
                   .norm(),
               0.0, 1e-12);
-  calibration.method = "global";
+  calibration.extrinsics = ExtrinsicsKind::kRig;
   const Triangulator global(calibration);
   EXPECT_NEAR((global.EyeFromReference(25, 24).translation() -
                truth.EyeBFromEyeA(24, 25).translation())
