@@ -32,7 +32,7 @@ struct GlobalConfig {
   // the solve converges from it to the same optimum, 37 s sooner on
   // paper-default). fix_intrinsics needs Zhang's.
   bool init_intrinsics_from_zhang = false;
-  // Manufacturing spread that weighs the shell prior (brief section 2).
+  // Manufacturing spread that weighs the shell prior (docs/simulator.md).
   double position_sigma_mm = 0.2;
   double axis_sigma_deg = 0.3;
   int min_markers_per_view = 50;      // for the Zhang initialisation

@@ -1,5 +1,5 @@
 // A true camera unit: the nominal shell plus the manufacturing and
-// intrinsic spread of a config (brief section 2), seeded.
+// intrinsic spread of a config (docs/simulator.md), seeded.
 #ifndef OMMA_DATASETS_SYNTHETIC_UNIT_GENERATOR_H_
 #define OMMA_DATASETS_SYNTHETIC_UNIT_GENERATOR_H_
 

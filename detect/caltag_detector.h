@@ -1,4 +1,4 @@
-// The CALTag corner detector (layout 1, brief section 5) for one image.
+// The CALTag corner detector (layout 1, docs/caltag.md) for one image.
 //
 // Steps (after the original authors' outline; docs/detection.md has the
 // details and the measured accuracy and speed):

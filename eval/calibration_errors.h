@@ -1,4 +1,4 @@
-// A calibration judged against the true unit it came from (brief section 7):
+// A calibration judged against the true unit it came from (docs/validation.md):
 // per-eye intrinsic errors, per-pair extrinsic errors, triangle loop closure
 // and reprojection RMS per ring, with their summary statistics. Reports
 // (JSON and text tables) are in eval/calibration_report.h.

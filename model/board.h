@@ -1,4 +1,4 @@
-// A CALTag calibration board (layout 1, brief section 5) and the smooth
+// A CALTag calibration board (layout 1, docs/caltag.md) and the smooth
 // non-flatness of a printed board.
 //
 // Board frame: origin at the bottom-left outer grid corner, x along the
@@ -76,7 +76,7 @@ class Board {
   // top-left.
   std::array<int, 4> MarkerCorners(int row, int col) const;
 
-  // The printed pattern (brief section 5): true where the flat board point
+  // The printed pattern (docs/caltag.md): true where the flat board point
   // (x, y) mm is white. Inside the grid, marker (row, col) is 8 x 8 cells of
   // pitch / 8: a two-cell plain border in the square's colour around the
   // 4 x 4 code cells (cells 2..5), a cell white when its bit is 1; reading

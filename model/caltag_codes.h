@@ -1,4 +1,4 @@
-// The CALTag marker code (brief section 5, after the original authors'
+// The CALTag marker code (docs/caltag.md, after the original authors'
 // generator): a 16-bit codeword = (ID << 6) | CRC6(ID) laid out as the 4 x 4
 // central cells of a marker, bit 15 at the top-left cell of the upright
 // marker, row by row, down to bit 0 at the bottom-right; bit 1 = white.

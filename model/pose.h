@@ -80,7 +80,7 @@ class Pose {
 double RotationAngle(const Eigen::Quaterniond& q);
 
 // Rotation angle (radians) and translation norm (mm) of
-// expected^-1 * actual: the error measure of brief section 7.
+// expected^-1 * actual: the error measure of docs/validation.md.
 struct PoseDifference {
   double rotation_rad;
   double translation_mm;

@@ -2,7 +2,7 @@
 // numbering, directions and positions on the spherical shell, neighbours,
 // adjacent pairs, measurement units and the sub-image layout on the sensor.
 //
-// Layout (brief sections 1, 2, 4): a plane hexagonal lattice with unit pitch
+// Layout (docs/formats.md, Conventions; docs/simulator.md): a plane hexagonal lattice with unit pitch
 // is mapped to the sphere by azimuthal equidistant projection, polar angle =
 // lattice radius * pitch angle, azimuth = lattice azimuth. Rig frame = shell
 // frame: origin at the sphere centre, z along the centre eye's axis, x

@@ -11,7 +11,7 @@ namespace omma {
 namespace {
 
 // Minimum Hamming distance the table guarantees between any code and any
-// other code or any rotation of any code (brief section 5).
+// other code or any rotation of any code (docs/caltag.md).
 constexpr int kMinimumDistance = 2;
 
 // Remainder of a 16-bit polynomial divided by x^6 + x + 1, written from the

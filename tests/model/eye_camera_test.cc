@@ -30,7 +30,7 @@ constexpr double kUnmodelledEffectPx = 0.5;
 constexpr double kSubImageRadiusPx = 190.0;
 constexpr double kGridStepPx = 4.0;
 
-// The brief's paper-default eye: f ~ 1550 px, principal point near the
+// The paper-default eye (docs/simulator.md): f ~ 1550 px, principal point near the
 // sub-image centre, small radial and non-negligible tangential distortion.
 EyeIntrinsics RealisticEye() {
   return EyeIntrinsics(EyeIntrinsics::Parameters{1552.0, 1547.5, 193.2, 189.4,
