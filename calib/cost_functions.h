@@ -1,5 +1,5 @@
 // Ceres cost functors of the global bundle adjustment. Each is a thin
-// wrapper around the model's templated maths (eye_camera.h, pose.h,
+// wrapper around the model's templated maths (model/lens/, pose.h,
 // board.h); none copies it.
 #ifndef OMMA_CALIB_COST_FUNCTIONS_H_
 #define OMMA_CALIB_COST_FUNCTIONS_H_
@@ -10,14 +10,15 @@
 #include <Eigen/Core>
 
 #include "model/board.h"
-#include "model/eye_camera.h"
+#include "model/lens_models.h"
 #include "model/pose.h"
 
 namespace omma {
 
-// Reprojection of one board corner seen by one eye in one exposure.
+// Reprojection of one board corner seen by one eye in one exposure, for
+// the eye's lens model `Model` (model/lens/).
 // Parameter blocks:
-//   intrinsics[9]        fx fy cx cy k1 k2 p1 p2 k3 of the eye
+//   intrinsics[Model::kParameterCount]   the model's parameters
 //   eye_q[4], eye_t[3]   eye_from_rig, quaternion (w, x, y, z), mm
 //   board[7]             rig_from_board of the exposure: quaternion
 //                        (w, x, y, z) then translation (mm), one block so
@@ -25,6 +26,7 @@ namespace omma {
 //   warp[2]              board sag along x and y (mm), BoardWarpHeight
 // Residual[2]: (projected - observed pixel) / sigma, whitened by the a
 // priori corner noise so that it weighs against the priors correctly.
+template <typename Model>
 struct CornerReprojectionError {
   CornerReprojectionError(const Eigen::Vector2d& observed,
                           const Eigen::Vector3d& board_point,
@@ -45,22 +47,10 @@ struct CornerReprojectionError {
     T in_rig[3], in_eye[3], pixel[2];
     TransformPoint(board, board + 4, in_board, in_rig);
     TransformPoint(eye_q, eye_t, in_rig, in_eye);
-    if (!ProjectToPixel(intrinsics, static_cast<const T*>(nullptr), in_eye,
-                        pixel)) {
-      return false;
-    }
+    if (!Model::Project(intrinsics, in_eye, pixel)) return false;
     residual[0] = (pixel[0] - T(observed.x())) * inverse_sigma;
     residual[1] = (pixel[1] - T(observed.y())) * inverse_sigma;
     return true;
-  }
-
-  static ceres::CostFunction* Create(const Eigen::Vector2d& observed,
-                                     const Eigen::Vector3d& board_point,
-                                     double width_mm, double height_mm,
-                                     double sigma_px) {
-    return new ceres::AutoDiffCostFunction<CornerReprojectionError, 2, 9, 4, 3,
-                                           7, 2>(new CornerReprojectionError(
-        observed, board_point, width_mm, height_mm, sigma_px));
   }
 
   Eigen::Vector2d observed;
@@ -69,6 +59,21 @@ struct CornerReprojectionError {
   double height_mm;
   double inverse_sigma;
 };
+
+// The cost function of CornerReprojectionError for the model `lens`: the
+// one run-time dispatch to the compile-time block sizes autodiff needs.
+inline ceres::CostFunction* CreateCornerReprojectionError(
+    LensModelId lens, const Eigen::Vector2d& observed,
+    const Eigen::Vector3d& board_point, double width_mm, double height_mm,
+    double sigma_px) {
+  return VisitLensModel(lens, [&](auto model) -> ceres::CostFunction* {
+    using Model = decltype(model);
+    using Functor = CornerReprojectionError<Model>;
+    return new ceres::AutoDiffCostFunction<Functor, 2, Model::kParameterCount,
+                                           4, 3, 7, 2>(
+        new Functor(observed, board_point, width_mm, height_mm, sigma_px));
+  });
+}
 
 // The spherical-shell prior of one eye: its optical centre and optical
 // axis against its nominal place, in units of the manufacturing spread.

@@ -14,6 +14,7 @@
 #include "calib/cost_functions.h"
 #include "calib/opencv_conversions.h"
 #include "calib/views.h"
+#include "model/eye_parameters.h"
 #include "model/parallel.h"
 
 namespace omma {
@@ -21,8 +22,8 @@ namespace {
 
 // Parameter blocks of one eye.
 struct EyeParameters {
-  EyeIntrinsics::Parameters intrinsics{};
-  double q[4];  // eye_from_rig
+  EyeIntrinsics::Parameters intrinsics;  // the lens model's parameters
+  double q[4];                           // eye_from_rig
   double t[3];
   Pose EyeFromRig() const { return Pose::FromArrays(q, t); }
 };
@@ -40,10 +41,13 @@ struct CornerResidual {
 };
 
 // rig_from_board by PnP in the eye that sees the most corners, composed
-// with that eye's initial pose; empty when no eye sees enough corners.
+// with that eye's initial pose; empty when no eye sees enough corners. The
+// corners are undistorted through the eye's lens model (its Unproject) to
+// the pixels of the pinhole with the same fx fy cx cy, so that PnP needs
+// no distortion model of its own.
 std::optional<Pose> InitialBoardPose(const ViewIndex& index, int exposure,
                                      const std::vector<EyeParameters>& eyes,
-                                     int min_corners) {
+                                     LensModelId lens, int min_corners) {
   const View* best = nullptr;
   for (int eye = 1; eye <= static_cast<int>(eyes.size()); ++eye) {
     const View* view = index.Find(eye, exposure);
@@ -56,18 +60,23 @@ std::optional<Pose> InitialBoardPose(const ViewIndex& index, int exposure,
       static_cast<int>(best->corner_ids.size()) < min_corners) {
     return std::nullopt;
   }
+  const EyeParameters& eye = eyes[best->eye - 1];
+  const EyeIntrinsics intrinsics(lens, eye.intrinsics);
   std::vector<cv::Point3d> object;
   std::vector<cv::Point2d> image;
   for (size_t i = 0; i < best->corner_ids.size(); ++i) {
+    const std::optional<Eigen::Vector3d> ray =
+        intrinsics.Unproject(best->pixels[i]);
+    if (!ray || !(ray->z() > 0)) continue;
     const Eigen::Vector3d p = index.board().CornerPoint(best->corner_ids[i]);
     object.emplace_back(p.x(), p.y(), p.z());
-    image.emplace_back(best->pixels[i].x(), best->pixels[i].y());
+    image.emplace_back(intrinsics.fx() * ray->x() / ray->z() + intrinsics.cx(),
+                       intrinsics.fy() * ray->y() / ray->z() + intrinsics.cy());
   }
-  const EyeParameters& eye = eyes[best->eye - 1];
-  const EyeIntrinsics intrinsics(eye.intrinsics);
+  if (static_cast<int>(object.size()) < min_corners) return std::nullopt;
   cv::Mat rvec, tvec;
   if (!cv::solvePnP(object, image, CameraMatrix(intrinsics),
-                    DistortionVector(intrinsics), rvec, tvec, false,
+                    cv::Mat::zeros(1, 5, CV_64F), rvec, tvec, false,
                     cv::SOLVEPNP_ITERATIVE)) {
     return std::nullopt;
   }
@@ -131,6 +140,7 @@ void GlobalProblem::Initialise(Calibration& calibration) {
   const int eye_count = layout_.EyeCount();
   eyes_.resize(eye_count);
   ZhangPairsOptions zhang;
+  zhang.lens_model = config_.lens_model;
   zhang.min_markers_per_view = config_.min_markers_per_view;
   zhang.threads = options_.threads;
   std::vector<EyeZhangResult> initial(eye_count);
@@ -145,9 +155,12 @@ void GlobalProblem::Initialise(Calibration& calibration) {
     EyeParameters& eye = eyes_[id - 1];
     const bool from_zhang =
         config_.init_intrinsics_from_zhang && initial[id - 1].stats.calibrated;
-    eye.intrinsics = from_zhang
-                         ? initial[id - 1].intrinsics.parameters()
-                         : calibration.unit.eye(id).intrinsics.parameters();
+    // Eyes left out of the problem keep this start, so that every eye of
+    // the result has the lens model.
+    EyeIntrinsics& start = calibration.unit.mutable_eye(id).intrinsics;
+    start = from_zhang ? initial[id - 1].intrinsics
+                       : start.WithoutDistortion(config_.lens_model);
+    eye.intrinsics = start.parameters();
     layout_.Eye(id).eye_from_rig.ToArrays(eye.q, eye.t);
   }
   radius_ = dataset_.manifest.shell.radius_mm;
@@ -155,8 +168,8 @@ void GlobalProblem::Initialise(Calibration& calibration) {
   Report("global: initial board poses by PnP");
   boards_.resize(dataset_.manifest.exposures);
   for (int e = 0; e < dataset_.manifest.exposures; ++e) {
-    const std::optional<Pose> pose =
-        InitialBoardPose(index_, e, eyes_, config_.min_corners_per_exposure);
+    const std::optional<Pose> pose = InitialBoardPose(
+        index_, e, eyes_, config_.lens_model, config_.min_corners_per_exposure);
     if (!pose) {
       ++skipped_exposures_;
       continue;
@@ -189,8 +202,9 @@ void GlobalProblem::BuildProblem() {
     if (!boards_[o.exposure].used || !eye_observed_[o.eye - 1]) continue;
     EyeParameters& eye = eyes_[o.eye - 1];
     BoardParameters& b = boards_[o.exposure];
-    ceres::CostFunction* cost = CornerReprojectionError::Create(
-        o.pixel, board.CornerPoint(board.CornerId(o.grid_row, o.grid_col)),
+    ceres::CostFunction* cost = CreateCornerReprojectionError(
+        config_.lens_model, o.pixel,
+        board.CornerPoint(board.CornerId(o.grid_row, o.grid_col)),
         board.width_mm(), board.height_mm(), options_.noise_sigma_px);
     const ceres::ResidualBlockId id = problem_->AddResidualBlock(
         cost, loss_.get(), eye.intrinsics.data(), eye.q, eye.t, b.pose, warp_);
@@ -359,7 +373,7 @@ void GlobalProblem::CollectResults(Calibration& calibration) {
     }
     const EyeParameters& eye = eyes_[id - 1];
     Eye& out = calibration.unit.mutable_eye(id);
-    out.intrinsics = EyeIntrinsics(eye.intrinsics);
+    out.intrinsics = EyeIntrinsics(config_.lens_model, eye.intrinsics);
     out.eye_from_rig = eye.EyeFromRig();
     ReprojectionSum total;
     for (const auto& [exposure, sum] : per_view[id - 1]) {
@@ -510,58 +524,53 @@ std::string GlobalProblem::ComputeUncertainties(Calibration& calibration) {
   // square estimates (sigma_true / sigma_a_priori)^2.
   const double variance_factor =
       std::pow(calibration.ReprojectionRms() / options_.noise_sigma_px, 2);
-  // Per eye: the tangent columns of its 15 parameters (-1: held constant)
-  // and the Jacobian of [intrinsics, rig-frame rotation, centre] with
-  // respect to its tangent coordinates [intrinsics (9), delta (3), t (3)].
+  // Per eye: the tangent columns of its parameters (model/eye_parameters.h;
+  // -1: held constant) and the Jacobian of those parameters with respect
+  // to its tangent coordinates [intrinsics, delta (3), t (3)].
   // ceres::QuaternionManifold's delta turns eye_from_rig into
-  // exp(2 delta) * R (rotation vector 2 delta in the eye frame), so
-  // rig_from_eye becomes exp(w) * R^T with w = -R^T (2 delta), the
-  // rig-frame rotation of EyeUncertainty; with t fixed the centre
-  // c = -R^T t moves by -R^T [t]x (2 delta), and by -R^T dt for dt.
-  using Matrix15 =
-      Eigen::Matrix<double, kEyeParameterCount, kEyeParameterCount>;
-  std::vector<std::array<int, kEyeParameterCount>> index(layout_.EyeCount());
-  std::vector<Matrix15> to_eye_parameters(layout_.EyeCount());
+  // exp(2 delta) * R, a rotation vector phi = 2 delta in the eye frame, the
+  // perturbation of EyePoseJacobian.
+  const EyeParameterLayout layout(config_.lens_model);
+  const int dimension = layout.dimension();
+  std::vector<std::vector<int>> index(layout_.EyeCount());
+  std::vector<Eigen::MatrixXd> to_eye_parameters(layout_.EyeCount());
   for (int id = 1; id <= layout_.EyeCount(); ++id) {
     if (!eye_observed_[id - 1]) continue;
     const EyeParameters& eye = eyes_[id - 1];
-    index[id - 1].fill(-1);
+    index[id - 1].assign(dimension, -1);
     if (eye_column[id - 1] >= 0) {
-      for (int k = 0; k < 9; ++k)
+      for (int k = 0; k < layout.intrinsic_count(); ++k)
         index[id - 1][k] = eye_column[id - 1] - board_columns + k;
     }
     if (eye_pose_column[id - 1] >= 0) {
       for (int k = 0; k < 6; ++k) {
-        index[id - 1][9 + k] = eye_pose_column[id - 1] - board_columns + k;
+        index[id - 1][layout.rotation() + k] =
+            eye_pose_column[id - 1] - board_columns + k;
       }
     }
-    const Eigen::Matrix3d r = eye.EyeFromRig().RotationMatrix();
-    const Eigen::Vector3d t(eye.t[0], eye.t[1], eye.t[2]);
-    Eigen::Matrix3d cross_t;
-    cross_t << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
-    Matrix15& j = to_eye_parameters[id - 1];
-    j.setZero();
-    j.block<9, 9>(0, 0).setIdentity();
-    j.block<3, 3>(9, 9) = -2.0 * r.transpose();
-    j.block<3, 3>(12, 9) = -2.0 * r.transpose() * cross_t;
-    j.block<3, 3>(12, 12) = -r.transpose();
+    Eigen::MatrixXd& j = to_eye_parameters[id - 1];
+    j = Eigen::MatrixXd::Identity(dimension, dimension);
+    Eigen::Matrix<double, 6, 6> pose = EyePoseJacobian(eye.EyeFromRig());
+    pose.leftCols<3>() *= 2.0;
+    j.block<6, 6>(layout.rotation(), layout.rotation()) = pose;
   }
   // Cov(eye a, eye b) in EyeUncertainty's parameters, row-major.
   const auto joint_covariance = [&](int a, int b) {
-    Matrix15 tangent = Matrix15::Zero();
-    for (int i = 0; i < kEyeParameterCount; ++i) {
-      for (int j = 0; j < kEyeParameterCount; ++j) {
+    Eigen::MatrixXd tangent = Eigen::MatrixXd::Zero(dimension, dimension);
+    for (int i = 0; i < dimension; ++i) {
+      for (int j = 0; j < dimension; ++j) {
         const int row = index[a - 1][i];
         const int col = index[b - 1][j];
         if (row >= 0 && col >= 0) tangent(i, j) = covariance(row, col);
       }
     }
-    const Matrix15 joint = variance_factor * to_eye_parameters[a - 1] *
-                           tangent * to_eye_parameters[b - 1].transpose();
-    std::vector<double> row_major(kEyeParameterCount * kEyeParameterCount);
-    for (int i = 0; i < kEyeParameterCount; ++i) {
-      for (int k = 0; k < kEyeParameterCount; ++k) {
-        row_major[i * kEyeParameterCount + k] = joint(i, k);
+    const Eigen::MatrixXd joint = variance_factor * to_eye_parameters[a - 1] *
+                                  tangent *
+                                  to_eye_parameters[b - 1].transpose();
+    std::vector<double> row_major(static_cast<size_t>(dimension) * dimension);
+    for (int i = 0; i < dimension; ++i) {
+      for (int k = 0; k < dimension; ++k) {
+        row_major[static_cast<size_t>(i) * dimension + k] = joint(i, k);
       }
     }
     return row_major;
@@ -569,11 +578,16 @@ std::string GlobalProblem::ComputeUncertainties(Calibration& calibration) {
   for (int id = 1; id <= layout_.EyeCount(); ++id) {
     if (!eye_observed_[id - 1]) continue;
     EyeUncertainty u;
+    u.intrinsics.resize(layout.intrinsic_count());
     u.covariance = joint_covariance(id, id);
-    for (int i = 0; i < 9; ++i) u.intrinsics[i] = std::sqrt(u.Covariance(i, i));
+    for (int i = 0; i < layout.intrinsic_count(); ++i) {
+      u.intrinsics[i] = std::sqrt(u.Covariance(i, i));
+    }
     for (int i = 0; i < 3; ++i) {
-      u.rotation_rad[i] = std::sqrt(u.Covariance(9 + i, 9 + i));
-      u.position_mm[i] = std::sqrt(u.Covariance(12 + i, 12 + i));
+      u.rotation_rad[i] =
+          std::sqrt(u.Covariance(layout.rotation() + i, layout.rotation() + i));
+      u.position_mm[i] =
+          std::sqrt(u.Covariance(layout.position() + i, layout.position() + i));
     }
     calibration.eyes[id - 1].uncertainty = u;
   }
@@ -662,6 +676,7 @@ Calibration GlobalProblem::Run() {
   calibration.solver = {
       {"library", "Ceres " CERES_VERSION_STRING},
       {"linear_solver", "SPARSE_SCHUR, SuiteSparse, board poses eliminated"},
+      {"lens_model", config_.lens_model.name()},
       {"shell_prior", config_.shell_prior},
       {"fix_intrinsics", config_.fix_intrinsics},
       {"board_warp_estimated", config_.estimate_board_warp},

@@ -2,11 +2,11 @@
 // intrinsics, every eye's eye_from_rig and every exposure's rig_from_board,
 // over all corners, anchored on the spherical shell.
 //
-// Gauge (docs/global-ba.md): with the shell prior, the rig frame is the
-// frame in which the eyes' optical centres and axes best fit their nominal
-// places on the shell (weighted by the manufacturing spread); the priors on
-// centres fix the translation and those on axes at different azimuths fix
-// the rotation, so the normal equations have full rank. Without the prior
+// Gauge (docs/calibration.md, "The gauge"): with the shell prior, the rig frame
+// is the frame in which the eyes' optical centres and axes best fit their
+// nominal places on the shell (weighted by the manufacturing spread); the
+// priors on centres fix the translation and those on axes at different azimuths
+// fix the rotation, so the normal equations have full rank. Without the prior
 // (variant no-shell-prior) the centre eye's eye_from_rig is held at its
 // nominal value instead, and the rig frame is the centre eye's.
 #ifndef OMMA_CALIB_GLOBAL_BA_H_
@@ -24,6 +24,8 @@ namespace omma {
 // What is estimated and how the problem is posed (what varies between
 // strategies).
 struct GlobalConfig {
+  // The lens model of every eye (model/lens_models.h).
+  LensModelId lens_model;
   bool shell_prior = true;          // variant "no-shell-prior" turns it off
   bool fix_intrinsics = false;      // variant "fixed-intrinsics": Zhang's
   bool estimate_board_warp = true;  // two sags, as the simulator's model

@@ -14,17 +14,6 @@
 namespace omma {
 namespace {
 
-EyeIntrinsics IntrinsicsFromCv(const cv::Matx33d& k, const cv::Mat& dist) {
-  EyeIntrinsics::Parameters p{};
-  p[kFx] = k(0, 0);
-  p[kFy] = k(1, 1);
-  p[kCx] = k(0, 2);
-  p[kCy] = k(1, 2);
-  const cv::Mat d = dist.reshape(1, 1);
-  for (int i = 0; i < 5; ++i) p[kK1 + i] = d.at<double>(0, i);
-  return EyeIntrinsics(p);
-}
-
 cv::Point3f BoardPoint(const Board& board, int corner_id) {
   const Eigen::Vector3d p = board.CornerPoint(corner_id);
   return {static_cast<float>(p.x()), static_cast<float>(p.y()),
@@ -46,7 +35,8 @@ EyeZhangResult CalibrateEyeZhang(const ViewIndex& index, const Eye& nominal,
                                  const ZhangPairsOptions& options) {
   EyeZhangResult result;
   result.stats.id = nominal.id;
-  result.intrinsics = nominal.intrinsics;
+  const LensModelId model = options.lens_model;
+  result.intrinsics = nominal.intrinsics.WithoutDistortion(model);
   std::vector<const View*> views;
   for (const View& view : index.ViewsOfEye(nominal.id)) {
     if (view.whole_markers >= options.min_markers_per_view) {
@@ -72,20 +62,23 @@ EyeZhangResult CalibrateEyeZhang(const ViewIndex& index, const Eye& nominal,
       image_points.back().push_back(ImagePoint(view->pixels[i]));
     }
   }
-  cv::Matx33d k = CameraMatrix(nominal.intrinsics);
-  cv::Mat dist = cv::Mat::zeros(1, 5, CV_64F);
+  cv::Matx33d k = CameraMatrix(result.intrinsics);
+  const int coefficients = model.opencv().coefficients;
+  cv::Mat dist = cv::Mat::zeros(1, coefficients, CV_64F);
   std::vector<cv::Mat> rvecs, tvecs;
   const int size = nominal.sub_image.window_size;
   try {
-    cv::calibrateCamera(object_points, image_points, cv::Size(size, size), k,
-                        dist, rvecs, tvecs, cv::CALIB_USE_INTRINSIC_GUESS,
-                        Criteria(options));
+    cv::calibrateCamera(
+        object_points, image_points, cv::Size(size, size), k, dist, rvecs,
+        tvecs,
+        cv::CALIB_USE_INTRINSIC_GUESS | PinholeDistortionFlags(coefficients),
+        Criteria(options));
   } catch (const cv::Exception& e) {
     result.stats.failure =
         std::string("cv::calibrateCamera failed: ") + e.what();
     return result;
   }
-  result.intrinsics = IntrinsicsFromCv(k, dist);
+  result.intrinsics = IntrinsicsFromCv(model, k, dist);
   ReprojectionSum total;
   for (size_t v = 0; v < views.size(); ++v) {
     const ReprojectionSum sum = ReprojectView(
@@ -146,9 +139,11 @@ PairCalibration CalibratePair(const ViewIndex& index, int first, int second,
   cv::Mat d1 = DistortionVector(first_intrinsics);
   cv::Mat d2 = DistortionVector(second_intrinsics);
   cv::Mat r, t, e, f, per_view;
-  const int flags = options.refine_pair_intrinsics
-                        ? cv::CALIB_USE_INTRINSIC_GUESS
-                        : cv::CALIB_FIX_INTRINSIC;
+  const int flags =
+      options.refine_pair_intrinsics
+          ? cv::CALIB_USE_INTRINSIC_GUESS |
+                PinholeDistortionFlags(options.lens_model.opencv().coefficients)
+          : cv::CALIB_FIX_INTRINSIC;
   double rms = 0.0;
   try {
     rms = cv::stereoCalibrate(object_points, first_points, second_points, k1,
@@ -220,6 +215,12 @@ void ZhangPairsOptions::Check() const {
   require(min_views_per_pair >= 1, "min_views_per_pair must be >= 1");
   require(max_iterations >= 1, "max_iterations must be >= 1");
   require(threads >= 1, "threads must be >= 1");
+  if (lens_model.opencv().family != OpenCvCounterpart::kPinhole) {
+    throw std::invalid_argument(
+        std::string("lens_model: zhang-pairs calibrates with OpenCV, which "
+                    "has no counterpart of ") +
+        lens_model.name());
+  }
 }
 
 Calibration CalibrateZhangPairs(const Dataset& dataset,
@@ -278,7 +279,9 @@ Calibration CalibrateZhangPairs(const Dataset& dataset,
   calibration.rig_frame.eyes_without_pose = unreached;
   calibration.solver = {
       {"library", "OpenCV " CV_VERSION},
-      {"per_eye", "cv::calibrateCamera, k1 k2 p1 p2 k3, nominal start"},
+      {"lens_model", options.lens_model.name()},
+      {"per_eye", "cv::calibrateCamera, " +
+                      options.lens_model.DistortionNames() + ", nominal start"},
       {"per_pair", options.refine_pair_intrinsics
                        ? "cv::stereoCalibrate, intrinsics refined"
                        : "cv::stereoCalibrate, CALIB_FIX_INTRINSIC"},

@@ -1,11 +1,11 @@
-// The paper's baseline: Zhang's method per eye (cv::calibrateCamera with
-// k1 k2 p1 p2 k3) on the exposures in which the eye sees enough whole
-// markers, then a stereo calibration (cv::stereoCalibrate) of every
-// adjacent pair on the exposures in which both eyes see enough common
-// corners. A rig, where one is needed, chains pair extrinsics outward from
-// the centre eye along a maximum spanning tree of the neighbour graph,
-// weighted by common corners (as the group did); independent pairs do not
-// close loops, and the loop closures say by how much.
+// The paper's baseline: Zhang's method per eye (cv::calibrateCamera, with
+// k1 k2 p1 p2 k3 as the paper, or the distortion of another lens model) on the
+// exposures in which the eye sees enough whole markers, then a stereo
+// calibration (cv::stereoCalibrate) of every adjacent pair on the exposures in
+// which both eyes see enough common corners. A rig, where one is needed, chains
+// pair extrinsics outward from the centre eye along a maximum spanning tree of
+// the neighbour graph, weighted by common corners (as the group did);
+// independent pairs do not close loops, and the loop closures say by how much.
 #ifndef OMMA_CALIB_ZHANG_PAIRS_H_
 #define OMMA_CALIB_ZHANG_PAIRS_H_
 
@@ -18,6 +18,10 @@
 namespace omma {
 
 struct ZhangPairsOptions {
+  // Any model with an OpenCV counterpart (model/lens/lens_model.h): the
+  // pinhole models through cv::calibrateCamera with the flags of their
+  // terms.
+  LensModelId lens_model;
   int min_markers_per_view = 50;  // the paper's rule for an eye's views
   int min_views_per_eye = 3;      // Zhang needs three planes at least
   int min_common_corners = 20;    // per view of a pair
@@ -43,8 +47,8 @@ class ViewIndex;
 // Zhang's method for one eye (the per-eye half of zhang-pairs; also the
 // global bundle adjustment's initialisation): cv::calibrateCamera on the
 // eye's views with >= min_markers_per_view whole markers, started from
-// `nominal`'s intrinsics. On failure the stats say why and the intrinsics
-// are nominal's.
+// `nominal`'s focal lengths and principal point, in options.lens_model. On
+// failure the stats say why and the intrinsics are that start.
 struct EyeZhangResult {
   EyeCalibration stats;
   EyeIntrinsics intrinsics;

@@ -83,9 +83,11 @@ RawRenderer::EyeRays RawRenderer::BuildEyeRays(const Eye& eye,
     for (int k = 0; k < corners; ++k) {
       const std::optional<Eigen::Vector3d> ray =
           eye.intrinsics.Unproject(Eigen::Vector2d(k - 0.5, j - 0.5));
+      // The table holds the ray's point on the plane z = 1.
       rays.corner_rays[static_cast<size_t>(j) * corners + k] =
-          ray ? Eigen::Vector2f(static_cast<float>(ray->x()),
-                                static_cast<float>(ray->y()))
+          ray && ray->z() > 0
+              ? Eigen::Vector2f(static_cast<float>(ray->x() / ray->z()),
+                                static_cast<float>(ray->y() / ray->z()))
               : Eigen::Vector2f(kNaN, kNaN);
     }
   }

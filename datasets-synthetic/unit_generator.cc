@@ -35,19 +35,27 @@ GeneratedUnit GenerateTrueUnit(const SyntheticConfig& config) {
     eye.eye_from_rig =
         Pose(rig_from_nominal.rotation() * perturbation, position).Inverse();
 
-    EyeIntrinsics::Parameters& p = eye.intrinsics.mutable_parameters();
+    EyeIntrinsics::Parameters p(OpenCv12Lens::kParameterCount, 0.0);
     p[kFx] = is.focal_px * (1.0 + is.focal_sigma_rel * normal(rng));
     p[kFy] = p[kFx] * (1.0 + is.aspect_sigma_rel * normal(rng));
-    p[kCx] += is.principal_point_sigma_px * normal(rng);
-    p[kCy] += is.principal_point_sigma_px * normal(rng);
+    p[kCx] = eye.intrinsics.cx() + is.principal_point_sigma_px * normal(rng);
+    p[kCy] = eye.intrinsics.cy() + is.principal_point_sigma_px * normal(rng);
     p[kK1] = draw(is.k1);
     p[kK2] = draw(is.k2);
     p[kP1] = draw(is.p1);
     p[kP2] = draw(is.p2);
     p[kK3] = draw(is.k3);
-    EyeIntrinsics::Unmodelled& u = eye.intrinsics.mutable_unmodelled();
-    for (int i = 0; i < 3; ++i) u[i] = realism.rational_sigma * normal(rng);
-    for (int i = 3; i < 7; ++i) u[i] = realism.thin_prism_sigma * normal(rng);
+    for (int i = kK4; i <= kK6; ++i)
+      p[i] = realism.rational_sigma * normal(rng);
+    for (int i = kS1; i <= kS4; ++i) {
+      p[i] = realism.thin_prism_sigma * normal(rng);
+    }
+    const LensModelId model =
+        realism.thin_prism_sigma > 0 ? LensModelId::Of<OpenCv12Lens>()
+        : realism.rational_sigma > 0 ? LensModelId::Of<OpenCv8Lens>()
+                                     : LensModelId::Of<OpenCv5Lens>();
+    p.resize(model.parameter_count());
+    eye.intrinsics = EyeIntrinsics(model, p);
 
     const double bias = realism.detection_bias_sigma_px;
     const double bx = bias * normal(rng);

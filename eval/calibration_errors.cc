@@ -28,7 +28,7 @@ std::vector<Eigen::Vector2d> DiscGrid(const Eigen::Vector2d& centre,
 
 // Projection error of `estimate` against `truth` over the disc grid
 // (DiscGrid): every grid pixel p is unprojected with the true intrinsics
-// to the ray (x, y, 1) of the eye frame and projected with the estimate to
+// to its ray in the eye frame and projected with the estimate to
 // p'; the error is sqrt(mean |p' - p|^2). Points whose unprojection does
 // not converge, or that project behind the estimated eye, are counted as
 // failed.
@@ -78,9 +78,9 @@ FirstEyeRays RaysOfFirstEye(const Eye& truth, const Eye& estimate,
     const std::optional<Eigen::Vector3d> t = truth.intrinsics.Unproject(pixel);
     const std::optional<Eigen::Vector3d> e =
         estimate.intrinsics.Unproject(pixel);
-    if (!t || !e) continue;
-    rays.true_rays.push_back(*t);
-    rays.estimated_rays.push_back(*e);
+    if (!t || !e || !(t->z() > 0) || !(e->z() > 0)) continue;
+    rays.true_rays.push_back(*t / t->z());
+    rays.estimated_rays.push_back(*e / e->z());
   }
   return rays;
 }

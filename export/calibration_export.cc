@@ -110,8 +110,8 @@ std::string FormatExportResult(const ExportResult& r) {
   std::string out = "exported " + std::to_string(plan.eyes.size()) +
                     " eyes and " + std::to_string(plan.pairs.size()) +
                     " adjacent pairs as " + ExportFormatName(r.format) +
-                    " (lens model " + LensModelName(plan.lens_model) + ") to " +
-                    r.out + "\n";
+                    " (lens model " + plan.lens_model.name() + ") to " + r.out +
+                    "\n";
   if (r.format == ExportFormat::kMrcal) {
     out += "  " + std::to_string(r.files.size()) + " .cameramodel files\n";
   }

@@ -34,7 +34,7 @@ struct SkippedPair {
 };
 
 struct ExportPlan {
-  LensModel lens_model = LensModel::kOpenCv5;
+  LensModelId lens_model;
   std::vector<int> eyes;  // exported, ascending ids
   std::vector<SkippedEye> skipped_eyes;
   std::vector<ExportedPair> pairs;  // ascending (first, second)

@@ -90,7 +90,8 @@ std::string KalibrHeader(const Calibration& calibration) {
 std::string CameraEntry(const Eye& eye, const RadtanFit& fit, int index,
                         const std::optional<Pose>& cn_from_cnm1,
                         const std::vector<int>& overlaps) {
-  const ExportLens lens = LensForExport(eye.intrinsics, LensModel::kOpenCv5);
+  const ExportLens lens =
+      LensForExport(eye.intrinsics, LensModelId::Of<OpenCv5Lens>());
   const SubImage& sub = eye.sub_image;
   std::string text = "cam" + std::to_string(index) + ":\n";
   if (cn_from_cnm1) {
@@ -121,11 +122,12 @@ std::string CameraEntry(const Eye& eye, const RadtanFit& fit, int index,
 }  // namespace
 
 RadtanFit FitRadtan(const Eye& eye) {
-  if (eye.intrinsics.HasUnmodelledTerms()) {
+  if (eye.intrinsics.model() != LensModelId::Of<OpenCv5Lens>()) {
     throw std::invalid_argument(
-        "eye " + std::to_string(eye.id) +
-        " has rational or thin-prism terms (lens model opencv12), which "
-        "Kalibr's radtan cannot carry; export it as opencv or mrcal");
+        "eye " + std::to_string(eye.id) + " has lens model " +
+        eye.intrinsics.model().name() +
+        ", which Kalibr's radtan cannot carry (it refits opencv5 only); "
+        "export it as opencv or mrcal");
   }
   const EyeIntrinsics& original = eye.intrinsics;
   const double k3 = original.parameters()[kK3];
@@ -133,9 +135,9 @@ RadtanFit FitRadtan(const Eye& eye) {
   std::vector<Eigen::Vector3d> rays;
   for (const Eigen::Vector2d& pixel : DiscSample(eye.sub_image)) {
     const std::optional<Eigen::Vector3d> ray = original.Unproject(pixel);
-    if (!ray) continue;
+    if (!ray || !(ray->z() > 0)) continue;
     pixels.push_back(pixel);
-    rays.push_back(*ray);
+    rays.push_back(*ray / ray->z());  // (x, y, 1)
   }
   if (rays.empty()) {
     throw std::invalid_argument("eye " + std::to_string(eye.id) +
@@ -163,7 +165,7 @@ RadtanFit FitRadtan(const Eye& eye) {
   radtan[kK1] += scaled[0] / s_max;
   radtan[kK2] += scaled[1] / (s_max * s_max);
   radtan[kK3] = 0.0;
-  const EyeIntrinsics refitted(radtan);
+  const EyeIntrinsics refitted(original.model(), radtan);
 
   RadtanFit fit;
   fit.eye = eye.id;
@@ -181,12 +183,12 @@ RadtanFit FitRadtan(const Eye& eye) {
 
 KalibrCamchain KalibrCamchainYaml(const Calibration& calibration,
                                   const ExportPlan& plan) {
-  if (plan.lens_model != LensModel::kOpenCv5) {
+  if (plan.lens_model != LensModelId::Of<OpenCv5Lens>()) {
     throw std::invalid_argument(
-        "Kalibr's pinhole-radtan carries k1 k2 p1 p2 only; this calibration's "
-        "lens model is " +
-        LensModelName(plan.lens_model) +
-        " (rational or thin-prism terms): export it as opencv or mrcal");
+        std::string("Kalibr's pinhole-radtan carries k1 k2 p1 p2 only; this "
+                    "calibration's lens model is ") +
+        plan.lens_model.name() + " (" + plan.lens_model.description() +
+        "): export it as opencv or mrcal");
   }
   const CameraUnit& unit = calibration.unit;
   KalibrCamchain chain;

@@ -41,7 +41,7 @@ struct RadtanFit {
 // exactly (fx x g, fy y g), g = dk1 r2 + dk2 r2^2 + dk3 r2^3: linear, so
 // dk3 = -k3 and the best (dk1, dk2) solve a 2 x 2 normal system weighted
 // by fx^2 x^2 + fy^2 y^2. Throws std::invalid_argument for an eye with
-// unmodelled terms (Kalibr's radtan cannot carry them).
+// a lens model other than opencv5 (Kalibr's radtan cannot carry it).
 RadtanFit FitRadtan(const Eye& eye);
 
 struct KalibrCamchain {

@@ -3,19 +3,31 @@
 #include <stdexcept>
 
 namespace omma {
+namespace {
 
-std::string LensModelName(LensModel model) {
-  return model == LensModel::kOpenCv5 ? "opencv5" : "opencv12";
+// True when an eye of model `eye` is exactly an eye of model `carrier`
+// (the same model, or OpenCV pinhole models with no more coefficients).
+bool Carries(LensModelId carrier, LensModelId eye) {
+  if (carrier == eye) return true;
+  const OpenCvCounterpart c = carrier.opencv();
+  const OpenCvCounterpart e = eye.opencv();
+  return c.family == OpenCvCounterpart::kPinhole && c.family == e.family &&
+         e.coefficients <= c.coefficients;
 }
 
-std::string MrcalLensModelName(LensModel model) {
-  return model == LensModel::kOpenCv5 ? "LENSMODEL_OPENCV5"
-                                      : "LENSMODEL_OPENCV12";
+}  // namespace
+
+std::string MrcalLensModelName(LensModelId model) {
+  if (model.opencv().family != OpenCvCounterpart::kPinhole) {
+    throw std::invalid_argument(
+        std::string("mrcal has no lens model for omma's ") + model.name() +
+        " (" + model.description() + "); export it as opencv");
+  }
+  return "LENSMODEL_OPENCV" + std::to_string(model.opencv().coefficients);
 }
 
-std::string DistortionOrder(LensModel model) {
-  return model == LensModel::kOpenCv5 ? "k1 k2 p1 p2 k3"
-                                      : "k1 k2 p1 p2 k3 k4 k5 k6 s1 s2 s3 s4";
+std::string DistortionOrder(LensModelId model) {
+  return model.DistortionNames();
 }
 
 Eigen::Matrix3d ExportLens::CameraMatrix() const {
@@ -24,21 +36,29 @@ Eigen::Matrix3d ExportLens::CameraMatrix() const {
   return k;
 }
 
-LensModel CalibrationLensModel(const Calibration& calibration,
-                               const std::vector<int>& eye_ids) {
+LensModelId CalibrationLensModel(const Calibration& calibration,
+                                 const std::vector<int>& eye_ids) {
+  if (eye_ids.empty()) return LensModelId();
+  LensModelId model = calibration.unit.eye(eye_ids.front()).intrinsics.model();
   for (int id : eye_ids) {
-    if (calibration.unit.eye(id).intrinsics.HasUnmodelledTerms()) {
-      return LensModel::kOpenCv12;
+    const LensModelId eye = calibration.unit.eye(id).intrinsics.model();
+    if (Carries(model, eye)) continue;
+    if (!Carries(eye, model)) {
+      throw std::invalid_argument(
+          std::string("the exported eyes have lens models ") + model.name() +
+          " and " + eye.name() + " (eye " + std::to_string(id) +
+          "), which no one model carries");
     }
+    model = eye;
   }
-  return LensModel::kOpenCv5;
+  return model;
 }
 
-ExportLens LensForExport(const EyeIntrinsics& intrinsics, LensModel model) {
-  if (model == LensModel::kOpenCv5 && intrinsics.HasUnmodelledTerms()) {
-    throw std::invalid_argument(
-        "lens model opencv5 cannot carry an eye with rational or thin-prism "
-        "terms (k4..k6, s1..s4); it needs opencv12");
+ExportLens LensForExport(const EyeIntrinsics& intrinsics, LensModelId model) {
+  if (!Carries(model, intrinsics.model())) {
+    throw std::invalid_argument(std::string("lens model ") + model.name() +
+                                " cannot carry an eye of lens model " +
+                                intrinsics.model().name());
   }
   ExportLens lens;
   lens.model = model;
@@ -46,12 +66,8 @@ ExportLens LensForExport(const EyeIntrinsics& intrinsics, LensModel model) {
   lens.fy = intrinsics.fy();
   lens.cx = intrinsics.cx();
   lens.cy = intrinsics.cy();
-  for (double c : intrinsics.OpenCvDistortion()) lens.distortion.push_back(c);
-  if (model == LensModel::kOpenCv12) {
-    // omma keeps the unmodelled terms as k4 k5 k6 s1 s2 s3 s4, which is
-    // OpenCV's order after k3.
-    for (double c : intrinsics.unmodelled()) lens.distortion.push_back(c);
-  }
+  lens.distortion = intrinsics.Distortion();
+  lens.distortion.resize(model.parameter_count() - kCoreParameterCount, 0.0);
   return lens;
 }
 

@@ -1,8 +1,10 @@
-// The one place that says which lens model an eye is exported as, what
-// the model is called in each format, and its parameters in the order the
-// formats expect. Every writer in export/ takes the lens from here, so a
-// new omma lens model is added here once and every format either carries
-// it or refuses it.
+// The one place that says which lens model an export carries, what the
+// model is called in each format, and its parameters in the order the
+// formats expect. Every writer in export/ takes the lens from here; the
+// models themselves (and their OpenCV counterparts) are omma's registered
+// lens models (model/lens_models.h), so a new model needs nothing here:
+// each format carries it when its OpenCV counterpart says how, or refuses
+// it by name.
 #ifndef OMMA_EXPORT_LENS_EXPORT_H_
 #define OMMA_EXPORT_LENS_EXPORT_H_
 
@@ -12,50 +14,44 @@
 
 #include "model/calibration.h"
 #include "model/eye_camera.h"
+#include "model/lens_models.h"
 
 namespace omma {
 
-// The lens models omma's eyes have today (model/eye_camera.h), both
-// OpenCV's pinhole with its distortion in OpenCV's formulas and order:
-enum class LensModel {
-  // k1 k2 p1 p2 k3: Brown-Conrady, every estimate.
-  kOpenCv5,
-  // k1 k2 p1 p2 k3 k4 k5 k6 s1 s2 s3 s4: with OpenCV's rational and
-  // thin-prism terms, which only simulated true eyes carry ("unmodelled").
-  kOpenCv12,
-};
-
-// "opencv5", "opencv12": the name in omma's exports.
-std::string LensModelName(LensModel model);
-// mrcal's name of the same model, "LENSMODEL_OPENCV5" / "LENSMODEL_OPENCV12".
-std::string MrcalLensModelName(LensModel model);
+// mrcal's name of the model: "LENSMODEL_OPENCV5", "LENSMODEL_OPENCV8",
+// "LENSMODEL_OPENCV12" for the OpenCV pinhole models (mrcal's OPENCVn are
+// OpenCV's formulas and order). Throws std::invalid_argument for a model
+// mrcal has no counterpart of.
+std::string MrcalLensModelName(LensModelId model);
 // The distortion coefficients' names in order, e.g. "k1 k2 p1 p2 k3".
-std::string DistortionOrder(LensModel model);
+std::string DistortionOrder(LensModelId model);
 
-// One eye's lens as the formats write it: u = fx xd + cx, v = fy yd + cy
-// with (xd, yd) the distorted normalised coordinates (eye_camera.h), in the
-// eye's upright sub-image pixels.
+// One eye's lens as the formats write it: the core fx fy cx cy and the
+// distortion coefficients in the model's (for the OpenCV models OpenCV's)
+// order, in the eye's upright sub-image pixels.
 struct ExportLens {
-  LensModel model = LensModel::kOpenCv5;
+  LensModelId model;
   double fx = 0.0;
   double fy = 0.0;
   double cx = 0.0;
   double cy = 0.0;
-  std::vector<double> distortion;  // OpenCV's order, 5 or 12 values
+  std::vector<double> distortion;
 
   Eigen::Matrix3d CameraMatrix() const;  // [fx 0 cx; 0 fy cy; 0 0 1]
 };
 
-// The model that carries every exported eye of `calibration`: opencv12 when
-// any eye has unmodelled terms, else opencv5. One model per export, so a
-// file never mixes models.
-LensModel CalibrationLensModel(const Calibration& calibration,
-                               const std::vector<int>& eye_ids);
+// The model that carries every exported eye of `calibration`, one per
+// export so that a file never mixes models: the eyes' model when they
+// share one; for eyes of OpenCV pinhole models of different sizes, the
+// largest (OpenCV's 5, 8 and 12 coefficients nest: the others are padded
+// with zeros). Throws std::invalid_argument for eyes no one model carries.
+LensModelId CalibrationLensModel(const Calibration& calibration,
+                                 const std::vector<int>& eye_ids);
 
-// `intrinsics` as `model` (opencv12 pads an opencv5 eye with zeros).
-// Throws std::invalid_argument when the model cannot carry the eye
-// (opencv5 for an eye with unmodelled terms).
-ExportLens LensForExport(const EyeIntrinsics& intrinsics, LensModel model);
+// `intrinsics` as `model` (an OpenCV pinhole eye padded with zeros to a
+// larger OpenCV pinhole model). Throws std::invalid_argument when the
+// model cannot carry the eye.
+ExportLens LensForExport(const EyeIntrinsics& intrinsics, LensModelId model);
 
 }  // namespace omma
 

@@ -29,7 +29,7 @@ void WriteHeader(cv::FileStorage& fs, const Calibration& calibration,
   fs << "omma_version" << OMMA_VERSION;
   fs << "calibration_method" << calibration.method;
   fs << "dataset" << calibration.dataset;
-  fs << "lens_model" << LensModelName(plan.lens_model);
+  fs << "lens_model" << plan.lens_model.name();
   fs << "distortion_order" << DistortionOrder(plan.lens_model);
   fs << "rig_frame" << RigFrameDescription(calibration);
   fs << "pose_convention"
@@ -55,7 +55,7 @@ void WriteHeader(cv::FileStorage& fs, const Calibration& calibration,
   fs << "]";
 }
 
-void WriteEye(cv::FileStorage& fs, const Eye& eye, LensModel model) {
+void WriteEye(cv::FileStorage& fs, const Eye& eye, LensModelId model) {
   const ExportLens lens = LensForExport(eye.intrinsics, model);
   const SubImage& sub = eye.sub_image;
   fs << OpenCvEyeNode(eye.id) << "{";
@@ -78,7 +78,7 @@ void WriteEye(cv::FileStorage& fs, const Eye& eye, LensModel model) {
 }
 
 void WritePair(cv::FileStorage& fs, const CameraUnit& unit,
-               const ExportedPair& pair, LensModel model) {
+               const ExportedPair& pair, LensModelId model) {
   const Pose& pose = pair.second_from_first;
   const Eigen::Matrix3d k1 =
       LensForExport(unit.eye(pair.first).intrinsics, model).CameraMatrix();

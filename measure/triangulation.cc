@@ -6,6 +6,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "model/eye_parameters.h"
+
 namespace omma {
 namespace {
 
@@ -226,8 +228,8 @@ Point3D Triangulator::Estimate(TriangulationMethod method,
       break;
     }
     case TriangulationMethod::kNView: {
-      // DLT on undistorted normalised coordinates: for x = (u, v, 1) ~
-      // [R | t] X, the rows u r3 - r1 and v r3 - r2 of each view.
+      // DLT on the unit rays: for the ray d = (dx, dy, dz) ~ [R | t] X,
+      // the rows dx r3 - dz r1 and dy r3 - dz r2 of each view.
       Eigen::MatrixXd a(2 * views.size(), 4);
       for (size_t i = 0; i < views.size(); ++i) {
         const std::optional<Eigen::Vector3d> ray =
@@ -240,8 +242,10 @@ Point3D Triangulator::Estimate(TriangulationMethod method,
         const Pose pose = EyeFromReference(views[i].eye, views[0].eye);
         Eigen::Matrix<double, 3, 4> projection;
         projection << pose.RotationMatrix(), pose.translation();
-        a.row(2 * i) = ray->x() * projection.row(2) - projection.row(0);
-        a.row(2 * i + 1) = ray->y() * projection.row(2) - projection.row(1);
+        a.row(2 * i) =
+            ray->x() * projection.row(2) - ray->z() * projection.row(0);
+        a.row(2 * i + 1) =
+            ray->y() * projection.row(2) - ray->z() * projection.row(1);
         out.eyes.push_back(views[i].eye);
       }
       const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeFullV);
@@ -302,15 +306,14 @@ Eigen::Matrix3d Triangulator::CalibrationCovariance(
   // is small, so the derivative must be local); then Cov(P) = sum over eyes a,
   // b of D_a Cov(theta_a, theta_b) D_b^T, the cross terms from the
   // calibration's cross-covariances (zero where it has none).
-  std::vector<std::pair<int, Eigen::Matrix<double, 3, kEyeParameterCount>>>
-      derivatives;
+  std::vector<std::pair<int, Eigen::Matrix3Xd>> derivatives;
   for (int id : eyes) {
     const std::optional<EyeUncertainty>& u = calibration_.eye(id).uncertainty;
     if (!u) continue;
     *included = true;
-    Eigen::Matrix<double, 3, kEyeParameterCount> d =
-        Eigen::Matrix<double, 3, kEyeParameterCount>::Zero();
-    for (int k = 0; k < kEyeParameterCount; ++k) {
+    const int dimension = u->Layout().dimension();
+    Eigen::Matrix3Xd d = Eigen::Matrix3Xd::Zero(3, dimension);
+    for (int k = 0; k < dimension; ++k) {
       constexpr double kStepSigmas = 1e-3;
       const double step_size = kStepSigmas * u->Sigma(k);
       if (!(step_size > 0)) continue;
@@ -318,23 +321,8 @@ Eigen::Matrix3d Triangulator::CalibrationCovariance(
       for (int side = 0; side < 2; ++side) {
         Eye& eye = perturbed.unit.mutable_eye(id);
         const Eye unperturbed = eye;
-        const double step = side == 0 ? step_size : -step_size;
-        if (k < 9) {
-          eye.intrinsics.mutable_parameters()[k] += step;
-        } else {
-          const Pose rig_from_eye = eye.eye_from_rig.Inverse();
-          Eigen::Vector3d rotation = Eigen::Vector3d::Zero();
-          Eigen::Vector3d centre = rig_from_eye.translation();
-          if (k < 12) {
-            rotation[k - 9] = step;
-          } else {
-            centre[k - 12] += step;
-          }
-          const Pose moved =
-              Pose::FromRotationVector(rotation, Eigen::Vector3d::Zero()) *
-              Pose(rig_from_eye.rotation(), Eigen::Vector3d::Zero());
-          eye.eye_from_rig = Pose(moved.rotation(), centre).Inverse();
-        }
+        eye = StepEyeParameter(unperturbed, k,
+                               side == 0 ? step_size : -step_size);
         ends[side] = evaluate();
         eye = unperturbed;
       }
@@ -344,10 +332,9 @@ Eigen::Matrix3d Triangulator::CalibrationCovariance(
   }
   for (const auto& [a, d_a] : derivatives) {
     for (const auto& [b, d_b] : derivatives) {
-      Eigen::Matrix<double, kEyeParameterCount, kEyeParameterCount> c =
-          Eigen::Matrix<double, kEyeParameterCount, kEyeParameterCount>::Zero();
-      for (int i = 0; i < kEyeParameterCount; ++i) {
-        for (int j = 0; j < kEyeParameterCount; ++j) {
+      Eigen::MatrixXd c = Eigen::MatrixXd::Zero(d_a.cols(), d_b.cols());
+      for (int i = 0; i < c.rows(); ++i) {
+        for (int j = 0; j < c.cols(); ++j) {
           c(i, j) = calibration_.ParameterCovariance(a, i, b, j).value_or(0.0);
         }
       }

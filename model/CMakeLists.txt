@@ -7,7 +7,9 @@ add_library(omma_model
   calibration.cc
   caltag_codes.cc
   eye_camera.cc
+  eye_parameters.cc
   file_io.cc
+  lens_models.cc
   observations.cc
   pose.cc
   shell_layout.cc

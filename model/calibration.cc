@@ -10,7 +10,11 @@ nlohmann::json UncertaintyToJson(const EyeUncertainty& u) {
   nlohmann::json json = {{"intrinsics", u.intrinsics},
                          {"rotation_rad", u.rotation_rad},
                          {"position_mm", u.position_mm}};
-  if (!u.covariance.empty()) json["covariance_15x15"] = u.covariance;
+  if (!u.covariance.empty()) {
+    const int dimension = u.Layout().dimension();
+    json["covariance_shape"] = {dimension, dimension};
+    json["covariance"] = u.covariance;
+  }
   return json;
 }
 
@@ -22,14 +26,38 @@ std::array<double, N> FixedNumbers(const JsonNode& node) {
   return out;
 }
 
-EyeUncertainty UncertaintyFromJson(const JsonNode& node) {
+// A row-major rows x cols covariance: "covariance" with its
+// "covariance_shape", or the files before lens models, "covariance_15x15"
+// (opencv5 eyes only).
+std::vector<double> CovarianceFromJson(const JsonNode& node, int rows,
+                                       int cols) {
+  const size_t size = static_cast<size_t>(rows) * cols;
+  if (node.Has("covariance_15x15")) {
+    if (rows != 15 || cols != 15) {
+      node["covariance_15x15"].Fail(
+          "a 15 x 15 covariance belongs to opencv5 eyes; these eyes have " +
+          std::to_string(rows) + " x " + std::to_string(cols) + " parameters");
+    }
+    return node["covariance_15x15"].Numbers(size);
+  }
+  const std::vector<double> shape = node["covariance_shape"].Numbers(2);
+  if (shape[0] != rows || shape[1] != cols) {
+    node["covariance_shape"].Fail("expected [" + std::to_string(rows) + ", " +
+                                  std::to_string(cols) +
+                                  "] (the eyes' lens models)");
+  }
+  return node["covariance"].Numbers(size);
+}
+
+EyeUncertainty UncertaintyFromJson(const JsonNode& node,
+                                   const EyeParameterLayout& layout) {
   EyeUncertainty u;
-  u.intrinsics = FixedNumbers<9>(node["intrinsics"]);
+  u.intrinsics = node["intrinsics"].Numbers(layout.intrinsic_count());
   u.rotation_rad = FixedNumbers<3>(node["rotation_rad"]);
   u.position_mm = FixedNumbers<3>(node["position_mm"]);
-  if (node.Has("covariance_15x15")) {
-    u.covariance = node["covariance_15x15"].Numbers(kEyeParameterCount *
-                                                    kEyeParameterCount);
+  if (node.Has("covariance") || node.Has("covariance_15x15")) {
+    u.covariance =
+        CovarianceFromJson(node, layout.dimension(), layout.dimension());
   }
   return u;
 }
@@ -53,7 +81,8 @@ nlohmann::json EyeToJson(const EyeCalibration& e) {
   return json;
 }
 
-EyeCalibration EyeFromJson(const JsonNode& node) {
+EyeCalibration EyeFromJson(const JsonNode& node,
+                           const EyeParameterLayout& layout) {
   EyeCalibration e;
   e.id = node["id"].Int();
   e.calibrated = node["calibrated"].Bool();
@@ -68,7 +97,9 @@ EyeCalibration EyeFromJson(const JsonNode& node) {
     e.views.push_back({v.IntAtLeast("exposure", 0), v.IntAtLeast("corners", 0),
                        v.NumberAtLeast("rms_px", 0.0)});
   }
-  if (node.Has("sigma")) e.uncertainty = UncertaintyFromJson(node["sigma"]);
+  if (node.Has("sigma")) {
+    e.uncertainty = UncertaintyFromJson(node["sigma"], layout);
+  }
   return e;
 }
 
@@ -102,13 +133,16 @@ PairCalibration PairFromJson(const JsonNode& node) {
 }  // namespace
 
 double EyeUncertainty::Sigma(int k) const {
-  return k < 9    ? intrinsics[k]
-         : k < 12 ? rotation_rad[k - 9]
-                  : position_mm[k - 12];
+  const EyeParameterLayout layout = Layout();
+  return k < layout.rotation()   ? intrinsics.at(k)
+         : k < layout.position() ? rotation_rad.at(k - layout.rotation())
+                                 : position_mm.at(k - layout.position());
 }
 
 double EyeUncertainty::Covariance(int i, int j) const {
-  if (!covariance.empty()) return covariance[i * kEyeParameterCount + j];
+  if (!covariance.empty()) {
+    return covariance[static_cast<size_t>(i) * Layout().dimension() + j];
+  }
   return i == j ? Sigma(i) * Sigma(i) : 0.0;
 }
 
@@ -143,7 +177,9 @@ std::optional<double> Calibration::ParameterCovariance(int a, int i, int b,
   if (it == cross_covariances.end() || it->first != a || it->second != b) {
     return std::nullopt;
   }
-  return it->covariance[i * kEyeParameterCount + j];
+  const int cols =
+      EyeParameterLayout(unit.eye(b).intrinsics.model()).dimension();
+  return it->covariance[static_cast<size_t>(i) * cols + j];
 }
 
 int Calibration::CalibratedEyeCount() const {
@@ -239,7 +275,13 @@ nlohmann::json CalibrationToJson(const Calibration& c) {
     nlohmann::json cross = nlohmann::json::array();
     for (const EyeCrossCovariance& x : c.cross_covariances) {
       cross.push_back(
-          {{"eyes", {x.first, x.second}}, {"covariance_15x15", x.covariance}});
+          {{"eyes", {x.first, x.second}},
+           {"covariance_shape",
+            {EyeParameterLayout(c.unit.eye(x.first).intrinsics.model())
+                 .dimension(),
+             EyeParameterLayout(c.unit.eye(x.second).intrinsics.model())
+                 .dimension()}},
+           {"covariance", x.covariance}});
     }
     json["cross_covariances"] = cross;
   }
@@ -302,7 +344,9 @@ Calibration CalibrationFromJson(const JsonNode& node) {
               std::to_string(c.unit.EyeCount()) + ")");
   }
   for (size_t i = 0; i < eyes.Size(); ++i) {
-    c.eyes.push_back(EyeFromJson(eyes[i]));
+    const int id = static_cast<int>(i) + 1;
+    c.eyes.push_back(EyeFromJson(
+        eyes[i], EyeParameterLayout(c.unit.eye(id).intrinsics.model())));
     if (c.eyes.back().id != static_cast<int>(i) + 1) {
       eyes[i]["id"].Fail("expected eye id " + std::to_string(i + 1));
     }
@@ -334,8 +378,12 @@ Calibration CalibrationFromJson(const JsonNode& node) {
         cross[i]["eyes"].Fail(
             "expected two eye ids first < second, pairs in ascending order");
       }
-      x.covariance = cross[i]["covariance_15x15"].Numbers(kEyeParameterCount *
-                                                          kEyeParameterCount);
+      x.covariance = CovarianceFromJson(
+          cross[i],
+          EyeParameterLayout(c.unit.eye(x.first).intrinsics.model())
+              .dimension(),
+          EyeParameterLayout(c.unit.eye(x.second).intrinsics.model())
+              .dimension());
       c.cross_covariances.push_back(std::move(x));
     }
   }

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "model/camera_unit.h"
+#include "model/eye_parameters.h"
 #include "model/file_io.h"
 #include "model/pose.h"
 
@@ -29,34 +30,39 @@ struct ViewResidual {
 };
 
 // One-sigma uncertainties of an eye's parameters, where the method gives
-// them: intrinsics in the parameter order of eye_camera.h; pose as a
-// rotation vector w (rad) in the rig frame, rig_from_eye -> exp(w) *
-// rig_from_eye, and the eye centre in the rig (mm).
-// `covariance`, when present, is the joint covariance of the 15 parameters
-// [fx fy cx cy k1 k2 p1 p2 k3, rotation (3), position (3)], row-major: over
-// a narrow field the principal point and the rotation are strongly
-// correlated, so the sigmas alone overstate the uncertainty of rays.
-constexpr int kEyeParameterCount = 15;
+// them, in the layout of model/eye_parameters.h: the intrinsics in the
+// order of the eye's lens model, then the pose as a rotation vector w
+// (rad) in the rig frame, rig_from_eye -> exp(w) * rig_from_eye, and the
+// eye centre in the rig (mm).
+// `covariance`, when present, is the joint covariance of all of them
+// (dimension = intrinsics + 6, 15 for opencv5), row-major: over a narrow
+// field the principal point and the rotation are strongly correlated, so
+// the sigmas alone overstate the uncertainty of rays.
 struct EyeUncertainty {
-  std::array<double, 9> intrinsics{};
+  std::vector<double> intrinsics;  // the lens model's parameter count
   std::array<double, 3> rotation_rad{};
   std::array<double, 3> position_mm{};
-  std::vector<double> covariance;  // empty or 15 x 15
+  std::vector<double> covariance;  // empty or dimension x dimension
 
-  double Sigma(int k) const;  // parameter k of the 15
+  EyeParameterLayout Layout() const {
+    return EyeParameterLayout::WithIntrinsics(
+        static_cast<int>(intrinsics.size()));
+  }
+  double Sigma(int k) const;  // parameter k of the layout
   // The covariance, or diag(sigma^2) when there is none.
   double Covariance(int i, int j) const;
 };
 
 // The cross-covariance E[(a - a_hat)(b - b_hat)^T] of two eyes'
-// 15 parameters (the order of EyeUncertainty), row-major, rows for eye
-// `first` (first < second). The rig's gauge and the shared board poses
-// correlate the eyes: the relative pose of two neighbours is known far
-// better than either eye's pose, and only the joint covariance says so.
+// parameters (the layout of EyeUncertainty), row-major, rows for eye
+// `first` (first < second): first's dimension x second's. The rig's gauge
+// and the shared board poses correlate the eyes: the relative pose of two
+// neighbours is known far better than either eye's pose, and only the
+// joint covariance says so.
 struct EyeCrossCovariance {
   int first = 0;
   int second = 0;
-  std::vector<double> covariance;  // 15 x 15
+  std::vector<double> covariance;
 };
 
 struct EyeCalibration {

@@ -5,10 +5,10 @@
 namespace omma {
 namespace {
 
-const char* const kIntrinsicNames[kIntrinsicParameterCount] = {
-    "fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3"};
-const char* const kUnmodelledNames[kUnmodelledParameterCount] = {
-    "k4", "k5", "k6", "s1", "s2", "s3", "s4"};
+// Files written before lens models had opencv5's keys and, for simulated
+// true eyes, OpenCV's further terms under "unmodelled": read as opencv12.
+const char* const kLegacyUnmodelledNames[] = {"k4", "k5", "k6", "s1",
+                                              "s2", "s3", "s4"};
 
 nlohmann::json SubImageToJson(const SubImage& s) {
   return {{"centre_px", {s.centre_px.x(), s.centre_px.y()}},
@@ -171,36 +171,46 @@ SensorConfig SensorConfigFromJson(const JsonNode& node) {
 }
 
 nlohmann::json IntrinsicsToJson(const EyeIntrinsics& intrinsics) {
-  nlohmann::json json = nlohmann::json::object();
-  for (int i = 0; i < kIntrinsicParameterCount; ++i) {
-    json[kIntrinsicNames[i]] = intrinsics.parameters()[i];
-  }
-  if (intrinsics.HasUnmodelledTerms()) {
-    nlohmann::json unmodelled = nlohmann::json::object();
-    for (int i = 0; i < kUnmodelledParameterCount; ++i) {
-      unmodelled[kUnmodelledNames[i]] = intrinsics.unmodelled()[i];
-    }
-    json["unmodelled"] = unmodelled;
+  const LensModelId model = intrinsics.model();
+  nlohmann::json json = {{"lens_model", model.name()}};
+  for (int i = 0; i < model.parameter_count(); ++i) {
+    json[model.parameter_name(i)] = intrinsics.parameters()[i];
   }
   return json;
 }
 
 EyeIntrinsics IntrinsicsFromJson(const JsonNode& node) {
-  EyeIntrinsics intrinsics;
-  for (int i = 0; i < kIntrinsicParameterCount; ++i) {
-    intrinsics.mutable_parameters()[i] = node.Number(kIntrinsicNames[i]);
+  LensModelId model;  // opencv5 when the key is absent
+  const bool legacy_unmodelled =
+      !node.Has("lens_model") && node.Has("unmodelled");
+  if (legacy_unmodelled) {
+    model = LensModelId::Of<OpenCv12Lens>();
+  } else if (node.Has("lens_model")) {
+    const std::string name = node.String("lens_model");
+    const std::optional<LensModelId> found = LensModelId::FromName(name);
+    if (!found) {
+      node["lens_model"].Fail("expected one of " + LensModelId::NameList() +
+                              ", got \"" + name + "\"");
+    }
+    model = *found;
   }
+  EyeIntrinsics::Parameters p(model.parameter_count(), 0.0);
+  const int top_level = legacy_unmodelled ? OpenCv5Lens::kParameterCount
+                                          : model.parameter_count();
+  for (int i = 0; i < top_level; ++i) {
+    p[i] = node.Number(model.parameter_name(i));
+  }
+  if (legacy_unmodelled) {
+    const JsonNode unmodelled = node["unmodelled"];
+    for (int i = top_level; i < model.parameter_count(); ++i) {
+      p[i] = unmodelled.Number(kLegacyUnmodelledNames[i - top_level]);
+    }
+  }
+  const EyeIntrinsics intrinsics(model, p);
   if (!(intrinsics.fx() > 0))
     node["fx"].Fail("expected a positive focal length");
   if (!(intrinsics.fy() > 0))
     node["fy"].Fail("expected a positive focal length");
-  if (node.Has("unmodelled")) {
-    const JsonNode unmodelled = node["unmodelled"];
-    for (int i = 0; i < kUnmodelledParameterCount; ++i) {
-      intrinsics.mutable_unmodelled()[i] =
-          unmodelled.Number(kUnmodelledNames[i]);
-    }
-  }
   return intrinsics;
 }
 

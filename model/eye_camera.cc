@@ -1,73 +1,66 @@
 #include "model/eye_camera.h"
 
-#include <Eigen/LU>
+#include <algorithm>
+#include <stdexcept>
+#include <string>
 
 namespace omma {
 
-EyeIntrinsics EyeIntrinsics::Pinhole(double f, double cx, double cy) {
-  Parameters p{};
+EyeIntrinsics::EyeIntrinsics()
+    : parameters_(static_cast<size_t>(model_.parameter_count()), 0.0) {}
+
+EyeIntrinsics::EyeIntrinsics(LensModelId model, Parameters parameters)
+    : model_(model), parameters_(std::move(parameters)) {
+  if (static_cast<int>(parameters_.size()) != model_.parameter_count()) {
+    throw std::invalid_argument(
+        std::string("lens model ") + model_.name() + " has " +
+        std::to_string(model_.parameter_count()) + " parameters, got " +
+        std::to_string(parameters_.size()));
+  }
+}
+
+EyeIntrinsics EyeIntrinsics::Pinhole(double f, double cx, double cy,
+                                     LensModelId model) {
+  Parameters p(static_cast<size_t>(model.parameter_count()), 0.0);
   p[kFx] = f;
   p[kFy] = f;
   p[kCx] = cx;
   p[kCy] = cy;
-  return EyeIntrinsics(p);
+  return EyeIntrinsics(model, p);
 }
 
-bool EyeIntrinsics::HasUnmodelledTerms() const {
-  for (double c : unmodelled_) {
-    if (c != 0.0) return true;
-  }
-  return false;
+EyeIntrinsics EyeIntrinsics::WithoutDistortion(LensModelId model) const {
+  Parameters p(static_cast<size_t>(model.parameter_count()), 0.0);
+  std::copy(parameters_.begin(), parameters_.begin() + kCoreParameterCount,
+            p.begin());
+  return EyeIntrinsics(model, p);
 }
 
-std::array<double, 5> EyeIntrinsics::OpenCvDistortion() const {
-  return {parameters_[kK1], parameters_[kK2], parameters_[kP1],
-          parameters_[kP2], parameters_[kK3]};
+std::vector<double> EyeIntrinsics::Distortion() const {
+  return std::vector<double>(parameters_.begin() + kCoreParameterCount,
+                             parameters_.end());
 }
 
 std::optional<Eigen::Vector2d> EyeIntrinsics::Project(
     const Eigen::Vector3d& point) const {
   Eigen::Vector2d pixel;
-  if (!ProjectToPixel(parameters_.data(),
-                      HasUnmodelledTerms() ? unmodelled_.data() : nullptr,
-                      point.data(), pixel.data())) {
-    return std::nullopt;
-  }
+  const bool imaged = VisitLensModel(model_, [&](auto model) {
+    return decltype(model)::Project(parameters_.data(), point.data(),
+                                    pixel.data());
+  });
+  if (!imaged) return std::nullopt;
   return pixel;
 }
 
 std::optional<Eigen::Vector3d> EyeIntrinsics::Unproject(
     const Eigen::Vector2d& pixel) const {
-  const double* unmodelled =
-      HasUnmodelledTerms() ? unmodelled_.data() : nullptr;
-  const Eigen::Vector2d target((pixel.x() - cx()) / fx(),
-                               (pixel.y() - cy()) / fy());
-  const auto distort = [&](const Eigen::Vector2d& p) {
-    Eigen::Vector2d d;
-    Distort(parameters_.data(), unmodelled, p.x(), p.y(), &d.x(), &d.y());
-    return d;
-  };
-  constexpr double kTolerance = 1e-12;
-  constexpr double kStep = 1e-7;  // central differences: error ~ kStep^2
-  constexpr int kMaxIterations = 50;
-  Eigen::Vector2d estimate = target;
-  for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
-    const Eigen::Vector2d residual = distort(estimate) - target;
-    if (residual.norm() < kTolerance) {
-      return Eigen::Vector3d(estimate.x(), estimate.y(), 1.0);
-    }
-    Eigen::Matrix2d jacobian;
-    for (int j = 0; j < 2; ++j) {
-      Eigen::Vector2d step = Eigen::Vector2d::Zero();
-      step[j] = kStep;
-      jacobian.col(j) =
-          (distort(estimate + step) - distort(estimate - step)) / (2 * kStep);
-    }
-    const Eigen::FullPivLU<Eigen::Matrix2d> lu(jacobian);
-    if (!lu.isInvertible()) return std::nullopt;
-    estimate -= lu.solve(residual);
-  }
-  return std::nullopt;
+  Eigen::Vector3d ray;
+  const bool reached = VisitLensModel(model_, [&](auto model) {
+    return decltype(model)::Unproject(parameters_.data(), pixel.data(),
+                                      ray.data());
+  });
+  if (!reached) return std::nullopt;
+  return ray;
 }
 
 }  // namespace omma

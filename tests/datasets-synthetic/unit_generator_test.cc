@@ -76,16 +76,30 @@ TEST(UnitGeneratorTest, SpreadsMatchTheConfig) {
                 "principal point");
 }
 
-TEST(UnitGeneratorTest, UnmodelledTermsOnlyWhenAskedFor) {
+// The true eyes' lens model carries exactly the terms asked for, and the
+// other draws do not depend on them.
+TEST(UnitGeneratorTest, RicherTrueLensModelsOnlyWhenAskedFor) {
   SyntheticConfig config = testing::SmallConfig();
   const GeneratedUnit plain = GenerateTrueUnit(config);
   for (const Eye& eye : plain.unit.eyes()) {
-    EXPECT_FALSE(eye.intrinsics.HasUnmodelledTerms());
+    EXPECT_STREQ(eye.intrinsics.model().name(), "opencv5");
   }
+  config.realism.rational_sigma = 0.5;
+  const GeneratedUnit rational = GenerateTrueUnit(config);
   config.realism.thin_prism_sigma = 1e-3;
   const GeneratedUnit prism = GenerateTrueUnit(config);
-  for (const Eye& eye : prism.unit.eyes()) {
-    EXPECT_TRUE(eye.intrinsics.HasUnmodelledTerms());
+  for (const Eye& eye : plain.unit.eyes()) {
+    const EyeIntrinsics& r = rational.unit.eye(eye.id).intrinsics;
+    const EyeIntrinsics& p = prism.unit.eye(eye.id).intrinsics;
+    EXPECT_STREQ(r.model().name(), "opencv8");
+    EXPECT_STREQ(p.model().name(), "opencv12");
+    for (int k = 0; k < OpenCv5Lens::kParameterCount; ++k) {
+      EXPECT_EQ(r.parameters()[k], eye.intrinsics.parameters()[k]);
+      EXPECT_EQ(p.parameters()[k], eye.intrinsics.parameters()[k]);
+    }
+    EXPECT_NE(r.parameters()[kK4], 0.0);
+    EXPECT_EQ(p.parameters()[kK4], r.parameters()[kK4]);
+    EXPECT_NE(p.parameters()[kS1], 0.0);
   }
 }
 

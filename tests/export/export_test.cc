@@ -172,9 +172,9 @@ TEST_F(ExportTest, OpenCvPairsHoldTheirPoseAndEpipolarGeometry) {
     const Eye& eye1 = calibration_.unit.eye(first);
     const Eye& eye2 = calibration_.unit.eye(second);
     const Eigen::Matrix3d camera1 =
-        LensForExport(eye1.intrinsics, LensModel::kOpenCv5).CameraMatrix();
+        LensForExport(eye1.intrinsics, LensModelId()).CameraMatrix();
     const Eigen::Matrix3d camera2 =
-        LensForExport(eye2.intrinsics, LensModel::kOpenCv5).CameraMatrix();
+        LensForExport(eye2.intrinsics, LensModelId()).CameraMatrix();
     for (const Eigen::Vector3d& rig :
          testing::RigPointsSeenBy(calibration_.unit, first)) {
       const Eigen::Vector3d in1 = eye1.eye_from_rig * rig;
@@ -193,11 +193,16 @@ TEST_F(ExportTest, OpenCvPairsHoldTheirPoseAndEpipolarGeometry) {
   }
 }
 
-TEST_F(ExportTest, UnmodelledTermsExportAsOpenCv12AndKalibrRefusesThem) {
+// One opencv12 eye among opencv5 eyes: the export is opencv12, the
+// others padded with zeros (OpenCV's models nest).
+TEST_F(ExportTest, AnOpenCv12EyeExportsAsOpenCv12AndKalibrRefusesIt) {
   constexpr int kEye = 5;
-  EyeIntrinsics::Unmodelled& terms =
-      calibration_.unit.mutable_eye(kEye).intrinsics.mutable_unmodelled();
-  terms = {0.01, -0.02, 0.03, 1e-3, -2e-3, 5e-4, 1e-3};
+  EyeIntrinsics& intrinsics = calibration_.unit.mutable_eye(kEye).intrinsics;
+  EyeIntrinsics::Parameters p = intrinsics.parameters();
+  for (double term : {0.01, -0.02, 0.03, 1e-3, -2e-3, 5e-4, 1e-3}) {
+    p.push_back(term);
+  }
+  intrinsics = EyeIntrinsics(LensModelId::Of<OpenCv12Lens>(), p);
   const std::string path = Path("calib12.yaml");
   ExportCalibration(calibration_, ExportFormat::kOpenCv, path);
   cv::FileStorage fs(path, cv::FileStorage::READ);
@@ -211,9 +216,9 @@ TEST_F(ExportTest, UnmodelledTermsExportAsOpenCv12AndKalibrRefusesThem) {
         node, calibration_.unit.eye(id),
         testing::RigPointsSeenBy(calibration_.unit, id));
   }
-  EXPECT_THROW(LensForExport(calibration_.unit.eye(kEye).intrinsics,
-                             LensModel::kOpenCv5),
-               std::invalid_argument);
+  EXPECT_THROW(
+      LensForExport(calibration_.unit.eye(kEye).intrinsics, LensModelId()),
+      std::invalid_argument);
   try {
     ExportCalibration(calibration_, ExportFormat::kKalibr, Path("k.yaml"));
     ADD_FAILURE() << "expected kalibr to refuse opencv12";
@@ -248,9 +253,11 @@ TEST(RadtanFitTest, RefittingK1K2CostsFarLessThanDroppingK3) {
                        Eigen::Vector2d(std::cos(angle), std::sin(angle));
       const Eigen::Vector3d ray = *eye.intrinsics.Unproject(rim);
       drop_error = std::max(
-          drop_error, (*EyeIntrinsics(dropped).Project(ray) - rim).norm());
+          drop_error,
+          (*EyeIntrinsics(LensModelId(), dropped).Project(ray) - rim).norm());
       refit_error = std::max(
-          refit_error, (*EyeIntrinsics(refitted).Project(ray) - rim).norm());
+          refit_error,
+          (*EyeIntrinsics(LensModelId(), refitted).Project(ray) - rim).norm());
     }
     EXPECT_LE(refit_error,
               fit.max_error_px * (1.0 + kRimSampleRelativeTolerance))

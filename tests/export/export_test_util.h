@@ -63,7 +63,7 @@ inline std::vector<Eigen::Vector3d> RigPointsSeenBy(const CameraUnit& unit,
           eye.intrinsics.Unproject(centre + offset);
       if (!ray) continue;
       for (double depth_mm : {2000.0, 5000.0, 10000.0}) {
-        points.push_back(rig_from_eye * (depth_mm * *ray));
+        points.push_back(rig_from_eye * (depth_mm / ray->z() * *ray));
       }
     }
   }

@@ -7,9 +7,11 @@ add_executable(omma_model_tests
   camera_unit_test.cc
   caltag_codes_test.cc
   dataset_test.cc
-  eye_camera_test.cc
+  eye_parameters_test.cc
   file_io_test.cc
+  lens_models_test.cc
   observations_test.cc
+  opencv_lens_test.cc
   pose_test.cc
   shell_layout_test.cc
 )

@@ -33,7 +33,7 @@ TEST(CameraUnitTest, NominalUnitMatchesTheLayout) {
     EXPECT_EQ(eye.ring, nominal.ring);
     EXPECT_EQ(eye.intrinsics.fx(), kFocalPx);
     EXPECT_EQ(eye.intrinsics.fy(), kFocalPx);
-    EXPECT_FALSE(eye.intrinsics.HasUnmodelledTerms());
+    EXPECT_STREQ(eye.intrinsics.model().name(), "opencv5");
     for (int i = kK1; i <= kK3; ++i) {
       EXPECT_EQ(eye.intrinsics.parameters()[i], 0.0);
     }
@@ -80,7 +80,7 @@ TEST(CameraUnitTest, NeighbourPairPosesAreSevenDegreesAndOneChordApart) {
 }
 
 // A unit as a calibration would produce it: every parameter a full-mantissa
-// double, some eyes with unmodelled terms, poses off nominal.
+// double, every third eye of lens model opencv12, poses off nominal.
 CameraUnit PerturbedUnit(uint32_t seed) {
   CameraUnit unit = PaperUnit();
   std::mt19937 rng(seed);
@@ -98,8 +98,9 @@ CameraUnit PerturbedUnit(uint32_t seed) {
     p[kP2] = 5e-4 * normal(rng);
     p[kK3] = 0.01 * normal(rng);
     if (id % 3 == 0) {
-      for (double& c : eye.intrinsics.mutable_unmodelled())
-        c = 1e-3 * normal(rng);
+      p.resize(OpenCv12Lens::kParameterCount);
+      for (int k = kK4; k <= kS4; ++k) p[k] = 1e-3 * normal(rng);
+      eye.intrinsics = EyeIntrinsics(LensModelId::Of<OpenCv12Lens>(), p);
     }
     const Pose spread = Pose::FromRotationVector(
         DegToRad(0.3) * Eigen::Vector3d(normal(rng), normal(rng), normal(rng)),
@@ -116,8 +117,8 @@ void CompareEyesBitwise(const Eye& expected, const Eye& actual,
                         std::string* sub_image_mismatches) {
   const std::string id = std::to_string(expected.id) + " ";
   if (actual.id != expected.id || actual.ring != expected.ring ||
-      actual.intrinsics.parameters() != expected.intrinsics.parameters() ||
-      actual.intrinsics.unmodelled() != expected.intrinsics.unmodelled()) {
+      actual.intrinsics.model() != expected.intrinsics.model() ||
+      actual.intrinsics.parameters() != expected.intrinsics.parameters()) {
     *intrinsic_mismatches += id;
   }
   if (actual.eye_from_rig.rotation().coeffs() !=
@@ -182,7 +183,9 @@ TEST(CameraUnitTest, FileRoundTripKeepsWhatMattersToAUser) {
     EXPECT_LT(d.rotation_rad, kReloadedPoseRad) << "eye " << id;
     EXPECT_EQ(back.eye(id).intrinsics.parameters(),
               unit.eye(id).intrinsics.parameters());
-    EXPECT_EQ(back.eye(id).intrinsics.HasUnmodelledTerms(), id % 3 == 0);
+    EXPECT_EQ(
+        back.eye(id).intrinsics.model() == LensModelId::Of<OpenCv12Lens>(),
+        id % 3 == 0);
   }
 }
 
@@ -266,9 +269,32 @@ TEST_F(CameraUnitLoadErrorTest, NonUnitQuaternion) {
   ExpectErrorAt("eyes[3].eye_from_rig.quaternion_wxyz", "unit quaternion");
 }
 
-TEST_F(CameraUnitLoadErrorTest, MissingUnmodelledTerm) {
+// Files written before lens models: opencv5's keys without "lens_model",
+// and for simulated true eyes OpenCV's further terms under "unmodelled".
+TEST_F(CameraUnitLoadErrorTest, MissingUnmodelledTermOfAnOldFile) {
+  json_["eyes"][9]["intrinsics"].erase("lens_model");
   json_["eyes"][9]["intrinsics"]["unmodelled"] = {{"k4", 0.0}};
   ExpectErrorAt("eyes[9].intrinsics.unmodelled.k5", "missing");
+}
+
+TEST_F(CameraUnitLoadErrorTest, OldUnmodelledTermsReadAsOpenCv12) {
+  nlohmann::json& intrinsics = json_["eyes"][9]["intrinsics"];
+  intrinsics.erase("lens_model");
+  intrinsics["unmodelled"] = {{"k4", 0.1}, {"k5", 0.2}, {"k6", 0.3},
+                              {"s1", 0.4}, {"s2", 0.5}, {"s3", 0.6},
+                              {"s4", 0.7}};
+  const CameraUnit unit = CameraUnitFromJson(JsonNode::Root(json_, "old.json"));
+  const EyeIntrinsics& eye = unit.eye(10).intrinsics;
+  EXPECT_STREQ(eye.model().name(), "opencv12");
+  EXPECT_EQ(eye.parameters()[kK3], intrinsics["k3"].get<double>());
+  EXPECT_EQ(eye.parameters()[kK4], 0.1);
+  EXPECT_EQ(eye.parameters()[kS4], 0.7);
+  json_["eyes"][3]["intrinsics"].erase("lens_model");
+  EXPECT_STREQ(CameraUnitFromJson(JsonNode::Root(json_, "old.json"))
+                   .eye(4)
+                   .intrinsics.model()
+                   .name(),
+               "opencv5");
 }
 
 TEST_F(CameraUnitLoadErrorTest, WindowOutsideTheSensor) {
