@@ -29,6 +29,46 @@ cv::TermCriteria Criteria(const ZhangPairsOptions& options) {
                           options.max_iterations, DBL_EPSILON);
 }
 
+bool IsFisheye(LensModelId model) {
+  return model.opencv().family == OpenCvCounterpart::kFisheye;
+}
+
+// Zhang's method in OpenCV for the model's counterpart: cv::calibrateCamera
+// with the flags of its terms, or cv::fisheye::calibrate (no skew), from
+// the camera matrix `k` and zero distortion; one rvec, tvec per view.
+void OpenCvCalibrate(LensModelId model,
+                     const std::vector<std::vector<cv::Point3f>>& objects,
+                     const std::vector<std::vector<cv::Point2f>>& images,
+                     const cv::Size& size, const cv::TermCriteria& criteria,
+                     cv::Matx33d& k, cv::Mat& distortion,
+                     std::vector<cv::Mat>& rvecs, std::vector<cv::Mat>& tvecs) {
+  const int coefficients = model.opencv().coefficients;
+  distortion = cv::Mat::zeros(1, coefficients, CV_64F);
+  if (!IsFisheye(model)) {
+    cv::calibrateCamera(
+        objects, images, size, k, distortion, rvecs, tvecs,
+        cv::CALIB_USE_INTRINSIC_GUESS | PinholeDistortionFlags(coefficients),
+        criteria);
+    return;
+  }
+  std::vector<cv::Vec3d> r, t;
+  cv::fisheye::calibrate(objects, images, size, k, distortion, r, t,
+                         cv::fisheye::CALIB_USE_INTRINSIC_GUESS |
+                             cv::fisheye::CALIB_RECOMPUTE_EXTRINSIC |
+                             cv::fisheye::CALIB_FIX_SKEW,
+                         criteria);
+  rvecs.clear();
+  tvecs.clear();
+  for (size_t v = 0; v < r.size(); ++v) {
+    rvecs.push_back(cv::Mat(r[v]).clone());
+    tvecs.push_back(cv::Mat(t[v]).clone());
+  }
+}
+
+const char* OpenCvCalibrateName(LensModelId model) {
+  return IsFisheye(model) ? "cv::fisheye::calibrate" : "cv::calibrateCamera";
+}
+
 }  // namespace
 
 EyeZhangResult CalibrateEyeZhang(const ViewIndex& index, const Eye& nominal,
@@ -63,19 +103,15 @@ EyeZhangResult CalibrateEyeZhang(const ViewIndex& index, const Eye& nominal,
     }
   }
   cv::Matx33d k = CameraMatrix(result.intrinsics);
-  const int coefficients = model.opencv().coefficients;
-  cv::Mat dist = cv::Mat::zeros(1, coefficients, CV_64F);
+  cv::Mat dist;
   std::vector<cv::Mat> rvecs, tvecs;
   const int size = nominal.sub_image.window_size;
   try {
-    cv::calibrateCamera(
-        object_points, image_points, cv::Size(size, size), k, dist, rvecs,
-        tvecs,
-        cv::CALIB_USE_INTRINSIC_GUESS | PinholeDistortionFlags(coefficients),
-        Criteria(options));
+    OpenCvCalibrate(model, object_points, image_points, cv::Size(size, size),
+                    Criteria(options), k, dist, rvecs, tvecs);
   } catch (const cv::Exception& e) {
     result.stats.failure =
-        std::string("cv::calibrateCamera failed: ") + e.what();
+        std::string(OpenCvCalibrateName(model)) + " failed: " + e.what();
     return result;
   }
   result.intrinsics = IntrinsicsFromCv(model, k, dist);
@@ -139,18 +175,31 @@ PairCalibration CalibratePair(const ViewIndex& index, int first, int second,
   cv::Mat d1 = DistortionVector(first_intrinsics);
   cv::Mat d2 = DistortionVector(second_intrinsics);
   cv::Mat r, t, e, f, per_view;
-  const int flags =
-      options.refine_pair_intrinsics
-          ? cv::CALIB_USE_INTRINSIC_GUESS |
-                PinholeDistortionFlags(options.lens_model.opencv().coefficients)
-          : cv::CALIB_FIX_INTRINSIC;
+  const LensModelId model = options.lens_model;
+  const cv::Size size(window_size, window_size);
   double rms = 0.0;
   try {
-    rms = cv::stereoCalibrate(object_points, first_points, second_points, k1,
-                              d1, k2, d2, cv::Size(window_size, window_size), r,
-                              t, e, f, per_view, flags, Criteria(options));
+    if (IsFisheye(model)) {
+      const int flags = options.refine_pair_intrinsics
+                            ? cv::fisheye::CALIB_USE_INTRINSIC_GUESS |
+                                  cv::fisheye::CALIB_FIX_SKEW
+                            : cv::fisheye::CALIB_FIX_INTRINSIC;
+      rms = cv::fisheye::stereoCalibrate(object_points, first_points,
+                                         second_points, k1, d1, k2, d2, size, r,
+                                         t, flags, Criteria(options));
+    } else {
+      const int flags =
+          options.refine_pair_intrinsics
+              ? cv::CALIB_USE_INTRINSIC_GUESS |
+                    PinholeDistortionFlags(model.opencv().coefficients)
+              : cv::CALIB_FIX_INTRINSIC;
+      rms = cv::stereoCalibrate(object_points, first_points, second_points, k1,
+                                d1, k2, d2, size, r, t, e, f, per_view, flags,
+                                Criteria(options));
+    }
   } catch (const cv::Exception& ex) {
-    pair.failure = std::string("cv::stereoCalibrate failed: ") + ex.what();
+    pair.failure = std::string(IsFisheye(model) ? "cv::fisheye" : "cv") +
+                   "::stereoCalibrate failed: " + ex.what();
     return pair;
   }
   Eigen::Matrix3d rotation;
@@ -215,7 +264,7 @@ void ZhangPairsOptions::Check() const {
   require(min_views_per_pair >= 1, "min_views_per_pair must be >= 1");
   require(max_iterations >= 1, "max_iterations must be >= 1");
   require(threads >= 1, "threads must be >= 1");
-  if (lens_model.opencv().family != OpenCvCounterpart::kPinhole) {
+  if (lens_model.opencv().family == OpenCvCounterpart::kNone) {
     throw std::invalid_argument(
         std::string("lens_model: zhang-pairs calibrates with OpenCV, which "
                     "has no counterpart of ") +
@@ -280,11 +329,14 @@ Calibration CalibrateZhangPairs(const Dataset& dataset,
   calibration.solver = {
       {"library", "OpenCV " CV_VERSION},
       {"lens_model", options.lens_model.name()},
-      {"per_eye", "cv::calibrateCamera, " +
+      {"per_eye", std::string(OpenCvCalibrateName(options.lens_model)) + ", " +
                       options.lens_model.DistortionNames() + ", nominal start"},
-      {"per_pair", options.refine_pair_intrinsics
-                       ? "cv::stereoCalibrate, intrinsics refined"
-                       : "cv::stereoCalibrate, CALIB_FIX_INTRINSIC"},
+      {"per_pair",
+       std::string(IsFisheye(options.lens_model)
+                       ? "cv::fisheye::stereoCalibrate"
+                       : "cv::stereoCalibrate") +
+           (options.refine_pair_intrinsics ? ", intrinsics refined"
+                                           : ", CALIB_FIX_INTRINSIC")},
       {"rig", "chained from eye " + std::to_string(m.eyes) +
                   " along a maximum spanning tree (common corners)"},
       {"rig_unreached_eyes", unreached},

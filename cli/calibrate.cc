@@ -13,12 +13,17 @@
 #include "cli/flags.h"
 #include "model/calibration.h"
 #include "model/dataset.h"
+#include "model/lens_models.h"
 #include "model/parallel.h"
 
 DEFINE_string(method, "global",
               "Calibration strategy: global (one bundle adjustment over all "
               "eyes, anchored on the shell) or zhang-pairs (the paper's "
               "baseline: Zhang per eye, stereo per adjacent pair).");
+DEFINE_string(lens_model, "opencv5",
+              "Lens model of every eye, both methods (the models are listed "
+              "under omma calibrate --help; zhang-pairs needs one that "
+              "OpenCV calibrates).");
 DEFINE_string(variant, "",
               "global: \"\" (full), no-shell-prior (gauge fixed by the "
               "centre eye instead) or fixed-intrinsics (intrinsics held at "
@@ -112,6 +117,26 @@ void ShellPriorFromDesignOrFlags(const Dataset& dataset, GlobalConfig* config) {
   }
 }
 
+LensModelId ParseLensModelFlag() {
+  try {
+    return LensModelId::Parse(FLAGS_lens_model);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--lens_model: ") + e.what());
+  }
+}
+
+// "  opencv5   pinhole, ..." per registered model, for --help.
+std::string LensModelHelp() {
+  std::string text;
+  for (const LensModelId& model : LensModelId::All()) {
+    char line[200];
+    std::snprintf(line, sizeof(line), "  %-9s %s\n", model.name(),
+                  model.description());
+    text += line;
+  }
+  return text;
+}
+
 int RunCalibrate(const std::vector<std::string>&) {
   RequireFlag("dataset", FLAGS_dataset);
   RequireFlag("out", FLAGS_out);
@@ -122,6 +147,7 @@ int RunCalibrate(const std::vector<std::string>&) {
   Calibration calibration;
   if (FLAGS_method == "zhang-pairs") {
     ZhangPairsOptions options;
+    options.lens_model = ParseLensModelFlag();
     options.min_markers_per_view = FLAGS_min_markers;
     options.min_common_corners = FLAGS_min_common_corners;
     options.refine_pair_intrinsics = FLAGS_refine_pair_intrinsics;
@@ -129,6 +155,7 @@ int RunCalibrate(const std::vector<std::string>&) {
     calibration = CalibrateZhangPairs(dataset, options, Progress);
   } else if (FLAGS_method == "global") {
     GlobalConfig config;
+    config.lens_model = ParseLensModelFlag();
     if (FLAGS_variant == "no-shell-prior") {
       config.shell_prior = false;
     } else if (FLAGS_variant == "fixed-intrinsics") {
@@ -211,6 +238,7 @@ Command CalibrateCommand() {
   command.usage =
       "omma calibrate --dataset DIR --out calib.json [--method "
       "global|zhang-pairs]\n"
+      "               [--lens_model opencv5]\n"
       "\n"
       "Reads DIR/manifest.json, board.json and observations.csv and writes\n"
       "one calibration (format omma.calibration, docs/formats.md): per-eye\n"
@@ -221,17 +249,21 @@ Command CalibrateCommand() {
       "loss and an outlier pass, the board's warp, and a prior tying each\n"
       "eye to its nominal place on the shell (which fixes the gauge);\n"
       "pair extrinsics are derived from the rig, so loops close.\n"
-      "zhang-pairs: cv::calibrateCamera per eye (k1 k2 p1 p2 k3) on the\n"
+      "zhang-pairs: cv::calibrateCamera per eye (opencv5: k1 k2 p1 p2 k3,\n"
+      "as the paper; the flags of the richer models' terms) on the\n"
       "exposures where it sees >= --min_markers whole markers, then\n"
       "cv::stereoCalibrate per adjacent pair on exposures with >=\n"
       "--min_common_corners common corners; the rig chains pairs outward\n"
       "from the centre eye along a maximum spanning tree, and the loop\n"
       "closure of every triangle of adjacent eyes is reported.\n"
       "Eyes or pairs that cannot be calibrated are listed with the reason\n"
-      "and the run fails unless --allow_missing is given.";
+      "and the run fails unless --allow_missing is given.\n"
+      "--lens_model, every eye's (docs/calibration.md, \"Lens models\"):\n" +
+      LensModelHelp();
   command.flags = {"dataset",
                    "out",
                    "method",
+                   "lens_model",
                    "min_markers",
                    "min_common_corners",
                    "refine_pair_intrinsics",

@@ -74,6 +74,15 @@ RealismConfig RealismFromJson(const JsonNode& node) {
   r.board_warp = BoardWarpFromJson(node["board_warp"]);
   r.thin_prism_sigma = node.NumberAtLeast("thin_prism_sigma", 0.0);
   r.rational_sigma = node.NumberAtLeast("rational_sigma", 0.0);
+  if (node.Has("true_lens_model")) {
+    const std::string name = node.String("true_lens_model");
+    r.true_lens_model = LensModelId::FromName(name);
+    if (!r.true_lens_model) {
+      node["true_lens_model"].Fail("expected one of " +
+                                   LensModelId::NameList() + ", got \"" + name +
+                                   "\"");
+    }
+  }
   r.detection_bias_sigma_px =
       node.NumberAtLeast("detection_bias_sigma_px", 0.0);
   return r;

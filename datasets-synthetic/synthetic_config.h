@@ -11,12 +11,14 @@
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "datasets-synthetic/printed_sheet.h"
 #include "datasets-synthetic/sensor_model.h"
 #include "model/board.h"
+#include "model/lens_models.h"
 #include "model/shell_layout.h"
 
 namespace omma {
@@ -77,9 +79,13 @@ struct ObservationConfig {
 
 // Systematic effects: what limits real calibrations more than noise.
 struct RealismConfig {
-  BoardWarp board_warp{0.0, 0.0};        // printed board sag (mm)
-  double thin_prism_sigma = 0.0;         // s1..s4 of every true eye, 1 sigma
-  double rational_sigma = 0.0;           // k4..k6 of every true eye, 1 sigma
+  BoardWarp board_warp{0.0, 0.0};  // printed board sag (mm)
+  double thin_prism_sigma = 0.0;   // s1..s4 of every true eye, 1 sigma
+  double rational_sigma = 0.0;     // k4..k6 of every true eye, 1 sigma
+  // When set, every true eye is the least-squares fit in this lens model
+  // of the eye drawn above (model/lens_fit.h), so that a unit of any
+  // registered model can be simulated.
+  std::optional<LensModelId> true_lens_model;
   double detection_bias_sigma_px = 0.0;  // per-eye constant offset, 1 sigma
 };
 

@@ -2,6 +2,8 @@
 
 #include <random>
 
+#include "model/lens_fit.h"
+
 namespace omma {
 
 GeneratedUnit GenerateTrueUnit(const SyntheticConfig& config) {
@@ -56,6 +58,12 @@ GeneratedUnit GenerateTrueUnit(const SyntheticConfig& config) {
                                      : LensModelId::Of<OpenCv5Lens>();
     p.resize(model.parameter_count());
     eye.intrinsics = EyeIntrinsics(model, p);
+    if (realism.true_lens_model) {
+      eye.intrinsics =
+          FitLensModel(eye.intrinsics, *realism.true_lens_model,
+                       eye.sub_image.UprightCentre(), eye.sub_image.radius_px)
+              .intrinsics;
+    }
 
     const double bias = realism.detection_bias_sigma_px;
     const double bx = bias * normal(rng);

@@ -29,7 +29,8 @@ struct GeneratedUnit {
 // The true eyes' lens model is the smallest that carries those terms:
 // opencv12 with thin prism, else opencv8 with rational terms, else
 // opencv5 (the draws are made either way, so the other draws do not
-// depend on the sigmas).
+// depend on the sigmas); with realism.true_lens_model, that eye's
+// least-squares fit in the named model over its disc (FitLensModel).
 GeneratedUnit GenerateTrueUnit(const SyntheticConfig& config);
 
 }  // namespace omma

@@ -69,29 +69,41 @@ std::vector<int> CameraOverlaps(const ShellLayout& layout,
   return overlaps;
 }
 
-std::string KalibrHeader(const Calibration& calibration) {
-  return "# omma " OMMA_VERSION " export: Kalibr camchain of calibration \"" +
-         calibration.method + "\" (dataset \"" + calibration.dataset +
-         "\")\n"
-         "# cameras: the exported eyes in id order (omma_eye_id); "
-         "T_cn_cnm1 maps points of the\n"
-         "#   previous camera's frame into this camera's, translation in "
-         "metres\n"
-         "# pixels: each eye's upright sub-image; upright (x, y) is raw "
-         "sensor pixel\n"
-         "#   (window_x + S - 1 - x, window_y + S - 1 - y), "
-         "omma_window_xy_size = [window_x, window_y, S]\n"
-         "# radtan has no k3: k1, k2 are refitted with k3 = 0; "
-         "omma_radtan_refit_max_px is the\n"
-         "#   largest projection change over the eye's disc, "
-         "omma_k3_dropped the k3 left out\n";
+std::string KalibrHeader(const Calibration& calibration, bool radtan) {
+  std::string text =
+      "# omma " OMMA_VERSION " export: Kalibr camchain of calibration \"" +
+      calibration.method + "\" (dataset \"" + calibration.dataset +
+      "\")\n"
+      "# cameras: the exported eyes in id order (omma_eye_id); "
+      "T_cn_cnm1 maps points of the\n"
+      "#   previous camera's frame into this camera's, translation in "
+      "metres\n"
+      "# pixels: each eye's upright sub-image; upright (x, y) is raw "
+      "sensor pixel\n"
+      "#   (window_x + S - 1 - x, window_y + S - 1 - y), "
+      "omma_window_xy_size = [window_x, window_y, S]\n";
+  if (radtan) {
+    text +=
+        "# radtan has no k3: k1, k2 are refitted with k3 = 0; "
+        "omma_radtan_refit_max_px is the\n"
+        "#   largest projection change over the eye's disc, "
+        "omma_k3_dropped the k3 left out\n";
+  } else {
+    text +=
+        "# equidistant: omma's kb4 (OpenCV's fisheye), [k1, k2, k3, k4] as "
+        "they are\n";
+  }
+  return text;
 }
 
-std::string CameraEntry(const Eye& eye, const RadtanFit& fit, int index,
+// One camera: `distortion_model` with `coefficients`, and the refit's
+// figures when the coefficients come from one.
+std::string CameraEntry(const Eye& eye, const char* distortion_model,
+                        const std::vector<double>& coefficients,
+                        const std::optional<RadtanFit>& fit, int index,
                         const std::optional<Pose>& cn_from_cnm1,
                         const std::vector<int>& overlaps) {
-  const ExportLens lens =
-      LensForExport(eye.intrinsics, LensModelId::Of<OpenCv5Lens>());
+  const ExportLens lens = LensForExport(eye.intrinsics, eye.intrinsics.model());
   const SubImage& sub = eye.sub_image;
   std::string text = "cam" + std::to_string(index) + ":\n";
   if (cn_from_cnm1) {
@@ -104,18 +116,19 @@ std::string CameraEntry(const Eye& eye, const RadtanFit& fit, int index,
   text +=
       "  intrinsics: " + FloatListText({lens.fx, lens.fy, lens.cx, lens.cy}) +
       "\n";
-  text += "  distortion_model: radtan\n";
-  text += "  distortion_coeffs: " +
-          FloatListText({fit.coefficients.begin(), fit.coefficients.end()}) +
-          "\n";
+  text += std::string("  distortion_model: ") + distortion_model + "\n";
+  text += "  distortion_coeffs: " + FloatListText(coefficients) + "\n";
   text +=
       "  resolution: " + IntListText({sub.window_size, sub.window_size}) + "\n";
   text += "  cam_overlaps: " + IntListText(overlaps) + "\n";
   text += "  omma_eye_id: " + std::to_string(eye.id) + "\n";
   text += "  omma_window_xy_size: " +
           IntListText({sub.window_x, sub.window_y, sub.window_size}) + "\n";
-  text += "  omma_radtan_refit_max_px: " + FloatText(fit.max_error_px) + "\n";
-  text += "  omma_k3_dropped: " + FloatText(fit.k3_dropped) + "\n";
+  if (fit) {
+    text +=
+        "  omma_radtan_refit_max_px: " + FloatText(fit->max_error_px) + "\n";
+    text += "  omma_k3_dropped: " + FloatText(fit->k3_dropped) + "\n";
+  }
   return text;
 }
 
@@ -183,16 +196,23 @@ RadtanFit FitRadtan(const Eye& eye) {
 
 KalibrCamchain KalibrCamchainYaml(const Calibration& calibration,
                                   const ExportPlan& plan) {
-  if (plan.lens_model != LensModelId::Of<OpenCv5Lens>()) {
+  // Kalibr's pinhole camera carries radtan [k1, k2, r1, r2] (opencv5, k3
+  // refitted) and equidistant [k1, k2, k3, k4] (OpenCV's fisheye).
+  const OpenCvCounterpart opencv = plan.lens_model.opencv();
+  const bool radtan = plan.lens_model == LensModelId::Of<OpenCv5Lens>();
+  const bool equidistant =
+      opencv.family == OpenCvCounterpart::kFisheye && opencv.coefficients == 4;
+  if (!radtan && !equidistant) {
     throw std::invalid_argument(
-        std::string("Kalibr's pinhole-radtan carries k1 k2 p1 p2 only; this "
+        std::string("Kalibr's pinhole camera carries radtan (opencv5, k3 "
+                    "refitted) and equidistant (kb4) distortion; this "
                     "calibration's lens model is ") +
         plan.lens_model.name() + " (" + plan.lens_model.description() +
         "): export it as opencv or mrcal");
   }
   const CameraUnit& unit = calibration.unit;
   KalibrCamchain chain;
-  chain.yaml = KalibrHeader(calibration);
+  chain.yaml = KalibrHeader(calibration, radtan);
   for (size_t n = 0; n < plan.eyes.size(); ++n) {
     const Eye& eye = unit.eye(plan.eyes[n]);
     std::optional<Pose> cn_from_cnm1;
@@ -200,9 +220,18 @@ KalibrCamchain KalibrCamchainYaml(const Calibration& calibration,
       cn_from_cnm1 =
           eye.eye_from_rig * unit.eye(plan.eyes[n - 1]).eye_from_rig.Inverse();
     }
-    chain.fits.push_back(FitRadtan(eye));
+    std::optional<RadtanFit> fit;
+    std::vector<double> coefficients;
+    if (radtan) {
+      fit = FitRadtan(eye);
+      chain.fits.push_back(*fit);
+      coefficients.assign(fit->coefficients.begin(), fit->coefficients.end());
+    } else {
+      coefficients = LensForExport(eye.intrinsics, plan.lens_model).distortion;
+    }
     chain.yaml +=
-        CameraEntry(eye, chain.fits.back(), static_cast<int>(n), cn_from_cnm1,
+        CameraEntry(eye, radtan ? "radtan" : "equidistant", coefficients, fit,
+                    static_cast<int>(n), cn_from_cnm1,
                     CameraOverlaps(unit.Layout(), plan.eyes, n));
   }
   return chain;

@@ -1,6 +1,8 @@
 // The Kalibr export: a camchain YAML (Kalibr's pinhole camera with its
-// "radtan" distortion) of every exported eye, in eye id order, each camera
-// posed relative to the previous one (docs/formats.md, "Exports").
+// "radtan" distortion for opencv5, "equidistant" for kb4, which is
+// OpenCV's fisheye with the same four coefficients) of every exported eye,
+// in eye id order, each camera posed relative to the previous one
+// (docs/formats.md, "Exports").
 //
 // Kalibr's radtan has four coefficients [k1, k2, r1, r2] = OpenCV's k1 k2
 // p1 p2; it has no k3. Dropping k3 alone would move the image by up to
@@ -46,11 +48,13 @@ RadtanFit FitRadtan(const Eye& eye);
 
 struct KalibrCamchain {
   std::string yaml;
-  std::vector<RadtanFit> fits;  // one per exported eye, in camera order
+  // radtan: one per exported eye, in camera order; equidistant: none.
+  std::vector<RadtanFit> fits;
 };
 
 // The camchain: cam0, cam1, ... for plan.eyes in order. Throws
-// std::invalid_argument when the plan's lens model is not opencv5.
+// std::invalid_argument when the plan's lens model is neither opencv5 nor
+// kb4.
 KalibrCamchain KalibrCamchainYaml(const Calibration& calibration,
                                   const ExportPlan& plan);
 

@@ -9,6 +9,7 @@ add_library(omma_model
   eye_camera.cc
   eye_parameters.cc
   file_io.cc
+  lens_fit.cc
   lens_models.cc
   observations.cc
   pose.cc

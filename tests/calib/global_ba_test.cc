@@ -48,15 +48,23 @@ constexpr double kExactPairRotationDeg = 1e-5;
 constexpr double kExactPairTranslationMm = 1e-4;
 constexpr double kExactWarpMm = 1e-4;
 
-TEST(GlobalBaTest, NoiseFreeCornersGiveTheTruthAndTheWarp) {
-  SyntheticConfig config = SmallConfig();
+// The truth-based tests run for every registered lens model: the true
+// eyes are of that model (realism.true_lens_model) and the solve estimates
+// it.
+class GlobalBaLensModelTest : public ::testing::TestWithParam<LensModelId> {};
+
+TEST_P(GlobalBaLensModelTest, NoiseFreeCornersGiveTheTruthAndTheWarp) {
+  SyntheticConfig config = testing::SmallConfigWithTrueLens(GetParam());
   config.observations.noise_px = 0.0;
   config.realism.board_warp = {1.5, -0.8};
   const SimulatedCase c = Simulate(config);
   GlobalConfig global;
+  global.lens_model = GetParam();
   global.shell_prior = false;
   const Calibration calibration =
       CalibrateGlobal(c.dataset, global, FastOptions());
+  EXPECT_EQ(calibration.solver["lens_model"], GetParam().name());
+  EXPECT_EQ(calibration.unit.eye(1).intrinsics.model(), GetParam());
   const CalibrationErrors errors =
       EvaluateCalibration(c.simulated.truth.unit, calibration);
   ASSERT_EQ(errors.eyes_calibrated, 19);
@@ -81,6 +89,28 @@ TEST(GlobalBaTest, NoiseFreeCornersGiveTheTruthAndTheWarp) {
     EXPECT_LT(loop.translation_closure_mm, 1e-9);
   }
 }
+
+// Final reprojection RMS against the noise floor
+// sigma * sqrt(1 - parameters / residuals) (issue 4: within 2 %).
+constexpr double kNoiseFloorTolerance = 0.02;
+
+TEST_P(GlobalBaLensModelTest, ReprojectionRmsIsAtTheNoiseFloor) {
+  const SimulatedCase c =
+      Simulate(testing::SmallConfigWithTrueLens(GetParam()));
+  GlobalConfig global;
+  global.lens_model = GetParam();
+  const Calibration calibration =
+      CalibrateGlobal(c.dataset, global, FastOptions());
+  const double residuals = calibration.solver["corner_residuals"].get<double>();
+  const double parameters = calibration.solver["parameters"].get<double>();
+  const double floor = c.simulated.config.observations.noise_px *
+                       std::sqrt(1.0 - parameters / residuals);
+  EXPECT_NEAR(calibration.ReprojectionRms() / floor, 1.0, kNoiseFloorTolerance);
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryLensModel, GlobalBaLensModelTest,
+                         ::testing::ValuesIn(LensModelId::All()),
+                         testing::LensModelTestName());
 
 // The shell prior fixes the gauge: the data are invariant under a rigid
 // motion of the whole rig (eyes and boards), so at the optimum the prior's
@@ -189,21 +219,6 @@ TEST(GlobalBaTest, CrossCovariancesPredictRelativePoseErrors) {
   EXPECT_LT(position.z_rms, kMaxRelativeZRms);
   EXPECT_GT(rotation.independence_overstatement,
             kMinRotationIndependenceOverstatement);
-}
-
-// Final reprojection RMS against the noise floor
-// sigma * sqrt(1 - parameters / residuals) (issue 4: within 2 %).
-constexpr double kNoiseFloorTolerance = 0.02;
-
-TEST(GlobalBaTest, ReprojectionRmsIsAtTheNoiseFloor) {
-  const SimulatedCase c = Simulate(SmallConfig());
-  const Calibration calibration =
-      CalibrateGlobal(c.dataset, GlobalConfig{}, FastOptions());
-  const double residuals = calibration.solver["corner_residuals"].get<double>();
-  const double parameters = calibration.solver["parameters"].get<double>();
-  const double floor = c.simulated.config.observations.noise_px *
-                       std::sqrt(1.0 - parameters / residuals);
-  EXPECT_NEAR(calibration.ReprojectionRms() / floor, 1.0, kNoiseFloorTolerance);
 }
 
 // Gross outliers (2 % of the corners, 3 to 20 px) are rejected and barely

@@ -3,10 +3,13 @@
 #ifndef OMMA_TESTS_CALIB_SIMULATED_CASE_H_
 #define OMMA_TESTS_CALIB_SIMULATED_CASE_H_
 
+#include <gtest/gtest.h>
+
 #include <string>
 
 #include "datasets-synthetic/synthetic_dataset.h"
 #include "model/dataset.h"
+#include "model/lens_models.h"
 
 namespace omma::testing {
 
@@ -18,6 +21,21 @@ struct SimulatedCase {
   SyntheticDataset simulated;
   Dataset dataset;
   const CameraUnit& truth() const { return simulated.truth.unit; }
+};
+
+// The small config with true eyes of `model` (realism.true_lens_model).
+inline SyntheticConfig SmallConfigWithTrueLens(LensModelId model) {
+  SyntheticConfig config = SmallConfig();
+  config.realism.true_lens_model = model;
+  return config;
+}
+
+// "opencv5", ... as a test name suffix.
+struct LensModelTestName {
+  std::string operator()(
+      const ::testing::TestParamInfo<LensModelId>& info) const {
+    return info.param.name();
+  }
 };
 
 inline SimulatedCase Simulate(const SyntheticConfig& config) {

@@ -35,13 +35,20 @@ constexpr double kExactPairRotationDeg = 5e-3;
 constexpr double kExactPairTranslationMm = 0.1;
 constexpr double kExactRmsPx = 2e-3;
 
-TEST(ZhangPairsTest, NoiseFreeCornersGiveTheTruth) {
-  SyntheticConfig config = SmallConfig();
+// For every registered lens model: true eyes of that model, calibrated in
+// it (a model OpenCV cannot calibrate is refused by name).
+class ZhangPairsLensModelTest : public ::testing::TestWithParam<LensModelId> {};
+
+TEST_P(ZhangPairsLensModelTest, NoiseFreeCornersGiveTheTruth) {
+  SyntheticConfig config = testing::SmallConfigWithTrueLens(GetParam());
   config.observations.noise_px = 0.0;
   const SimulatedCase c = Simulate(config);
-  const Calibration calibration = CalibrateZhangPairs(c.dataset, TestOptions());
+  ZhangPairsOptions options = TestOptions();
+  options.lens_model = GetParam();
+  const Calibration calibration = CalibrateZhangPairs(c.dataset, options);
   ASSERT_EQ(calibration.CalibratedEyeCount(), 19);
   ASSERT_EQ(calibration.CalibratedPairCount(), 42);
+  EXPECT_EQ(calibration.solver["lens_model"], GetParam().name());
   const CalibrationErrors errors =
       EvaluateCalibration(c.simulated.truth.unit, calibration);
   for (const EyeError& eye : errors.eyes) {
@@ -55,6 +62,10 @@ TEST(ZhangPairsTest, NoiseFreeCornersGiveTheTruth) {
         << pair.first << "-" << pair.second;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(EveryLensModel, ZhangPairsLensModelTest,
+                         ::testing::ValuesIn(LensModelId::All()),
+                         testing::LensModelTestName());
 
 // Tolerances from the Monte Carlo of docs/validation.md
 // (scripts/monte-carlo-calibrate datasets-synthetic/configs/small.json
