@@ -48,6 +48,22 @@ add_subdirectory(measure)
 add_subdirectory(eval)
 add_subdirectory(cli)
 
+# The installed package: libraries, headers, the omma program, and a CMake
+# package so that find_package(omma) works from the prefix.
+install(TARGETS omma_warnings EXPORT ommaTargets)
+install(TARGETS omma RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT ommaTargets NAMESPACE omma::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/omma)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/ommaConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/ommaConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/omma)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/ommaConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/ommaConfig.cmake
+  ${PROJECT_BINARY_DIR}/ommaConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/omma)
+
 if(OMMA_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()

@@ -11,6 +11,8 @@
 # every source file against it at build time, so an include that points up
 # also fails the build when both targets happen to be linked together.
 
+include(GNUInstallDirs)
+
 set(OMMA_LAYER_DEPENDENCIES
   "model:"
   "image:model"
@@ -25,7 +27,9 @@ set(OMMA_LAYER_DEPENDENCIES
 
 # omma_expose_folder(target folder [PRIVATE]): target's include root is a
 # link to ${PROJECT_SOURCE_DIR}/folder; PUBLIC unless PRIVATE is given (the
-# executable).
+# executable). A library is also installed with its headers
+# (include/omma/<folder>/*.h) into the exported package "omma"
+# (cmake/ommaConfig.cmake.in).
 function(omma_expose_folder target folder)
   set(root "${PROJECT_BINARY_DIR}/include/${folder}")
   file(MAKE_DIRECTORY "${root}")
@@ -40,4 +44,12 @@ function(omma_expose_folder target folder)
   target_include_directories(${target} ${scope}
     $<BUILD_INTERFACE:${root}>
     $<INSTALL_INTERFACE:include/omma>)
+  if(scope STREQUAL "PUBLIC")
+    install(TARGETS ${target} EXPORT ommaTargets
+      ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+      LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+    install(DIRECTORY "${PROJECT_SOURCE_DIR}/${folder}/"
+      DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/omma/${folder}
+      FILES_MATCHING PATTERN "*.h")
+  endif()
 endfunction()

@@ -25,7 +25,7 @@ std::string LoadError(const nlohmann::json& json) {
   return "";
 }
 
-TEST(SyntheticConfigTest, ShippedConfigsLoadWithTheBriefsDefaults) {
+TEST(SyntheticConfigTest, ShippedConfigsLoadWithTheDocumentedDefaults) {
   const SyntheticConfig paper = testing::PaperDefaultConfig();
   EXPECT_EQ(paper.shell.rings, 6);
   EXPECT_DOUBLE_EQ(paper.shell.radius_mm, 68.0);
