@@ -1,5 +1,6 @@
 # calib: the zhang-pairs baseline and the global bundle adjustment.
 add_library(omma_calib
+  coverage.cc
   global_ba.cc
   views.cc
   zhang_pairs.cc

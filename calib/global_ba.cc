@@ -71,6 +71,8 @@ std::optional<Pose> InitialBoardPose(const ViewIndex& index, int exposure,
                     cv::SOLVEPNP_ITERATIVE)) {
     return std::nullopt;
   }
+  // A degenerate view (e.g. every corner at one pixel) gives no pose.
+  if (!cv::checkRange(rvec) || !cv::checkRange(tvec)) return std::nullopt;
   const Pose eye_from_board = PoseFromCv(rvec, tvec);
   return eye.EyeFromRig().Inverse() * eye_from_board;
 }
@@ -116,6 +118,7 @@ class GlobalProblem {
   std::vector<EyeParameters> eyes_;
   std::vector<BoardParameters> boards_;
   std::vector<char> eye_observed_;  // eye has residuals in the problem
+  std::vector<char> zhang_failed_;  // fixed intrinsics unavailable
   std::vector<int> rejected_per_eye_;
   double warp_[2] = {0.0, 0.0};
   double radius_ = 0.0;
@@ -130,6 +133,7 @@ class GlobalProblem {
 void GlobalProblem::Initialise(Calibration& calibration) {
   const int eye_count = layout_.EyeCount();
   eyes_.resize(eye_count);
+  zhang_failed_.assign(eye_count, 0);
   ZhangPairsOptions zhang;
   zhang.min_markers_per_view = config_.min_markers_per_view;
   zhang.threads = options_.threads;
@@ -148,6 +152,8 @@ void GlobalProblem::Initialise(Calibration& calibration) {
     eye.intrinsics = from_zhang
                          ? initial[id - 1].intrinsics.parameters()
                          : calibration.unit.eye(id).intrinsics.parameters();
+    // Fixed intrinsics are Zhang's: without them the eye is not solved.
+    if (config_.fix_intrinsics && !from_zhang) zhang_failed_[id - 1] = 1;
     layout_.Eye(id).eye_from_rig.ToArrays(eye.q, eye.t);
   }
   radius_ = dataset_.manifest.shell.radius_mm;
@@ -182,7 +188,20 @@ void GlobalProblem::BuildProblem() {
   eye_observed_.assign(eye_count, 0);
   for (int id = 1; id <= eye_count; ++id) {
     eye_observed_[id - 1] =
-        corners_per_eye[id - 1] >= config_.min_corners_per_eye;
+        corners_per_eye[id - 1] >= config_.min_corners_per_eye &&
+        !zhang_failed_[id - 1];
+  }
+  // An empty or gauge-free problem would reach Ceres undetermined.
+  if (std::count(eye_observed_.begin(), eye_observed_.end(), 1) == 0) {
+    throw std::runtime_error(
+        "global: no eye has " + std::to_string(config_.min_corners_per_eye) +
+        " corners in exposures with a board pose; nothing to solve");
+  }
+  if (!config_.shell_prior && !eye_observed_[layout_.CentreEyeId() - 1]) {
+    throw std::runtime_error(
+        "global: variant no-shell-prior fixes the gauge by the centre eye " +
+        std::to_string(layout_.CentreEyeId()) +
+        ", which has too few corners to be solved");
   }
   residuals_.clear();
   for (const Observation& o : dataset_.observations) {
@@ -215,8 +234,10 @@ void GlobalProblem::BuildProblem() {
     }
   }
   if (config_.shell_prior) {
-    if (!config_.estimate_shell_radius)
+    if (!config_.estimate_shell_radius &&
+        problem_->HasParameterBlock(&radius_)) {
       problem_->SetParameterBlockConstant(&radius_);
+    }
   } else {
     // Gauge: the centre eye defines the rig frame.
     EyeParameters& centre = eyes_[layout_.CentreEyeId() - 1];
@@ -351,9 +372,12 @@ void GlobalProblem::CollectResults(Calibration& calibration) {
     stats.id = id;
     stats.corners_rejected = rejected_per_eye_[id - 1];
     if (!eye_observed_[id - 1]) {
-      stats.failure = "fewer than " +
-                      std::to_string(config_.min_corners_per_eye) +
-                      " corners in exposures with a board pose";
+      stats.failure = zhang_failed_[id - 1]
+                          ? "fixed intrinsics come from Zhang's method, "
+                            "which failed for this eye"
+                          : "fewer than " +
+                                std::to_string(config_.min_corners_per_eye) +
+                                " corners in exposures with a board pose";
       calibration.eyes.push_back(stats);
       continue;
     }

@@ -85,6 +85,10 @@ EyeZhangResult CalibrateEyeZhang(const ViewIndex& index, const Eye& nominal,
         std::string("cv::calibrateCamera failed: ") + e.what();
     return result;
   }
+  if (!cv::checkRange(k) || !cv::checkRange(dist)) {
+    result.stats.failure = "cv::calibrateCamera gave non-finite intrinsics";
+    return result;
+  }
   result.intrinsics = IntrinsicsFromCv(k, dist);
   ReprojectionSum total;
   for (size_t v = 0; v < views.size(); ++v) {
@@ -94,10 +98,18 @@ EyeZhangResult CalibrateEyeZhang(const ViewIndex& index, const Eye& nominal,
     total.sum_squared += sum.sum_squared;
     total.corners += sum.corners;
   }
-  result.stats.calibrated = true;
   result.stats.views_used = static_cast<int>(views.size());
   result.stats.corners_used = total.corners;
   result.stats.rms_px = total.Rms();
+  if (!(result.stats.rms_px <= options.max_rms_px)) {
+    result.stats.failure =
+        "reprojection RMS " + FormatNumber(result.stats.rms_px) +
+        " px after the fit (more than " + FormatNumber(options.max_rms_px) +
+        "): the corners do not fit a camera";
+    result.intrinsics = nominal.intrinsics;
+    return result;
+  }
+  result.stats.calibrated = true;
   return result;
 }
 
@@ -167,19 +179,52 @@ PairCalibration CalibratePair(const ViewIndex& index, int first, int second,
            Eigen::Vector3d(t.at<double>(0), t.at<double>(1), t.at<double>(2)));
   // OpenCV's RMS is over residual norms; omma's is per component.
   pair.rms_px = rms / std::sqrt(2.0);
+  if (!cv::checkRange(r) || !cv::checkRange(t) ||
+      !(pair.rms_px <= options.max_rms_px)) {
+    pair.failure = "reprojection RMS " + FormatNumber(pair.rms_px) +
+                   " px after the stereo fit (more than " +
+                   FormatNumber(options.max_rms_px) +
+                   "): the corners do not fit the pair";
+    return pair;
+  }
   pair.calibrated = true;
   return pair;
 }
 
-// Chains pair extrinsics outward from the centre eye along a maximum
-// spanning tree (Prim) weighted by common corners. Eyes out of reach keep
-// their nominal pose and are returned.
-std::vector<int> ChainRig(Calibration& calibration) {
+// The eye the rig is chained from: the centre eye when it is calibrated,
+// else the calibrated eye of the innermost ring with the most common
+// corners in calibrated pairs (0 when no eye is calibrated).
+int RigRoot(const Calibration& calibration) {
+  const CameraUnit& unit = calibration.unit;
+  const int centre = unit.Layout().CentreEyeId();
+  if (calibration.eye(centre).calibrated) return centre;
+  std::vector<long> corners(unit.EyeCount() + 1, 0);
+  for (const PairCalibration& p : calibration.pairs) {
+    if (!p.calibrated) continue;
+    corners[p.first] += p.common_corners;
+    corners[p.second] += p.common_corners;
+  }
+  // The centre eye is the ring 0 of the shell, listed last; ring r >= 1.
+  int best = 0;
+  for (int id = 1; id <= unit.EyeCount(); ++id) {
+    if (!calibration.eye(id).calibrated) continue;
+    if (best == 0 || unit.eye(id).ring < unit.eye(best).ring ||
+        (unit.eye(id).ring == unit.eye(best).ring &&
+         corners[id] > corners[best])) {
+      best = id;
+    }
+  }
+  return best;
+}
+
+// Chains pair extrinsics outward from `root` along a maximum spanning tree
+// (Prim) weighted by common corners. Eyes out of reach keep their nominal
+// pose and are returned.
+std::vector<int> ChainRig(Calibration& calibration, int root) {
   CameraUnit& unit = calibration.unit;
   const int eye_count = unit.EyeCount();
-  const int centre = eye_count;
   std::vector<char> reached(eye_count + 1, 0);
-  reached[centre] = 1;
+  if (root > 0) reached[root] = 1;
   while (true) {
     const PairCalibration* best = nullptr;
     for (const PairCalibration& p : calibration.pairs) {
@@ -219,6 +264,7 @@ void ZhangPairsOptions::Check() const {
   require(min_common_corners >= 4, "min_common_corners must be >= 4");
   require(min_views_per_pair >= 1, "min_views_per_pair must be >= 1");
   require(max_iterations >= 1, "max_iterations must be >= 1");
+  require(max_rms_px > 0, "max_rms_px must be > 0");
   require(threads >= 1, "threads must be >= 1");
 }
 
@@ -274,15 +320,25 @@ Calibration CalibrateZhangPairs(const Dataset& dataset,
                       calibration.unit.eye(a).sub_image.window_size, options);
   });
 
-  const std::vector<int> unreached = ChainRig(calibration);
+  const int root = RigRoot(calibration);
+  const std::vector<int> unreached = ChainRig(calibration, root);
+  const int centre = layout.CentreEyeId();
+  const std::string rig =
+      root == centre ? "chained from eye " + std::to_string(centre) +
+                           " along a maximum spanning tree (common corners)"
+      : root == 0 ? "no rig: no eye could be calibrated"
+                  : "chained from eye " + std::to_string(root) +
+                        " (the centre eye " + std::to_string(centre) +
+                        " could not be calibrated) along a maximum "
+                        "spanning tree (common corners)";
   calibration.solver = {
       {"library", "OpenCV " CV_VERSION},
       {"per_eye", "cv::calibrateCamera, k1 k2 p1 p2 k3, nominal start"},
       {"per_pair", options.refine_pair_intrinsics
                        ? "cv::stereoCalibrate, intrinsics refined"
                        : "cv::stereoCalibrate, CALIB_FIX_INTRINSIC"},
-      {"rig", "chained from eye " + std::to_string(m.eyes) +
-                  " along a maximum spanning tree (common corners)"},
+      {"rig", rig},
+      {"rig_root_eye", root},
       {"rig_unreached_eyes", unreached},
       {"min_markers_per_view", options.min_markers_per_view},
       {"min_common_corners", options.min_common_corners}};

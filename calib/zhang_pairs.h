@@ -3,9 +3,11 @@
 // markers, then a stereo calibration (cv::stereoCalibrate) of every
 // adjacent pair on the exposures in which both eyes see enough common
 // corners. A rig, where one is needed, chains pair extrinsics outward from
-// the centre eye along a maximum spanning tree of the neighbour graph,
-// weighted by common corners (as the group did); independent pairs do not
-// close loops, and the loop closures say by how much.
+// the centre eye (or, when it cannot be calibrated, from the calibrated
+// eye nearest the centre, named in solver.rig) along a maximum spanning
+// tree of the neighbour graph, weighted by common corners (as the group
+// did); independent pairs do not close loops, and the loop closures say by
+// how much.
 #ifndef OMMA_CALIB_ZHANG_PAIRS_H_
 #define OMMA_CALIB_ZHANG_PAIRS_H_
 
@@ -24,6 +26,10 @@ struct ZhangPairsOptions {
   int min_views_per_pair = 1;
   bool refine_pair_intrinsics = false;  // else CALIB_FIX_INTRINSIC
   int max_iterations = 100;
+  // A fit whose reprojection RMS (per coordinate) exceeds this did not
+  // find a camera (e.g. corners all at one pixel): the eye or pair is
+  // reported as not calibrated instead of written.
+  double max_rms_px = 10.0;
   int threads = 2;
 
   // Throws std::invalid_argument naming the option.

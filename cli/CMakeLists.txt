@@ -17,5 +17,5 @@ omma_expose_folder(omma cli PRIVATE)
 target_compile_definitions(omma PRIVATE OMMA_VERSION="${PROJECT_VERSION}")
 target_link_libraries(omma PRIVATE
   omma_model omma_image omma_datasets_synthetic omma_detect omma_calib
-  omma_measure omma_eval gflags
+  omma_measure omma_eval gflags glog::glog
   omma_warnings)

@@ -11,6 +11,7 @@
 #include "cli/command.h"
 #include "cli/flags.h"
 #include "datasets-synthetic/board_printer.h"
+#include "model/file_io.h"
 
 DEFINE_int32(rows, 15, "board: markers per column (the paper's A0: 15).");
 DEFINE_int32(cols, 22, "board: markers per row (the paper's A0: 22).");
@@ -23,18 +24,17 @@ DEFINE_string(board_json, "",
               "board: where to write the board JSON (default: beside --out, "
               "its extension replaced by .json).");
 
+OMMA_FLAG_RANGE(rows, omma::NumberRange::AtLeast(1));
+OMMA_FLAG_RANGE(cols, omma::NumberRange::AtLeast(1));
+OMMA_FLAG_RANGE(pitch_mm,
+                omma::NumberRange::AboveAtMost(0.0, omma::kMaxPitchMm));
+OMMA_FLAG_RANGE(dpi, omma::NumberRange::In(10.0, 2400.0));
+OMMA_FLAG_RANGE(margin_mm, omma::NumberRange::In(0.0, 1000.0));
+
 namespace omma::cli {
 namespace {
 
 Board BoardFromFlags() {
-  if (FLAGS_rows < 1) throw std::invalid_argument("--rows: expected >= 1");
-  if (FLAGS_cols < 1) throw std::invalid_argument("--cols: expected >= 1");
-  if (!(FLAGS_pitch_mm > 0.0)) {
-    throw std::invalid_argument("--pitch_mm: expected a length > 0");
-  }
-  if (FLAGS_first_code < 0) {
-    throw std::invalid_argument("--first_code: expected >= 0");
-  }
   try {
     return Board(FLAGS_rows, FLAGS_cols, FLAGS_pitch_mm, FLAGS_first_code);
   } catch (const std::invalid_argument& e) {  // too many markers
@@ -46,18 +46,15 @@ Board BoardFromFlags() {
 int RunBoard(const std::vector<std::string>&) {
   RequireFlag("out", FLAGS_out);
   const Board board = BoardFromFlags();
-  if (!(FLAGS_margin_mm >= 0.0)) {
-    throw std::invalid_argument("--margin_mm: expected >= 0");
-  }
-  if (!(FLAGS_dpi > 0.0)) throw std::invalid_argument("--dpi: expected > 0");
   const PrintedSheet sheet(board, FLAGS_margin_mm);
   const std::string json_path =
       FLAGS_board_json.empty()
           ? std::filesystem::path(FLAGS_out).replace_extension(".json").string()
           : FLAGS_board_json;
-  if (json_path == FLAGS_out) {
-    throw std::invalid_argument("--board_json: must differ from --out");
-  }
+  CheckOutputAgainstInputs(json_path, {FLAGS_out});
+  // Both outputs checked before either is written.
+  CheckOutputFile(FLAGS_out);
+  CheckOutputFile(json_path);
   WriteSheet(FLAGS_out, sheet, FLAGS_dpi);
   WriteBoard(json_path, board);
   std::printf(

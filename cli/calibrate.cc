@@ -7,13 +7,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "calib/coverage.h"
 #include "calib/global_ba.h"
 #include "calib/zhang_pairs.h"
 #include "cli/command.h"
 #include "cli/flags.h"
 #include "model/calibration.h"
 #include "model/dataset.h"
-#include "model/parallel.h"
+#include "model/file_io.h"
 
 DEFINE_string(method, "global",
               "Calibration strategy: global (one bundle adjustment over all "
@@ -71,6 +72,18 @@ DEFINE_bool(allow_missing, false,
             "Write the calibration even when eyes or pairs could not be "
             "calibrated (they are listed with the reason either way).");
 
+OMMA_FLAG_RANGE(position_sigma_mm, omma::NumberRange::AboveAtMost(0.0, 100.0));
+OMMA_FLAG_RANGE(axis_sigma_deg, omma::NumberRange::AboveAtMost(0.0, 90.0));
+OMMA_FLAG_RANGE(noise_sigma_px, omma::NumberRange::AboveAtMost(0.0, 100.0));
+OMMA_FLAG_RANGE(huber_sigmas, omma::NumberRange::In(0.0, 1000.0));
+OMMA_FLAG_RANGE(outlier_sigmas, omma::NumberRange::AboveAtMost(0.0, 1e6));
+OMMA_FLAG_RANGE(max_iterations, omma::NumberRange::In(1, 100000));
+// The first, coarse solve uses 1000 times the tolerance, which must stay
+// below 1.
+OMMA_FLAG_RANGE(function_tolerance, omma::NumberRange::In(1e-16, 1e-4));
+OMMA_FLAG_RANGE(min_markers, omma::NumberRange::In(1, 100000));
+OMMA_FLAG_RANGE(min_common_corners, omma::NumberRange::In(4, 1000000));
+
 namespace omma::cli {
 namespace {
 
@@ -83,22 +96,147 @@ std::string Quantiles(std::vector<double> values, double scale) {
   return text;
 }
 
-// Lists what could not be calibrated; returns how many.
-int ReportMissing(const Calibration& calibration) {
+// Lists what cannot be calibrated, found before solving.
+void ReportGaps(const CalibrationCoverage& coverage) {
+  for (const std::vector<CoverageGap>* gaps :
+       {&coverage.eyes, &coverage.pairs}) {
+    for (const CoverageGap& gap : *gaps) {
+      std::fprintf(stderr, "  %s: %s\n", gap.Name().c_str(),
+                   gap.reason.c_str());
+    }
+  }
+}
+
+// Lists what could not be calibrated and was not reported before the
+// solve; returns how many could not be calibrated in all.
+int ReportMissing(const Calibration& calibration,
+                  const CalibrationCoverage& predicted) {
+  const auto was_predicted = [&](int first, int second) {
+    for (const std::vector<CoverageGap>* gaps :
+         {&predicted.eyes, &predicted.pairs}) {
+      for (const CoverageGap& gap : *gaps) {
+        if (gap.first == first && gap.second == second) return true;
+      }
+    }
+    return false;
+  };
   int missing = 0;
   for (const EyeCalibration& e : calibration.eyes) {
     if (e.calibrated) continue;
+    ++missing;
+    if (was_predicted(e.id, 0)) continue;
     std::fprintf(stderr, "  eye %d (ring %d): %s\n", e.id,
                  calibration.unit.eye(e.id).ring, e.failure.c_str());
-    ++missing;
   }
   for (const PairCalibration& p : calibration.pairs) {
     if (p.calibrated) continue;
+    ++missing;
+    if (was_predicted(p.first, p.second)) continue;
     std::fprintf(stderr, "  pair %d-%d: %s\n", p.first, p.second,
                  p.failure.c_str());
-    ++missing;
   }
   return missing;
+}
+
+// Fails before the solve when the dataset cannot determine what the run
+// must write; lists every gap either way.
+void CheckCoverage(const CalibrationCoverage& coverage) {
+  if (!coverage.fatal.empty()) throw std::runtime_error(coverage.fatal);
+  ReportGaps(coverage);
+  if (coverage.GapCount() > 0 && !FLAGS_allow_missing) {
+    throw std::runtime_error(
+        std::to_string(coverage.GapCount()) +
+        " eyes or pairs cannot be calibrated (listed above, found before "
+        "solving); --allow-missing calibrates the others");
+  }
+}
+
+ZhangPairsOptions ZhangOptionsFromFlags() {
+  ZhangPairsOptions options;
+  options.min_markers_per_view = FLAGS_min_markers;
+  options.min_common_corners = FLAGS_min_common_corners;
+  options.refine_pair_intrinsics = FLAGS_refine_pair_intrinsics;
+  options.threads = ThreadsFromFlag();
+  return options;
+}
+
+GlobalConfig GlobalConfigFromFlags() {
+  GlobalConfig config;
+  if (FLAGS_variant == "no-shell-prior") {
+    config.shell_prior = false;
+  } else if (FLAGS_variant == "fixed-intrinsics") {
+    config.fix_intrinsics = true;
+  } else if (!FLAGS_variant.empty()) {
+    throw std::invalid_argument(
+        "--variant: expected no-shell-prior or fixed-intrinsics, got \"" +
+        FLAGS_variant + "\"");
+  }
+  if (FLAGS_init_intrinsics != "zhang" && FLAGS_init_intrinsics != "nominal") {
+    throw std::invalid_argument("--init_intrinsics: expected zhang or nominal");
+  }
+  config.init_intrinsics_from_zhang =
+      FLAGS_init_intrinsics == "zhang" || config.fix_intrinsics;
+  if (!config.init_intrinsics_from_zhang &&
+      !gflags::GetCommandLineFlagInfoOrDie("min_markers").is_default) {
+    throw std::invalid_argument(
+        "--min_markers applies to global only with --init_intrinsics zhang "
+        "or --variant fixed-intrinsics (it selects Zhang's views)");
+  }
+  if (config.fix_intrinsics &&
+      !gflags::GetCommandLineFlagInfoOrDie("init_intrinsics").is_default &&
+      FLAGS_init_intrinsics != "zhang") {
+    throw std::invalid_argument(
+        "--variant fixed-intrinsics holds Zhang's intrinsics: "
+        "--init_intrinsics "
+        "nominal does not apply");
+  }
+  if (!config.shell_prior &&
+      (FLAGS_estimate_shell_radius ||
+       !gflags::GetCommandLineFlagInfoOrDie("position_sigma_mm").is_default ||
+       !gflags::GetCommandLineFlagInfoOrDie("axis_sigma_deg").is_default)) {
+    throw std::invalid_argument(
+        "--variant no-shell-prior has no shell prior: --estimate_shell_radius, "
+        "--position_sigma_mm and --axis_sigma_deg do not apply");
+  }
+  config.estimate_board_warp = FLAGS_board_warp;
+  config.estimate_shell_radius = FLAGS_estimate_shell_radius;
+  config.position_sigma_mm = FLAGS_position_sigma_mm;
+  config.axis_sigma_deg = FLAGS_axis_sigma_deg;
+  config.min_markers_per_view = FLAGS_min_markers;
+  return config;
+}
+
+GlobalSolverOptions GlobalOptionsFromFlags() {
+  GlobalSolverOptions options;
+  options.noise_sigma_px = FLAGS_noise_sigma_px;
+  options.huber_sigmas = FLAGS_huber_sigmas;
+  options.outlier_sigmas = FLAGS_outlier_sigmas;
+  options.max_iterations = FLAGS_max_iterations;
+  if (FLAGS_trust_region != "dogleg" && FLAGS_trust_region != "lm") {
+    throw std::invalid_argument("--trust_region: expected dogleg or lm");
+  }
+  options.dogleg = FLAGS_trust_region == "dogleg";
+  options.covariance = FLAGS_covariance;
+  options.verbose = FLAGS_solver_progress;
+  options.function_tolerance = FLAGS_function_tolerance;
+  options.threads = ThreadsFromFlag();
+  return options;
+}
+
+// zhang-pairs: where the rig starts and which eyes it does not reach.
+std::string RigLine(const Calibration& calibration) {
+  const nlohmann::json& solver = calibration.solver;
+  if (!solver.is_object() || !solver.contains("rig")) return "";
+  std::string line =
+      "  rig                  " + solver["rig"].get<std::string>() + "\n";
+  const size_t unreached =
+      solver.value("rig_unreached_eyes", nlohmann::json::array()).size();
+  if (unreached > 0) {
+    line += "                       " + std::to_string(unreached) +
+            " eyes not reached keep their nominal pose "
+            "(solver.rig_unreached_eyes)\n";
+  }
+  return line;
 }
 
 int RunCalibrate(const std::vector<std::string>&) {
@@ -107,60 +245,26 @@ int RunCalibrate(const std::vector<std::string>&) {
   const auto start = std::chrono::steady_clock::now();
   Progress("reading " + FLAGS_dataset);
   const Dataset dataset = ReadDataset(FLAGS_dataset);
-  const int threads = FLAGS_threads > 0 ? FLAGS_threads : HardwareThreads();
+  // Everything that can fail without solving fails now.
+  CheckOutputAgainstInputs(FLAGS_out, dataset.InputFiles());
+  CheckOutputFile(FLAGS_out);
   Calibration calibration;
+  CalibrationCoverage coverage;
   if (FLAGS_method == "zhang-pairs") {
-    ZhangPairsOptions options;
-    options.min_markers_per_view = FLAGS_min_markers;
-    options.min_common_corners = FLAGS_min_common_corners;
-    options.refine_pair_intrinsics = FLAGS_refine_pair_intrinsics;
-    options.threads = threads;
+    const ZhangPairsOptions options = ZhangOptionsFromFlags();
+    coverage = ZhangPairsCoverage(dataset, options);
+    CheckCoverage(coverage);
     calibration = CalibrateZhangPairs(dataset, options, Progress);
-  } else if (FLAGS_method == "global") {
-    GlobalConfig config;
-    if (FLAGS_variant == "no-shell-prior") {
-      config.shell_prior = false;
-    } else if (FLAGS_variant == "fixed-intrinsics") {
-      config.fix_intrinsics = true;
-    } else if (!FLAGS_variant.empty()) {
-      throw std::invalid_argument(
-          "--variant: expected no-shell-prior or fixed-intrinsics, got \"" +
-          FLAGS_variant + "\"");
-    }
-    if (FLAGS_init_intrinsics != "zhang" &&
-        FLAGS_init_intrinsics != "nominal") {
-      throw std::invalid_argument(
-          "--init_intrinsics: expected zhang or nominal");
-    }
-    config.init_intrinsics_from_zhang =
-        FLAGS_init_intrinsics == "zhang" || config.fix_intrinsics;
-    config.estimate_board_warp = FLAGS_board_warp;
-    config.estimate_shell_radius = FLAGS_estimate_shell_radius;
-    config.position_sigma_mm = FLAGS_position_sigma_mm;
-    config.axis_sigma_deg = FLAGS_axis_sigma_deg;
-    config.min_markers_per_view = FLAGS_min_markers;
-    GlobalSolverOptions options;
-    options.noise_sigma_px = FLAGS_noise_sigma_px;
-    options.huber_sigmas = FLAGS_huber_sigmas;
-    options.outlier_sigmas = FLAGS_outlier_sigmas;
-    options.max_iterations = FLAGS_max_iterations;
-    if (FLAGS_trust_region != "dogleg" && FLAGS_trust_region != "lm") {
-      throw std::invalid_argument("--trust_region: expected dogleg or lm");
-    }
-    options.dogleg = FLAGS_trust_region == "dogleg";
-    options.covariance = FLAGS_covariance;
-    options.verbose = FLAGS_solver_progress;
-    options.function_tolerance = FLAGS_function_tolerance;
-    options.threads = threads;
-    calibration = CalibrateGlobal(dataset, config, options, Progress);
   } else {
-    throw std::invalid_argument(
-        "--method: expected global or zhang-pairs, got \"" + FLAGS_method +
-        "\"");
+    const GlobalConfig config = GlobalConfigFromFlags();
+    const GlobalSolverOptions options = GlobalOptionsFromFlags();
+    coverage = GlobalCoverage(dataset, config);
+    CheckCoverage(coverage);
+    calibration = CalibrateGlobal(dataset, config, options, Progress);
   }
 
-  const int missing = ReportMissing(calibration);
-  if (missing > 0 && !FLAGS_allow_missing) {
+  const int missing = ReportMissing(calibration, coverage);
+  if (missing > coverage.GapCount() && !FLAGS_allow_missing) {
     throw std::runtime_error(
         std::to_string(missing) +
         " eyes or pairs could not be calibrated (listed above); "
@@ -183,13 +287,21 @@ int RunCalibrate(const std::vector<std::string>&) {
       "  reprojection RMS     %.4f px (per coordinate)\n"
       "  loop closure         rotation %s deg; translation %s mm "
       "(%zu triangles)\n"
+      "%s"
       "  time                 %.1f s\n",
       FLAGS_out.c_str(), calibration.method.c_str(),
       calibration.CalibratedEyeCount(), calibration.unit.EyeCount(),
       calibration.CalibratedPairCount(), calibration.pairs.size(),
       calibration.ReprojectionRms(), Quantiles(rotation, 180.0 / M_PI).c_str(),
-      Quantiles(translation, 1.0).c_str(), rotation.size(), seconds);
+      Quantiles(translation, 1.0).c_str(), rotation.size(),
+      RigLine(calibration).c_str(), seconds);
   return 0;
+}
+
+std::string SelectedMethod(const std::vector<std::string>&) {
+  return gflags::GetCommandLineFlagInfoOrDie("method").is_default
+             ? ""
+             : FLAGS_method;
 }
 
 }  // namespace
@@ -198,49 +310,53 @@ Command CalibrateCommand() {
   Command command;
   command.name = "calibrate";
   command.summary = "calibrate every eye and adjacent pair from a dataset";
-  command.usage =
-      "omma calibrate --dataset DIR --out calib.json [--method "
-      "global|zhang-pairs]\n"
-      "\n"
+  const std::string common =
       "Reads DIR/manifest.json, board.json and observations.csv and writes\n"
       "one calibration (format omma.calibration, docs/formats.md): per-eye\n"
       "intrinsics and eye_from_rig with statistics, per-pair extrinsics\n"
-      "with statistics, and solver information.\n"
+      "with statistics, and solver information.\n";
+  const std::string global =
       "global (default): one sparse Ceres problem over all intrinsics,\n"
       "every eye_from_rig and every exposure's rig_from_board, robust\n"
       "loss and an outlier pass, the board's warp, and a prior tying each\n"
       "eye to its nominal place on the shell (which fixes the gauge);\n"
-      "pair extrinsics are derived from the rig, so loops close.\n"
+      "pair extrinsics are derived from the rig, so loops close.\n";
+  const std::string zhang =
       "zhang-pairs: cv::calibrateCamera per eye (k1 k2 p1 p2 k3) on the\n"
       "exposures where it sees >= --min_markers whole markers, then\n"
       "cv::stereoCalibrate per adjacent pair on exposures with >=\n"
       "--min_common_corners common corners; the rig chains pairs outward\n"
-      "from the centre eye along a maximum spanning tree, and the loop\n"
-      "closure of every triangle of adjacent eyes is reported.\n"
-      "Eyes or pairs that cannot be calibrated are listed with the reason\n"
-      "and the run fails unless --allow_missing is given.";
-  command.flags = {"dataset",
-                   "out",
-                   "method",
-                   "min_markers",
-                   "min_common_corners",
-                   "refine_pair_intrinsics",
-                   "variant",
-                   "board_warp",
-                   "estimate_shell_radius",
-                   "init_intrinsics",
-                   "position_sigma_mm",
-                   "axis_sigma_deg",
-                   "noise_sigma_px",
-                   "huber_sigmas",
-                   "outlier_sigmas",
-                   "max_iterations",
-                   "function_tolerance",
-                   "solver_progress",
-                   "trust_region",
-                   "covariance",
-                   "allow_missing",
-                   "threads"};
+      "from the centre eye (or the calibrated eye nearest it, named in the\n"
+      "summary) along a maximum spanning tree, and the loop closure of\n"
+      "every triangle of adjacent eyes is reported.\n";
+  const std::string missing =
+      "Eyes or pairs the data cannot determine are listed with the reason\n"
+      "before any solve, and the run fails unless --allow_missing is given\n"
+      "(nothing at all determined fails either way).";
+  command.usage =
+      "omma calibrate --dataset DIR --out calib.json [--method "
+      "global|zhang-pairs]\n\n" +
+      common + global + zhang + missing;
+  command.flags = {"dataset",     "out",           "method",
+                   "min_markers", "allow_missing", "threads"};
+  command.modes = {
+      {"global",
+       "--method global",
+       "omma calibrate --dataset DIR --out calib.json [--method global]\n\n" +
+           common + global + missing,
+       {"variant", "board_warp", "estimate_shell_radius", "init_intrinsics",
+        "position_sigma_mm", "axis_sigma_deg", "noise_sigma_px", "huber_sigmas",
+        "outlier_sigmas", "max_iterations", "function_tolerance",
+        "solver_progress", "trust_region", "covariance"}},
+      {"zhang-pairs",
+       "--method zhang-pairs",
+       "omma calibrate --dataset DIR --out calib.json --method zhang-pairs"
+       "\n\n" +
+           common + zhang + missing,
+       {"min_common_corners", "refine_pair_intrinsics"}}};
+  command.selected_mode = SelectedMethod;
+  command.default_mode = "global";
+  command.mode_key = "--method";
   command.run = RunCalibrate;
   return command;
 }

@@ -34,6 +34,10 @@ DEFINE_int32(repeat, 1,
              "detect: run the detection this many times and print the "
              "first and the median time (a benchmark).");
 
+OMMA_FLAG_RANGE(board_rows, omma::NumberRange::AtLeast(0));
+OMMA_FLAG_RANGE(board_cols, omma::NumberRange::AtLeast(0));
+OMMA_FLAG_RANGE(repeat, omma::NumberRange::In(1, 10000));
+
 namespace omma::cli {
 namespace {
 
@@ -45,8 +49,13 @@ Board BoardFromFlags() {
     throw std::invalid_argument(
         "--board_rows and --board_cols are required (markers, >= 1)");
   }
-  return Board(FLAGS_board_rows, FLAGS_board_cols, kAnyPitchMm,
-               FLAGS_first_code);
+  try {
+    return Board(FLAGS_board_rows, FLAGS_board_cols, kAnyPitchMm,
+                 FLAGS_first_code);
+  } catch (const std::invalid_argument& e) {  // too many markers
+    throw std::invalid_argument(
+        std::string("--board_rows, --board_cols, --first_code: ") + e.what());
+  }
 }
 
 std::string CornersCsv(const CaltagDetection& detection) {
@@ -159,20 +168,31 @@ int RunDetectDataset() {
     images.push_back(
         {image.exposure, dataset.FilePath(image.file), image.file});
   }
-  AtomicDirectory out(FLAGS_out);
+  CheckOutputAgainstInputs(FLAGS_out, dataset.InputFiles());
+  AtomicDirectory out(FLAGS_out, FLAGS_force);
   const ShellLayout layout(source.shell, source.sensor);
   const ImageSetDetection detection =
       DetectImageSet(images, layout, dataset.board, DetectionOptionsFromFlags(),
                      FlatDarkCorrection(), DetectionProgressPrinter());
 
+  int skipped = 0;
+  for (const ImageDetectionReport& r : detection.images) {
+    skipped += !r.skipped.empty();
+  }
+  if (skipped == static_cast<int>(detection.images.size())) {
+    throw std::runtime_error(
+        "no image could be used: all " + std::to_string(skipped) +
+        " were skipped (the first: " + detection.images.front().skipped + ")");
+  }
   DatasetManifest manifest = source;
   manifest.observations = static_cast<int>(detection.observations.size());
   manifest.images = DatasetImages{};
   manifest.extra["detected_from"] = FLAGS_dataset;
   manifest.truth_file.clear();
-  if (!dataset.TruthPath().empty()) {
+  if (dataset.HasTruth()) {
     manifest.truth_file = "truth.json";
-    std::filesystem::copy_file(dataset.TruthPath(), out.FilePath("truth.json"));
+    WriteFileAtomically(out.FilePath("truth.json"),
+                        ReadFileToString(dataset.TruthPath()));
   }
   WriteJsonFile(out.FilePath("manifest.json"), ManifestToJson(manifest));
   WriteBoard(out.FilePath(manifest.board_file), dataset.board);
@@ -211,8 +231,9 @@ int RunDetect(const std::vector<std::string>&) {
   }
   RequireFlag("image", FLAGS_image);
   RequireFlag("out", FLAGS_out);
-  if (FLAGS_repeat < 1) throw std::invalid_argument("--repeat must be >= 1");
   const Board board = BoardFromFlags();
+  CheckOutputAgainstInputs(FLAGS_out, {FLAGS_image, FLAGS_mask});
+  CheckOutputFile(FLAGS_out);
   const cv::Mat image = ReadRawImage(FLAGS_image);
   const cv::Mat mask = MaskFromFlag(image);
   CaltagDetection detection;
@@ -286,9 +307,28 @@ Command DetectCommand() {
       "(--repeat N times it N times). A corner that fails any check is\n"
       "left out; an unreadable image is an error and writes nothing.\n"
       "Steps, options and accuracy: docs/detection.md.";
-  command.flags = {"dataset",    "threads",    "image",
-                   "board_rows", "board_cols", "first_code",
-                   "mask",       "repeat",     "out"};
+  command.flags = {"out"};
+  command.modes = {
+      {"dataset",
+       "--dataset",
+       "omma detect --dataset D --out D2 [--threads N] [--force]\n\n"
+       "Every raw image listed in D/manifest.json, detected into the new\n"
+       "dataset folder D2 (see omma detect --help). An existing D2 is\n"
+       "replaced only when omma wrote it and --force is given.",
+       {"dataset", "threads", "force"}},
+      {"image",
+       "--image",
+       "omma detect --image FILE --board-rows R --board-cols C\n"
+       "            [--first-code 0] [--mask FILE] [--repeat 1]\n"
+       "            --out corners.csv\n\n"
+       "The grid corners of one CALTag board image (see omma detect --help).",
+       {"image", "board_rows", "board_cols", "first_code", "mask", "repeat"}}};
+  command.selected_mode = [](const std::vector<std::string>&) {
+    return std::string(!FLAGS_dataset.empty() ? "dataset"
+                       : !FLAGS_image.empty() ? "image"
+                                              : "");
+  };
+  command.mode_key = "--dataset or --image";
   command.run = RunDetect;
   return command;
 }

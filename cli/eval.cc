@@ -28,12 +28,28 @@ namespace {
 
 constexpr char kModes[] = "calib, compare, distance";
 
+// EvaluateCalibration with the calibration's file named in a mismatch.
+CalibrationErrors EvaluateWithFile(const CameraUnit& truth,
+                                   const Calibration& calibration,
+                                   const std::string& file) {
+  try {
+    CheckSameLayout(truth, calibration);
+  } catch (const std::invalid_argument& e) {
+    throw FormatError(file + ": " + e.what() + " (" + FLAGS_truth + ")");
+  }
+  return EvaluateCalibration(truth, calibration);
+}
+
 int RunEvalCalib() {
   RequireFlag("truth", FLAGS_truth);
   RequireFlag("calib", FLAGS_calib);
+  if (!FLAGS_out.empty()) {
+    CheckOutputAgainstInputs(FLAGS_out, {FLAGS_truth, FLAGS_calib});
+    CheckOutputFile(FLAGS_out);
+  }
   const CameraUnit truth = ReadTrueUnit(FLAGS_truth);
   const Calibration calibration = ReadCalibration(FLAGS_calib);
-  CalibrationErrors errors = EvaluateCalibration(truth, calibration);
+  CalibrationErrors errors = EvaluateWithFile(truth, calibration, FLAGS_calib);
   errors.truth_file = FLAGS_truth;
   errors.calibration_file = FLAGS_calib;
   if (!FLAGS_out.empty()) WriteReport(FLAGS_out, errors);
@@ -59,10 +75,17 @@ int RunEvalCompare(const std::vector<std::string>& args) {
         "--labels has " + std::to_string(labels.size()) + " labels for " +
         std::to_string(files.size()) + " calibration files");
   }
+  if (!FLAGS_out.empty()) {
+    std::vector<std::string> inputs = files;
+    inputs.push_back(FLAGS_truth);
+    CheckOutputAgainstInputs(FLAGS_out, inputs);
+    CheckOutputFile(FLAGS_out);
+  }
   const CameraUnit truth = ReadTrueUnit(FLAGS_truth);
   std::vector<Calibration> calibrations;
   for (const std::string& file : files) {
     calibrations.push_back(ReadCalibration(file));
+    EvaluateWithFile(truth, calibrations.back(), file);  // fits the truth?
   }
   Comparison comparison =
       CompareCalibrations(truth, calibrations, files, labels);
@@ -88,13 +111,6 @@ int RunEval(const std::vector<std::string>& args) {
     files.insert(files.end(), args.begin() + 1, args.end());
     return RunEvalDistance(files);
   }
-  if (args[0] != "calib") {
-    throw std::invalid_argument("unknown mode \"" + args[0] +
-                                "\"; modes: " + kModes);
-  }
-  if (!FLAGS_labels.empty()) {
-    throw std::invalid_argument("--labels applies to `omma eval compare` only");
-  }
   if (args.size() > 1) {
     throw std::invalid_argument("unexpected argument \"" + args[1] +
                                 "\" (flags are --name=value)");
@@ -105,14 +121,8 @@ int RunEval(const std::vector<std::string>& args) {
 }  // namespace
 
 Command EvalCommand() {
-  Command command;
-  command.name = "eval";
-  command.summary = "judge calibrations against the true unit";
-  command.usage =
-      "omma eval calib --truth FILE --calib FILE [--out report.json]\n"
-      "omma eval compare --truth FILE [--calib A.json,B.json,...]\n"
-      "                  [--labels a,b,...] [--out compare.json] "
-      "[A.json B.json ...]\n\n"
+  const std::string calib =
+      "omma eval calib --truth FILE --calib FILE [--out report.json]\n\n"
       "Compares a calibration (omma calibrate) with the true unit it was\n"
       "made from: per eye, the RMS pixel displacement between true and\n"
       "estimated projection over the sub-image disc and the focal length\n"
@@ -124,30 +134,54 @@ Command EvalCommand() {
       "dataset's truth.json or an omma.camera_unit file. The eye position\n"
       "error is |centre_est - centre_true| (mm) in the calibration's own\n"
       "rig frame, not aligned to the truth: the shell frame for global,\n"
-      "the frame chained from the centre eye's nominal pose for\n"
-      "zhang-pairs.\n\n"
-      "compare judges several calibrations of the same truth (e.g. one per\n"
+      "the frame chained from the rig's root eye's nominal pose for\n"
+      "zhang-pairs.";
+  const std::string compare =
+      "omma eval compare --truth FILE [--calib A.json,B.json,...]\n"
+      "                  [--labels a,b,...] [--out compare.json] "
+      "[A.json B.json ...]\n\n"
+      "Judges several calibrations of the same truth (e.g. one per\n"
       "strategy) and prints one table with a column each, the statistics\n"
       "of eval calib. The files are given as a comma-separated --calib,\n"
       "as arguments after the mode (for names with commas), or both\n"
       "(--calib ones first). Columns are labelled by method, or by\n"
       "--labels. --out writes \"omma.comparison\": per calibration its\n"
-      "label, file and the full report of eval calib.\n\n"
+      "label, file and the full report of eval calib.";
+  const std::string distance =
       "omma eval distance --dataset D --calib A.json,B.json --out DIR\n"
       "    [--eyes 127,25,71] [--first_m 0.8] [--last_m 4.0] [--step_m 0.4]\n"
-      "    [--repeats 5] [--offset_deg 2.5] [--seed N]\n"
+      "    [--repeats 5] [--offset_deg 2.5] [--seed N] [--force]\n\n"
       "The paper's laser experiment on D's true unit: per eye and distance\n"
       "a spot rendered near the eye's axis (--offset_deg towards n3, so\n"
       "all four eyes of its unit see it whole), found by the spot detector,\n"
       "addressed and triangulated by binocular, averaged binocular and\n"
       "n-view with each calibration and with the true one (the floor).\n"
-      "Writes DIR/distance.json and distance.csv: per (eye, distance,\n"
-      "method, calibration) the paper's error p averaged over the repeats,\n"
-      "the limit error (3 sigma of the repeats) and the error predicted by\n"
-      "the propagated covariance.";
-  command.flags = {"truth",   "calib",   "labels",     "out",
-                   "dataset", "eyes",    "first_m",    "last_m",
-                   "step_m",  "repeats", "offset_deg", "seed"};
+      "Writes the folder DIR: distance.json and distance.csv, per (eye,\n"
+      "distance, method, calibration) the paper's error p averaged over\n"
+      "the repeats, the limit error (3 sigma of the repeats) and the error\n"
+      "predicted by the propagated covariance. The work is bounded: at\n"
+      "most 1000 distances, 10000 repeats and 100000 spot images in all.\n"
+      "An existing DIR is replaced only when omma wrote it and --force is\n"
+      "given.";
+  Command command;
+  command.name = "eval";
+  command.summary = "judge calibrations against the true unit";
+  command.usage =
+      "omma eval calib|compare|distance ...: three modes, each with its\n"
+      "own page (omma eval calib --help).\n\n" +
+      calib + "\n\n" + compare + "\n\n" + distance;
+  command.modes = {
+      {"calib", "calib", calib, {"truth", "calib", "out"}},
+      {"compare", "compare", compare, {"truth", "calib", "labels", "out"}},
+      {"distance",
+       "distance",
+       distance,
+       {"dataset", "calib", "out", "force", "eyes", "first_m", "last_m",
+        "step_m", "repeats", "offset_deg", "seed"}}};
+  command.selected_mode = [](const std::vector<std::string>& positional) {
+    return positional.empty() ? std::string() : positional[0];
+  };
+  command.mode_key = "the mode";
   command.run = RunEval;
   command.takes_positional = true;
   return command;

@@ -9,29 +9,56 @@
 #include "cli/command.h"
 #include "cli/flags.h"
 #include "datasets-synthetic/synthetic_dataset.h"
+#include "eval/calibration_errors.h"
 #include "eval/distance_experiment.h"
 #include "model/file_io.h"
 
-DEFINE_string(eyes, "127,25,71",
-              "eval distance: eyes whose field is measured (the paper: "
-              "centre 127, middle 25, marginal 71), or \"all\": every eye "
-              "with a complete measurement unit (a consistency study of the "
+DEFINE_string(eyes, "",
+              "eval distance: eyes whose field is measured, comma-separated; "
+              "default: the paper's centre 127, middle 25 and marginal 71 on "
+              "a 6-ring unit, on another the centre eye and eyes of its "
+              "middle and last-but-one rings; \"all\": every eye with a "
+              "complete measurement unit (a consistency study of the "
               "predicted errors).");
 DEFINE_double(first_m, 0.8, "eval distance: first distance, m.");
 DEFINE_double(last_m, 4.0, "eval distance: last distance, m.");
 DEFINE_double(step_m, 0.4, "eval distance: distance step, m.");
 DEFINE_int32(repeats, 5, "eval distance: repeats per distance (new noise).");
+OMMA_FLAG_RANGE(first_m,
+                omma::NumberRange::AboveAtMost(
+                    0.0, omma::DistanceExperimentConfig::kMaxDistanceM));
+OMMA_FLAG_RANGE(last_m,
+                omma::NumberRange::AboveAtMost(
+                    0.0, omma::DistanceExperimentConfig::kMaxDistanceM));
+OMMA_FLAG_RANGE(step_m,
+                omma::NumberRange::AboveAtMost(
+                    0.0, omma::DistanceExperimentConfig::kMaxDistanceM));
+OMMA_FLAG_RANGE(repeats, omma::NumberRange::In(
+                             1, omma::DistanceExperimentConfig::kMaxRepeats));
 
 namespace omma::cli {
 
 int RunEvalDistance(const std::vector<std::string>& files) {
   RequireFlag("dataset", FLAGS_dataset);
   RequireFlag("out", FLAGS_out);
+  if (files.empty()) {
+    throw std::invalid_argument(
+        "expected calibration files: --calib A.json,B.json or A.json B.json "
+        "after the flags");
+  }
   const std::string truth_path = FLAGS_dataset + "/truth.json";
+  std::vector<std::string> inputs = {FLAGS_dataset, truth_path};
+  inputs.insert(inputs.end(), files.begin(), files.end());
+  CheckOutputAgainstInputs(FLAGS_out, inputs);
   const CameraUnit truth = ReadTrueUnit(truth_path);
   std::vector<NamedCalibration> calibrations;
   for (const std::string& file : files) {
     Calibration c = ReadCalibration(file);
+    try {
+      CheckSameLayout(truth, c);
+    } catch (const std::invalid_argument& e) {
+      throw FormatError(file + ": " + e.what() + " (" + truth_path + ")");
+    }
     std::string label = c.method;
     for (const NamedCalibration& other : calibrations) {
       if (other.label == label) {
@@ -43,11 +70,19 @@ int RunEvalDistance(const std::vector<std::string>& files) {
   calibrations.push_back({"truth", CalibrationFromUnit(truth, "truth")});
   DistanceExperimentConfig config;
   config.eyes.clear();
-  if (FLAGS_eyes == "all") {
+  if (FLAGS_eyes.empty()) {
+    config.eyes = DefaultExperimentEyes(truth);
+  } else if (FLAGS_eyes == "all") {
     config.eyes = EyesWithCompleteUnits(truth);
   } else {
     for (const std::string& eye : SplitCommas(FLAGS_eyes)) {
       config.eyes.push_back(ParseInt("--eyes", eye));
+      if (config.eyes.back() < 1 || config.eyes.back() > truth.EyeCount()) {
+        throw std::invalid_argument(
+            "--eyes: eye " + eye + " is not in " + truth_path + "'s unit (" +
+            std::to_string(truth.EyeCount()) + " eyes, 1.." +
+            std::to_string(truth.EyeCount()) + ")");
+      }
     }
   }
   config.first_m = FLAGS_first_m;
@@ -56,11 +91,20 @@ int RunEvalDistance(const std::vector<std::string>& files) {
   config.repeats = FLAGS_repeats;
   config.offset_deg = FLAGS_offset_deg;
   if (FLAGS_seed >= 0) config.seed = static_cast<uint64_t>(FLAGS_seed);
-  std::filesystem::create_directories(FLAGS_out);
+  try {
+    config.Check();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(
+        std::string("--eyes, --first_m, --last_m, --step_m, --repeats: ") +
+        e.what());
+  }
+  AtomicDirectory out(FLAGS_out, FLAGS_force);
   const std::vector<DistanceRow> rows =
       RunDistanceExperiment(truth, calibrations, config, Progress);
-  WriteJsonFile(FLAGS_out + "/distance.json", DistanceRowsToJson(rows, config));
-  WriteFileAtomically(FLAGS_out + "/distance.csv", DistanceRowsToCsv(rows));
+  WriteJsonFile(out.FilePath("distance.json"),
+                DistanceRowsToJson(rows, config));
+  WriteFileAtomically(out.FilePath("distance.csv"), DistanceRowsToCsv(rows));
+  out.Commit();
 
   std::printf("%-4s %-6s %-14s %-22s %9s %9s %9s %9s\n", "eye", "d (m)",
               "method", "calibration", "error %", "limit %", "pred. %",

@@ -2,17 +2,28 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdlib>
+#include <map>
 #include <stdexcept>
 #include <string>
+
+#include "model/parallel.h"
 
 DEFINE_string(config, "", "Configuration file (JSON).");
 DEFINE_string(out, "",
               "Output path; written under a temporary name and "
-              "renamed, so a failed run leaves nothing behind.");
+              "renamed, so a failed run leaves nothing behind. Never an "
+              "input of the command.");
+DEFINE_bool(force, false,
+            "Replace an existing output folder (only one that omma wrote: "
+            "it holds the marker file .omma-output).");
 DEFINE_string(dataset, "",
               "Dataset folder (manifest.json, board.json, "
               "observations.csv, truth.json).");
-DEFINE_int64(seed, -1, "Random seed; -1 keeps the seed of the config.");
+DEFINE_int64(seed, -1,
+             "Random seed (>= 0); -1 takes the default: simulate the "
+             "config's seed, render-spot 1, eval distance the experiment's "
+             "seed 1.");
 DEFINE_string(truth, "",
               "The true unit: a dataset's truth.json (\"omma.truth\") or an "
               "\"omma.camera_unit\" file.");
@@ -37,6 +48,44 @@ DEFINE_double(offset_deg, 2.5,
               "where it sits on the neighbours' disc edges).");
 
 namespace omma::cli {
+namespace {
+
+// Far beyond any machine's cores; a typo otherwise starts a million
+// threads.
+constexpr int kMaxThreads = 1024;
+
+std::map<std::string, NumberRange>& FlagRanges() {
+  static std::map<std::string, NumberRange> ranges;
+  return ranges;
+}
+
+}  // namespace
+
+bool RegisterFlagRange(const char* name, const NumberRange& range) {
+  FlagRanges()[name] = range;
+  return true;
+}
+
+void CheckFlagValues(const std::vector<std::string>& names) {
+  for (const std::string& name : names) {
+    gflags::CommandLineFlagInfo info;
+    if (!gflags::GetCommandLineFlagInfo(name.c_str(), &info)) continue;
+    const bool real = info.type == "double";
+    const bool integer = info.type == "int32" || info.type == "int64" ||
+                         info.type == "uint32" || info.type == "uint64";
+    if (!real && !integer) continue;
+    const auto it = FlagRanges().find(name);
+    const NumberRange range =
+        it != FlagRanges().end() ? it->second : NumberRange::Any();
+    const double value = std::strtod(info.current_value.c_str(), nullptr);
+    if (!range.Contains(value)) {
+      throw std::invalid_argument(
+          "--" + name + ": expected " +
+          range.Describe(real ? "a number" : "an integer") + ", got " +
+          (real ? FormatNumber(value) : info.current_value));
+    }
+  }
+}
 
 void RequireFlag(const char* name, const std::string& value) {
   if (value.empty()) {
@@ -65,5 +114,14 @@ int ParseInt(const std::string& flag, const std::string& text) {
   }
   return value;
 }
+
+int ThreadsFromFlag() {
+  return FLAGS_threads > 0 ? FLAGS_threads : HardwareThreads();
+}
+
+OMMA_FLAG_RANGE(threads, NumberRange::In(0, kMaxThreads));
+OMMA_FLAG_RANGE(first_code, NumberRange::AtLeast(0));
+OMMA_FLAG_RANGE(seed, NumberRange::AtLeast(-1));
+OMMA_FLAG_RANGE(offset_deg, NumberRange::In(0.0, 7.0));
 
 }  // namespace omma::cli

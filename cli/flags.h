@@ -1,4 +1,5 @@
-// Flags shared by several subcommands (gflags names are global).
+// Flags shared by several subcommands (gflags names are global), and the
+// checks every command's flags pass before it runs.
 #ifndef OMMA_CLI_FLAGS_H_
 #define OMMA_CLI_FLAGS_H_
 
@@ -7,8 +8,11 @@
 #include <string>
 #include <vector>
 
+#include "model/file_io.h"
+
 DECLARE_string(config);
 DECLARE_string(out);
+DECLARE_bool(force);
 DECLARE_string(dataset);
 DECLARE_int32(first_code);
 DECLARE_int32(threads);
@@ -19,6 +23,21 @@ DECLARE_double(offset_deg);
 DECLARE_string(image);
 
 namespace omma::cli {
+
+// The admissible values of a numeric flag, registered beside its
+// definition:
+//   DEFINE_double(pitch_mm, 50.8, "...");
+//   OMMA_FLAG_RANGE(pitch_mm, NumberRange::AboveAtMost(0.0, 1000.0));
+// Before a command runs, every flag it reads is checked: finite (doubles),
+// inside its range, else "--pitch_mm: expected ..., got inf".
+bool RegisterFlagRange(const char* name, const NumberRange& range);
+#define OMMA_FLAG_RANGE(name, range)                          \
+  [[maybe_unused]] static const bool omma_flag_range_##name = \
+      ::omma::cli::RegisterFlagRange(#name, range)
+// Throws std::invalid_argument for the first flag of `names` whose value is
+// not admissible.
+void CheckFlagValues(const std::vector<std::string>& names);
+
 // Throws std::invalid_argument "--NAME is required" when `value` is empty.
 void RequireFlag(const char* name, const std::string& value);
 // "a,b,,c" -> {"a", "b", "c"}: empty items are dropped.
@@ -26,6 +45,8 @@ std::vector<std::string> SplitCommas(const std::string& list);
 // The whole of `text` as an integer; otherwise std::invalid_argument
 // naming the flag and the text.
 int ParseInt(const std::string& flag, const std::string& text);
+// The worker threads --threads asks for (0: every core).
+int ThreadsFromFlag();
 // The eval modes that live in their own files.
 int RunEvalDistance(const std::vector<std::string>& calibration_files);
 }  // namespace omma::cli

@@ -36,7 +36,11 @@ int RunInfo(const std::vector<std::string>&) {
       m.exposures, dataset.board.rows(), dataset.board.cols(),
       dataset.board.pitch_mm(), dataset.observations.size(), seconds,
       m.min_qualifying_exposures_per_eye, m.median_qualifying_exposures_per_eye,
-      m.truth_file.empty() ? "none" : dataset.TruthPath().c_str());
+      m.truth_file.empty() ? "none"
+      : dataset.HasTruth()
+          ? dataset.TruthPath().c_str()
+          : (dataset.TruthPath() + " (named by the manifest, missing)")
+                .c_str());
   std::printf("  observations per ring:");
   for (const auto& [ring, count] : per_ring) {
     std::printf(" %d: %ld", ring, count);

@@ -2,7 +2,6 @@
 // pixel correspondences, with any calibration.
 #include <gflags/gflags.h>
 
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -13,6 +12,7 @@
 #include "cli/command.h"
 #include "cli/flags.h"
 #include "image/raw_image.h"
+#include "measure/correspondences.h"
 #include "measure/measurement_unit.h"
 #include "measure/spot_centroid.h"
 #include "measure/spot_views.h"
@@ -30,6 +30,8 @@ DEFINE_string(triangulation, "nview",
 DEFINE_double(centroid_sigma_px, 0.0,
               "Pixel sigma for the covariance; 0 uses the spot detector's "
               "estimate (image) or the CSV column / 0.1 px (CSV).");
+
+OMMA_FLAG_RANGE(centroid_sigma_px, omma::NumberRange::In(0.0, 1000.0));
 
 namespace omma::cli {
 namespace {
@@ -58,6 +60,7 @@ void PrintPoint(const Point3D& p) {
 
 int MeasureImage(const Calibration& calibration, TriangulationMethod method) {
   const cv::Mat raw = ReadRawImage(FLAGS_image);
+  CheckRawImage(raw, calibration.unit, FLAGS_image);
   SpotDetectionOptions options;
   const std::vector<SubImageSpot> spots =
       FindSpots(raw, calibration.unit, options);
@@ -99,49 +102,6 @@ int MeasureImage(const Calibration& calibration, TriangulationMethod method) {
   return 0;
 }
 
-// point,eye,x_px,y_px[,sigma_px]
-std::map<int, std::vector<PointView>> ReadCorrespondences(
-    const std::string& path) {
-  std::istringstream in(ReadFileToString(path));
-  std::string line;
-  std::getline(in, line);
-  if (line.rfind("point,eye,x_px,y_px", 0) != 0) {
-    throw FormatError(path +
-                      ": line 1: expected the header "
-                      "point,eye,x_px,y_px[,sigma_px]");
-  }
-  const bool has_sigma = line.find("sigma_px") != std::string::npos;
-  std::map<int, std::vector<PointView>> points;
-  int line_number = 1;
-  while (std::getline(in, line)) {
-    ++line_number;
-    if (line.empty() || line == "\r") continue;
-    std::istringstream row(line);
-    std::string field;
-    std::vector<double> values;
-    while (std::getline(row, field, ',')) {
-      double value = 0.0;
-      const auto result =
-          std::from_chars(field.data(), field.data() + field.size(), value);
-      if (result.ec != std::errc()) {
-        throw FormatError(path + ": line " + std::to_string(line_number) +
-                          ": \"" + field + "\" is not a number");
-      }
-      values.push_back(value);
-    }
-    if (values.size() != (has_sigma ? 5u : 4u)) {
-      throw FormatError(path + ": line " + std::to_string(line_number) +
-                        ": expected " + (has_sigma ? "5" : "4") + " columns");
-    }
-    PointView view{static_cast<int>(values[1]),
-                   {values[2], values[3]},
-                   has_sigma ? values[4] : 0.1};
-    if (FLAGS_centroid_sigma_px > 0) view.sigma_px = FLAGS_centroid_sigma_px;
-    points[static_cast<int>(values[0])].push_back(view);
-  }
-  return points;
-}
-
 int MeasureCorrespondences(const Calibration& calibration,
                            TriangulationMethod method) {
   const Triangulator triangulator(calibration);
@@ -149,7 +109,14 @@ int MeasureCorrespondences(const Calibration& calibration,
       "point,method,reference_eye,eyes,x_rig_mm,y_rig_mm,z_rig_mm,"
       "x_ref_mm,y_ref_mm,z_ref_mm,distance_mm,sigma_x_mm,sigma_y_mm,"
       "sigma_z_mm,max_residual_px\n";
-  for (const auto& [id, views] : ReadCorrespondences(FLAGS_correspondences)) {
+  std::map<int, std::vector<PointView>> points =
+      ReadCorrespondences(FLAGS_correspondences);
+  if (FLAGS_centroid_sigma_px > 0) {
+    for (auto& [id, views] : points) {
+      for (PointView& view : views) view.sigma_px = FLAGS_centroid_sigma_px;
+    }
+  }
+  for (const auto& [id, views] : points) {
     Point3D p;
     try {
       p = triangulator.Triangulate(method, views);
@@ -188,9 +155,14 @@ int RunMeasure(const std::vector<std::string>&) {
     throw std::invalid_argument(
         "give exactly one of --image and --correspondences");
   }
-  const Calibration calibration = ReadCalibration(FLAGS_calib);
   const TriangulationMethod method =
       ParseTriangulationMethod(FLAGS_triangulation);
+  if (!FLAGS_out.empty()) {
+    CheckOutputAgainstInputs(FLAGS_out,
+                             {FLAGS_calib, FLAGS_image, FLAGS_correspondences});
+    CheckOutputFile(FLAGS_out);
+  }
+  const Calibration calibration = ReadCalibration(FLAGS_calib);
   return FLAGS_image.empty() ? MeasureCorrespondences(calibration, method)
                              : MeasureImage(calibration, method);
 }

@@ -10,10 +10,12 @@
 #include "datasets-synthetic/spot_renderer.h"
 #include "datasets-synthetic/synthetic_dataset.h"
 #include "eval/distance_experiment.h"
+#include "model/file_io.h"
 
-DEFINE_int32(eye, 127,
-             "render-spot: the spot lies near this eye's optical axis "
-             "(the paper's experiment: 127, 25, 71).");
+DEFINE_int32(eye, 0,
+             "render-spot: the spot lies near this eye's optical axis; 0: "
+             "the centre eye (127 on the paper's unit; its experiment also "
+             "uses 25 and 71).");
 DEFINE_double(distance_mm, 3200.0,
               "render-spot: distance of the spot from the eye's optical "
               "centre, mm.");
@@ -22,6 +24,11 @@ DEFINE_double(peak_signal_e, 20000.0,
               "render-spot: electrons at the spot centre (saturates above "
               "the 30000 e- full well).");
 
+OMMA_FLAG_RANGE(eye, omma::NumberRange::AtLeast(0));
+OMMA_FLAG_RANGE(distance_mm, omma::NumberRange::AboveAtMost(0.0, 1e7));
+OMMA_FLAG_RANGE(spot_sigma_px, omma::NumberRange::In(0.1, 100.0));
+OMMA_FLAG_RANGE(peak_signal_e, omma::NumberRange::AboveAtMost(0.0, 1e9));
+
 namespace omma::cli {
 
 namespace {
@@ -29,16 +36,19 @@ namespace {
 int RunRenderSpot(const std::vector<std::string>&) {
   RequireFlag("truth", FLAGS_truth);
   RequireFlag("out", FLAGS_out);
+  CheckOutputAgainstInputs(FLAGS_out, {FLAGS_truth});
+  CheckOutputAgainstInputs(SpotTruthPath(FLAGS_out), {FLAGS_truth});
+  CheckOutputFile(FLAGS_out);
   const CameraUnit unit = ReadTrueUnit(FLAGS_truth);
-  if (FLAGS_eye < 1 || FLAGS_eye > unit.EyeCount()) {
-    throw std::invalid_argument("--eye: expected 1.." +
-                                std::to_string(unit.EyeCount()));
-  }
-  if (!(FLAGS_distance_mm > 0)) {
-    throw std::invalid_argument("--distance_mm: expected a positive distance");
+  const int eye = FLAGS_eye == 0 ? unit.Layout().CentreEyeId() : FLAGS_eye;
+  if (eye > unit.EyeCount()) {
+    throw std::invalid_argument(
+        "--eye: eye " + std::to_string(eye) + " is not in " + FLAGS_truth +
+        "'s unit (" + std::to_string(unit.EyeCount()) + " eyes, 1.." +
+        std::to_string(unit.EyeCount()) + "; 0: the centre eye)");
   }
   const Eigen::Vector3d point =
-      ExperimentSpotPoint(unit, FLAGS_eye, FLAGS_distance_mm, FLAGS_offset_deg);
+      ExperimentSpotPoint(unit, eye, FLAGS_distance_mm, FLAGS_offset_deg);
   SpotRenderConfig config;
   config.spot_sigma_px = FLAGS_spot_sigma_px;
   config.peak_signal_e = FLAGS_peak_signal_e;
@@ -48,7 +58,7 @@ int RunRenderSpot(const std::vector<std::string>&) {
   std::printf(
       "spot at %.1f mm on eye %d's axis, rig (%.2f, %.2f, %.2f) mm, "
       "seen by %zu eyes\nwritten %s and %s\n",
-      FLAGS_distance_mm, FLAGS_eye, point.x(), point.y(), point.z(),
+      FLAGS_distance_mm, eye, point.x(), point.y(), point.z(),
       spot.views.size(), FLAGS_out.c_str(), SpotTruthPath(FLAGS_out).c_str());
   return 0;
 }
@@ -60,7 +70,7 @@ Command RenderSpotCommand() {
   command.name = "render-spot";
   command.summary = "render a laser spot into a raw compound image";
   command.usage =
-      "omma render-spot --truth truth.json --out spot.png [--eye 127]\n"
+      "omma render-spot --truth truth.json --out spot.png [--eye N]\n"
       "                 [--distance_mm 3200] [--seed N]\n\n"
       "The paper's laser experiment: a spot --offset_deg off the optical\n"
       "axis of --eye (towards n3, so that the four eyes of its unit see\n"

@@ -9,6 +9,7 @@
 #include "cli/command.h"
 #include "cli/flags.h"
 #include "datasets-synthetic/synthetic_dataset.h"
+#include "model/file_io.h"
 
 DEFINE_bool(render, false,
             "simulate: also render each exposure's raw sensor image, a flat "
@@ -16,6 +17,8 @@ DEFINE_bool(render, false,
             "\"render\", docs/simulator.md).");
 DEFINE_int32(render_limit, 0,
              "simulate --render: render only the first N exposures (0: all).");
+
+OMMA_FLAG_RANGE(render_limit, omma::NumberRange::AtLeast(0));
 
 namespace omma::cli {
 namespace {
@@ -26,16 +29,14 @@ int RunSimulate(const std::vector<std::string>&) {
   SyntheticConfig config = ReadSyntheticConfig(FLAGS_config);
   if (FLAGS_seed >= 0) config.seed = static_cast<uint64_t>(FLAGS_seed);
   const auto start = std::chrono::steady_clock::now();
-  if (FLAGS_render_limit < 0) {
-    throw std::invalid_argument("--render_limit: expected >= 0 (0: all)");
-  }
   if (FLAGS_render_limit > 0 && !FLAGS_render) {
     throw std::invalid_argument("--render_limit needs --render");
   }
   ImageRendering rendering;
   rendering.enabled = FLAGS_render;
   rendering.max_exposures = FLAGS_render_limit;
-  AtomicDirectory out(FLAGS_out);
+  CheckOutputAgainstInputs(FLAGS_out, {FLAGS_config});
+  AtomicDirectory out(FLAGS_out, FLAGS_force);
   const SyntheticDataset dataset = SimulateDataset(config, Progress);
   Progress("writing " + FLAGS_out);
   const DatasetManifest m =
@@ -48,15 +49,17 @@ int RunSimulate(const std::vector<std::string>&) {
       "  eyes                              %d\n"
       "  adjacent pairs                    %d\n"
       "  exposures                         %d in %zu pose sets\n"
-      "  observations                      %d (%zu gross outliers)\n"
+      "  observations                      %d (%zu gross outliers, %zu "
+      "wrong ids)\n"
       "  qualifying exposures per eye      min %d, median %.1f "
       "(>= %d whole markers)\n"
       "  time                              %.1f s\n",
       FLAGS_out.c_str(), m.name.c_str(),
       static_cast<unsigned long long>(m.seed), m.eyes, m.pairs, m.exposures,
       config.exposures.pose_sets.size(), m.observations,
-      dataset.simulated.outlier_rows.size(), m.min_qualifying_exposures_per_eye,
-      m.median_qualifying_exposures_per_eye,
+      dataset.simulated.outlier_rows.size(),
+      dataset.simulated.wrong_id_rows.size(),
+      m.min_qualifying_exposures_per_eye, m.median_qualifying_exposures_per_eye,
       config.exposures.min_markers_per_view, seconds);
   if (rendering.enabled) {
     std::printf(
@@ -70,25 +73,30 @@ int RunSimulate(const std::vector<std::string>&) {
 }  // namespace
 
 Command SimulateCommand() {
-  return {"simulate",
-          "simulate a camera unit and its CALTag calibration dataset",
-          "omma simulate --config FILE --out DIR [--seed N]\n"
-          "              [--render [--render_limit N]]\n\n"
-          "Generates a true camera unit from the config (nominal shell plus\n"
-          "manufacturing and intrinsic spread), plans the paper's exposure\n"
-          "procedure (pose sets swept over the field until every eye has\n"
-          "enough qualifying views) and simulates the corner observations.\n"
-          "Writes DIR/manifest.json, board.json, truth.json,\n"
-          "observations.csv and coverage.csv (docs/formats.md). The same\n"
-          "config and seed give byte-identical files.\n"
-          "--render also writes DIR/images: exposure_NNNN.png (raw sensor\n"
-          "images, the sheet traced through every true eye), flat_field.png\n"
-          "and the true corners (corners_truth.csv, corners_decodable.csv),\n"
-          "with each image's time on stderr.\n"
-          "Configs: datasets-synthetic/configs/paper-default.json (127\n"
-          "eyes, about 200 exposures) and small.json (for tests).",
-          {"config", "out", "seed", "render", "render_limit"},
-          RunSimulate};
+  Command command;
+  command.name = "simulate";
+  command.summary = "simulate a camera unit and its CALTag calibration dataset";
+  command.usage =
+      "omma simulate --config FILE --out DIR [--seed N] [--force]\n"
+      "              [--render [--render_limit N]]\n\n"
+      "Generates a true camera unit from the config (nominal shell plus\n"
+      "manufacturing and intrinsic spread), plans the paper's exposure\n"
+      "procedure (pose sets swept over the field until every eye has\n"
+      "enough qualifying views) and simulates the corner observations.\n"
+      "Writes DIR/manifest.json, board.json, truth.json,\n"
+      "observations.csv and coverage.csv (docs/formats.md). The same\n"
+      "config and seed give byte-identical files.\n"
+      "--render also writes DIR/images: exposure_NNNN.png (raw sensor\n"
+      "images, the sheet traced through every true eye), flat_field.png\n"
+      "and the true corners (corners_truth.csv, corners_decodable.csv),\n"
+      "with each image's time on stderr.\n"
+      "Configs: datasets-synthetic/configs/paper-default.json (127\n"
+      "eyes, about 200 exposures) and small.json (for tests).\n"
+      "An existing DIR is replaced only when omma wrote it (it holds\n"
+      ".omma-output) and --force is given.";
+  command.flags = {"config", "out", "force", "seed", "render", "render_limit"};
+  command.run = RunSimulate;
+  return command;
 }
 
 }  // namespace omma::cli

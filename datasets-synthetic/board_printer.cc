@@ -177,10 +177,20 @@ cv::Mat RasterizeSheet(const PrintedSheet& sheet, double dots_per_inch,
     throw std::invalid_argument("board raster: supersampling: expected >= 1");
   }
   const double pixel_mm = 25.4 / dots_per_inch;
-  const int width =
-      static_cast<int>(std::ceil(sheet.width_mm() / pixel_mm - 1e-9));
-  const int height =
-      static_cast<int>(std::ceil(sheet.height_mm() / pixel_mm - 1e-9));
+  const double columns = std::ceil(sheet.width_mm() / pixel_mm - 1e-9);
+  const double lines = std::ceil(sheet.height_mm() / pixel_mm - 1e-9);
+  // One byte per pixel: a raster beyond 2^30 pixels (A0 at about 1000 dpi)
+  // is more than a printer needs and than many machines can hold.
+  constexpr double kMaxPixels = 1073741824.0;
+  if (columns * lines > kMaxPixels) {
+    throw std::invalid_argument(
+        "board raster: " + FormatNumber(columns) + " x " + FormatNumber(lines) +
+        " px at " + FormatNumber(dots_per_inch) +
+        " dpi exceeds the limit of 2^30 pixels; lower the dpi or print "
+        "the PDF");
+  }
+  const int width = static_cast<int>(columns);
+  const int height = static_cast<int>(lines);
   cv::Mat image(height, width, CV_8UC1);
   const double step = pixel_mm / supersampling;
   const int samples = supersampling * supersampling;

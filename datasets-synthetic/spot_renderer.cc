@@ -216,9 +216,11 @@ void WriteSpotImage(const std::string& png_path, const RenderedSpot& spot) {
   if (spot.raw.empty()) {
     throw FormatError(png_path + ": nothing to write (empty image)");
   }
-  WritePngFile(png_path, spot.raw);
   const std::string name = std::filesystem::path(png_path).filename().string();
-  WriteJsonFile(SpotTruthPath(png_path), SpotTruthToJson(spot, name));
+  const nlohmann::json truth = SpotTruthToJson(spot, name);
+  CheckAllFinite(truth, SpotTruthPath(png_path));  // before either is written
+  WritePngFile(png_path, spot.raw);
+  WriteJsonFile(SpotTruthPath(png_path), truth);
 }
 
 SpotTruthFile ReadSpotTruth(const std::string& path) {
@@ -229,10 +231,11 @@ SpotTruthFile ReadSpotTruth(const std::string& path) {
   truth.image = root.String("image");
   truth.width_px = root.IntAtLeast("width_px", 1);
   truth.height_px = root.IntAtLeast("height_px", 1);
-  if (!json["seed"].is_number_unsigned()) {
-    root["seed"].Fail("expected a non-negative integer");
+  const JsonNode seed = root["seed"];
+  if (!seed.Raw().is_number_unsigned()) {
+    seed.Fail("expected a non-negative integer");
   }
-  truth.seed = json["seed"].get<uint64_t>();
+  truth.seed = seed.Raw().get<uint64_t>();
   const JsonNode points = root["points_in_rig"];
   for (size_t i = 0; i < points.Size(); ++i) {
     const std::vector<double> p = points[i].Numbers(3);

@@ -66,6 +66,9 @@ ObservationConfig ObservationsFromJson(const JsonNode& node) {
   o.outlier_min_px = node.NumberAtLeast("outlier_min_px", 0.0);
   o.outlier_max_px = node.NumberAtLeast("outlier_max_px", o.outlier_min_px);
   o.dropout_fraction = node.NumberIn("dropout_fraction", 0.0, 0.9);
+  if (node.Has("wrong_id_fraction")) {
+    o.wrong_id_fraction = node.NumberIn("wrong_id_fraction", 0.0, 0.5);
+  }
   return o;
 }
 
@@ -136,10 +139,10 @@ SyntheticConfig SyntheticConfigFromJson(const nlohmann::json& json,
   SyntheticConfig c;
   c.name = root.String("name");
   const JsonNode seed = root["seed"];
-  if (!json["seed"].is_number_unsigned()) {
+  if (!seed.Raw().is_number_unsigned()) {
     seed.Fail("expected a non-negative integer");
   }
-  c.seed = json["seed"].get<uint64_t>();
+  c.seed = seed.Raw().get<uint64_t>();
   c.shell = ShellConfigFromJson(root["shell"]);
   c.sensor = SensorConfigFromJson(root["sensor"]);
   try {
@@ -162,6 +165,7 @@ SyntheticConfig SyntheticConfigFromJson(const nlohmann::json& json,
   c.observations = ObservationsFromJson(root["observations"]);
   c.realism = RealismFromJson(root["realism"]);
   if (root.Has("render")) c.render = RenderFromJson(root["render"]);
+  root.CheckNoUnknownKeys();
   c.source = json;
   return c;
 }

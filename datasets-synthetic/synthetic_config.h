@@ -73,6 +73,11 @@ struct ObservationConfig {
   double outlier_min_px = 3.0;      // gross offset magnitude, uniform in
   double outlier_max_px = 20.0;     // [min, max], random direction
   double dropout_fraction = 0.0;    // corners missed by the detector
+  // Corners given a wrong id, as real detectors do: a chosen corner
+  // swaps its id with a grid neighbour's in the same view (both rows then
+  // wrong), or takes the neighbour's id when that one is not seen. The key
+  // "wrong_id_fraction" may be absent (0).
+  double wrong_id_fraction = 0.0;
 };
 
 // Systematic effects: what limits real calibrations more than noise.
@@ -159,6 +164,7 @@ enum class RandomStream : uint32_t {
   kSpots = 3,
   kRawImages = 4,
   kFlatField = 5,
+  kWrongIds = 6,
 };
 uint64_t StreamSeed(uint64_t seed, RandomStream stream);
 

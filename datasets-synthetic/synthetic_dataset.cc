@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -35,7 +36,8 @@ nlohmann::json TruthToJson(const SyntheticTruth& truth) {
           {"board_warp", BoardWarpToJson(truth.board_warp)},
           {"detection_bias_px", bias},
           {"exposures", exposures},
-          {"outlier_rows", truth.outlier_rows}};
+          {"outlier_rows", truth.outlier_rows},
+          {"wrong_id_rows", truth.wrong_id_rows}};
 }
 
 SyntheticTruth TruthFromJson(const JsonNode& node) {
@@ -55,19 +57,27 @@ SyntheticTruth TruthFromJson(const JsonNode& node) {
   for (size_t i = 0; i < exposures.Size(); ++i) {
     const JsonNode e = exposures[i];
     PlannedExposure exposure;
-    exposure.pose_set = e["pose_set"].Int();
+    exposure.pose_set = e.IntAtLeast("pose_set", 0);
     const std::vector<double> aim = e["aim"].Numbers(3);
     exposure.aim = {aim[0], aim[1], aim[2]};
     exposure.rig_from_board = PoseFromJson(e["rig_from_board"]);
     const JsonNode eyes = e["qualifying_eyes"];
     for (size_t k = 0; k < eyes.Size(); ++k) {
-      exposure.qualifying_eyes.push_back(eyes[k].Int());
+      exposure.qualifying_eyes.push_back(eyes[k].Int(1, truth.unit.EyeCount()));
     }
     truth.exposures.push_back(exposure);
   }
   const JsonNode outliers = node["outlier_rows"];
   for (size_t k = 0; k < outliers.Size(); ++k) {
-    truth.outlier_rows.push_back(static_cast<size_t>(outliers[k].Int()));
+    truth.outlier_rows.push_back(
+        static_cast<size_t>(outliers[k].Int(0, INT32_MAX)));
+  }
+  if (node.Has("wrong_id_rows")) {
+    const JsonNode wrong = node["wrong_id_rows"];
+    for (size_t k = 0; k < wrong.Size(); ++k) {
+      truth.wrong_id_rows.push_back(
+          static_cast<size_t>(wrong[k].Int(0, INT32_MAX)));
+    }
   }
   return truth;
 }
@@ -109,6 +119,7 @@ SyntheticDataset SimulateDataset(const SyntheticConfig& config,
                                 d.board, d.truth.board_warp, d.plan.exposures,
                                 config.observations, config.seed);
   d.truth.outlier_rows = d.simulated.outlier_rows;
+  d.truth.wrong_id_rows = d.simulated.wrong_id_rows;
 
   DatasetManifest& m = d.manifest;
   const ShellLayout& layout = d.truth.unit.Layout();
@@ -125,6 +136,7 @@ SyntheticDataset SimulateDataset(const SyntheticConfig& config,
   m.truth_file = "truth.json";
   m.extra = {{"coverage", "coverage.csv"},
              {"outliers", d.simulated.outlier_rows.size()},
+             {"wrong_ids", d.simulated.wrong_id_rows.size()},
              {"config", config.source}};
   return d;
 }

@@ -24,7 +24,8 @@ struct SyntheticTruth {
   BoardWarp board_warp;
   std::vector<Eigen::Vector2d> detection_bias_px;  // per eye, id - 1
   std::vector<PlannedExposure> exposures;          // index = exposure
-  std::vector<size_t> outlier_rows;  // rows of observations.csv (0-based)
+  std::vector<size_t> outlier_rows;   // rows of observations.csv (0-based)
+  std::vector<size_t> wrong_id_rows;  // rows with a wrong corner id
 };
 
 nlohmann::json TruthToJson(const SyntheticTruth& truth);

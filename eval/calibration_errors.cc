@@ -100,6 +100,10 @@ std::vector<char> EyesWithoutPose(const Calibration& estimate) {
   return without;
 }
 
+double Squared(double x) { return x * x; }
+
+}  // namespace
+
 void CheckSameLayout(const CameraUnit& truth, const Calibration& estimate) {
   const auto fail = [](const std::string& what) {
     throw std::invalid_argument("calibration does not match the truth: " +
@@ -113,6 +117,13 @@ void CheckSameLayout(const CameraUnit& truth, const Calibration& estimate) {
     fail("its shell has " + std::to_string(estimate.unit.shell().rings) +
          " rings, the truth " + std::to_string(truth.shell().rings));
   }
+  const SensorConfig& a = estimate.unit.sensor();
+  const SensorConfig& b = truth.sensor();
+  if (a.width_px != b.width_px || a.height_px != b.height_px) {
+    fail("its sensor is " + std::to_string(a.width_px) + " x " +
+         std::to_string(a.height_px) + " px, the truth's " +
+         std::to_string(b.width_px) + " x " + std::to_string(b.height_px));
+  }
   if (static_cast<int>(estimate.eyes.size()) != truth.EyeCount()) {
     fail("it has " + std::to_string(estimate.eyes.size()) +
          " eye entries for " + std::to_string(truth.EyeCount()) + " eyes");
@@ -125,10 +136,6 @@ void CheckSameLayout(const CameraUnit& truth, const Calibration& estimate) {
     }
   }
 }
-
-double Squared(double x) { return x * x; }
-
-}  // namespace
 
 SummaryStats Summarize(std::vector<double> values) {
   values.erase(std::remove_if(values.begin(), values.end(),

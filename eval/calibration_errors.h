@@ -132,6 +132,11 @@ struct EvaluationOptions {
 
 // Throws std::invalid_argument when the calibration is not of a unit with
 // the truth's layout (eye count, eye table).
+// Throws std::invalid_argument "calibration does not match the truth: ..."
+// unless `estimate` calibrates a unit of `truth`'s layout (eyes, rings,
+// sensor size, one entry per eye in id order).
+void CheckSameLayout(const CameraUnit& truth, const Calibration& estimate);
+
 CalibrationErrors EvaluateCalibration(
     const CameraUnit& truth, const Calibration& estimate,
     const EvaluationOptions& options = EvaluationOptions());

@@ -1,5 +1,6 @@
 #include "eval/distance_experiment.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -69,14 +70,38 @@ Eigen::Vector3d ExperimentSpotPoint(const CameraUnit& truth, int eye,
 
 void DistanceExperimentConfig::Check() const {
   if (eyes.empty()) throw std::invalid_argument("eyes: expected at least one");
-  if (!(first_m > 0) || !(last_m >= first_m) || !(step_m > 0)) {
+  if (!(first_m > 0) || !(last_m >= first_m) || !(step_m > 0) ||
+      !(last_m <= kMaxDistanceM)) {
     throw std::invalid_argument(
-        "distances: expected 0 < first <= last, step > 0");
+        "distances: expected 0 < first <= last <= " +
+        std::to_string(static_cast<int>(kMaxDistanceM)) + " m, step > 0");
   }
-  if (repeats < 1) throw std::invalid_argument("repeats: expected >= 1");
-  if (offset_deg < 0 || offset_deg > 7) {
+  if (!(DistanceCount() <= kMaxDistances)) {
+    throw std::invalid_argument(
+        "distances: " + FormatNumber(first_m) + " to " + FormatNumber(last_m) +
+        " m in steps of " + FormatNumber(step_m) + " m are " +
+        FormatNumber(DistanceCount()) + " distances; the limit is " +
+        std::to_string(kMaxDistances) + " (a larger step)");
+  }
+  if (repeats < 1 || repeats > kMaxRepeats) {
+    throw std::invalid_argument("repeats: expected 1 to " +
+                                std::to_string(kMaxRepeats));
+  }
+  if (!(offset_deg >= 0 && offset_deg <= 7)) {
     throw std::invalid_argument("offset_deg: expected 0 to 7 degrees");
   }
+  const double images = static_cast<double>(eyes.size()) * DistanceCount() *
+                        static_cast<double>(repeats);
+  if (images > kMaxSpotImages) {
+    throw std::invalid_argument(
+        "the experiment would render " + FormatNumber(images) +
+        " spot images (eyes x distances x repeats); the limit is " +
+        std::to_string(kMaxSpotImages) + ": fewer eyes, distances or repeats");
+  }
+}
+
+double DistanceExperimentConfig::DistanceCount() const {
+  return std::floor((last_m - first_m) / step_m + 1e-9) + 1;
 }
 
 std::vector<DistanceRow> RunDistanceExperiment(
@@ -89,10 +114,7 @@ std::vector<DistanceRow> RunDistanceExperiment(
     triangulators.emplace_back(c.calibration);
   }
   std::vector<DistanceRow> rows;
-  const int steps =
-      static_cast<int>(
-          std::floor((config.last_m - config.first_m) / config.step_m + 1e-9)) +
-      1;
+  const int steps = static_cast<int>(config.DistanceCount());
   for (int eye : config.eyes) {
     for (int step = 0; step < steps; ++step) {
       const double distance_m = config.first_m + step * config.step_m;
@@ -185,6 +207,24 @@ std::vector<DistanceRow> RunDistanceExperiment(
     }
   }
   return rows;
+}
+
+std::vector<int> DefaultExperimentEyes(const CameraUnit& unit) {
+  const ShellLayout& layout = unit.Layout();
+  if (layout.shell().rings == 6) return {127, 25, 71};
+  std::vector<int> eyes = {layout.CentreEyeId()};
+  const std::vector<int> complete = EyesWithCompleteUnits(unit);
+  const int rings = layout.shell().rings;
+  for (int ring : {(rings + 1) / 2, rings - 1}) {
+    for (int id : complete) {
+      if (unit.eye(id).ring != ring) continue;
+      if (std::find(eyes.begin(), eyes.end(), id) == eyes.end()) {
+        eyes.push_back(id);
+      }
+      break;
+    }
+  }
+  return eyes;
 }
 
 std::vector<int> EyesWithCompleteUnits(const CameraUnit& unit) {

@@ -43,6 +43,14 @@ namespace omma {
 // (cut, biased, or missed); 2.5 degrees puts it 4.5 degrees from n3's axis
 // and about 6.1 degrees from n1's and n4's, inside all four discs.
 struct DistanceExperimentConfig {
+  // Bounds of the work (docs/reliability.md): the experiment renders and
+  // measures eyes x distances x repeats spot images, a few tens of
+  // milliseconds each.
+  static constexpr double kMaxDistanceM = 10000.0;
+  static constexpr int kMaxDistances = 1000;
+  static constexpr int kMaxRepeats = 10000;
+  static constexpr int kMaxSpotImages = 100000;
+
   std::vector<int> eyes = {127, 25, 71};  // centre, middle, marginal
   double offset_deg = 2.5;
   double first_m = 0.8;
@@ -52,7 +60,10 @@ struct DistanceExperimentConfig {
   uint64_t seed = 1;
   SpotRenderConfig render;
   SpotDetectionOptions detection;
+  // Throws std::invalid_argument naming the field or the limit.
   void Check() const;
+  // first_m, first_m + step_m, ... up to last_m.
+  double DistanceCount() const;
 };
 
 struct NamedCalibration {
@@ -88,6 +99,11 @@ std::vector<DistanceRow> RunDistanceExperiment(
     const CameraUnit& truth, const std::vector<NamedCalibration>& calibrations,
     const DistanceExperimentConfig& config,
     const DistanceProgress& progress = nullptr);
+
+// The paper's eyes on its 6-ring unit (centre 127, middle 25, marginal 71);
+// on another unit the centre eye and the first eyes with a complete
+// measurement unit in its middle ring and in its last ring but one.
+std::vector<int> DefaultExperimentEyes(const CameraUnit& unit);
 
 // Every eye with a complete measurement unit towards its target neighbour:
 // the eyes a consistency study can use (`omma eval distance --eyes all`).

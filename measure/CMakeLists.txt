@@ -1,6 +1,7 @@
 # measure: spot centroids, measurement units, triangulation.
 # Needs model and image only, never calib's solvers.
 add_library(omma_measure
+  correspondences.cc
   measurement_unit.cc
   spot_centroid.cc
   spot_views.cc

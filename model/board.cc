@@ -10,12 +10,15 @@ namespace omma {
 
 Board::Board(int rows, int cols, double pitch_mm, int first_code)
     : rows_(rows), cols_(cols), pitch_mm_(pitch_mm), first_code_(first_code) {
-  if (rows < 1 || cols < 1 || !(pitch_mm > 0) || first_code < 0) {
+  if (rows < 1 || cols < 1 || !(pitch_mm > 0 && pitch_mm <= kMaxPitchMm) ||
+      first_code < 0) {
     throw std::invalid_argument(
-        "board: rows and cols must be >= 1, pitch_mm > 0, first_code >= 0");
+        "board: rows and cols must be >= 1, pitch_mm in (0, " +
+        FormatNumber(kMaxPitchMm) + "], first_code >= 0");
   }
-  const int available = static_cast<int>(CaltagCodeTable().size());
-  if (first_code + rows * cols > available) {
+  // In 64 bits: rows x cols of any two ints, plus first_code, fits.
+  const long long available = static_cast<long long>(CaltagCodeTable().size());
+  if (first_code + static_cast<long long>(rows) * cols > available) {
     throw std::invalid_argument("board: " + std::to_string(rows) + " x " +
                                 std::to_string(cols) + " markers from code " +
                                 std::to_string(first_code) +
@@ -71,7 +74,7 @@ bool Board::IsWhiteAt(double x_mm, double y_mm) const {
 nlohmann::json BoardToJson(const Board& board) {
   return {{"format", "omma.board"},
           {"version", 1},
-          {"layout", "caltag-1"},
+          {"layout", kCaltagLayout},
           {"rows", board.rows()},
           {"cols", board.cols()},
           {"pitch_mm", board.pitch_mm()},
@@ -80,15 +83,22 @@ nlohmann::json BoardToJson(const Board& board) {
 
 Board BoardFromJson(const JsonNode& node) {
   node.CheckFormat("omma.board", 1);
+  if (node.Has("layout") && node.String("layout") != kCaltagLayout) {
+    node["layout"].Fail(std::string("expected \"") + kCaltagLayout +
+                        "\" (the only layout omma prints and detects), got \"" +
+                        node.String("layout") + "\"");
+  }
   const int rows = node.IntAtLeast("rows", 1);
   const int cols = node.IntAtLeast("cols", 1);
-  const double pitch = node.NumberAbove("pitch_mm", 0.0);
+  const double pitch =
+      node.Number("pitch_mm", NumberRange::AboveAtMost(0.0, kMaxPitchMm));
   const int first_code =
       node.Has("first_code") ? node.IntAtLeast("first_code", 0) : 0;
+  node.CheckNoUnknownKeys();
   try {
     return Board(rows, cols, pitch, first_code);
   } catch (const std::invalid_argument& e) {
-    node.Fail(e.what());
+    throw FormatError(node.file() + ": rows, cols, first_code: " + e.what());
   }
 }
 
@@ -109,8 +119,9 @@ nlohmann::json BoardWarpToJson(const BoardWarp& warp) {
 
 BoardWarp BoardWarpFromJson(const JsonNode& node) {
   BoardWarp warp;
-  warp.sag_x_mm = node.Number("sag_x_mm");
-  warp.sag_y_mm = node.Number("sag_y_mm");
+  const NumberRange sag = NumberRange::In(-kMaxPitchMm, kMaxPitchMm);
+  warp.sag_x_mm = node.Number("sag_x_mm", sag);
+  warp.sag_y_mm = node.Number("sag_y_mm", sag);
   return warp;
 }
 

@@ -42,6 +42,11 @@ struct BoardWarp {
   bool IsFlat() const { return sag_x_mm == 0.0 && sag_y_mm == 0.0; }
 };
 
+// The one board layout (brief section 5): "layout" in board.json.
+inline constexpr char kCaltagLayout[] = "caltag-1";
+// The largest marker side omma accepts (mm): a metre, far beyond any print.
+inline constexpr double kMaxPitchMm = 1000.0;
+
 class Board {
  public:
   // Throws std::invalid_argument when the board needs more codes than the

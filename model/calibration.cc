@@ -1,6 +1,7 @@
 #include "model/calibration.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 
 namespace omma {
@@ -55,7 +56,7 @@ nlohmann::json EyeToJson(const EyeCalibration& e) {
 
 EyeCalibration EyeFromJson(const JsonNode& node) {
   EyeCalibration e;
-  e.id = node["id"].Int();
+  e.id = node["id"].Int(1, INT32_MAX);
   e.calibrated = node["calibrated"].Bool();
   if (node.Has("failure")) e.failure = node.String("failure");
   e.views_used = node.IntAtLeast("views_used", 0);
@@ -263,9 +264,10 @@ Calibration CalibrationFromJson(const JsonNode& node) {
     const JsonNode cross = node["cross_covariances"];
     for (size_t i = 0; i < cross.Size(); ++i) {
       EyeCrossCovariance x;
-      const std::vector<double> eyes_pair = cross[i]["eyes"].Numbers(2);
-      x.first = static_cast<int>(eyes_pair[0]);
-      x.second = static_cast<int>(eyes_pair[1]);
+      const JsonNode eyes_pair = cross[i]["eyes"];
+      if (eyes_pair.Size() != 2) eyes_pair.Fail("expected [first, second]");
+      x.first = eyes_pair[0].Int(1, layout.EyeCount());
+      x.second = eyes_pair[1].Int(1, layout.EyeCount());
       const bool sorted = c.cross_covariances.empty() ||
                           std::pair{c.cross_covariances.back().first,
                                     c.cross_covariances.back().second} <
@@ -285,7 +287,13 @@ Calibration CalibrationFromJson(const JsonNode& node) {
 }
 
 void WriteCalibration(const std::string& path, const Calibration& calibration) {
-  WriteJsonFile(path, CalibrationToJson(calibration));
+  nlohmann::json json = CalibrationToJson(calibration);
+  // Every estimate finite (JSON would hold null); the solver's free-form
+  // log is not an estimate.
+  nlohmann::json estimates = json;
+  estimates.erase("solver");
+  CheckAllFinite(estimates, path);
+  WriteJsonFile(path, json);
 }
 
 Calibration ReadCalibration(const std::string& path) {

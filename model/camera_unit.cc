@@ -1,5 +1,6 @@
 #include "model/camera_unit.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace omma {
@@ -18,21 +19,30 @@ nlohmann::json SubImageToJson(const SubImage& s) {
 
 SubImage SubImageFromJson(const JsonNode& node, const SensorConfig& sensor) {
   SubImage s;
-  const std::vector<double> centre = node["centre_px"].Numbers(2);
-  s.centre_px = {centre[0], centre[1]};
-  s.radius_px = node.NumberAbove("radius_px", 0.0);
   const JsonNode window = node["window_xy_size"];
   if (window.Size() != 3) window.Fail("expected [x, y, size]");
   s.window_x = window[0].Int();
   s.window_y = window[1].Int();
   s.window_size = window[2].Int();
+  // In 64 bits: x + size of two ints does not overflow.
   if (s.window_x < 0 || s.window_y < 0 || s.window_size < 1 ||
-      s.window_x + s.window_size > sensor.width_px ||
-      s.window_y + s.window_size > sensor.height_px) {
+      static_cast<long long>(s.window_x) + s.window_size > sensor.width_px ||
+      static_cast<long long>(s.window_y) + s.window_size > sensor.height_px) {
     window.Fail("expected a window inside the " +
                 std::to_string(sensor.width_px) + " x " +
                 std::to_string(sensor.height_px) + " sensor");
   }
+  const JsonNode centre = node["centre_px"];
+  if (centre.Size() != 2) centre.Fail("expected [u, v]");
+  // The disc lies in its window (brief section 3): centre inside it, radius
+  // at most half its side.
+  s.centre_px = {
+      centre[0].Number(NumberRange::In(s.window_x, s.window_x + s.window_size)),
+      centre[1].Number(
+          NumberRange::In(s.window_y, s.window_y + s.window_size))};
+  s.radius_px = node.Number("radius_px",
+                            NumberRange::AboveAtMost(0.0, 0.5 * s.window_size));
+  node.CheckNoUnknownKeys();
   return s;
 }
 
@@ -90,9 +100,11 @@ nlohmann::json ShellConfigToJson(const ShellConfig& shell) {
 ShellConfig ShellConfigFromJson(const JsonNode& node) {
   ShellConfig shell;
   shell.rings = node.IntIn("rings", 1, 20);
-  shell.radius_mm = node.NumberAbove("radius_mm", 0.0);
+  shell.radius_mm = node.Number(
+      "radius_mm", NumberRange::AboveAtMost(0.0, kMaxShellRadiusMm));
   shell.pitch_deg = node.NumberIn("pitch_deg", 0.1, 30.0);
   shell.half_fov_deg = node.NumberIn("half_fov_deg", 0.1, 60.0);
+  node.CheckNoUnknownKeys();
   return shell;
 }
 
@@ -106,11 +118,16 @@ nlohmann::json SensorConfigToJson(const SensorConfig& sensor) {
 
 SensorConfig SensorConfigFromJson(const JsonNode& node) {
   SensorConfig sensor;
-  sensor.width_px = node.IntAtLeast("width_px", 16);
-  sensor.height_px = node.IntAtLeast("height_px", 16);
-  sensor.pixel_size_um = node.NumberAbove("pixel_size_um", 0.0);
-  sensor.subimage_radius_px = node.NumberAbove("subimage_radius_px", 1.0);
-  sensor.pixels_per_pitch = node.NumberAbove("pixels_per_pitch", 1.0);
+  sensor.width_px = node.IntIn("width_px", 16, kMaxSensorSidePx);
+  sensor.height_px = node.IntIn("height_px", 16, kMaxSensorSidePx);
+  sensor.pixel_size_um =
+      node.Number("pixel_size_um", NumberRange::AboveAtMost(0.0, 1000.0));
+  const double side = std::max(sensor.width_px, sensor.height_px);
+  sensor.subimage_radius_px = node.Number(
+      "subimage_radius_px", NumberRange::AboveAtMost(1.0, 0.5 * side));
+  sensor.pixels_per_pitch =
+      node.Number("pixels_per_pitch", NumberRange::AboveAtMost(1.0, side));
+  node.CheckNoUnknownKeys();
   return sensor;
 }
 
@@ -131,20 +148,26 @@ nlohmann::json IntrinsicsToJson(const EyeIntrinsics& intrinsics) {
 
 EyeIntrinsics IntrinsicsFromJson(const JsonNode& node) {
   EyeIntrinsics intrinsics;
+  // Focal lengths positive; the principal point and the distortion
+  // bounded so that no projection overflows.
+  const NumberRange focal = NumberRange::AboveAtMost(0.0, kMaxFocalPx);
+  const NumberRange principal = NumberRange::In(-kMaxFocalPx, kMaxFocalPx);
+  const NumberRange distortion =
+      NumberRange::In(-kMaxDistortion, kMaxDistortion);
   for (int i = 0; i < kIntrinsicParameterCount; ++i) {
-    intrinsics.mutable_parameters()[i] = node.Number(kIntrinsicNames[i]);
+    intrinsics.mutable_parameters()[i] =
+        node.Number(kIntrinsicNames[i], i < 2   ? focal
+                                        : i < 4 ? principal
+                                                : distortion);
   }
-  if (!(intrinsics.fx() > 0))
-    node["fx"].Fail("expected a positive focal length");
-  if (!(intrinsics.fy() > 0))
-    node["fy"].Fail("expected a positive focal length");
   if (node.Has("unmodelled")) {
     const JsonNode unmodelled = node["unmodelled"];
     for (int i = 0; i < kUnmodelledParameterCount; ++i) {
       intrinsics.mutable_unmodelled()[i] =
-          unmodelled.Number(kUnmodelledNames[i]);
+          unmodelled.Number(kUnmodelledNames[i], distortion);
     }
   }
+  node.CheckNoUnknownKeys();
   return intrinsics;
 }
 
@@ -201,6 +224,7 @@ CameraUnit CameraUnitFromJson(const JsonNode& node) {
     eye.sub_image = SubImageFromJson(e["sub_image"], unit.sensor_);
     unit.eyes_.push_back(eye);
   }
+  node.CheckNoUnknownKeys();
   return unit;
 }
 

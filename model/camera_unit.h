@@ -18,6 +18,14 @@
 
 namespace omma {
 
+// Bounds of the loaders (docs/reliability.md): far beyond any real unit,
+// near enough that no image, sampling or projection overflows or runs for
+// ever.
+inline constexpr int kMaxSensorSidePx = 50000;
+inline constexpr double kMaxShellRadiusMm = 10000.0;
+inline constexpr double kMaxFocalPx = 1e6;
+inline constexpr double kMaxDistortion = 1e6;
+
 struct Eye {
   int id = 0;
   int ring = 0;

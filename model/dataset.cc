@@ -37,6 +37,14 @@ DatasetImages ImagesFromJson(const JsonNode& node, int exposure_count) {
   return images;
 }
 
+// Upright pixels of a detection lie in the eye's window; a gross outlier
+// may stray beyond it, but not by more than the window's size.
+bool PixelNearWindow(const Eigen::Vector2d& pixel, const SubImage& sub_image) {
+  const double size = sub_image.window_size;
+  return pixel.x() >= -size && pixel.x() <= 2 * size && pixel.y() >= -size &&
+         pixel.y() <= 2 * size;
+}
+
 }  // namespace
 
 nlohmann::json ManifestToJson(const DatasetManifest& m) {
@@ -73,6 +81,11 @@ DatasetManifest ManifestFromJson(const JsonNode& node) {
   m.seed = node["seed"].Raw().get<uint64_t>();
   m.shell = ShellConfigFromJson(node["shell"]);
   m.sensor = SensorConfigFromJson(node["sensor"]);
+  try {
+    ShellLayout layout(m.shell, m.sensor);
+  } catch (const std::invalid_argument& e) {
+    node["sensor"].Fail(e.what());
+  }
   m.eyes = node.IntAtLeast("eyes", 1);
   const int layout_eyes = ShellLayout::EyeCountForRings(m.shell.rings);
   if (m.eyes != layout_eyes) {
@@ -102,6 +115,28 @@ std::string Dataset::TruthPath() const {
 
 std::string Dataset::FilePath(const std::string& name) const {
   return folder + "/" + name;
+}
+
+bool Dataset::HasTruth() const {
+  std::error_code error;
+  return !manifest.truth_file.empty() &&
+         std::filesystem::is_regular_file(TruthPath(), error);
+}
+
+std::vector<std::string> Dataset::InputFiles() const {
+  const DatasetManifest& m = manifest;
+  std::vector<std::string> files = {folder, FilePath("manifest.json"),
+                                    FilePath(m.board_file),
+                                    FilePath(m.observations_file)};
+  if (!m.truth_file.empty()) files.push_back(TruthPath());
+  for (const std::string& name : {m.images.flat_field, m.images.corners_truth,
+                                  m.images.corners_decodable}) {
+    if (!name.empty()) files.push_back(FilePath(name));
+  }
+  for (const ExposureImage& image : m.images.exposures) {
+    files.push_back(FilePath(image.file));
+  }
+  return files;
 }
 
 Dataset ReadDataset(const std::string& folder) {
@@ -134,12 +169,20 @@ Dataset ReadDataset(const std::string& folder) {
     }
   }
   const Board& board = dataset.board;
+  const ShellLayout layout(m.shell, m.sensor);
   for (size_t i = 0; i < dataset.observations.size(); ++i) {
     const Observation& o = dataset.observations[i];
     std::string problem;
     if (o.eye < 1 || o.eye > m.eyes) {
       problem = "eye " + std::to_string(o.eye) + " is not in 1.." +
                 std::to_string(m.eyes);
+    } else if (!PixelNearWindow(o.pixel, layout.Eye(o.eye).sub_image)) {
+      const int size = layout.Eye(o.eye).sub_image.window_size;
+      problem = "pixel (" + FormatNumber(o.pixel.x()) + ", " +
+                FormatNumber(o.pixel.y()) + ") is far outside eye " +
+                std::to_string(o.eye) + "'s " + std::to_string(size) + " x " +
+                std::to_string(size) + " px sub-image (expected " +
+                std::to_string(-size) + " to " + std::to_string(2 * size) + ")";
     } else if (o.exposure >= m.exposures) {
       problem = "exposure " + std::to_string(o.exposure) +
                 " is not below the manifest's " + std::to_string(m.exposures);

@@ -69,14 +69,21 @@ struct Dataset {
   Board board = Board::PaperA0();
   std::vector<Observation> observations;
   std::string TruthPath() const;  // empty when there is none
+  // Whether the manifest names a truth file and it is there.
+  bool HasTruth() const;
+  // Every file and folder the dataset consists of (the folder, manifest,
+  // board, observations, truth and images): a command's inputs, which its
+  // outputs must never replace (CheckOutputAgainstInputs).
+  std::vector<std::string> InputFiles() const;
   // The folder-qualified path of a file the manifest names.
   std::string FilePath(const std::string& name) const;
 };
 
 // Reads and cross-checks a dataset folder: observation eye ids within the
 // unit, grid corners on the board, exposures below the manifest's count,
-// the row count equal to the manifest's, every listed image file present
-// (images are not loaded). Errors name the file.
+// the row count equal to the manifest's, every pixel near its eye's
+// sub-image window, every listed image file present (images are not
+// loaded). Errors name the file.
 Dataset ReadDataset(const std::string& folder);
 
 }  // namespace omma

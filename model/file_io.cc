@@ -3,26 +3,296 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
+#include <unordered_set>
 
 namespace omma {
 namespace {
+
+namespace fs = std::filesystem;
+
+// omma's files nest a few levels; anything deeper is not one of them, and
+// the limit keeps every recursive walk of a document bounded.
+constexpr int kMaxJsonDepth = 64;
 
 std::string TypeName(const nlohmann::json& value) {
   return value.is_null() ? "null" : value.type_name();
 }
 
+std::string ProcessSuffix() {
+  return std::to_string(static_cast<long>(::getpid()));
+}
+
+// "out/" and "out" name the same folder; the temporary must sit beside it.
+std::string WithoutTrailingSlashes(std::string path) {
+  while (path.size() > 1 && path.back() == '/') path.pop_back();
+  return path;
+}
+
+// The absolute path with links and "..", "." resolved as far as it exists.
+fs::path Resolved(const std::string& path) {
+  std::error_code error;
+  const fs::path absolute = fs::absolute(path, error);
+  if (error) return fs::path(path).lexically_normal();
+  fs::path canonical = fs::weakly_canonical(absolute, error);
+  if (error) return absolute.lexically_normal();
+  return canonical;
+}
+
+bool SamePath(const fs::path& a, const fs::path& b) {
+  if (a == b) return true;
+  std::error_code error;
+  return fs::exists(a, error) && fs::exists(b, error) &&
+         fs::equivalent(a, b, error);
+}
+
+// Whether `inner` lies strictly below the folder `outer`.
+bool IsBelow(const fs::path& inner, const fs::path& outer) {
+  auto i = inner.begin();
+  for (auto o = outer.begin(); o != outer.end(); ++o, ++i) {
+    if (o->empty()) continue;  // a trailing separator
+    if (i == inner.end() || *i != *o) return false;
+  }
+  return i != inner.end();
+}
+
+// The key path a JSON parse has reached, tracked through the parser's
+// callback, and the keys seen so far in every open object (duplicates are
+// errors: nlohmann::json would keep the last one silently).
+class ParsePosition {
+ public:
+  explicit ParsePosition(const std::string& source) : source_(source) {}
+
+  bool Event(int depth, nlohmann::json::parse_event_t event,
+             const nlohmann::json& parsed) {
+    using Event = nlohmann::json::parse_event_t;
+    switch (event) {
+      case Event::object_start:
+      case Event::array_start:
+        if (depth >= kMaxJsonDepth) {
+          throw FormatError(
+              source_ + ": " + Where(true) + "nested deeper than " +
+              std::to_string(kMaxJsonDepth) + " levels; not an omma file");
+        }
+        NextElement();
+        frames_.push_back({event == Event::array_start, -1, "", {}});
+        break;
+      case Event::key: {
+        Frame& top = frames_.back();
+        top.key = parsed.get<std::string>();
+        if (!top.keys.insert(top.key).second) {
+          throw FormatError(source_ + ": " + Where(false) +
+                            "duplicate key (each key may appear once)");
+        }
+        break;
+      }
+      case Event::object_end:
+      case Event::array_end:
+        frames_.pop_back();
+        break;
+      case Event::value:
+        NextElement();
+        break;
+    }
+    return true;
+  }
+
+  // "a.b[3]: " where the parser stopped (`pending`: inside an array, at the
+  // element after the last complete one); empty at the top level.
+  std::string Where(bool pending) const {
+    std::string path;
+    for (size_t i = 0; i < frames_.size(); ++i) {
+      const Frame& f = frames_[i];
+      const bool last = i + 1 == frames_.size();
+      if (f.array) {
+        const long index = f.index + (last && pending ? 1 : 0);
+        if (index >= 0) path += "[" + std::to_string(index) + "]";
+      } else if (!f.key.empty()) {
+        path += (path.empty() ? "" : ".") + f.key;
+      }
+    }
+    return path.empty() ? "" : path + ": ";
+  }
+
+ private:
+  struct Frame {
+    bool array = false;
+    long index = -1;  // arrays: the last element begun
+    std::string key;  // objects: the last key read
+    std::set<std::string> keys;
+  };
+  void NextElement() {
+    if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
+  }
+
+  const std::string& source_;
+  std::vector<Frame> frames_;
+};
+
+// nlohmann's "[json.exception.parse_error.101] parse error at line 1,
+// column 2: syntax error ..." without the library's tag.
+std::string WithoutLibraryTag(const std::string& message) {
+  if (message.rfind("[json.exception.", 0) == 0) {
+    const size_t end = message.find("] ");
+    if (end != std::string::npos) return message.substr(end + 2);
+  }
+  return message;
+}
+
+void CheckFiniteAt(const nlohmann::json& value, const std::string& source,
+                   const std::string& path, int depth) {
+  if (depth > kMaxJsonDepth) return;
+  if (value.is_number_float() && !std::isfinite(value.get<double>())) {
+    throw FormatError(source + ": " + (path.empty() ? "(top level)" : path) +
+                      ": a non-finite number (" +
+                      FormatNumber(value.get<double>()) +
+                      ") cannot be written; the computation failed");
+  }
+  if (value.is_object()) {
+    for (const auto& [key, child] : value.items()) {
+      CheckFiniteAt(child, source, path.empty() ? key : path + "." + key,
+                    depth + 1);
+    }
+  } else if (value.is_array()) {
+    for (size_t i = 0; i < value.size(); ++i) {
+      CheckFiniteAt(value[i], source, path + "[" + std::to_string(i) + "]",
+                    depth + 1);
+    }
+  }
+}
+
 }  // namespace
 
+// --- Numbers ---------------------------------------------------------------
+
+NumberRange NumberRange::Any() { return NumberRange(); }
+
+NumberRange NumberRange::AtLeast(double min) {
+  NumberRange r;
+  r.min_ = min;
+  return r;
+}
+
+NumberRange NumberRange::Above(double min) {
+  NumberRange r = AtLeast(min);
+  r.min_open_ = true;
+  return r;
+}
+
+NumberRange NumberRange::In(double min, double max) {
+  NumberRange r = AtLeast(min);
+  r.max_ = max;
+  return r;
+}
+
+NumberRange NumberRange::AboveAtMost(double min, double max) {
+  NumberRange r = In(min, max);
+  r.min_open_ = true;
+  return r;
+}
+
+bool NumberRange::Contains(double x) const {
+  if (!std::isfinite(x)) return false;
+  const bool above_min = min_open_ ? x > min_ : x >= min_;
+  const bool below_max = max_open_ ? x < max_ : x <= max_;
+  return above_min && below_max;
+}
+
+std::string NumberRange::Describe(const std::string& noun) const {
+  const bool has_min = std::isfinite(min_);
+  const bool has_max = std::isfinite(max_);
+  if (has_min && has_max) {
+    return noun + " in " + (min_open_ ? "(" : "[") + FormatNumber(min_) + ", " +
+           FormatNumber(max_) + (max_open_ ? ")" : "]");
+  }
+  if (has_min) {
+    return noun + (min_open_ ? " > " : " >= ") + FormatNumber(min_);
+  }
+  if (has_max) {
+    return noun + (max_open_ ? " < " : " <= ") + FormatNumber(max_);
+  }
+  return noun == "a number" ? "a finite number" : noun;
+}
+
+std::string NumberProblem(double x, const NumberRange& range,
+                          const std::string& noun) {
+  if (range.Contains(x)) return "";
+  return "expected " + range.Describe(noun) + ", got " + FormatNumber(x);
+}
+
+std::string IntegerProblem(long long x, long long min, long long max) {
+  if (x >= min && x <= max) return "";
+  // The bounds of int itself are no bounds to a reader.
+  const bool has_min = min > INT32_MIN;
+  const bool has_max = max < INT32_MAX;
+  const std::string range =
+      has_min && has_max
+          ? "in [" + std::to_string(min) + ", " + std::to_string(max) + "]"
+      : has_min ? ">= " + std::to_string(min)
+      : has_max ? "<= " + std::to_string(max)
+                : "in the 32-bit range";
+  return "expected an integer " + range + ", got " + std::to_string(x);
+}
+
+std::string FormatNumber(double x) {
+  char text[64];
+  const auto result = std::to_chars(text, text + sizeof(text), x);
+  return std::string(text, result.ptr);
+}
+
+// --- Outputs ---------------------------------------------------------------
+
+void CheckOutputAgainstInputs(const std::string& out,
+                              const std::vector<std::string>& inputs) {
+  const fs::path target = Resolved(WithoutTrailingSlashes(out));
+  for (const std::string& input : inputs) {
+    if (input.empty()) continue;
+    const fs::path source = Resolved(WithoutTrailingSlashes(input));
+    if (SamePath(target, source)) {
+      throw FormatError(out + ": is an input of this command (" + input +
+                        "); inputs are never overwritten, choose another "
+                        "output path");
+    }
+    if (IsBelow(source, target)) {
+      throw FormatError(out + ": holds the input " + input +
+                        "; writing the output there would replace it, "
+                        "choose another output path");
+    }
+  }
+}
+
+void CheckOutputFile(const std::string& path) {
+  if (path.empty()) throw FormatError("(empty path): expected an output file");
+  std::error_code error;
+  if (fs::is_directory(path, error)) {
+    throw FormatError(path + ": is a folder, expected the path of a file");
+  }
+  fs::path folder = fs::path(path).parent_path();
+  if (folder.empty()) folder = ".";
+  if (!fs::exists(folder, error)) {
+    throw FormatError(path + ": cannot write, the folder " + folder.string() +
+                      " does not exist");
+  }
+  if (!fs::is_directory(folder, error)) {
+    throw FormatError(path + ": cannot write, " + folder.string() +
+                      " is not a folder");
+  }
+  if (::access(folder.c_str(), W_OK) != 0) {
+    throw FormatError(path + ": cannot write into " + folder.string() + " (" +
+                      std::strerror(errno) + ")");
+  }
+}
+
 void WriteFileAtomically(const std::string& path, const std::string& content) {
-  const std::string temporary =
-      path + ".tmp-" + std::to_string(static_cast<long>(::getpid()));
+  const std::string temporary = path + ".tmp-" + ProcessSuffix();
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     if (!out) {
@@ -42,22 +312,43 @@ void WriteFileAtomically(const std::string& path, const std::string& content) {
   }
 }
 
-AtomicDirectory::AtomicDirectory(const std::string& path)
-    : path_(path),
-      temporary_(path + ".tmp-" +
-                 std::to_string(static_cast<long>(::getpid()))) {
+AtomicDirectory::AtomicDirectory(const std::string& path, bool replace_existing)
+    : path_(WithoutTrailingSlashes(path)),
+      temporary_(path_ + ".tmp-" + ProcessSuffix()),
+      replace_existing_(replace_existing) {
   std::error_code error;
-  std::filesystem::remove_all(temporary_, error);
-  if (!std::filesystem::create_directory(temporary_, error)) {
-    throw FormatError(path + ": cannot create the output folder (" +
+  if (fs::exists(path_, error)) {
+    if (!fs::is_directory(path_, error)) {
+      throw FormatError(path_ + ": exists and is not a folder; not replaced");
+    }
+    if (!fs::exists(fs::path(path_) / kOutputMarker, error)) {
+      throw FormatError(path_ +
+                        ": exists and was not written by omma (it has no " +
+                        kOutputMarker +
+                        " marker); not replaced: choose another path or "
+                        "remove it");
+    }
+    if (!replace_existing_) {
+      throw FormatError(path_ +
+                        ": exists (an earlier omma output); --force "
+                        "replaces it");
+    }
+  }
+  fs::remove_all(temporary_, error);
+  if (!fs::create_directory(temporary_, error)) {
+    throw FormatError(path_ + ": cannot create the output folder (" +
                       (error ? error.message() : "already exists") + ")");
   }
+  WriteFileAtomically(
+      FilePath(kOutputMarker),
+      "This folder was written by omma; omma replaces it only when given "
+      "--force.\n");
 }
 
 AtomicDirectory::~AtomicDirectory() {
   if (!committed_) {
     std::error_code ignored;
-    std::filesystem::remove_all(temporary_, ignored);
+    fs::remove_all(temporary_, ignored);
   }
 }
 
@@ -66,14 +357,17 @@ std::string AtomicDirectory::FilePath(const std::string& name) const {
 }
 
 void AtomicDirectory::Commit() {
-  namespace fs = std::filesystem;
   std::error_code error;
-  const std::string old =
-      path_ + ".old-" + std::to_string(static_cast<long>(::getpid()));
+  const std::string old = path_ + ".old-" + ProcessSuffix();
   const bool had_old = fs::exists(path_, error);
   if (had_old) {
     if (!fs::is_directory(path_, error)) {
       throw FormatError(path_ + ": exists and is not a folder; not replaced");
+    }
+    if (!replace_existing_ ||
+        !fs::exists(fs::path(path_) / kOutputMarker, error)) {
+      throw FormatError(path_ +
+                        ": appeared while omma was writing it; not replaced");
     }
     fs::rename(path_, old, error);
     if (error) {
@@ -92,35 +386,79 @@ void AtomicDirectory::Commit() {
   if (had_old) fs::remove_all(old, error);
 }
 
+// --- Inputs ----------------------------------------------------------------
+
 std::string ReadFileToString(const std::string& path) {
+  std::error_code error;
+  if (fs::is_directory(path, error)) {
+    throw FormatError(path + ": is a folder, expected a file");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw FormatError(path + ": cannot open (" + std::strerror(errno) + ")");
   }
   std::ostringstream buffer;
   buffer << in.rdbuf();
+  if (in.bad()) {
+    throw FormatError(path + ": cannot read (" + std::strerror(errno) + ")");
+  }
   return buffer.str();
 }
 
-nlohmann::json ReadJsonFile(const std::string& path) {
-  const std::string text = ReadFileToString(path);
+nlohmann::json ParseJson(const std::string& text, const std::string& source) {
+  ParsePosition position(source);
   try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw FormatError(path + ": not valid JSON (" + e.what() + ")");
+    return nlohmann::json::parse(
+        text, [&position](int depth, nlohmann::json::parse_event_t event,
+                          nlohmann::json& parsed) {
+          return position.Event(depth, event, parsed);
+        });
+  } catch (const nlohmann::json::out_of_range& e) {  // e.g. 1e400
+    throw FormatError(source + ": " + position.Where(true) +
+                      "number out of range (" + WithoutLibraryTag(e.what()) +
+                      "); expected a number within double range");
+  } catch (const nlohmann::json::exception& e) {
+    throw FormatError(source + ": " + position.Where(true) +
+                      "not valid JSON (" + WithoutLibraryTag(e.what()) + ")");
   }
+}
+
+nlohmann::json ReadJsonFile(const std::string& path) {
+  return ParseJson(ReadFileToString(path), path);
 }
 
 void WriteJsonFile(const std::string& path, const nlohmann::json& value) {
   WriteFileAtomically(path, value.dump(2) + "\n");
 }
 
+void CheckAllFinite(const nlohmann::json& value, const std::string& source) {
+  CheckFiniteAt(value, source, "", 0);
+}
+
+// --- JsonNode --------------------------------------------------------------
+
+struct JsonNode::ReadLog {
+  std::unordered_set<const nlohmann::json*> read;   // reached by a key/index
+  std::unordered_set<const nlohmann::json*> whole;  // taken as a whole
+};
+
 JsonNode::JsonNode(const nlohmann::json& value, std::string file,
                    std::string path)
-    : value_(value), file_(std::move(file)), path_(std::move(path)) {}
+    : JsonNode(value, std::move(file), std::move(path), nullptr) {}
+
+JsonNode::JsonNode(const nlohmann::json& value, std::string file,
+                   std::string path, std::shared_ptr<ReadLog> log)
+    : value_(value),
+      file_(std::move(file)),
+      path_(std::move(path)),
+      log_(std::move(log)) {}
 
 JsonNode JsonNode::Root(const nlohmann::json& value, const std::string& file) {
-  return JsonNode(value, file, "");
+  return JsonNode(value, file, "", std::make_shared<ReadLog>());
+}
+
+void JsonNode::MarkRead(const nlohmann::json& child) const {
+  if (log_) log_->read.insert(&child);
 }
 
 void JsonNode::Fail(const std::string& expected) const {
@@ -139,7 +477,8 @@ JsonNode JsonNode::operator[](const std::string& key) const {
   if (it == value_.end()) {
     throw FormatError(file_ + ": " + child + ": missing required key");
   }
-  return JsonNode(*it, file_, child);
+  MarkRead(*it);
+  return JsonNode(*it, file_, child, log_);
 }
 
 JsonNode JsonNode::operator[](size_t index) const {
@@ -148,7 +487,8 @@ JsonNode JsonNode::operator[](size_t index) const {
   if (index >= value_.size()) {
     throw FormatError(file_ + ": " + child + ": missing array element");
   }
-  return JsonNode(value_[index], file_, child);
+  MarkRead(value_[index]);
+  return JsonNode(value_[index], file_, child, log_);
 }
 
 size_t JsonNode::Size() const {
@@ -156,26 +496,32 @@ size_t JsonNode::Size() const {
   return value_.size();
 }
 
-double JsonNode::Number() const {
+double JsonNode::Number() const { return Number(NumberRange::Any()); }
+
+double JsonNode::Number(const NumberRange& range) const {
   if (!value_.is_number()) Fail("expected a number, got " + TypeName(value_));
   const double x = value_.get<double>();
-  if (!std::isfinite(x)) Fail("expected a finite number");
+  const std::string problem = NumberProblem(x, range);
+  if (!problem.empty()) Fail(problem);
   return x;
 }
 
-int JsonNode::Int() const {
+int JsonNode::Int() const { return Int(INT32_MIN, INT32_MAX); }
+
+int JsonNode::Int(int min, int max) const {
   if (!value_.is_number_integer()) {
     Fail("expected an integer, got " + (value_.is_number()
                                             ? std::string("a fractional number")
                                             : TypeName(value_)));
   }
-  const bool in_range =
-      value_.is_number_unsigned()
-          ? value_.get<uint64_t>() <= static_cast<uint64_t>(INT32_MAX)
-          : value_.get<int64_t>() >= INT32_MIN &&
-                value_.get<int64_t>() <= INT32_MAX;
-  if (!in_range) Fail("expected an integer in the 32-bit range");
-  return static_cast<int>(value_.get<int64_t>());
+  if (value_.is_number_unsigned() &&
+      value_.get<uint64_t>() > static_cast<uint64_t>(INT64_MAX)) {
+    Fail(IntegerProblem(INT64_MAX, min, max));
+  }
+  const long long x = value_.get<int64_t>();
+  const std::string problem = IntegerProblem(x, min, max);
+  if (!problem.empty()) Fail(problem);
+  return static_cast<int>(x);
 }
 
 bool JsonNode::Bool() const {
@@ -203,58 +549,30 @@ double JsonNode::Number(const std::string& key) const {
   return (*this)[key].Number();
 }
 
+double JsonNode::Number(const std::string& key,
+                        const NumberRange& range) const {
+  return (*this)[key].Number(range);
+}
+
 double JsonNode::NumberAtLeast(const std::string& key, double min) const {
-  const JsonNode node = (*this)[key];
-  const double x = node.Number();
-  if (x < min) {
-    std::ostringstream s;
-    s << "expected a number >= " << min << ", got " << x;
-    node.Fail(s.str());
-  }
-  return x;
+  return Number(key, NumberRange::AtLeast(min));
 }
 
 double JsonNode::NumberAbove(const std::string& key, double min) const {
-  const JsonNode node = (*this)[key];
-  const double x = node.Number();
-  if (!(x > min)) {
-    std::ostringstream s;
-    s << "expected a number > " << min << ", got " << x;
-    node.Fail(s.str());
-  }
-  return x;
+  return Number(key, NumberRange::Above(min));
 }
 
 double JsonNode::NumberIn(const std::string& key, double min,
                           double max) const {
-  const JsonNode node = (*this)[key];
-  const double x = node.Number();
-  if (x < min || x > max) {
-    std::ostringstream s;
-    s << "expected a number in [" << min << ", " << max << "], got " << x;
-    node.Fail(s.str());
-  }
-  return x;
+  return Number(key, NumberRange::In(min, max));
 }
 
 int JsonNode::IntAtLeast(const std::string& key, int min) const {
-  const JsonNode node = (*this)[key];
-  const int x = node.Int();
-  if (x < min) {
-    node.Fail("expected an integer >= " + std::to_string(min) + ", got " +
-              std::to_string(x));
-  }
-  return x;
+  return (*this)[key].Int(min, INT32_MAX);
 }
 
 int JsonNode::IntIn(const std::string& key, int min, int max) const {
-  const JsonNode node = (*this)[key];
-  const int x = node.Int();
-  if (x < min || x > max) {
-    node.Fail("expected an integer in [" + std::to_string(min) + ", " +
-              std::to_string(max) + "], got " + std::to_string(x));
-  }
-  return x;
+  return (*this)[key].Int(min, max);
 }
 
 std::string JsonNode::String(const std::string& key) const {
@@ -269,6 +587,38 @@ void JsonNode::CheckFormat(const std::string& expected_format,
                            format + "\"");
   }
   IntIn("version", 1, max_version);
+}
+
+const nlohmann::json& JsonNode::Raw() const {
+  if (log_) log_->whole.insert(&value_);
+  return value_;
+}
+
+void JsonNode::CheckNoUnknownKeys() const {
+  if (!log_ || log_->whole.count(&value_)) return;
+  if (value_.is_object()) {
+    std::string known;
+    for (const auto& [key, child] : value_.items()) {
+      if (log_->read.count(&child)) known += (known.empty() ? "" : ", ") + key;
+    }
+    for (const auto& [key, child] : value_.items()) {
+      const std::string path = path_.empty() ? key : path_ + "." + key;
+      if (!log_->read.count(&child)) {
+        throw FormatError(file_ + ": " + path + ": unknown key" +
+                          (known.empty()
+                               ? std::string(" (this object takes none here)")
+                               : " (read here: " + known + ")") +
+                          "; see docs/formats.md");
+      }
+      JsonNode(child, file_, path, log_).CheckNoUnknownKeys();
+    }
+  } else if (value_.is_array()) {
+    for (size_t i = 0; i < value_.size(); ++i) {
+      if (!log_->read.count(&value_[i])) continue;
+      JsonNode(value_[i], file_, path_ + "[" + std::to_string(i) + "]", log_)
+          .CheckNoUnknownKeys();
+    }
+  }
 }
 
 }  // namespace omma

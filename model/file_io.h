@@ -1,9 +1,12 @@
 // File-format plumbing shared by every omma file: JSON with "format" and
 // "version" keys validated on load, errors that name the file, the key and
-// what was expected, and writes that go to a temporary name and are renamed.
+// what was expected, one validation layer for numbers, and writes that go
+// to a temporary name and are renamed, never over an input.
 #ifndef OMMA_MODEL_FILE_IO_H_
 #define OMMA_MODEL_FILE_IO_H_
 
+#include <limits>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
@@ -18,6 +21,59 @@ class FormatError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// ---------------------------------------------------------------------------
+// Numbers: the one validation layer of every loader and every flag. A value
+// is admissible when it is finite and inside its range; an integer also
+// when it fits its type (the parsers report overflow).
+
+// An interval of admissible numbers; each end closed, open or absent.
+class NumberRange {
+ public:
+  static NumberRange Any();                                // any finite number
+  static NumberRange AtLeast(double min);                  // [min, inf)
+  static NumberRange Above(double min);                    // (min, inf)
+  static NumberRange In(double min, double max);           // [min, max]
+  static NumberRange AboveAtMost(double min, double max);  // (min, max]
+
+  bool Contains(double x) const;  // false for NaN and infinities
+  // "a finite number", "a number >= 0", "a number in (0, 1]", ...;
+  // `noun` may be "an integer".
+  std::string Describe(const std::string& noun = "a number") const;
+
+ private:
+  double min_ = -std::numeric_limits<double>::infinity();
+  double max_ = std::numeric_limits<double>::infinity();
+  bool min_open_ = false;
+  bool max_open_ = false;
+};
+
+// Empty when `x` is admissible, else "expected <range>, got <x>".
+std::string NumberProblem(double x, const NumberRange& range,
+                          const std::string& noun = "a number");
+// Empty when min <= x <= max, else "expected an integer in [min, max], got x".
+std::string IntegerProblem(long long x, long long min, long long max);
+// The shortest text that reads back as `x` ("0.2", "1e+300", "inf", "nan").
+std::string FormatNumber(double x);
+
+// ---------------------------------------------------------------------------
+// Outputs.
+
+// The marker file AtomicDirectory writes into every folder: a folder
+// without it was not written by omma and is never replaced.
+inline constexpr char kOutputMarker[] = ".omma-output";
+
+// Throws FormatError unless writing `out` leaves every input of the command
+// untouched: `out` must not be an input (the same file or folder, by any
+// spelling or link), nor a folder that holds one (replacing it would delete
+// the input). Call it before any long work.
+void CheckOutputAgainstInputs(const std::string& out,
+                              const std::vector<std::string>& inputs);
+
+// Throws FormatError naming the path unless a file can be written there:
+// its folder exists and `path` is not itself a folder. Call it before any
+// long work, so that a bad --out fails at once.
+void CheckOutputFile(const std::string& path);
+
 // Writes `content` to `path` via "<path>.tmp-<pid>" and rename(2), so a
 // failed run never leaves a half-written or clobbered file. Throws
 // FormatError naming the path when the folder is not writable.
@@ -26,11 +82,16 @@ void WriteFileAtomically(const std::string& path, const std::string& content);
 // A folder written as a whole: files go into "<path>.tmp-<pid>/", and
 // Commit() moves it to <path>, replacing an older folder of that name only
 // then. Destroying it uncommitted removes the temporary folder, so a failed
-// run leaves neither a partial folder nor a clobbered old one.
+// run leaves neither a partial folder nor a clobbered old one. Every folder
+// it writes holds kOutputMarker.
 class AtomicDirectory {
  public:
-  // Throws FormatError naming the path when it cannot be created.
-  explicit AtomicDirectory(const std::string& path);
+  // Throws FormatError naming the path when it cannot be created, or when
+  // `path` exists and is not an omma output folder (no kOutputMarker), or
+  // is one and `replace_existing` (the commands' --force) is false: checked
+  // here, before any work.
+  explicit AtomicDirectory(const std::string& path,
+                           bool replace_existing = false);
   ~AtomicDirectory();
   AtomicDirectory(const AtomicDirectory&) = delete;
   AtomicDirectory& operator=(const AtomicDirectory&) = delete;
@@ -42,20 +103,33 @@ class AtomicDirectory {
  private:
   std::string path_;
   std::string temporary_;
+  bool replace_existing_ = false;
   bool committed_ = false;
 };
 
+// ---------------------------------------------------------------------------
+// Inputs.
+
 std::string ReadFileToString(const std::string& path);
 
-// Parses a JSON file; syntax errors name the file, line and column.
+// Parses JSON text read from `source`. Every error is one FormatError line
+// naming the source, the position and the key where parsing stopped
+// (syntax errors, numbers beyond double range such as 1e400, duplicate
+// keys).
+nlohmann::json ParseJson(const std::string& text, const std::string& source);
 nlohmann::json ReadJsonFile(const std::string& path);
 
 // Writes JSON pretty-printed with 2-space indent and a trailing newline.
 void WriteJsonFile(const std::string& path, const nlohmann::json& value);
+// Throws FormatError naming `source` and the first key that holds a
+// non-finite number (JSON has none: it would be written as null).
+void CheckAllFinite(const nlohmann::json& value, const std::string& source);
 
 // A read-only view of one JSON node that knows where it came from, so that
 // every validation error names the file and the full key path, e.g.
 //   "unit.json: eyes[3].intrinsics.fx: expected a number, got string".
+// Nodes of one document remember which keys were read, so that
+// CheckNoUnknownKeys() can reject the rest (a typo never passes silently).
 class JsonNode {
  public:
   JsonNode(const nlohmann::json& value, std::string file, std::string path);
@@ -67,8 +141,10 @@ class JsonNode {
   JsonNode operator[](size_t index) const;            // required element
   size_t Size() const;  // element count of a required array
 
-  double Number() const;
-  int Int() const;
+  double Number() const;  // any finite number
+  double Number(const NumberRange& range) const;
+  int Int() const;  // any 32-bit integer
+  int Int(int min, int max) const;
   bool Bool() const;
   std::string String() const;
   std::vector<double> Numbers(size_t expected_size) const;
@@ -76,6 +152,7 @@ class JsonNode {
   // Convenience accessors for required keys with range checks; the error
   // names the key and the admissible range.
   double Number(const std::string& key) const;
+  double Number(const std::string& key, const NumberRange& range) const;
   double NumberAtLeast(const std::string& key, double min) const;
   double NumberAbove(const std::string& key, double min) const;
   double NumberIn(const std::string& key, double min, double max) const;
@@ -85,16 +162,27 @@ class JsonNode {
 
   // Checks "format" == expected_format and 1 <= "version" <= max_version.
   void CheckFormat(const std::string& expected_format, int max_version) const;
+  // Throws FormatError naming the first key below this node that no
+  // accessor read (Raw() counts as reading the whole subtree). Call it
+  // after reading everything.
+  void CheckNoUnknownKeys() const;
 
   [[noreturn]] void Fail(const std::string& expected) const;
-  const nlohmann::json& Raw() const { return value_; }
+  // The JSON value itself; counts as reading all of it.
+  const nlohmann::json& Raw() const;
   const std::string& file() const { return file_; }
   const std::string& path() const { return path_; }
 
  private:
+  struct ReadLog;
+  JsonNode(const nlohmann::json& value, std::string file, std::string path,
+           std::shared_ptr<ReadLog> log);
+  void MarkRead(const nlohmann::json& child) const;
+
   const nlohmann::json& value_;
   std::string file_;
   std::string path_;
+  std::shared_ptr<ReadLog> log_;  // null: keys are not tracked
 };
 
 }  // namespace omma

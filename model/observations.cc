@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <string>
 #include <tuple>
 
 #include "model/file_io.h"
@@ -70,8 +71,12 @@ std::vector<Observation> ParseObservations(const std::string& text,
   }
   cursor = header_end == end ? end : header_end + 1;
 
+  const NumberRange pixel_range =
+      NumberRange::In(-kMaxPixelCoordinate, kMaxPixelCoordinate);
   std::vector<Observation> observations;
+  std::vector<size_t> lines;  // the line of each observation
   observations.reserve(static_cast<size_t>(end - cursor) / 36 + 1);
+  lines.reserve(observations.capacity());
   size_t line = 1;
   while (cursor < end) {
     ++line;
@@ -87,33 +92,69 @@ std::vector<Observation> ParseObservations(const std::string& text,
     double* reals[2] = {&o.pixel.x(), &o.pixel.y()};
     const char* p = cursor;
     for (int column = 0; column < 6; ++column) {
-      std::from_chars_result result;
-      if (column < 4) {
-        result = std::from_chars(p, row_end, *integers[column]);
-      } else {
-        result = std::from_chars(p, row_end, *reals[column - 4]);
-      }
-      if (result.ec != std::errc() || (column < 4 && *integers[column] < 0) ||
-          (column >= 4 && !std::isfinite(*reals[column - 4]))) {
+      // The field: up to the next comma (or the end of the row).
+      const void* comma = std::memchr(p, ',', static_cast<size_t>(row_end - p));
+      const char* field_end = comma ? static_cast<const char*>(comma) : row_end;
+      if (column < 5 && comma == nullptr) {
         FailAt(source_name, line,
-               std::string("column ") + kColumns[column] + ": expected " +
-                   (column < 4 ? "a non-negative integer" : "a finite number"));
+               "expected 6 comma-separated columns (" + std::string(kHeader) +
+                   "), got " + std::to_string(column + 1));
       }
-      p = result.ptr;
-      const char expected = column < 5 ? ',' : '\0';
-      if (column < 5) {
-        if (p >= row_end || *p != expected) {
-          FailAt(source_name, line,
-                 std::string("expected 6 comma-separated columns (") + kHeader +
-                     ")");
+      if (column == 5 && comma != nullptr) {
+        FailAt(source_name, line,
+               "expected 6 comma-separated columns (" + std::string(kHeader) +
+                   "), got more");
+      }
+      const std::string field(p, field_end);
+      std::from_chars_result result;
+      std::string problem;
+      if (column < 4) {
+        result = std::from_chars(p, field_end, *integers[column]);
+        if (result.ec == std::errc::result_out_of_range) {
+          problem = "expected a non-negative 32-bit integer, got \"" +
+                    field.substr(0, 40) + "\"";
+        } else if (result.ec != std::errc() || result.ptr != field_end ||
+                   *integers[column] < 0) {
+          problem = "expected a non-negative integer, got \"" +
+                    field.substr(0, 40) + "\"";
         }
-        ++p;
-      } else if (p != row_end) {
-        FailAt(source_name, line, "unexpected text after column y_px");
+      } else {
+        result = std::from_chars(p, field_end, *reals[column - 4]);
+        if (result.ec != std::errc() || result.ptr != field_end) {
+          problem = "expected a number, got \"" + field.substr(0, 40) + "\"";
+        } else {
+          problem = NumberProblem(*reals[column - 4], pixel_range);
+        }
       }
+      if (!problem.empty()) {
+        FailAt(source_name, line,
+               std::string("column ") + kColumns[column] + ": " + problem);
+      }
+      p = field_end + (column < 5 ? 1 : 0);
     }
     observations.push_back(o);
+    lines.push_back(line);
     cursor = stop == end ? end : stop + 1;
+  }
+  // One observation per (exposure, eye, corner): a repeated row would
+  // count twice in every fit.
+  std::vector<size_t> order(observations.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return ObservationLess(observations[a], observations[b]);
+  });
+  for (size_t k = 1; k < order.size(); ++k) {
+    const Observation& a = observations[order[k - 1]];
+    const Observation& b = observations[order[k]];
+    if (!ObservationLess(a, b)) {
+      FailAt(source_name, lines[order[k]],
+             "exposure " + std::to_string(b.exposure) + ", eye " +
+                 std::to_string(b.eye) + ", grid corner (" +
+                 std::to_string(b.grid_row) + ", " +
+                 std::to_string(b.grid_col) + ") repeats line " +
+                 std::to_string(lines[order[k - 1]]) +
+                 " (one observation per corner, eye and exposure)");
+    }
   }
   return observations;
 }

@@ -15,6 +15,10 @@
 
 namespace omma {
 
+// |x_px|, |y_px| bound of every observation file: far beyond any sensor,
+// near enough that no fit overflows (datasets check the sub-image window).
+inline constexpr double kMaxPixelCoordinate = 1e6;
+
 struct Observation {
   int exposure = 0;
   int eye = 0;
@@ -29,7 +33,10 @@ bool ObservationLess(const Observation& a, const Observation& b);
 std::string ObservationsToCsv(const std::vector<Observation>& observations);
 void WriteObservations(const std::string& path,
                        const std::vector<Observation>& observations);
-// Throws FormatError naming the file, the line and the column on a bad row.
+// Throws FormatError naming the file, the line and the column on a bad row
+// (a field that is not a non-negative integer or a number within
+// +-kMaxPixelCoordinate, a missing or extra column) and on a repeated
+// (exposure, eye, grid_row, grid_col).
 std::vector<Observation> ReadObservations(const std::string& path);
 std::vector<Observation> ParseObservations(const std::string& text,
                                            const std::string& source_name);

@@ -101,7 +101,14 @@ nlohmann::json PoseToJson(const Pose& pose) {
 
 Pose PoseFromJson(const JsonNode& node) {
   const std::vector<double> q = node["quaternion_wxyz"].Numbers(4);
-  const std::vector<double> t = node["translation_mm"].Numbers(3);
+  const JsonNode translation = node["translation_mm"];
+  if (translation.Size() != 3)
+    translation.Fail("expected an array of 3 numbers");
+  // 1000 km: beyond any scene, and no square of it overflows.
+  const NumberRange length = NumberRange::In(-1e9, 1e9);
+  const std::vector<double> t = {translation[0].Number(length),
+                                 translation[1].Number(length),
+                                 translation[2].Number(length)};
   const double norm =
       std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
   if (std::abs(norm - 1.0) > 1e-6) {

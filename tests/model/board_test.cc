@@ -190,9 +190,10 @@ TEST(BoardTest, BoardFileErrorsNameTheFileAndKey) {
   const struct {
     const nlohmann::json* json;
     std::string expected;
-  } cases[] = {{&oversize, "board.json: (top level): board: 30 x 30"},
-               {&bad_pitch, "board.json: pitch_mm: expected a number > 0"},
-               {&bad_format, "board.json: format: expected \"omma.board\""}};
+  } cases[] = {
+      {&oversize, "board.json: rows, cols, first_code: board: 30 x 30"},
+      {&bad_pitch, "board.json: pitch_mm: expected a number in (0, 1000]"},
+      {&bad_format, "board.json: format: expected \"omma.board\""}};
   for (const auto& c : cases) {
     try {
       BoardFromJson(JsonNode::Root(*c.json, "board.json"));

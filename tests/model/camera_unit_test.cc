@@ -243,7 +243,7 @@ TEST_F(CameraUnitLoadErrorTest, WrongType) {
 
 TEST_F(CameraUnitLoadErrorTest, NonPositiveFocalLength) {
   json_["eyes"][3]["intrinsics"]["fy"] = -1550.0;
-  ExpectErrorAt("eyes[3].intrinsics.fy", "positive");
+  ExpectErrorAt("eyes[3].intrinsics.fy", "expected a number in (0, ");
 }
 
 TEST_F(CameraUnitLoadErrorTest, WrongEyeCount) {

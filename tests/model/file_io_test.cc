@@ -112,8 +112,9 @@ TEST(AtomicDirectoryTest, CommitReplacesAnOlderFolderOnlyThen) {
   const std::string target = dir.File("dataset");
   std::filesystem::create_directory(target);
   WriteFileAtomically(target + "/old.txt", "old");
+  WriteFileAtomically(target + "/" + kOutputMarker, "");
   {
-    AtomicDirectory out(target);
+    AtomicDirectory out(target, /*replace_existing=*/true);
     WriteFileAtomically(out.FilePath("new.txt"), "new");
     EXPECT_EQ(ReadFileToString(target + "/old.txt"), "old");
     out.Commit();
@@ -128,8 +129,9 @@ TEST(AtomicDirectoryTest, AFailedRunLeavesTheOldFolderAndNoTemporary) {
   const std::string target = dir.File("dataset");
   std::filesystem::create_directory(target);
   WriteFileAtomically(target + "/old.txt", "old");
+  WriteFileAtomically(target + "/" + kOutputMarker, "");
   try {
-    AtomicDirectory out(target);
+    AtomicDirectory out(target, /*replace_existing=*/true);
     WriteFileAtomically(out.FilePath("half.txt"), "half");
     throw std::runtime_error("the run failed");
   } catch (const std::runtime_error&) {
@@ -308,6 +310,144 @@ TEST(JsonIntegerTest, IntegersOutsideThe32BitRangeAreRejected) {
     EXPECT_NE(std::string(e.what()).find("unit.json: rings"), std::string::npos)
         << e.what();
   }
+}
+
+TEST(AtomicDirectoryTest, AFolderOmmaDidNotWriteIsNeverReplaced) {
+  const ScopedTestDir dir;
+  const std::string target = dir.File("photos");
+  std::filesystem::create_directory(target);
+  WriteFileAtomically(target + "/mine.txt", "precious");
+  const std::string message =
+      FormatErrorOf([&] { AtomicDirectory out(target, true); });
+  EXPECT_TRUE(Contains(message, target + ": exists and was not written by "
+                                         "omma"))
+      << message;
+  EXPECT_EQ(ReadFileToString(target + "/mine.txt"), "precious");
+  EXPECT_EQ(dir.Entries(), std::vector<std::string>{"photos"});
+}
+
+TEST(AtomicDirectoryTest, AnEarlierOutputIsReplacedOnlyWithForce) {
+  const ScopedTestDir dir;
+  const std::string target = dir.File("out");
+  {
+    AtomicDirectory out(target);
+    WriteFileAtomically(out.FilePath("a.txt"), "first");
+    out.Commit();
+  }
+  EXPECT_TRUE(std::filesystem::exists(target + "/" + kOutputMarker));
+  const std::string message = FormatErrorOf([&] { AtomicDirectory o(target); });
+  EXPECT_TRUE(Contains(message, "--force")) << message;
+  EXPECT_EQ(ReadFileToString(target + "/a.txt"), "first");
+  {
+    AtomicDirectory out(target + "/", /*replace_existing=*/true);
+    WriteFileAtomically(out.FilePath("a.txt"), "second");
+    out.Commit();
+  }
+  EXPECT_EQ(ReadFileToString(target + "/a.txt"), "second");
+  EXPECT_EQ(dir.Entries(), std::vector<std::string>{"out"});
+}
+
+TEST(OutputGuardTest, AnOutputMayNeitherBeNorHoldAnInput) {
+  const ScopedTestDir dir;
+  const std::string data = dir.File("d");
+  std::filesystem::create_directory(data);
+  const std::string input = data + "/observations.csv";
+  WriteFileAtomically(input, "x");
+  std::filesystem::create_symlink(data, dir.File("link"));
+  // The same file by another spelling, through a link, or the folder that
+  // holds it.
+  for (const std::string& out :
+       {input, data + "/./observations.csv", dir.File("link/observations.csv"),
+        data, data + "/", dir.File("link"), dir.path()}) {
+    const std::string message = FormatErrorOf([&] {
+      CheckOutputAgainstInputs(out, {data, input});
+    });
+    EXPECT_TRUE(Contains(message, out + ": ")) << message;
+  }
+  // A new file beside the inputs is fine.
+  EXPECT_NO_THROW(
+      CheckOutputAgainstInputs(data + "/calib.json", {data, input}));
+  EXPECT_NO_THROW(CheckOutputAgainstInputs(dir.File("e"), {data, input, ""}));
+  EXPECT_EQ(ReadFileToString(input), "x");
+}
+
+TEST(OutputGuardTest, AnOutputFileNeedsAWritableFolder) {
+  const ScopedTestDir dir;
+  EXPECT_NO_THROW(CheckOutputFile(dir.File("new.json")));
+  EXPECT_TRUE(Contains(
+      FormatErrorOf([&] { CheckOutputFile(dir.File("no/such/x.json")); }),
+      "does not exist"));
+  EXPECT_TRUE(Contains(FormatErrorOf([&] { CheckOutputFile(dir.path()); }),
+                       "is a folder"));
+}
+
+TEST(NumberRangeTest, AdmitsFiniteNumbersInRangeAndDescribesTheRange) {
+  EXPECT_TRUE(NumberRange::Any().Contains(-1e300));
+  EXPECT_FALSE(
+      NumberRange::Any().Contains(std::numeric_limits<double>::infinity()));
+  EXPECT_FALSE(NumberRange::Any().Contains(std::nan("")));
+  EXPECT_FALSE(NumberRange::Above(0.0).Contains(0.0));
+  EXPECT_TRUE(NumberRange::AtLeast(0.0).Contains(0.0));
+  EXPECT_TRUE(NumberRange::AboveAtMost(0.0, 1.0).Contains(1.0));
+  EXPECT_FALSE(NumberRange::In(0.0, 1.0).Contains(1.5));
+  EXPECT_EQ(NumberProblem(0.5, NumberRange::In(0.0, 1.0)), "");
+  EXPECT_EQ(NumberProblem(2.0, NumberRange::AboveAtMost(0.0, 1.0)),
+            "expected a number in (0, 1], got 2");
+  EXPECT_EQ(NumberProblem(std::nan(""), NumberRange::Above(0.2)),
+            "expected a number > 0.2, got nan");
+  EXPECT_EQ(NumberRange::Any().Describe(), "a finite number");
+  EXPECT_EQ(FormatNumber(0.2), "0.2");
+  EXPECT_EQ(FormatNumber(1e300), "1e+300");
+  EXPECT_EQ(IntegerProblem(3, 5, INT32_MAX), "expected an integer >= 5, got 3");
+}
+
+TEST(ParseJsonTest, ErrorsNameTheSourceAndTheKey) {
+  const struct {
+    std::string text;
+    std::string expected;
+  } cases[] = {
+      {R"({"a": {"b": 1e400}})", "t.json: a.b: number out of range"},
+      {R"({"a": [1, 2, 1e400]})", "t.json: a[2]: number out of range"},
+      {R"({"a": 1, "a": 2})", "t.json: a: duplicate key"},
+      {R"({"a": [1, }})", "t.json: a[1]: not valid JSON"},
+      {"", "t.json: not valid JSON"},
+      {std::string(100, '[') + std::string(100, ']'), "nested deeper than 64"},
+  };
+  for (const auto& c : cases) {
+    const std::string message =
+        FormatErrorOf([&] { ParseJson(c.text, "t.json"); });
+    EXPECT_TRUE(Contains(message, c.expected))
+        << "expected: " << c.expected << "\nmessage:  " << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+    EXPECT_FALSE(Contains(message, "[json.exception")) << message;
+  }
+  EXPECT_EQ(ParseJson(R"({"a": [1, {"b": 2}]})", "t.json")["a"][1]["b"], 2);
+}
+
+TEST(JsonNodeKeysTest, UnreadKeysAreErrorsUnlessTakenWhole) {
+  const nlohmann::json json = nlohmann::json::parse(
+      R"({"rings": 2, "ringz": 3, "solver": {"any": 1},
+          "list": [{"x": 1, "y": 2}]})");
+  const JsonNode root = JsonNode::Root(json, "c.json");
+  root.IntIn("rings", 1, 20);
+  root["solver"].Raw();
+  root["list"][0].Number("x");
+  const std::string message = FormatErrorOf([&] { root.CheckNoUnknownKeys(); });
+  EXPECT_TRUE(Contains(message, "c.json: list[0].y: unknown key")) << message;
+  root["list"][0].Number("y");
+  const std::string typo = FormatErrorOf([&] { root.CheckNoUnknownKeys(); });
+  EXPECT_TRUE(Contains(typo, "c.json: ringz: unknown key")) << typo;
+  EXPECT_TRUE(Contains(typo, "rings")) << typo;  // what was read there
+  root["ringz"].Int();
+  EXPECT_NO_THROW(root.CheckNoUnknownKeys());
+}
+
+TEST(CheckAllFiniteTest, NamesTheKeyOfANonFiniteNumber) {
+  const nlohmann::json good = {{"a", {1.0, 2.0}}, {"b", "text"}};
+  EXPECT_NO_THROW(CheckAllFinite(good, "x.json"));
+  const nlohmann::json bad = {{"a", {1.0, std::nan("")}}};
+  EXPECT_TRUE(Contains(FormatErrorOf([&] { CheckAllFinite(bad, "x.json"); }),
+                       "x.json: a[1]: a non-finite number"));
 }
 
 }  // namespace

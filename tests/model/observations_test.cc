@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <random>
+#include <set>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "model/file_io.h"
@@ -24,13 +26,19 @@ std::vector<Observation> RandomObservations(int count, uint32_t seed) {
   std::uniform_int_distribution<int> row(0, 15);
   std::uniform_int_distribution<int> col(0, 22);
   std::uniform_real_distribution<double> pixel(-2.0, 384.0);
-  std::vector<Observation> observations(count);
-  for (Observation& o : observations) {
+  // Distinct (exposure, eye, corner): a file holds each once.
+  std::set<std::tuple<int, int, int, int>> keys;
+  std::vector<Observation> observations;
+  while (static_cast<int>(observations.size()) < count) {
+    Observation o;
     o.exposure = exposure(rng);
     o.eye = eye(rng);
     o.grid_row = row(rng);
     o.grid_col = col(rng);
     o.pixel = {pixel(rng), pixel(rng)};
+    if (keys.insert({o.exposure, o.eye, o.grid_row, o.grid_col}).second) {
+      observations.push_back(o);
+    }
   }
   return observations;
 }
