@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <optional>
 #include <opencv2/calib3d.hpp>
 #include <stdexcept>
 
@@ -102,8 +103,29 @@ class GlobalProblem {
   void Solve(const std::string& stage, bool warm, bool coarse);
   int RejectOutliers();
   void CollectResults(Calibration& calibration);
+  // The inverse of the Schur complement over the board poses of the
+  // Gauss-Newton matrix J^T J (whitened residuals, loss applied) at the
+  // current solution, in the tangent coordinates of the free eye, warp and
+  // radius blocks; empty (with the reason) when singular.
+  struct NormalInverse {
+    std::vector<double*> blocks;  // boards first, then eyes, warp, radius
+    size_t board_blocks = 0;
+    std::vector<int> offset;      // tangent column of each block
+    std::vector<int> eye_column;  // first intrinsics column, -1: none
+    std::vector<int> eye_pose_column;
+    int board_columns = 0;
+    Eigen::MatrixXd covariance;   // eye columns only (from board_columns)
+    std::string failure;
+    int ColumnOf(const double* block) const;  // -1 when not free
+  };
+  NormalInverse InvertNormalMatrix();
   // Returns how the covariance was obtained, or why it is not available.
-  std::string ComputeUncertainties(Calibration& calibration);
+  std::string ComputeUncertainties(Calibration& calibration,
+                                   const NormalInverse& inverse);
+  void AddShellPriors();
+  // One variance-component step (docs/calibration.md); returns false when
+  // the prior's weights did not change.
+  bool EstimatePriorScale(const NormalInverse& inverse, int iteration);
   double RobustSigmaWhitened() const;
 
   const Dataset& dataset_;
@@ -123,6 +145,14 @@ class GlobalProblem {
   std::unique_ptr<ceres::Problem> problem_;
   std::unique_ptr<ceres::LossFunction> loss_;
   std::vector<CornerResidual> residuals_;
+  std::vector<ceres::ResidualBlockId> prior_blocks_;
+  // The shell prior's sigmas as the solve uses them (the stated ones,
+  // rescaled by the variance components), and the estimated spread.
+  double position_sigma_mm_ = 0.0;
+  double axis_sigma_deg_ = 0.0;
+  nlohmann::json prior_scale_log_ = nlohmann::json::array();
+  double estimated_position_sigma_mm_ = 0.0;
+  double estimated_axis_sigma_deg_ = 0.0;
   ceres::Solver::Summary summary_;
   std::vector<std::string> solve_log_;
 };
@@ -203,17 +233,10 @@ void GlobalProblem::BuildProblem() {
     if (config_.fix_intrinsics) {
       problem_->SetParameterBlockConstant(eye.intrinsics.data());
     }
-    if (config_.shell_prior) {
-      const NominalEye& nominal = layout_.Eye(id);
-      const Eigen::Matrix3d rig_from_eye =
-          nominal.eye_from_rig.RotationMatrix().transpose();
-      problem_->AddResidualBlock(
-          ShellPriorError::Create(
-              nominal.axis, rig_from_eye.col(0), rig_from_eye.col(1),
-              config_.position_sigma_mm, DegToRad(config_.axis_sigma_deg)),
-          nullptr, eye.q, eye.t, &radius_);
-    }
   }
+  position_sigma_mm_ = config_.position_sigma_mm;
+  axis_sigma_deg_ = config_.axis_sigma_deg;
+  AddShellPriors();
   if (config_.shell_prior) {
     if (!config_.estimate_shell_radius)
       problem_->SetParameterBlockConstant(&radius_);
@@ -234,6 +257,27 @@ void GlobalProblem::BuildProblem() {
   }
   if (!config_.estimate_board_warp && problem_->HasParameterBlock(warp_)) {
     problem_->SetParameterBlockConstant(warp_);
+  }
+}
+
+// (Re)places every eye's shell prior with the current sigmas.
+void GlobalProblem::AddShellPriors() {
+  for (ceres::ResidualBlockId id : prior_blocks_) {
+    problem_->RemoveResidualBlock(id);
+  }
+  prior_blocks_.clear();
+  if (!config_.shell_prior) return;
+  for (int id = 1; id <= layout_.EyeCount(); ++id) {
+    if (!eye_observed_[id - 1]) continue;
+    EyeParameters& eye = eyes_[id - 1];
+    const NominalEye& nominal = layout_.Eye(id);
+    const Eigen::Matrix3d rig_from_eye =
+        nominal.eye_from_rig.RotationMatrix().transpose();
+    prior_blocks_.push_back(problem_->AddResidualBlock(
+        ShellPriorError::Create(nominal.axis, rig_from_eye.col(0),
+                                rig_from_eye.col(1), position_sigma_mm_,
+                                DegToRad(axis_sigma_deg_)),
+        nullptr, eye.q, eye.t, &radius_));
   }
 }
 
@@ -373,6 +417,15 @@ void GlobalProblem::CollectResults(Calibration& calibration) {
     stats.rms_px = total.Rms();
     calibration.eyes.push_back(stats);
   }
+  calibration.board_poses.clear();
+  for (int e = 0; e < static_cast<int>(boards_.size()); ++e) {
+    if (!boards_[e].used || !problem_->HasParameterBlock(boards_[e].pose)) {
+      continue;
+    }
+    calibration.board_poses.push_back(
+        {e, Pose::FromArrays(boards_[e].pose, boards_[e].pose + 4)});
+  }
+  calibration.board_warp = {warp_[0], warp_[1]};
   calibration.pairs.clear();
   for (const auto& [a, b] : layout_.AdjacentPairs()) {
     PairCalibration pair;
@@ -403,16 +456,26 @@ void GlobalProblem::CollectResults(Calibration& calibration) {
 // magnitude. (ceres::Covariance's SPARSE_QR declares exactly those k3
 // columns rank deficient, hence this direct computation.) Scaled by the a
 // posteriori variance factor.
-std::string GlobalProblem::ComputeUncertainties(Calibration& calibration) {
-  Report("global: covariance of every eye's parameters");
+int GlobalProblem::NormalInverse::ColumnOf(const double* block) const {
+  for (size_t k = board_blocks; k < blocks.size(); ++k) {
+    if (blocks[k] == block) return offset[k] - board_columns;
+  }
+  return -1;
+}
+
+GlobalProblem::NormalInverse GlobalProblem::InvertNormalMatrix() {
+  NormalInverse out;
   // Free parameter blocks: boards first (eliminated), then eyes and warp.
-  std::vector<double*> blocks;
+  std::vector<double*>& blocks = out.blocks;
   for (BoardParameters& b : boards_) {
     if (b.used && problem_->HasParameterBlock(b.pose)) blocks.push_back(b.pose);
   }
   const size_t board_blocks = blocks.size();
-  std::vector<int> eye_column(layout_.EyeCount(), -1);  // first tangent column
-  std::vector<int> eye_pose_column(layout_.EyeCount(), -1);
+  out.board_blocks = board_blocks;
+  std::vector<int>& eye_column = out.eye_column;  // first tangent column
+  std::vector<int>& eye_pose_column = out.eye_pose_column;
+  eye_column.assign(layout_.EyeCount(), -1);
+  eye_pose_column.assign(layout_.EyeCount(), -1);
   for (int id = 1; id <= layout_.EyeCount(); ++id) {
     if (!eye_observed_[id - 1]) continue;
     EyeParameters& eye = eyes_[id - 1];
@@ -426,7 +489,8 @@ std::string GlobalProblem::ComputeUncertainties(Calibration& calibration) {
       blocks.push_back(block);
     }
   }
-  std::vector<int> offset(blocks.size() + 1, 0);
+  std::vector<int>& offset = out.offset;
+  offset.assign(blocks.size() + 1, 0);
   for (size_t k = 0; k < blocks.size(); ++k) {
     offset[k + 1] = offset[k] + problem_->ParameterBlockTangentSize(blocks[k]);
   }
@@ -439,9 +503,9 @@ std::string GlobalProblem::ComputeUncertainties(Calibration& calibration) {
     }
   }
   const int board_columns = offset[board_blocks];
+  out.board_columns = board_columns;
   const int columns = offset.back();
   const int eye_columns = columns - board_columns;
-
   ceres::Problem::EvaluateOptions evaluate;
   evaluate.parameter_blocks = blocks;
   evaluate.num_threads = options_.threads;
@@ -499,13 +563,24 @@ std::string GlobalProblem::ComputeUncertainties(Calibration& calibration) {
                                  scale.cwiseInverse().asDiagonal();
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(scaled);
   if (ldlt.info() != Eigen::Success || ldlt.vectorD().minCoeff() <= 0) {
-    return "not available: the normal matrix is singular";
+    out.failure = "not available: the normal matrix is singular";
+    return out;
   }
-  const Eigen::MatrixXd covariance =
+  out.covariance =
       scale.cwiseInverse().asDiagonal() *
       ldlt.solve(Eigen::MatrixXd::Identity(eye_columns, eye_columns)) *
       scale.cwiseInverse().asDiagonal();
 
+  return out;
+}
+
+std::string GlobalProblem::ComputeUncertainties(Calibration& calibration,
+                                                const NormalInverse& inverse) {
+  if (!inverse.failure.empty()) return inverse.failure;
+  const Eigen::MatrixXd& covariance = inverse.covariance;
+  const int board_columns = inverse.board_columns;
+  const std::vector<int>& eye_column = inverse.eye_column;
+  const std::vector<int>& eye_pose_column = inverse.eye_pose_column;
   // The corner residuals are whitened by the a priori sigma, so their mean
   // square estimates (sigma_true / sigma_a_priori)^2.
   const double variance_factor =
@@ -587,6 +662,99 @@ std::string GlobalProblem::ComputeUncertainties(Calibration& calibration) {
          std::to_string(variance_factor);
 }
 
+// Variance components (Foerstner): for each group k of residuals, whitened
+// by the sigmas the solve uses, E[Omega_k] = s_k^2 r_k with Omega_k the
+// sum of squares and r_k = n_k - tr(J_k C J_k^T) its redundancy share
+// (C = (J^T J)^-1; the shares add up to residuals - parameters). The
+// groups are the corners, the prior's centres (3 per eye) and its axes
+// (2 per eye); s_k^2 estimates (true sigma / solve sigma)^2. The solution
+// depends only on the weights' ratios, so the corners keep their a priori
+// sigma and the prior's sigmas are multiplied by sqrt(s_k^2 / s_c^2); the
+// estimated spread is the solve sigma times s_k. Weights are changed only
+// when a factor differs from 1 by more than kPriorScaleTolerance, and are
+// kept within [1/10, 10] times the stated spread.
+bool GlobalProblem::EstimatePriorScale(const NormalInverse& inverse,
+                                       int iteration) {
+  constexpr double kPriorScaleTolerance = 0.05;
+  if (!inverse.failure.empty() || prior_blocks_.empty()) return false;
+  ceres::Problem::EvaluateOptions evaluate;
+  evaluate.parameter_blocks = inverse.blocks;
+  evaluate.residual_blocks = prior_blocks_;
+  evaluate.num_threads = options_.threads;
+  std::vector<double> residuals;
+  ceres::CRSMatrix jacobian;
+  problem_->Evaluate(evaluate, nullptr, &residuals, nullptr, &jacobian);
+  double omega[2] = {0.0, 0.0}, trace[2] = {0.0, 0.0};
+  int count[2] = {0, 0};
+  const Eigen::MatrixXd& c = inverse.covariance;
+  for (int row = 0; row < jacobian.num_rows; ++row) {
+    const int group = row % 5 < 3 ? 0 : 1;  // ShellPriorError's layout
+    omega[group] += residuals[row] * residuals[row];
+    ++count[group];
+    double t = 0.0;
+    for (int i = jacobian.rows[row]; i < jacobian.rows[row + 1]; ++i) {
+      const int ci = jacobian.cols[i] - inverse.board_columns;
+      for (int j = jacobian.rows[row]; j < jacobian.rows[row + 1]; ++j) {
+        const int cj = jacobian.cols[j] - inverse.board_columns;
+        if (ci >= 0 && cj >= 0) {
+          t += jacobian.values[i] * jacobian.values[j] * c(ci, cj);
+        }
+      }
+    }
+    trace[group] += t;
+  }
+  double omega_corners = 0.0;
+  double r[2];
+  for (const CornerResidual& corner : residuals_) {
+    problem_->EvaluateResidualBlock(corner.id, false, nullptr, r, nullptr);
+    omega_corners += r[0] * r[0] + r[1] * r[1];
+  }
+  const double parameters = inverse.offset.back();
+  const double redundancy_corners =
+      2.0 * residuals_.size() - (parameters - trace[0] - trace[1]);
+  const double redundancy_position = count[0] - trace[0];
+  const double redundancy_axis = count[1] - trace[1];
+  if (redundancy_corners <= 0 || redundancy_position <= 1 ||
+      redundancy_axis <= 1) {
+    return false;
+  }
+  const double s2_corners = omega_corners / redundancy_corners;
+  const double s2_position = omega[0] / redundancy_position;
+  const double s2_axis = omega[1] / redundancy_axis;
+  estimated_position_sigma_mm_ = position_sigma_mm_ * std::sqrt(s2_position);
+  estimated_axis_sigma_deg_ = axis_sigma_deg_ * std::sqrt(s2_axis);
+  const double factor_position = std::sqrt(s2_position / s2_corners);
+  const double factor_axis = std::sqrt(s2_axis / s2_corners);
+  prior_scale_log_.push_back(
+      {{"iteration", iteration + 1},
+       {"solve_position_sigma_mm", position_sigma_mm_},
+       {"solve_axis_sigma_deg", axis_sigma_deg_},
+       {"redundancy_position", redundancy_position},
+       {"redundancy_axis", redundancy_axis},
+       {"s2_corners", s2_corners},
+       {"s2_position", s2_position},
+       {"s2_axis", s2_axis}});
+  char text[200];
+  std::snprintf(text, sizeof(text),
+                "global: shell prior spread estimated %.3f mm, %.3f deg "
+                "(stated %.3f mm, %.3f deg)",
+                estimated_position_sigma_mm_, estimated_axis_sigma_deg_,
+                config_.position_sigma_mm, config_.axis_sigma_deg);
+  Report(text);
+  if (std::abs(factor_position - 1.0) <= kPriorScaleTolerance &&
+      std::abs(factor_axis - 1.0) <= kPriorScaleTolerance) {
+    return false;
+  }
+  position_sigma_mm_ =
+      std::clamp(position_sigma_mm_ * factor_position,
+                 0.1 * config_.position_sigma_mm, 10 * config_.position_sigma_mm);
+  axis_sigma_deg_ =
+      std::clamp(axis_sigma_deg_ * factor_axis, 0.1 * config_.axis_sigma_deg,
+                 10 * config_.axis_sigma_deg);
+  AddShellPriors();
+  return true;
+}
+
 }  // namespace
 
 void GlobalConfig::Check() const {
@@ -601,6 +769,7 @@ void GlobalConfig::Check() const {
   require(min_corners_per_eye >= 1, "min_corners_per_eye must be >= 1");
   require(!(estimate_shell_radius && !shell_prior),
           "estimate_shell_radius needs the shell prior");
+  require(prior_scale_iterations >= 1, "prior_scale_iterations must be >= 1");
   require(!fix_intrinsics || init_intrinsics_from_zhang,
           "fix_intrinsics holds Zhang's intrinsics: set "
           "init_intrinsics_from_zhang");
@@ -649,9 +818,26 @@ Calibration GlobalProblem::Run() {
     polished = true;
   }
   if (!polished) Solve("final", /*warm=*/true, /*coarse=*/false);
+  // The shell prior's variance components: estimate, reweight, re-solve.
+  std::optional<NormalInverse> inverse;
+  const bool scale_prior = config_.shell_prior && config_.estimate_prior_scale;
+  if (scale_prior) {
+    for (int iteration = 0; iteration < config_.prior_scale_iterations;
+         ++iteration) {
+      inverse = InvertNormalMatrix();
+      if (!EstimatePriorScale(*inverse, iteration)) break;
+      Solve("prior scale " + std::to_string(iteration + 1), /*warm=*/true,
+            /*coarse=*/false);
+      inverse.reset();
+    }
+  }
   CollectResults(calibration);
-  const std::string covariance =
-      options_.covariance ? ComputeUncertainties(calibration) : "not computed";
+  std::string covariance = "not computed";
+  if (options_.covariance) {
+    Report("global: covariance of every eye's parameters");
+    if (!inverse) inverse = InvertNormalMatrix();
+    covariance = ComputeUncertainties(calibration, *inverse);
+  }
   nlohmann::json log = solve_log_;
   calibration.solver = {
       {"library", "Ceres " CERES_VERSION_STRING},
@@ -677,6 +863,16 @@ Calibration GlobalProblem::Run() {
       {"termination", summary_.message},
       {"covariance", covariance},
       {"log", log}};
+  if (scale_prior) {
+    calibration.solver["shell_prior_scale"] = {
+        {"stated_position_sigma_mm", config_.position_sigma_mm},
+        {"stated_axis_sigma_deg", config_.axis_sigma_deg},
+        {"estimated_position_sigma_mm", estimated_position_sigma_mm_},
+        {"estimated_axis_sigma_deg", estimated_axis_sigma_deg_},
+        {"solve_position_sigma_mm", position_sigma_mm_},
+        {"solve_axis_sigma_deg", axis_sigma_deg_},
+        {"iterations", prior_scale_log_}};
+  }
   return calibration;
 }
 

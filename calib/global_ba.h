@@ -35,6 +35,11 @@ struct GlobalConfig {
   // Manufacturing spread that weighs the shell prior (brief section 2).
   double position_sigma_mm = 0.2;
   double axis_sigma_deg = 0.3;
+  // Estimate the prior's true spread from its residuals (variance
+  // components, docs/calibration.md) and reweight it, at most
+  // prior_scale_iterations re-solves; off: trust the stated spread.
+  bool estimate_prior_scale = true;
+  int prior_scale_iterations = 4;
   int min_markers_per_view = 50;      // for the Zhang initialisation
   int min_corners_per_exposure = 12;  // PnP of the exposure's board pose
   int min_corners_per_eye = 12;

@@ -8,6 +8,7 @@ add_executable(omma
   eval_distance.cc
   flags.cc
   info.cc
+  inspect.cc
   measure.cc
   render_spot.cc
   main.cc

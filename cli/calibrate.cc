@@ -35,6 +35,11 @@ DEFINE_double(position_sigma_mm, 0.2,
               "global: manufacturing spread of eye positions (shell prior).");
 DEFINE_double(axis_sigma_deg, 0.3,
               "global: manufacturing spread of eye axes (shell prior).");
+DEFINE_bool(estimate_prior_scale, true,
+            "global: estimate the shell prior's true spread from its "
+            "residuals (variance components) and reweight the prior, at "
+            "most 4 re-solves; false trusts --position_sigma_mm and "
+            "--axis_sigma_deg as stated.");
 DEFINE_double(noise_sigma_px, 0.25,
               "global: a priori corner noise (px, per coordinate); weighs "
               "corners against the prior and scales the robust loss.");
@@ -138,6 +143,7 @@ int RunCalibrate(const std::vector<std::string>&) {
     config.estimate_shell_radius = FLAGS_estimate_shell_radius;
     config.position_sigma_mm = FLAGS_position_sigma_mm;
     config.axis_sigma_deg = FLAGS_axis_sigma_deg;
+    config.estimate_prior_scale = FLAGS_estimate_prior_scale;
     config.min_markers_per_view = FLAGS_min_markers;
     GlobalSolverOptions options;
     options.noise_sigma_px = FLAGS_noise_sigma_px;
@@ -231,6 +237,7 @@ Command CalibrateCommand() {
                    "init_intrinsics",
                    "position_sigma_mm",
                    "axis_sigma_deg",
+                   "estimate_prior_scale",
                    "noise_sigma_px",
                    "huber_sigmas",
                    "outlier_sigmas",

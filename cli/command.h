@@ -30,6 +30,7 @@ Command CalibrateCommand();
 Command DetectCommand();
 Command EvalCommand();
 Command InfoCommand();
+Command InspectCommand();
 Command MeasureCommand();
 Command RenderSpotCommand();
 

@@ -128,7 +128,7 @@ void Progress(const std::string& message) {
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       SimulateCommand(), BoardCommand(), DetectCommand(),  CalibrateCommand(),
-      EvalCommand(),     InfoCommand(),  MeasureCommand(), RenderSpotCommand()};
+      EvalCommand(),     InfoCommand(),  InspectCommand(),  MeasureCommand(), RenderSpotCommand()};
   return commands;
 }
 

@@ -5,8 +5,12 @@ add_library(omma_eval
   comparison.cc
   detection_errors.cc
   distance_experiment.cc
+  inspection.cc
+  inspection_page.cc
+  pair_disparity.cc
 )
 omma_expose_folder(omma_eval eval)
 target_link_libraries(omma_eval
-  PUBLIC omma_model omma_datasets_synthetic omma_measure
-  PRIVATE omma_warnings)
+  PUBLIC omma_model omma_datasets_synthetic omma_measure opencv_core
+  PRIVATE omma_calib omma_warnings opencv_imgproc opencv_imgcodecs
+          opencv_calib3d)

@@ -288,12 +288,19 @@ Eigen::Matrix3d Triangulator::CalibrationCovariance(
       eyes.push_back(v.eye);
     }
   }
-  // One working copy (without the bulky cross-covariances) whose eyes are
-  // perturbed one parameter at a time and restored.
-  Calibration perturbed = calibration_;
-  perturbed.cross_covariances.clear();
+  // One working triangulator over a copy of the calibration (without the
+  // bulky covariances) whose eyes are perturbed one parameter at a time and
+  // restored: copying the calibration per evaluation cost more than the
+  // triangulations themselves.
+  Calibration slim = calibration_;
+  slim.cross_covariances.clear();
+  for (EyeCalibration& e : slim.eyes) {
+    e.uncertainty.reset();
+    e.views.clear();
+  }
+  Triangulator perturbed(slim);
   const auto evaluate = [&]() {
-    return Triangulator(perturbed).Estimate(method, views).in_rig;
+    return perturbed.Estimate(method, views).in_rig;
   };
   // D_e = dP/dtheta_e of every eye with uncertainties, by central
   // differences with steps of 1e-3 sigma (over a narrow field a whole sigma
@@ -310,31 +317,16 @@ Eigen::Matrix3d Triangulator::CalibrationCovariance(
     *included = true;
     Eigen::Matrix<double, 3, kEyeParameterCount> d =
         Eigen::Matrix<double, 3, kEyeParameterCount>::Zero();
+    Eye& eye = perturbed.calibration_.unit.mutable_eye(id);
+    const Eye unperturbed = eye;
     for (int k = 0; k < kEyeParameterCount; ++k) {
       constexpr double kStepSigmas = 1e-3;
       const double step_size = kStepSigmas * u->Sigma(k);
       if (!(step_size > 0)) continue;
       Eigen::Vector3d ends[2];
       for (int side = 0; side < 2; ++side) {
-        Eye& eye = perturbed.unit.mutable_eye(id);
-        const Eye unperturbed = eye;
-        const double step = side == 0 ? step_size : -step_size;
-        if (k < 9) {
-          eye.intrinsics.mutable_parameters()[k] += step;
-        } else {
-          const Pose rig_from_eye = eye.eye_from_rig.Inverse();
-          Eigen::Vector3d rotation = Eigen::Vector3d::Zero();
-          Eigen::Vector3d centre = rig_from_eye.translation();
-          if (k < 12) {
-            rotation[k - 9] = step;
-          } else {
-            centre[k - 12] += step;
-          }
-          const Pose moved =
-              Pose::FromRotationVector(rotation, Eigen::Vector3d::Zero()) *
-              Pose(rig_from_eye.rotation(), Eigen::Vector3d::Zero());
-          eye.eye_from_rig = Pose(moved.rotation(), centre).Inverse();
-        }
+        eye = PerturbEyeParameter(unperturbed, k,
+                                  side == 0 ? step_size : -step_size);
         ends[side] = evaluate();
         eye = unperturbed;
       }

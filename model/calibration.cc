@@ -101,6 +101,27 @@ PairCalibration PairFromJson(const JsonNode& node) {
 
 }  // namespace
 
+Eye PerturbEyeParameter(const Eye& eye, int parameter, double step) {
+  Eye moved = eye;
+  if (parameter < kIntrinsicParameterCount) {
+    moved.intrinsics.mutable_parameters()[parameter] += step;
+    return moved;
+  }
+  const Pose rig_from_eye = eye.eye_from_rig.Inverse();
+  Eigen::Vector3d rotation = Eigen::Vector3d::Zero();
+  Eigen::Vector3d centre = rig_from_eye.translation();
+  if (parameter < 12) {
+    rotation[parameter - 9] = step;
+  } else {
+    centre[parameter - 12] += step;
+  }
+  const Pose turned =
+      Pose::FromRotationVector(rotation, Eigen::Vector3d::Zero()) *
+      Pose(rig_from_eye.rotation(), Eigen::Vector3d::Zero());
+  moved.eye_from_rig = Pose(turned.rotation(), centre).Inverse();
+  return moved;
+}
+
 double EyeUncertainty::Sigma(int k) const {
   return k < 9    ? intrinsics[k]
          : k < 12 ? rotation_rad[k - 9]
@@ -144,6 +165,14 @@ std::optional<double> Calibration::ParameterCovariance(int a, int i, int b,
     return std::nullopt;
   }
   return it->covariance[i * kEyeParameterCount + j];
+}
+
+const BoardPoseEstimate* Calibration::FindBoardPose(int exposure) const {
+  const auto it = std::lower_bound(
+      board_poses.begin(), board_poses.end(), exposure,
+      [](const BoardPoseEstimate& b, int e) { return b.exposure < e; });
+  if (it == board_poses.end() || it->exposure != exposure) return nullptr;
+  return &*it;
 }
 
 int Calibration::CalibratedEyeCount() const {
@@ -228,6 +257,15 @@ nlohmann::json CalibrationToJson(const Calibration& c) {
     }
     json["cross_covariances"] = cross;
   }
+  if (!c.board_poses.empty()) {
+    nlohmann::json boards = nlohmann::json::array();
+    for (const BoardPoseEstimate& b : c.board_poses) {
+      boards.push_back({{"exposure", b.exposure},
+                        {"rig_from_board", PoseToJson(b.rig_from_board)}});
+    }
+    json["board_poses"] = boards;
+    json["board_warp"] = BoardWarpToJson(c.board_warp);
+  }
   return json;
 }
 
@@ -279,6 +317,19 @@ Calibration CalibrationFromJson(const JsonNode& node) {
                                                           kEyeParameterCount);
       c.cross_covariances.push_back(std::move(x));
     }
+  }
+  if (node.Has("board_poses")) {
+    const JsonNode boards = node["board_poses"];
+    for (size_t i = 0; i < boards.Size(); ++i) {
+      BoardPoseEstimate b;
+      b.exposure = boards[i].IntAtLeast("exposure", 0);
+      if (!c.board_poses.empty() && c.board_poses.back().exposure >= b.exposure) {
+        boards[i]["exposure"].Fail("expected exposures in ascending order");
+      }
+      b.rig_from_board = PoseFromJson(boards[i]["rig_from_board"]);
+      c.board_poses.push_back(b);
+    }
+    if (node.Has("board_warp")) c.board_warp = BoardWarpFromJson(node["board_warp"]);
   }
   if (node.Has("solver")) c.solver = node["solver"].Raw();
   return c;

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "model/board.h"
 #include "model/camera_unit.h"
 #include "model/file_io.h"
 #include "model/pose.h"
@@ -47,6 +48,12 @@ struct EyeUncertainty {
   // The covariance, or diag(sigma^2) when there is none.
   double Covariance(int i, int j) const;
 };
+
+// `eye` with parameter k of the 15 above moved by `step`: an intrinsic
+// additively, a rotation component as rig_from_eye -> exp(step e_k) *
+// rig_from_eye (rotation about the eye's own centre), a centre coordinate
+// additively in the rig. Numerical propagation of EyeUncertainty uses it.
+Eye PerturbEyeParameter(const Eye& eye, int parameter, double step);
 
 // The cross-covariance E[(a - a_hat)(b - b_hat)^T] of two eyes'
 // 15 parameters (the order of EyeUncertainty), row-major, rows for eye
@@ -84,6 +91,14 @@ struct PairCalibration {
   double rms_px = 0.0;
 };
 
+// One exposure's estimated board pose in the rig frame, where the method
+// estimates one pose per exposure (global): with the eyes' estimates it
+// reproduces every corner's residual without re-solving (omma inspect).
+struct BoardPoseEstimate {
+  int exposure = 0;
+  Pose rig_from_board;
+};
+
 struct Calibration {
   std::string method;   // "zhang-pairs", "global", ...
   std::string dataset;  // the dataset folder it came from
@@ -93,11 +108,18 @@ struct Calibration {
   // Where the method gives them: for every pair of eyes that can share a
   // measurement unit (ShellLayout::UnitPairs), sorted by (first, second).
   std::vector<EyeCrossCovariance> cross_covariances;
+  // Where the method gives them (global): the board pose of every exposure
+  // it used, ascending by exposure, and the board's estimated warp. Empty
+  // for per-view methods (zhang-pairs), whose board poses are per eye.
+  std::vector<BoardPoseEstimate> board_poses;
+  BoardWarp board_warp;
   nlohmann::json solver = nlohmann::json::object();
 
   const EyeCalibration& eye(int id) const { return eyes.at(id - 1); }
   // The pair (a, b) in either order, or null.
   const PairCalibration* FindPair(int a, int b) const;
+  // The board pose of an exposure, or null.
+  const BoardPoseEstimate* FindBoardPose(int exposure) const;
   // b_from_a from the pair table (inverted when a > b); empty when the pair
   // is missing or uncalibrated.
   std::optional<Pose> PairPose(int a, int b) const;

@@ -15,3 +15,17 @@ add_test(NAME cli.raw_pipeline
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/raw_pipeline_test.sh $<TARGET_FILE:omma>
           ${PROJECT_SOURCE_DIR}/datasets-synthetic/configs)
 set_tests_properties(cli.raw_pipeline PROPERTIES TIMEOUT 300)
+
+# omma inspect without truth on the small config; the browser test opens
+# the report it leaves in the build tree.
+set(OMMA_INSPECT_REPORT ${CMAKE_CURRENT_BINARY_DIR}/inspect_report)
+add_test(NAME cli.inspect
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/inspect_test.sh $<TARGET_FILE:omma>
+          ${PROJECT_SOURCE_DIR}/datasets-synthetic/configs ${OMMA_INSPECT_REPORT})
+set_tests_properties(cli.inspect PROPERTIES TIMEOUT 300
+  FIXTURES_SETUP inspect_report)
+add_test(NAME cli.inspect_browser
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/inspect_browser_test.sh
+          ${OMMA_INSPECT_REPORT} 19)
+set_tests_properties(cli.inspect_browser PROPERTIES TIMEOUT 120
+  FIXTURES_REQUIRED inspect_report SKIP_RETURN_CODE 77)

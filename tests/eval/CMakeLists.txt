@@ -5,10 +5,11 @@ add_executable(omma_eval_tests
   comparison_test.cc
   detection_errors_test.cc
   distance_experiment_test.cc
+  inspection_test.cc
 )
 target_link_libraries(omma_eval_tests PRIVATE
   omma_test_support
-  omma_eval omma_warnings GTest::gtest_main)
+  omma_eval omma_calib omma_warnings GTest::gtest_main)
 target_compile_definitions(omma_eval_tests PRIVATE
   OMMA_CONFIG_DIR="${PROJECT_SOURCE_DIR}/datasets-synthetic/configs")
 # Prefixed so that `ctest -R eval` selects this suite.

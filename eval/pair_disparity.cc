@@ -1,0 +1,159 @@
+#include "eval/pair_disparity.h"
+
+#include <cmath>
+#include <limits>
+
+namespace omma {
+namespace {
+
+// b_from_a by the rule of measure/triangulation.h: from the rig for a
+// global calibration, from the pair table otherwise.
+std::optional<Pose> PartnerFromEye(const Calibration& c, int a, int b) {
+  if (c.method.rfind("global", 0) == 0) return c.unit.EyeBFromEyeA(a, b);
+  return c.PairPose(a, b);
+}
+
+std::optional<Eigen::Vector2d> Map(const Eye& eye_a, const Eye& eye_b,
+                                   const Pose& b_from_a,
+                                   const Eigen::Vector2d& pixel,
+                                   double distance_mm) {
+  const std::optional<Eigen::Vector3d> ray = eye_a.intrinsics.Unproject(pixel);
+  if (!ray) return std::nullopt;
+  const Eigen::Vector3d direction = ray->normalized();
+  const Eigen::Vector3d in_b =
+      std::isinf(distance_mm)
+          ? Eigen::Vector3d(b_from_a.RotationMatrix() * direction)
+          : Eigen::Vector3d(b_from_a * (distance_mm * direction));
+  const std::optional<Eigen::Vector2d> projected =
+      eye_b.intrinsics.Project(in_b);
+  if (!projected || !eye_b.sub_image.ContainsUpright(*projected)) {
+    return std::nullopt;
+  }
+  return projected;
+}
+
+// The mapped pixel's 2 x 2 covariance under c's covariances of a and b.
+std::optional<Eigen::Matrix2d> MappedCovariance(const Calibration& c, int a,
+                                                int b,
+                                                const Eigen::Vector2d& pixel,
+                                                double distance_mm) {
+  const std::optional<EyeUncertainty>& ua = c.eye(a).uncertainty;
+  const std::optional<EyeUncertainty>& ub = c.eye(b).uncertainty;
+  if (!ua || !ub || !c.ParameterCovariance(a, 0, b, 0)) return std::nullopt;
+  const Eye& eye_a = c.unit.eye(a);
+  const Eye& eye_b = c.unit.eye(b);
+  // d u_b / d theta for the 30 parameters [theta_a, theta_b], by central
+  // differences of 1e-3 sigma (see measure/triangulation.h for why local).
+  Eigen::Matrix<double, 2, 2 * kEyeParameterCount> jacobian;
+  for (int side = 0; side < 2; ++side) {
+    const EyeUncertainty& u = side == 0 ? *ua : *ub;
+    for (int k = 0; k < kEyeParameterCount; ++k) {
+      const double step = 1e-3 * u.Sigma(k);
+      Eigen::Vector2d ends[2];
+      for (int sign = 0; sign < 2; ++sign) {
+        const double s = sign == 0 ? step : -step;
+        const Eye moved_a =
+            side == 0 ? PerturbEyeParameter(eye_a, k, s) : eye_a;
+        const Eye moved_b =
+            side == 1 ? PerturbEyeParameter(eye_b, k, s) : eye_b;
+        const Pose b_from_a =
+            moved_b.eye_from_rig * moved_a.eye_from_rig.Inverse();
+        const std::optional<Eigen::Vector2d> mapped =
+            step > 0 ? Map(moved_a, moved_b, b_from_a, pixel, distance_mm)
+                     : std::nullopt;
+        if (!mapped && step > 0) return std::nullopt;
+        ends[sign] = mapped.value_or(Eigen::Vector2d::Zero());
+      }
+      jacobian.col(side * kEyeParameterCount + k) =
+          step > 0 ? Eigen::Vector2d((ends[0] - ends[1]) / (2 * step))
+                   : Eigen::Vector2d::Zero();
+    }
+  }
+  Eigen::Matrix<double, 2 * kEyeParameterCount, 2 * kEyeParameterCount> cov;
+  const int ids[2] = {a, b};
+  for (int i = 0; i < 2 * kEyeParameterCount; ++i) {
+    for (int j = 0; j < 2 * kEyeParameterCount; ++j) {
+      cov(i, j) = c.ParameterCovariance(ids[i / kEyeParameterCount],
+                                        i % kEyeParameterCount,
+                                        ids[j / kEyeParameterCount],
+                                        j % kEyeParameterCount)
+                      .value_or(0.0);
+    }
+  }
+  return jacobian * cov * jacobian.transpose();
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector2d> DiscGrid(const Eye& eye, double step_px) {
+  std::vector<Eigen::Vector2d> grid;
+  const Eigen::Vector2d centre = eye.sub_image.UprightCentre();
+  const double r = eye.sub_image.radius_px;
+  const int n = static_cast<int>(std::floor(r / step_px));
+  for (int i = -n; i <= n; ++i) {
+    for (int j = -n; j <= n; ++j) {
+      const Eigen::Vector2d p = centre + step_px * Eigen::Vector2d(i, j);
+      if ((p - centre).norm() < r) grid.push_back(p);
+    }
+  }
+  return grid;
+}
+
+std::optional<Eigen::Vector2d> MapIntoPartner(const Calibration& c, int a,
+                                              int b,
+                                              const Eigen::Vector2d& pixel,
+                                              double distance_mm) {
+  if (!c.eye(a).calibrated || !c.eye(b).calibrated) return std::nullopt;
+  const std::optional<Pose> b_from_a = PartnerFromEye(c, a, b);
+  if (!b_from_a) return std::nullopt;
+  return Map(c.unit.eye(a), c.unit.eye(b), *b_from_a, pixel, distance_mm);
+}
+
+double PredictedDisparitySigma(const Calibration& c, int first, int second,
+                               double distance_mm,
+                               const std::vector<Eigen::Vector2d>& grid) {
+  double sum = 0.0;
+  int n = 0;
+  for (const Eigen::Vector2d& p : grid) {
+    const std::optional<Eigen::Matrix2d> cov =
+        MappedCovariance(c, first, second, p, distance_mm);
+    if (!cov) continue;
+    sum += cov->trace();
+    ++n;
+  }
+  return n > 0 ? std::sqrt(sum / (2.0 * n)) : 0.0;
+}
+
+std::optional<PairDisparityDifference> ComparePairDisparity(
+    const Calibration& a_calibration, const Calibration& b_calibration,
+    int first, int second, double distance_mm,
+    const PairDisparityOptions& options) {
+  const std::vector<Eigen::Vector2d> grid =
+      DiscGrid(a_calibration.unit.eye(first), options.grid_step_px);
+  std::vector<Eigen::Vector2d> used;
+  double sum = 0.0;
+  for (const Eigen::Vector2d& p : grid) {
+    const std::optional<Eigen::Vector2d> in_a =
+        MapIntoPartner(a_calibration, first, second, p, distance_mm);
+    const std::optional<Eigen::Vector2d> in_b =
+        MapIntoPartner(b_calibration, first, second, p, distance_mm);
+    if (!in_a || !in_b) continue;
+    sum += (*in_a - *in_b).squaredNorm();
+    used.push_back(p);
+  }
+  if (used.empty()) return std::nullopt;
+  PairDisparityDifference d;
+  d.first = first;
+  d.second = second;
+  d.distance_mm = distance_mm;
+  d.points = static_cast<int>(used.size());
+  d.rms_px = std::sqrt(sum / (2.0 * used.size()));
+  const double sa =
+      PredictedDisparitySigma(a_calibration, first, second, distance_mm, used);
+  const double sb =
+      PredictedDisparitySigma(b_calibration, first, second, distance_mm, used);
+  d.predicted_px = std::sqrt(sa * sa + sb * sb);
+  return d;
+}
+
+}  // namespace omma
