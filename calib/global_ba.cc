@@ -8,8 +8,8 @@
 #include <cstdio>
 #include <map>
 #include <memory>
-#include <optional>
 #include <opencv2/calib3d.hpp>
+#include <optional>
 #include <stdexcept>
 
 #include "calib/cost_functions.h"
@@ -114,9 +114,8 @@ class GlobalProblem {
     std::vector<int> eye_column;  // first intrinsics column, -1: none
     std::vector<int> eye_pose_column;
     int board_columns = 0;
-    Eigen::MatrixXd covariance;   // eye columns only (from board_columns)
+    Eigen::MatrixXd covariance;  // eye columns only (from board_columns)
     std::string failure;
-    int ColumnOf(const double* block) const;  // -1 when not free
   };
   NormalInverse InvertNormalMatrix();
   // Returns how the covariance was obtained, or why it is not available.
@@ -456,13 +455,6 @@ void GlobalProblem::CollectResults(Calibration& calibration) {
 // magnitude. (ceres::Covariance's SPARSE_QR declares exactly those k3
 // columns rank deficient, hence this direct computation.) Scaled by the a
 // posteriori variance factor.
-int GlobalProblem::NormalInverse::ColumnOf(const double* block) const {
-  for (size_t k = board_blocks; k < blocks.size(); ++k) {
-    if (blocks[k] == block) return offset[k] - board_columns;
-  }
-  return -1;
-}
-
 GlobalProblem::NormalInverse GlobalProblem::InvertNormalMatrix() {
   NormalInverse out;
   // Free parameter blocks: boards first (eliminated), then eyes and warp.
@@ -725,15 +717,14 @@ bool GlobalProblem::EstimatePriorScale(const NormalInverse& inverse,
   estimated_axis_sigma_deg_ = axis_sigma_deg_ * std::sqrt(s2_axis);
   const double factor_position = std::sqrt(s2_position / s2_corners);
   const double factor_axis = std::sqrt(s2_axis / s2_corners);
-  prior_scale_log_.push_back(
-      {{"iteration", iteration + 1},
-       {"solve_position_sigma_mm", position_sigma_mm_},
-       {"solve_axis_sigma_deg", axis_sigma_deg_},
-       {"redundancy_position", redundancy_position},
-       {"redundancy_axis", redundancy_axis},
-       {"s2_corners", s2_corners},
-       {"s2_position", s2_position},
-       {"s2_axis", s2_axis}});
+  prior_scale_log_.push_back({{"iteration", iteration + 1},
+                              {"solve_position_sigma_mm", position_sigma_mm_},
+                              {"solve_axis_sigma_deg", axis_sigma_deg_},
+                              {"redundancy_position", redundancy_position},
+                              {"redundancy_axis", redundancy_axis},
+                              {"s2_corners", s2_corners},
+                              {"s2_position", s2_position},
+                              {"s2_axis", s2_axis}});
   char text[200];
   std::snprintf(text, sizeof(text),
                 "global: shell prior spread estimated %.3f mm, %.3f deg "
@@ -745,9 +736,9 @@ bool GlobalProblem::EstimatePriorScale(const NormalInverse& inverse,
       std::abs(factor_axis - 1.0) <= kPriorScaleTolerance) {
     return false;
   }
-  position_sigma_mm_ =
-      std::clamp(position_sigma_mm_ * factor_position,
-                 0.1 * config_.position_sigma_mm, 10 * config_.position_sigma_mm);
+  position_sigma_mm_ = std::clamp(position_sigma_mm_ * factor_position,
+                                  0.1 * config_.position_sigma_mm,
+                                  10 * config_.position_sigma_mm);
   axis_sigma_deg_ =
       std::clamp(axis_sigma_deg_ * factor_axis, 0.1 * config_.axis_sigma_deg,
                  10 * config_.axis_sigma_deg);

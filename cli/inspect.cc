@@ -16,7 +16,7 @@ DEFINE_bool(cross_validation, true,
             "inspect: calibrate the even and the odd exposures separately "
             "(same method) and compare every pair's disparity at 3 and 10 m "
             "against the difference the covariances predict.");
-DEFINE_double(spot_sigma_px, 0.03,
+DEFINE_double(predicted_centroid_sigma_px, 0.03,
               "inspect: centroid sigma (px) of the measured spot in the "
               "predicted 3D error (the spot detector's on paper-default "
               "images).");
@@ -40,7 +40,7 @@ int RunInspect(const std::vector<std::string>&) {
   const Calibration calibration = ReadCalibration(FLAGS_calib);
   InspectionOptions options;
   options.cross_validation = FLAGS_cross_validation;
-  options.spot_sigma_px = FLAGS_spot_sigma_px;
+  options.spot_sigma_px = FLAGS_predicted_centroid_sigma_px;
   options.min_exposures = FLAGS_min_exposures;
   options.min_coverage = FLAGS_min_coverage;
   options.threads = FLAGS_threads > 0 ? FLAGS_threads : 2;
@@ -76,19 +76,19 @@ int RunInspect(const std::vector<std::string>&) {
         cv.distances_mm[k] / 1000.0, cv.z_rms[k], cv.median_difference_px[k]);
   }
   for (const PooledErrorCurve& p : inspection.pooled_error) {
-    std::printf("  predicted %s error reaches 1 %% at %s m, 5 %% at %s m\n",
-                p.method.c_str(),
-                p.distance_at_1pct_m
-                    ? std::to_string(*p.distance_at_1pct_m).c_str()
-                    : ">range",
-                p.distance_at_5pct_m
-                    ? std::to_string(*p.distance_at_5pct_m).c_str()
-                    : ">range");
+    std::printf(
+        "  predicted %s error reaches 1 %% at %s m, 5 %% at %s m\n",
+        p.method.c_str(),
+        p.distance_at_1pct_m ? std::to_string(*p.distance_at_1pct_m).c_str()
+                             : ">range",
+        p.distance_at_5pct_m ? std::to_string(*p.distance_at_5pct_m).c_str()
+                             : ">range");
   }
-  std::printf("  time      %.1f s (cross-validation halves %.1f + %.1f s)\n"
-              "written %s/index.html, inspect.json, figures/\n",
-              inspection.seconds, cv.half_seconds[0], cv.half_seconds[1],
-              FLAGS_out.c_str());
+  std::printf(
+      "  time      %.1f s (cross-validation halves %.1f + %.1f s)\n"
+      "written %s/index.html, inspect.json, figures/\n",
+      inspection.seconds, cv.half_seconds[0], cv.half_seconds[1],
+      FLAGS_out.c_str());
   return 0;
 }
 
@@ -97,8 +97,9 @@ int RunInspect(const std::vector<std::string>&) {
 Command InspectCommand() {
   Command command;
   command.name = "inspect";
-  command.summary = "judge a calibration without truth: verdicts per eye, "
-                    "an HTML report";
+  command.summary =
+      "judge a calibration without truth: verdicts per eye, "
+      "an HTML report";
   command.usage =
       "omma inspect --dataset DIR --calib calib.json --out REPORT\n"
       "\n"
@@ -116,9 +117,14 @@ Command InspectCommand() {
       "prior's spread estimated from the data against the stated one, and\n"
       "a cross-validation of two half calibrations. docs/inspect.md\n"
       "describes every figure and threshold.";
-  command.flags = {"dataset",      "calib",        "out",
-                   "threads",      "cross_validation", "spot_sigma_px",
-                   "min_exposures", "min_coverage"};
+  command.flags = {"dataset",
+                   "calib",
+                   "out",
+                   "threads",
+                   "cross_validation",
+                   "predicted_centroid_sigma_px",
+                   "min_exposures",
+                   "min_coverage"};
   command.run = RunInspect;
   return command;
 }

@@ -127,8 +127,9 @@ void Progress(const std::string& message) {
 
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
-      SimulateCommand(), BoardCommand(), DetectCommand(),  CalibrateCommand(),
-      EvalCommand(),     InfoCommand(),  InspectCommand(),  MeasureCommand(), RenderSpotCommand()};
+      SimulateCommand(),  BoardCommand(),   DetectCommand(),
+      CalibrateCommand(), EvalCommand(),    InfoCommand(),
+      InspectCommand(),   MeasureCommand(), RenderSpotCommand()};
   return commands;
 }
 

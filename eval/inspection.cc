@@ -142,8 +142,8 @@ void ComputeCoverage(EyeInspection& inspection, const Eye& eye,
   const Eigen::Vector2d centre = s.UprightCentre();
   const double radius = s.radius_px;
   cv::Mat covered = cv::Mat::zeros(size, size, CV_8U);
-  const int reach = static_cast<int>(
-      std::lround(options.coverage_radius_fraction * radius));
+  const int reach =
+      static_cast<int>(std::lround(options.coverage_radius_fraction * radius));
   for (const CornerResidual& c : inspection.corners) {
     if (c.outlier) continue;
     cv::circle(covered,
@@ -175,10 +175,9 @@ void CopyUncertainty(EyeInspection& inspection, const EyeCalibration& stats) {
   inspection.sigma_fx_px = u.intrinsics[kFx];
   inspection.sigma_cx_px = u.intrinsics[kCx];
   inspection.sigma_cy_px = u.intrinsics[kCy];
-  inspection.sigma_rotation_deg =
-      RadToDeg(Eigen::Vector3d(u.rotation_rad[0], u.rotation_rad[1],
-                               u.rotation_rad[2])
-                   .norm());
+  inspection.sigma_rotation_deg = RadToDeg(
+      Eigen::Vector3d(u.rotation_rad[0], u.rotation_rad[1], u.rotation_rad[2])
+          .norm());
   inspection.sigma_position_mm =
       Eigen::Vector3d(u.position_mm[0], u.position_mm[1], u.position_mm[2])
           .norm();
@@ -239,11 +238,10 @@ void ComputeProjectionUncertainty(EyeInspection& inspection, const Eye& eye,
         ok = plus && minus;
         if (ok) jacobian.col(k) = (*plus - *minus) / (2 * step);
       }
-      map.push_back(ok ? std::sqrt((jacobian * covariance *
-                                    jacobian.transpose())
-                                       .trace() /
-                                   2.0)
-                       : std::nan(""));
+      map.push_back(
+          ok ? std::sqrt(
+                   (jacobian * covariance * jacobian.transpose()).trace() / 2.0)
+             : std::nan(""));
     }
     std::vector<double> finite;
     for (double v : map) {
@@ -256,16 +254,26 @@ void ComputeProjectionUncertainty(EyeInspection& inspection, const Eye& eye,
   }
 }
 
-// First distance at which the curve reaches `level`, interpolated linearly
-// in log(distance) and log(error) between the bracketing samples.
+// Where the curve, going out from its minimum (the error is smallest near
+// the boards' distance and grows on both sides), first reaches `level`,
+// interpolated linearly in log(distance) and log(error) between the
+// bracketing samples; 0 when even the minimum is above the level, empty
+// when the curve stays below it.
 std::optional<double> Crossing(const std::vector<double>& distances,
                                const std::vector<double>& values,
                                double level) {
-  int previous = -1;
+  int best = -1;
   for (size_t i = 0; i < values.size(); ++i) {
+    if (std::isfinite(values[i]) && (best < 0 || values[i] < values[best])) {
+      best = static_cast<int>(i);
+    }
+  }
+  if (best < 0) return std::nullopt;
+  if (values[best] >= level) return 0.0;
+  int previous = best;
+  for (size_t i = best + 1; i < values.size(); ++i) {
     if (!std::isfinite(values[i])) continue;
     if (values[i] >= level) {
-      if (previous < 0) return distances[i];
       const double x0 = std::log(distances[previous]);
       const double x1 = std::log(distances[i]);
       const double y0 = std::log(std::max(values[previous], 1e-12));
@@ -289,14 +297,14 @@ std::vector<SubImageSpot> SimulatedSpots(const CameraUnit& unit,
     SubImageSpot spot;
     spot.eye = eye.id;
     const std::optional<Eigen::Vector2d> pixel =
-        eye.intrinsics.Project(eye.eye_from_rig * point);
-    if (pixel && eye.sub_image.ContainsUpright(*pixel)) {
+        ProjectInDisc(eye, eye.eye_from_rig * point);
+    if (pixel) {
       spot.status = SpotStatus::kFound;
       spot.upright_px = *pixel;
       spot.raw_px = eye.sub_image.UprightToRaw(*pixel);
       spot.sigma_px = Eigen::Vector2d::Constant(sigma_px);
-      spot.edge_distance_px =
-          eye.sub_image.radius_px - (*pixel - eye.sub_image.UprightCentre()).norm();
+      spot.edge_distance_px = eye.sub_image.radius_px -
+                              (*pixel - eye.sub_image.UprightCentre()).norm();
       spot.at_disc_edge = spot.edge_distance_px < kSpotEdgeMarginPx;
     }
     spots.push_back(spot);
@@ -317,8 +325,8 @@ void ComputeErrorCurves(EyeInspection& inspection,
       double pct = std::nan("");
       try {
         const double distance_mm = 1000.0 * distance_m;
-        const Eigen::Vector3d point = ExperimentSpotPoint(
-            unit, id, distance_mm, options.spot_offset_deg);
+        const Eigen::Vector3d point =
+            ExperimentSpotPoint(unit, id, distance_mm, options.spot_offset_deg);
         const std::vector<SubImageSpot> spots =
             SimulatedSpots(unit, point, options.spot_sigma_px);
         if (spots[id - 1].status == SpotStatus::kFound) {
@@ -348,9 +356,9 @@ std::string DiscPart(const Eye& eye, const Eigen::Vector2d& pixel) {
   const Eigen::Vector2d offset = pixel - eye.sub_image.UprightCentre();
   if (offset.norm() < 0.25 * eye.sub_image.radius_px) return "centre";
   // Upright image: x to the right, y down.
-  static const char* kParts[] = {"right",     "lower right", "bottom",
+  static const char* kParts[] = {"right",      "lower right", "bottom",
                                  "lower left", "left",        "upper left",
-                                 "top",       "upper right"};
+                                 "top",        "upper right"};
   const double angle = std::atan2(offset.y(), offset.x());
   const int octant =
       static_cast<int>(std::lround(angle / (M_PI / 4.0)) + 8) % 8;
@@ -392,9 +400,9 @@ void Judge(EyeInspection& eye, const Eye& geometry, const Inspection& unit,
                   "take about %d more views that fill its field, ",
                   eye.eye, eye.exposures_used, options.min_corners_per_view,
                   options.min_exposures, std::max(more, 2));
-    eye.advice.push_back(
-        text + PlacementFor(geometry, geometry.sub_image.UprightCentre(),
-                            board_mm));
+    eye.advice.push_back(text + PlacementFor(geometry,
+                                             geometry.sub_image.UprightCentre(),
+                                             board_mm));
   }
   if (eye.calibrated && eye.coverage < options.min_coverage) {
     eye.reasons.push_back("poor-coverage");
@@ -416,8 +424,8 @@ void Judge(EyeInspection& eye, const Eye& geometry, const Inspection& unit,
                   "view-bias z %.1f (limit %.1f), %d outliers: check its "
                   "lens and mount (a shift within whole views means it "
                   "moved during the capture), then re-shoot its views",
-                  eye.eye, eye.rms_px, unit.median_eye_rms_px,
-                  eye.view_bias_z, options.max_view_bias_z, eye.outliers());
+                  eye.eye, eye.rms_px, unit.median_eye_rms_px, eye.view_bias_z,
+                  options.max_view_bias_z, eye.outliers());
     eye.advice.push_back(text);
   }
   if (eye.calibrated &&
@@ -429,15 +437,14 @@ void Judge(EyeInspection& eye, const Eye& geometry, const Inspection& unit,
                   "its calibration is not stable; add views of it and of "
                   "its neighbours, ",
                   eye.eye, eye.cross_validation_ratio);
-    eye.advice.push_back(
-        text + PlacementFor(geometry, geometry.sub_image.UprightCentre(),
-                            board_mm));
+    eye.advice.push_back(text + PlacementFor(geometry,
+                                             geometry.sub_image.UprightCentre(),
+                                             board_mm));
   }
   eye.verdict = eye.reasons.empty() ? "ok" : eye.reasons.front();
 }
 
-double MedianBoardDistance(const Calibration& calibration,
-                           const Board& board) {
+double MedianBoardDistance(const Calibration& calibration, const Board& board) {
   std::vector<double> distances;
   const Eigen::Vector3d middle(0.5 * board.width_mm(), 0.5 * board.height_mm(),
                                0.0);
@@ -509,16 +516,15 @@ void RunCrossValidation(Inspection& inspection, const Dataset& dataset,
     }
     const auto start = std::chrono::steady_clock::now();
     try {
-      halves[parity] =
-          CalibrateHalf(DatasetHalf(dataset, parity), calibration,
-                        options.threads);
+      halves[parity] = CalibrateHalf(DatasetHalf(dataset, parity), calibration,
+                                     options.threads);
     } catch (const std::exception& e) {
       cv.note = std::string("a half calibration failed: ") + e.what();
       return;
     }
-    cv.half_seconds[parity] = std::chrono::duration<double>(
-                                  std::chrono::steady_clock::now() - start)
-                                  .count();
+    cv.half_seconds[parity] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count();
   }
   cv.run = true;
   cv.note = "even against odd exposures, " + calibration.method;
@@ -605,11 +611,11 @@ void InspectionOptions::Check() const {
   require(max_view_bias_z > 0, "max_view_bias_z must be > 0");
   require(projection_grid_px > 0, "projection_grid_px must be > 0");
   require(spot_sigma_px > 0, "spot_sigma_px must be > 0");
-  require(!error_distances_m.empty() &&
-              std::is_sorted(error_distances_m.begin(),
-                             error_distances_m.end()) &&
-              error_distances_m.front() > 0,
-          "error_distances_m must be positive and ascending");
+  require(
+      !error_distances_m.empty() &&
+          std::is_sorted(error_distances_m.begin(), error_distances_m.end()) &&
+          error_distances_m.front() > 0,
+      "error_distances_m must be positive and ascending");
   require(threads >= 1, "threads must be >= 1");
 }
 
@@ -620,8 +626,8 @@ Dataset DatasetHalf(const Dataset& dataset, int parity) {
     if (o.exposure % 2 == parity) half.observations.push_back(o);
   }
   half.manifest.observations = static_cast<int>(half.observations.size());
-  half.folder = dataset.folder + (parity == 0 ? " (even exposures)"
-                                              : " (odd exposures)");
+  half.folder =
+      dataset.folder + (parity == 0 ? " (even exposures)" : " (odd exposures)");
   return half;
 }
 
@@ -722,11 +728,12 @@ Inspection InspectCalibration(const Dataset& dataset,
   }
   for (EyeInspection& eye : inspection.eyes) {
     Judge(eye, calibration.unit.eye(eye.eye), inspection, options);
-    for (const std::string& line : eye.advice) inspection.advice.push_back(line);
+    for (const std::string& line : eye.advice)
+      inspection.advice.push_back(line);
   }
-  inspection.seconds = std::chrono::duration<double>(
-                           std::chrono::steady_clock::now() - start)
-                           .count();
+  inspection.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
   return inspection;
 }
 
@@ -753,9 +760,10 @@ nlohmann::json InspectionToJson(const Inspection& inspection,
     for (const ErrorCurve& c : e.error_curves) {
       nlohmann::json values = nlohmann::json::array();
       for (double v : c.error_pct) values.push_back(FiniteOrNull(v));
-      curves[c.method] = {{"error_pct", values},
-                          {"distance_at_1pct_m", Optional(c.distance_at_1pct_m)},
-                          {"distance_at_5pct_m", Optional(c.distance_at_5pct_m)}};
+      curves[c.method] = {
+          {"error_pct", values},
+          {"distance_at_1pct_m", Optional(c.distance_at_1pct_m)},
+          {"distance_at_5pct_m", Optional(c.distance_at_5pct_m)}};
     }
     nlohmann::json row = {
         {"eye", e.eye},
@@ -773,7 +781,8 @@ nlohmann::json InspectionToJson(const Inspection& inspection,
         {"projection_uncertainty", projection},
         {"cross_validation_ratio", e.cross_validation_ratio},
         {"figures",
-         {{"coverage", "figures/eye_" + std::to_string(e.eye) + "_coverage.png"},
+         {{"coverage",
+           "figures/eye_" + std::to_string(e.eye) + "_coverage.png"},
           {"residuals",
            "figures/eye_" + std::to_string(e.eye) + "_residuals.png"}}}};
     if (e.has_uncertainty) {
@@ -802,10 +811,10 @@ nlohmann::json InspectionToJson(const Inspection& inspection,
   if (cv.run) {
     nlohmann::json per_distance = nlohmann::json::array();
     for (size_t k = 0; k < cv.distances_mm.size(); ++k) {
-      per_distance.push_back({{"distance_m", cv.distances_mm[k] / 1000.0},
-                              {"z_rms", cv.z_rms[k]},
-                              {"median_difference_px",
-                               cv.median_difference_px[k]}});
+      per_distance.push_back(
+          {{"distance_m", cv.distances_mm[k] / 1000.0},
+           {"z_rms", cv.z_rms[k]},
+           {"median_difference_px", cv.median_difference_px[k]}});
     }
     nlohmann::json pairs = nlohmann::json::array();
     for (const CrossValidationPair& p : cv.pairs) {
@@ -820,49 +829,48 @@ nlohmann::json InspectionToJson(const Inspection& inspection,
   }
   nlohmann::json shell = nullptr;
   if (inspection.shell_prior.available) {
-    shell = {{"stated_position_sigma_mm",
-              inspection.shell_prior.stated_position_sigma_mm},
-             {"estimated_position_sigma_mm",
-              inspection.shell_prior.estimated_position_sigma_mm},
-             {"stated_axis_sigma_deg",
-              inspection.shell_prior.stated_axis_sigma_deg},
-             {"estimated_axis_sigma_deg",
-              inspection.shell_prior.estimated_axis_sigma_deg}};
+    shell = {
+        {"stated_position_sigma_mm",
+         inspection.shell_prior.stated_position_sigma_mm},
+        {"estimated_position_sigma_mm",
+         inspection.shell_prior.estimated_position_sigma_mm},
+        {"stated_axis_sigma_deg", inspection.shell_prior.stated_axis_sigma_deg},
+        {"estimated_axis_sigma_deg",
+         inspection.shell_prior.estimated_axis_sigma_deg}};
   }
   nlohmann::json projection_distances = nlohmann::json::array();
   for (double d : options.projection_distances_mm) {
     projection_distances.push_back(DistanceLabel(d));
   }
-  return {{"format", "omma.inspection"},
-          {"version", 1},
-          {"dataset", inspection.dataset},
-          {"calibration_method", inspection.calibration_method},
-          {"eyes_ok", inspection.OkCount()},
-          {"robust_sigma_px", inspection.robust_sigma_px},
-          {"median_eye_rms_px", inspection.median_eye_rms_px},
-          {"median_view_bias_z", inspection.median_view_bias_z},
-          {"median_board_distance_m",
-           inspection.median_board_distance_mm / 1000.0},
-          {"thresholds",
-           {{"outlier_sigmas", options.outlier_sigmas},
-            {"min_corners_per_view", options.min_corners_per_view},
-            {"coverage_radius_fraction", options.coverage_radius_fraction},
-            {"min_exposures", options.min_exposures},
-            {"min_coverage", options.min_coverage},
-            {"high_residual_ratio", options.high_residual_ratio},
-            {"max_view_bias_z", options.max_view_bias_z},
-            {"max_cross_validation_ratio",
-             options.max_cross_validation_ratio}}},
-          {"error_distances_m", options.error_distances_m},
-          {"spot_sigma_px", options.spot_sigma_px},
-          {"spot_offset_deg", options.spot_offset_deg},
-          {"projection_distances_m", projection_distances},
-          {"eyes", eyes},
-          {"pooled_error", pooled},
-          {"shell_prior", shell},
-          {"cross_validation", cv_json},
-          {"advice", inspection.advice},
-          {"seconds", inspection.seconds}};
+  return {
+      {"format", "omma.inspection"},
+      {"version", 1},
+      {"dataset", inspection.dataset},
+      {"calibration_method", inspection.calibration_method},
+      {"eyes_ok", inspection.OkCount()},
+      {"robust_sigma_px", inspection.robust_sigma_px},
+      {"median_eye_rms_px", inspection.median_eye_rms_px},
+      {"median_view_bias_z", inspection.median_view_bias_z},
+      {"median_board_distance_m", inspection.median_board_distance_mm / 1000.0},
+      {"thresholds",
+       {{"outlier_sigmas", options.outlier_sigmas},
+        {"min_corners_per_view", options.min_corners_per_view},
+        {"coverage_radius_fraction", options.coverage_radius_fraction},
+        {"min_exposures", options.min_exposures},
+        {"min_coverage", options.min_coverage},
+        {"high_residual_ratio", options.high_residual_ratio},
+        {"max_view_bias_z", options.max_view_bias_z},
+        {"max_cross_validation_ratio", options.max_cross_validation_ratio}}},
+      {"error_distances_m", options.error_distances_m},
+      {"spot_sigma_px", options.spot_sigma_px},
+      {"spot_offset_deg", options.spot_offset_deg},
+      {"projection_distances_m", projection_distances},
+      {"eyes", eyes},
+      {"pooled_error", pooled},
+      {"shell_prior", shell},
+      {"cross_validation", cv_json},
+      {"advice", inspection.advice},
+      {"seconds", inspection.seconds}};
 }
 
 }  // namespace omma

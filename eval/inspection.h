@@ -52,7 +52,7 @@ struct InspectionOptions {
   // measurement unit (eval/distance_experiment.h's geometry) at every
   // distance, centroid sigma spot_sigma_px, propagated through the
   // calibration's covariances by measure/triangulation.h.
-  std::vector<double> error_distances_m = {0.5, 0.8, 1.2, 2.0, 3.0, 3.2,
+  std::vector<double> error_distances_m = {0.5, 0.8, 1.2,  2.0,  3.0, 3.2,
                                            5.0, 7.0, 10.0, 14.0, 20.0};
   double spot_offset_deg = 2.5;
   double spot_sigma_px = 0.03;
@@ -77,9 +77,9 @@ struct CornerResidual {
 
 // A predicted-error curve of one triangulation method.
 struct ErrorCurve {
-  std::string method;              // "nview", "avg-binocular"
-  std::vector<double> error_pct;   // 1 sigma of d / d, per distance; NaN
-                                   // where the spot is not measurable
+  std::string method;             // "nview", "avg-binocular"
+  std::vector<double> error_pct;  // 1 sigma of d / d, per distance; NaN
+                                  // where the spot is not measurable
   std::optional<double> distance_at_1pct_m;  // first crossing, log-linear
   std::optional<double> distance_at_5pct_m;
 };
@@ -91,8 +91,8 @@ struct EyeInspection {
   std::vector<std::string> reasons;  // every reason, ordered as in options
   std::vector<std::string> advice;   // capture advice, one line each
   int exposures_used = 0;
-  int corners_used = 0;              // inliers
-  double rms_px = 0.0;               // inliers, per component
+  int corners_used = 0;  // inliers
+  double rms_px = 0.0;   // inliers, per component
   double view_bias_z = 0.0;
   std::vector<CornerResidual> corners;  // every corner of a used view
   double coverage = 0.0;
@@ -138,7 +138,7 @@ struct CrossValidationPair {
 
 struct CrossValidation {
   bool run = false;
-  std::string note;  // why not, or how
+  std::string note;                        // why not, or how
   std::vector<CrossValidationPair> pairs;  // every pair at every distance
   // RMS of measured / predicted over the pairs, per distance (1 when the
   // covariances are honest), and the median measured difference.

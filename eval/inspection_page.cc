@@ -58,10 +58,15 @@ void Text(cv::Mat& image, const std::string& text, cv::Point at,
 class Chart {
  public:
   Chart(const std::string& title, const std::string& x_label,
-        const std::string& y_label, double x0, double x1, double y0,
-        double y1, bool log_x, bool log_y)
+        const std::string& y_label, double x0, double x1, double y0, double y1,
+        bool log_x, bool log_y)
       : image_(460, 720, CV_8UC3, kWhite),
-        x0_(x0), x1_(x1), y0_(y0), y1_(y1), log_x_(log_x), log_y_(log_y) {
+        x0_(x0),
+        x1_(x1),
+        y0_(y0),
+        y1_(y1),
+        log_x_(log_x),
+        log_y_(log_y) {
     Text(image_, title, {left_, 24}, 0.55);
     cv::rectangle(image_, {left_, top_}, {right_, bottom_}, kBlack);
     Text(image_, x_label, {(left_ + right_) / 2 - 60, bottom_ + 40});
@@ -85,8 +90,8 @@ class Chart {
             const cv::Scalar& colour, int thickness = 1) {
     std::vector<cv::Point> run;
     for (size_t i = 0; i <= xs.size(); ++i) {
-      const bool ok = i < xs.size() && std::isfinite(ys[i]) &&
-                      (!log_y_ || ys[i] > 0);
+      const bool ok =
+          i < xs.size() && std::isfinite(ys[i]) && (!log_y_ || ys[i] > 0);
       if (ok) run.push_back({X(xs[i]), Y(ys[i])});
       if ((!ok || i == xs.size()) && !run.empty()) {
         cv::polylines(image_, run, false, colour, thickness, cv::LINE_AA);
@@ -131,9 +136,8 @@ class Chart {
     return (v - a) / (b - a);
   }
   int X(double x) const {
-    return left_ +
-           static_cast<int>(std::lround((right_ - left_) *
-                                        Fraction(x, x0_, x1_, log_x_)));
+    return left_ + static_cast<int>(std::lround((right_ - left_) *
+                                                Fraction(x, x0_, x1_, log_x_)));
   }
   int Y(double y) const {
     const double f = std::clamp(Fraction(y, y0_, y1_, log_y_), -0.02, 1.02);
@@ -171,15 +175,16 @@ cv::Mat LayoutMap(const Calibration& calibration, const std::string& title,
     const cv::Point centre(
         static_cast<int>(eye.sub_image.centre_px.x() * scale),
         static_cast<int>(eye.sub_image.centre_px.y() * scale) + 40);
-    const int radius = std::max(2, static_cast<int>(eye.sub_image.radius_px *
-                                                    scale));
+    const int radius =
+        std::max(2, static_cast<int>(eye.sub_image.radius_px * scale));
     cv::circle(image, centre, radius,
                std::isfinite(v) ? Colour((v - lo) / (hi - lo)) : kGrey,
                cv::FILLED, cv::LINE_AA);
     const std::string id = std::to_string(eye.id);
     const double font = radius > 20 ? 0.4 : 0.3;
-    cv::putText(image, id, centre + cv::Point(-4 * static_cast<int>(id.size()), 4),
-                kFont, font, kWhite, 1, cv::LINE_AA);
+    cv::putText(image, id,
+                centre + cv::Point(-4 * static_cast<int>(id.size()), 4), kFont,
+                font, kWhite, 1, cv::LINE_AA);
   }
   // Colour bar.
   const int x = image.cols - 100, top = 50, bottom = image.rows - 30;
@@ -225,8 +230,8 @@ cv::Mat ResidualPlot(const EyeInspection& eye, const Eye& geometry,
                     cv::LINE_AA, 0, 0.25);
   }
   char title[96];
-  std::snprintf(title, sizeof(title), "eye %d: RMS %.3f px, x%.0f",
-                eye.eye, eye.rms_px, magnify);
+  std::snprintf(title, sizeof(title), "eye %d: RMS %.3f px, x%.0f", eye.eye,
+                eye.rms_px, magnify);
   Text(image, title, {6, 18}, 0.45);
   return image;
 }
@@ -241,9 +246,9 @@ cv::Mat CoverageImage(const EyeInspection& eye) {
     for (int y = 0; y < kSize; ++y) {
       for (int x = 0; x < kSize; ++x) {
         const uint8_t v = small.at<uint8_t>(y, x);
-        image.at<cv::Vec3b>(y + 22, x) =
-            v == 255 ? cv::Vec3b(110, 190, 110)
-                     : v == 128 ? cv::Vec3b(70, 70, 220) : cv::Vec3b(235, 235, 235);
+        image.at<cv::Vec3b>(y + 22, x) = v == 255   ? cv::Vec3b(110, 190, 110)
+                                         : v == 128 ? cv::Vec3b(70, 70, 220)
+                                                    : cv::Vec3b(235, 235, 235);
       }
     }
   }
@@ -309,9 +314,8 @@ cv::Mat ErrorChart(const Inspection& inspection, const std::string& method) {
   }
   lo = std::min(lo, 0.5);
   hi = std::max(hi, 6.0);
-  Chart chart("Predicted 1-sigma distance error, " + method,
-              "distance (m)", "error (%)", d.front(), d.back(), lo, hi, true,
-              true);
+  Chart chart("Predicted 1-sigma distance error, " + method, "distance (m)",
+              "error (%)", d.front(), d.back(), lo, hi, true, true);
   for (const EyeInspection& eye : inspection.eyes) {
     for (const ErrorCurve& c : eye.error_curves) {
       if (c.method == method) chart.Line(d, c.error_pct, kLightGrey);
@@ -366,10 +370,14 @@ cv::Mat CrossValidationChart(const CrossValidation& cv) {
 std::string Escape(const std::string& text) {
   std::string out;
   for (char c : text) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else
+      out += c;
   }
   return out;
 }
@@ -414,13 +422,13 @@ void WriteInspectionReport(AtomicDirectory& out, const Inspection& inspection,
   const auto figure = [&](const std::string& name) {
     return out.FilePath("figures/" + name);
   };
-  const auto eye_value = [&](const std::function<double(const EyeInspection&)>&
-                                 f) {
-    return [&inspection, f](int id) {
-      const EyeInspection& e = inspection.eyes[id - 1];
-      return e.calibrated ? f(e) : std::nan("");
-    };
-  };
+  const auto eye_value =
+      [&](const std::function<double(const EyeInspection&)>& f) {
+        return [&inspection, f](int id) {
+          const EyeInspection& e = inspection.eyes[id - 1];
+          return e.calibrated ? f(e) : std::nan("");
+        };
+      };
   Save(figure("layout_rms.png"),
        LayoutMap(calibration, "Residual RMS per eye", "px",
                  eye_value([](const EyeInspection& e) { return e.rms_px; })));
@@ -460,9 +468,8 @@ void WriteInspectionReport(AtomicDirectory& out, const Inspection& inspection,
   }
   // Per eye: residual vectors (magnified so that the unit's sigma is about
   // 10 px on a 24 px cell) and the coverage map.
-  const double magnify =
-      std::max(10.0, std::round(10.0 / std::max(inspection.robust_sigma_px,
-                                                 1e-3)));
+  const double magnify = std::max(
+      10.0, std::round(10.0 / std::max(inspection.robust_sigma_px, 1e-3)));
   for (const EyeInspection& e : inspection.eyes) {
     const Eye& geometry = calibration.unit.eye(e.eye);
     Save(figure("eye_" + std::to_string(e.eye) + "_residuals.png"),
@@ -599,11 +606,12 @@ void WriteInspectionReport(AtomicDirectory& out, const Inspection& inspection,
   for (const EyeInspection& e : inspection.eyes) {
     const ErrorCurve* nview = CurveOf(e, "nview");
     std::string verdict = e.verdict;
-    for (size_t i = 1; i < e.reasons.size(); ++i) verdict += ", " + e.reasons[i];
-    html << "<tr id=\"eye-" << e.eye << "\"><td>" << e.eye << "</td><td class=\""
-         << (e.verdict == "ok" ? "ok" : "bad") << " l\">" << verdict
-         << "</td><td>" << e.exposures_used << "</td><td>" << e.corners_used
-         << "</td><td>" << Cell(e.rms_px) << "</td><td>"
+    for (size_t i = 1; i < e.reasons.size(); ++i)
+      verdict += ", " + e.reasons[i];
+    html << "<tr id=\"eye-" << e.eye << "\"><td>" << e.eye
+         << "</td><td class=\"" << (e.verdict == "ok" ? "ok" : "bad") << " l\">"
+         << verdict << "</td><td>" << e.exposures_used << "</td><td>"
+         << e.corners_used << "</td><td>" << Cell(e.rms_px) << "</td><td>"
          << Cell(e.view_bias_z, "%.2f") << "</td><td>" << e.outliers()
          << "</td><td>" << Cell(100.0 * e.coverage, "%.0f %%") << "</td>";
     if (e.has_uncertainty) {
@@ -612,7 +620,8 @@ void WriteInspectionReport(AtomicDirectory& out, const Inspection& inspection,
            << "</td><td>" << Cell(e.sigma_rotation_deg, "%.3f") << "</td><td>"
            << Cell(e.sigma_position_mm, "%.3f") << "</td>";
     } else {
-      html << "<td>&ndash;</td><td>&ndash;</td><td>&ndash;</td><td>&ndash;</td>";
+      html
+          << "<td>&ndash;</td><td>&ndash;</td><td>&ndash;</td><td>&ndash;</td>";
     }
     if (nview) {
       html << "<td>" << Cell(nview->distance_at_1pct_m) << "</td><td>"

@@ -24,12 +24,7 @@ std::optional<Eigen::Vector2d> Map(const Eye& eye_a, const Eye& eye_b,
       std::isinf(distance_mm)
           ? Eigen::Vector3d(b_from_a.RotationMatrix() * direction)
           : Eigen::Vector3d(b_from_a * (distance_mm * direction));
-  const std::optional<Eigen::Vector2d> projected =
-      eye_b.intrinsics.Project(in_b);
-  if (!projected || !eye_b.sub_image.ContainsUpright(*projected)) {
-    return std::nullopt;
-  }
-  return projected;
+  return ProjectInDisc(eye_b, in_b);
 }
 
 // The mapped pixel's 2 x 2 covariance under c's covariances of a and b.
@@ -73,10 +68,9 @@ std::optional<Eigen::Matrix2d> MappedCovariance(const Calibration& c, int a,
   const int ids[2] = {a, b};
   for (int i = 0; i < 2 * kEyeParameterCount; ++i) {
     for (int j = 0; j < 2 * kEyeParameterCount; ++j) {
-      cov(i, j) = c.ParameterCovariance(ids[i / kEyeParameterCount],
-                                        i % kEyeParameterCount,
-                                        ids[j / kEyeParameterCount],
-                                        j % kEyeParameterCount)
+      cov(i, j) = c.ParameterCovariance(
+                       ids[i / kEyeParameterCount], i % kEyeParameterCount,
+                       ids[j / kEyeParameterCount], j % kEyeParameterCount)
                       .value_or(0.0);
     }
   }
@@ -84,6 +78,19 @@ std::optional<Eigen::Matrix2d> MappedCovariance(const Calibration& c, int a,
 }
 
 }  // namespace
+
+std::optional<Eigen::Vector2d> ProjectInDisc(const Eye& eye,
+                                             const Eigen::Vector3d& in_eye) {
+  constexpr double kRoundTripRad = 1e-6;
+  const std::optional<Eigen::Vector2d> pixel = eye.intrinsics.Project(in_eye);
+  if (!pixel || !eye.sub_image.ContainsUpright(*pixel)) return std::nullopt;
+  const std::optional<Eigen::Vector3d> ray = eye.intrinsics.Unproject(*pixel);
+  if (!ray ||
+      ray->normalized().cross(in_eye.normalized()).norm() > kRoundTripRad) {
+    return std::nullopt;
+  }
+  return pixel;
+}
 
 std::vector<Eigen::Vector2d> DiscGrid(const Eye& eye, double step_px) {
   std::vector<Eigen::Vector2d> grid;

@@ -31,6 +31,14 @@ struct PairDisparityOptions {
   double grid_step_px = 38.0;  // about 80 grid points in a 190 px disc
 };
 
+// Where `eye` sees a point of its own frame, when it does: the projection
+// must land in the disc and unproject back to the point's direction (to
+// 1e-6 rad). Beyond the field the estimated distortion polynomial may fold
+// back (k3 is barely determined over 7 degrees), and a point outside the
+// field would otherwise seem to land in the disc.
+std::optional<Eigen::Vector2d> ProjectInDisc(const Eye& eye,
+                                             const Eigen::Vector3d& in_eye);
+
 // The grid points of eye a's disc (upright pixels).
 std::vector<Eigen::Vector2d> DiscGrid(const Eye& eye, double step_px);
 

@@ -323,13 +323,15 @@ Calibration CalibrationFromJson(const JsonNode& node) {
     for (size_t i = 0; i < boards.Size(); ++i) {
       BoardPoseEstimate b;
       b.exposure = boards[i].IntAtLeast("exposure", 0);
-      if (!c.board_poses.empty() && c.board_poses.back().exposure >= b.exposure) {
+      if (!c.board_poses.empty() &&
+          c.board_poses.back().exposure >= b.exposure) {
         boards[i]["exposure"].Fail("expected exposures in ascending order");
       }
       b.rig_from_board = PoseFromJson(boards[i]["rig_from_board"]);
       c.board_poses.push_back(b);
     }
-    if (node.Has("board_warp")) c.board_warp = BoardWarpFromJson(node["board_warp"]);
+    if (node.Has("board_warp"))
+      c.board_warp = BoardWarpFromJson(node["board_warp"]);
   }
   if (node.Has("solver")) c.solver = node["solver"].Raw();
   return c;

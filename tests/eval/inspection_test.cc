@@ -166,8 +166,7 @@ TEST(InspectionTest, AnEyeWithFourExposuresIsNamed) {
 
 TEST(InspectionTest, AnEyeSeenInHalfItsDiscIsNamed) {
   Dataset dataset = Healthy().dataset;
-  const SubImage& disc =
-      Healthy().truth().eye(kHalfDiscEye).sub_image;
+  const SubImage& disc = Healthy().truth().eye(kHalfDiscEye).sub_image;
   std::vector<Observation> kept;
   for (const Observation& o : dataset.observations) {
     if (o.eye != kHalfDiscEye || o.pixel.x() > disc.UprightCentre().x()) {
@@ -253,8 +252,7 @@ TEST(InspectionTest, TheReportIsWritten) {
   out.Commit();
   EXPECT_TRUE(std::filesystem::exists(folder + "/index.html"));
   EXPECT_TRUE(std::filesystem::exists(folder + "/figures/layout_rms.png"));
-  EXPECT_TRUE(
-      std::filesystem::exists(folder + "/figures/eye_19_coverage.png"));
+  EXPECT_TRUE(std::filesystem::exists(folder + "/figures/eye_19_coverage.png"));
   const nlohmann::json json = ReadJsonFile(folder + "/inspect.json");
   EXPECT_EQ(json["format"], "omma.inspection");
   const std::string html = ReadFileToString(folder + "/index.html");
