@@ -667,7 +667,7 @@ std::string GlobalProblem::ComputeUncertainties(Calibration& calibration,
 // kept within [1/10, 10] times the stated spread.
 bool GlobalProblem::EstimatePriorScale(const NormalInverse& inverse,
                                        int iteration) {
-  constexpr double kPriorScaleTolerance = 0.05;
+  constexpr double kPriorScaleTolerance = 0.1;
   if (!inverse.failure.empty() || prior_blocks_.empty()) return false;
   ceres::Problem::EvaluateOptions evaluate;
   evaluate.parameter_blocks = inverse.blocks;

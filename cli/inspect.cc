@@ -16,10 +16,10 @@ DEFINE_bool(cross_validation, true,
             "inspect: calibrate the even and the odd exposures separately "
             "(same method) and compare every pair's disparity at 3 and 10 m "
             "against the difference the covariances predict.");
-DEFINE_double(predicted_centroid_sigma_px, 0.03,
+DEFINE_double(predicted_centroid_sigma_px, 0.003,
               "inspect: centroid sigma (px) of the measured spot in the "
-              "predicted 3D error (the spot detector's on paper-default "
-              "images).");
+              "predicted 3D error (0.003: the spot detector's estimate on "
+              "the simulator's laser-spot images; set a real spot's).");
 DEFINE_int32(min_exposures, 6,
              "inspect: an eye with fewer exposures of >= 20 corners gets "
              "the verdict few-exposures.");

@@ -55,7 +55,7 @@ struct InspectionOptions {
   std::vector<double> error_distances_m = {0.5, 0.8, 1.2,  2.0,  3.0, 3.2,
                                            5.0, 7.0, 10.0, 14.0, 20.0};
   double spot_offset_deg = 2.5;
-  double spot_sigma_px = 0.03;
+  double spot_sigma_px = 0.003;
   // Cross-validation: two global (or zhang-pairs) calibrations of the even
   // and the odd exposures, compared at these distances.
   bool cross_validation = true;
