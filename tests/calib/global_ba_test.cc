@@ -234,6 +234,58 @@ TEST(GlobalBaTest, GrossOutliersAreRejected) {
             kOutlierErrorGrowth * Median(PairTranslationErrors(ea)));
 }
 
+// The shell prior's spread is estimated from its residuals (variance
+// components). On a unit built with 3 times the stated spread, the estimate
+// is the unit's own spread (the RMS over eyes and axes of its true
+// deviations from the nominal shell) within kSpreadTolerance: 19 eyes give
+// 57 position and 38 axis residuals, a sampling error of about 10-12 %.
+constexpr double kSpreadFactor = 3.0;
+constexpr double kSpreadTolerance = 0.3;
+
+TEST(GlobalBaTest, TheShellPriorSpreadIsEstimatedFromTheData) {
+  SyntheticConfig config = SmallConfig();
+  config.manufacturing.position_sigma_mm *= kSpreadFactor;
+  config.manufacturing.axis_tilt_sigma_deg *= kSpreadFactor;
+  const SimulatedCase c = Simulate(config);
+  const Calibration calibration =
+      CalibrateGlobal(c.dataset, GlobalConfig{}, FastOptions());
+  ASSERT_TRUE(calibration.solver.contains("shell_prior_scale"));
+  const nlohmann::json& scale = calibration.solver["shell_prior_scale"];
+  // The unit's true spread about the nominal shell (its rig frame is the
+  // shell frame).
+  const ShellLayout& layout = c.truth().Layout();
+  double position2 = 0.0, axis2 = 0.0;
+  for (const Eye& eye : c.truth().eyes()) {
+    const NominalEye& nominal = layout.Eye(eye.id);
+    const Eigen::Vector3d centre = eye.eye_from_rig.InverseTranslation();
+    position2 += (centre - nominal.position_mm).squaredNorm();
+    const Eigen::Vector3d axis =
+        eye.eye_from_rig.Inverse().rotation() * Eigen::Vector3d::UnitZ();
+    const Eigen::Matrix3d rig_from_nominal =
+        nominal.eye_from_rig.RotationMatrix().transpose();
+    axis2 += std::pow(axis.dot(rig_from_nominal.col(0)), 2) +
+             std::pow(axis.dot(rig_from_nominal.col(1)), 2);
+  }
+  const double eyes = c.truth().EyeCount();
+  const double true_position_mm = std::sqrt(position2 / (3 * eyes));
+  const double true_axis_deg = RadToDeg(std::sqrt(axis2 / (2 * eyes)));
+  const double position_mm = scale["estimated_position_sigma_mm"];
+  const double axis_deg = scale["estimated_axis_sigma_deg"];
+  EXPECT_NEAR(position_mm / true_position_mm, 1.0, kSpreadTolerance)
+      << position_mm << " mm against " << true_position_mm;
+  EXPECT_NEAR(axis_deg / true_axis_deg, 1.0, kSpreadTolerance)
+      << axis_deg << " deg against " << true_axis_deg;
+  // The stated spread is reported as given, and the solve's weights moved
+  // towards the estimate.
+  EXPECT_EQ(scale["stated_position_sigma_mm"].get<double>(), 0.2);
+  EXPECT_GT(scale["solve_position_sigma_mm"].get<double>(), 0.2);
+  // Trusting the stated spread gives no estimate.
+  GlobalConfig stated;
+  stated.estimate_prior_scale = false;
+  EXPECT_FALSE(CalibrateGlobal(c.dataset, stated, FastOptions())
+                   .solver.contains("shell_prior_scale"));
+}
+
 TEST(GlobalBaTest, FixedIntrinsicsKeepZhangsValues) {
   const SimulatedCase c = Simulate(SmallConfig());
   GlobalConfig global;
