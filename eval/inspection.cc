@@ -697,7 +697,11 @@ Inspection InspectCalibration(const Dataset& dataset,
   const Triangulator triangulator(calibration);
   ParallelFor(eye_count, options.threads, [&](size_t i) {
     EyeInspection& eye = inspection.eyes[i];
-    if (eye.calibrated) ComputeErrorCurves(eye, triangulator, options);
+    // Without a covariance the prediction would be the centroid noise
+    // alone, far below any calibration's error: none is given.
+    if (eye.calibrated && calibration.eye(eye.eye).uncertainty) {
+      ComputeErrorCurves(eye, triangulator, options);
+    }
   });
   for (const std::string method : {"nview", "avg-binocular"}) {
     PooledErrorCurve pooled;
@@ -713,6 +717,11 @@ Inspection InspectCalibration(const Dataset& dataset,
       }
       pooled.median_error_pct.push_back(values.empty() ? std::nan("")
                                                        : Median(values));
+    }
+    if (std::none_of(pooled.median_error_pct.begin(),
+                     pooled.median_error_pct.end(),
+                     [](double v) { return std::isfinite(v); })) {
+      continue;  // no eye has a prediction (no covariances)
     }
     pooled.distance_at_1pct_m =
         Crossing(options.error_distances_m, pooled.median_error_pct, 1.0);

@@ -574,6 +574,11 @@ void WriteInspectionReport(AtomicDirectory& out, const Inspection& inspection,
        << Cell(options.spot_sigma_px, "%.3f")
        << " px, from the calibration's covariances (cross-covariances "
           "included). Median over the eyes: ";
+  if (inspection.pooled_error.empty()) {
+    html << "none: the calibration gives no covariances (method "
+         << Escape(calibration.method)
+         << "), and the centroid noise alone says nothing of its error. ";
+  }
   for (const PooledErrorCurve& p : inspection.pooled_error) {
     html << "<b>" << p.method << "</b> reaches 1 % at "
          << Cell(p.distance_at_1pct_m) << " m and 5 % at "
