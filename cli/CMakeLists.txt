@@ -10,6 +10,7 @@ add_executable(omma
   export.cc
   flags.cc
   info.cc
+  inspect.cc
   measure.cc
   render_spot.cc
   main.cc

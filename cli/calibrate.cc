@@ -32,6 +32,11 @@ DEFINE_string(init_intrinsics, "nominal",
               "global: initial intrinsics, nominal (pinhole from the "
               "design) or zhang (per eye); the variant fixed-intrinsics "
               "always starts from, and keeps, Zhang's.");
+DEFINE_bool(estimate_prior_scale, true,
+            "global: estimate the shell prior's true spread from its "
+            "residuals (variance components) and reweight the prior, at "
+            "most 4 re-solves; false trusts --position_sigma_mm and "
+            "--axis_sigma_deg as stated.");
 DEFINE_double(noise_sigma_px, 0.25,
               "global: a priori corner noise (px, per coordinate); weighs "
               "corners against the prior and scales the robust loss.");
@@ -213,6 +218,7 @@ GlobalConfig GlobalConfigFromFlags() {
   config.estimate_shell_radius = FLAGS_estimate_shell_radius;
   config.position_sigma_mm = FLAGS_position_sigma_mm;
   config.axis_sigma_deg = FLAGS_axis_sigma_deg;
+  config.estimate_prior_scale = FLAGS_estimate_prior_scale;
   config.min_markers_per_view = FLAGS_min_markers;
   return config;
 }
@@ -357,7 +363,8 @@ Command CalibrateCommand() {
        "omma calibrate --dataset DIR --out calib.json [--method global]\n\n" +
            common + global + missing,
        {"variant", "board_warp", "estimate_shell_radius", "init_intrinsics",
-        "position_sigma_mm", "axis_sigma_deg", "noise_sigma_px", "huber_sigmas",
+        "position_sigma_mm", "axis_sigma_deg", "estimate_prior_scale",
+        "noise_sigma_px", "huber_sigmas",
         "outlier_sigmas", "max_iterations", "function_tolerance",
         "solver_progress", "trust_region", "covariance"}},
       {"zhang-pairs",

@@ -52,6 +52,7 @@ Command DetectCommand();
 Command EvalCommand();
 Command ExportCommand();
 Command InfoCommand();
+Command InspectCommand();
 Command MeasureCommand();
 Command RenderSpotCommand();
 

@@ -234,8 +234,8 @@ const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       SimulateCommand(), DesignCommand(),    BoardCommand(),
       DetectCommand(),   CalibrateCommand(), EvalCommand(),
-      ExportCommand(),   InfoCommand(),      MeasureCommand(),
-      RenderSpotCommand()};
+      ExportCommand(),   InfoCommand(),      InspectCommand(),
+      MeasureCommand(),  RenderSpotCommand()};
   return commands;
 }
 
