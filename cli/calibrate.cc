@@ -364,9 +364,8 @@ Command CalibrateCommand() {
            common + global + missing,
        {"variant", "board_warp", "estimate_shell_radius", "init_intrinsics",
         "position_sigma_mm", "axis_sigma_deg", "estimate_prior_scale",
-        "noise_sigma_px", "huber_sigmas",
-        "outlier_sigmas", "max_iterations", "function_tolerance",
-        "solver_progress", "trust_region", "covariance"}},
+        "noise_sigma_px", "huber_sigmas", "outlier_sigmas", "max_iterations",
+        "function_tolerance", "solver_progress", "trust_region", "covariance"}},
       {"zhang-pairs",
        "--method zhang-pairs",
        "omma calibrate --dataset DIR --out calib.json --method zhang-pairs"

@@ -23,27 +23,15 @@ DEFINE_double(kalibr_max_refit_px, omma::ExportOptions().kalibr_max_refit_px,
 namespace omma::cli {
 namespace {
 
-// The same file, however spelled (relative, "./", symbolic links).
-bool SamePath(const std::string& a, const std::string& b) {
-  std::error_code error_a, error_b;
-  const std::filesystem::path path_a =
-      std::filesystem::weakly_canonical(a, error_a);
-  const std::filesystem::path path_b =
-      std::filesystem::weakly_canonical(b, error_b);
-  return !error_a && !error_b && path_a == path_b;
-}
-
 int RunExport(const std::vector<std::string>&) {
   RequireFlag("calib", FLAGS_calib);
   RequireFlag("format", FLAGS_format);
   RequireFlag("out", FLAGS_out);
   const ExportFormat format = ExportFormatFromName(FLAGS_format);
-  if (SamePath(FLAGS_out, FLAGS_calib)) {
-    throw std::invalid_argument("--out " + FLAGS_out +
-                                " is the --calib input; choose another path");
-  }
+  CheckOutputAgainstInputs(FLAGS_out, {FLAGS_calib});
   ExportOptions options;
   options.kalibr_max_refit_px = FLAGS_kalibr_max_refit_px;
+  options.force = FLAGS_force;
   const Calibration calibration = ReadCalibration(FLAGS_calib);
   const ExportResult result =
       ExportCalibration(calibration, format, FLAGS_out, options);
@@ -88,7 +76,7 @@ Command ExportCommand() {
       "opencv12 (12 coefficients) to opencv and mrcal; kalibr refuses them.\n"
       "Outputs are written under a temporary name and renamed; --out may\n"
       "not be the --calib file.";
-  command.flags = {"calib", "format", "out", "kalibr_max_refit_px"};
+  command.flags = {"calib", "format", "out", "kalibr_max_refit_px", "force"};
   command.run = RunExport;
   return command;
 }

@@ -91,7 +91,7 @@ ExportResult ExportCalibration(const Calibration& calibration,
       break;
     }
     case ExportFormat::kMrcal: {
-      AtomicDirectory folder(out);
+      AtomicDirectory folder(out, options.force);
       for (int id : result.plan.eyes) {
         const std::string name = MrcalFileName(id);
         WriteFileAtomically(folder.FilePath(name),

@@ -32,6 +32,9 @@ struct ExportOptions {
   // point; paper-default's estimates (|k3| up to about 3000) need at most
   // 0.12 px.
   double kalibr_max_refit_px = 0.25;
+  // mrcal: replace an existing folder that omma wrote (its marker file,
+  // model/file_io.h); without it an existing folder is an error.
+  bool force = false;
   void Check() const;  // throws std::invalid_argument
 };
 

@@ -70,7 +70,7 @@ def check_mrcal(omma, work, reference):
     folder = os.path.join(work, "mrcal")
     stdout = export(omma, work, "mrcal", folder)
     check_skipped_listed(stdout, reference)
-    files = sorted(os.listdir(folder))
+    files = sorted(f for f in os.listdir(folder) if not f.startswith("."))  # not the marker
     expected = [f"eye_{e['id']:03d}.cameramodel" for e in reference["eyes"]]
     if files != expected:
         fail(f"mrcal files {files}, expected {expected}")
@@ -178,7 +178,7 @@ def check_cli(omma, work, reference):
     calib = os.path.join(work, "calib.json")
     out = os.path.join(work, "out.yaml")
     expect_failure(omma, ["export", "--calib", calib, "--format", "opencv",
-                          "--out", calib], "is the --calib input")
+                          "--out", calib], "is an input of this command")
     expect_failure(omma, ["export", "--calib", calib, "--format", "colmap",
                           "--out", out], "colmap", "opencv, kalibr, mrcal")
     reference_json = os.path.join(work, "reference.json")

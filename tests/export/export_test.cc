@@ -300,9 +300,11 @@ TEST_F(ExportTest, MrcalFolderHasOneModelPerEye) {
   const ExportResult result =
       ExportCalibration(calibration_, ExportFormat::kMrcal, folder);
   EXPECT_EQ(result.files.size(), 18u);
+  // Every output folder also holds omma's marker (docs/formats.md).
   std::set<std::string> names;
   for (const auto& entry : std::filesystem::directory_iterator(folder)) {
-    names.insert(entry.path().filename().string());
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(".", 0) != 0) names.insert(name);
   }
   EXPECT_EQ(names.size(), 18u);
   EXPECT_TRUE(names.count("eye_001.cameramodel"));
@@ -315,7 +317,11 @@ TEST_F(ExportTest, MrcalFolderHasOneModelPerEye) {
 
   // A second export replaces the folder as a whole.
   calibration_.eyes[0].calibrated = false;
-  ExportCalibration(calibration_, ExportFormat::kMrcal, folder);
+  EXPECT_THROW(ExportCalibration(calibration_, ExportFormat::kMrcal, folder),
+               FormatError);  // not without --force
+  ExportOptions force;
+  force.force = true;
+  ExportCalibration(calibration_, ExportFormat::kMrcal, folder, force);
   EXPECT_FALSE(std::filesystem::exists(folder + "/eye_001.cameramodel"));
   EXPECT_TRUE(std::filesystem::exists(folder + "/eye_002.cameramodel"));
 }
