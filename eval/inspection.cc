@@ -390,7 +390,7 @@ std::string PlacementFor(const Eye& eye, const Eigen::Vector2d& q,
 
 void Judge(EyeInspection& eye, const Eye& geometry, const Inspection& unit,
            const InspectionOptions& options) {
-  char text[320];
+  char text[512];
   const double board_mm = unit.median_board_distance_mm;
   if (!eye.calibrated || eye.exposures_used < options.min_exposures) {
     eye.reasons.push_back("few-exposures");
@@ -417,14 +417,20 @@ void Judge(EyeInspection& eye, const Eye& geometry, const Inspection& unit,
   }
   if (eye.calibrated &&
       (eye.rms_px > options.high_residual_ratio * unit.median_eye_rms_px ||
+       eye.calibration_rms_px >
+           options.high_residual_ratio * unit.robust_sigma_px ||
        eye.view_bias_z > options.max_view_bias_z)) {
     eye.reasons.push_back("high-residual");
     std::snprintf(text, sizeof(text),
-                  "eye %d: residual RMS %.3f px (unit median %.3f px), "
-                  "view-bias z %.1f (limit %.1f), %d outliers: check its "
-                  "lens and mount (a shift within whole views means it "
-                  "moved during the capture), then re-shoot its views",
-                  eye.eye, eye.rms_px, unit.median_eye_rms_px, eye.view_bias_z,
+                  "eye %d: residual RMS %.3f px (unit median %.3f px; the "
+                  "calibration's own %.3f px, unit robust sigma %.3f px), "
+                  "view-bias z "
+                  "%.1f (limit %.1f), %d outliers: check its lens and mount "
+                  "(a shift within whole views means it moved during the "
+                  "capture) and its corners, re-shoot its views, and "
+                  "calibrate with outlier rejection (global)",
+                  eye.eye, eye.rms_px, unit.median_eye_rms_px,
+                  eye.calibration_rms_px, unit.robust_sigma_px, eye.view_bias_z,
                   options.max_view_bias_z, eye.outliers());
     eye.advice.push_back(text);
   }
@@ -680,17 +686,20 @@ Inspection InspectCalibration(const Dataset& dataset,
     SummariseResiduals(eye, inspection.robust_sigma_px, options);
     ComputeCoverage(eye, geometry, options);
     if (!eye.calibrated) return;
+    eye.calibration_rms_px = calibration.eye(eye.eye).rms_px;
     CopyUncertainty(eye, calibration.eye(eye.eye));
     ComputeProjectionUncertainty(eye, geometry, calibration.eye(eye.eye),
                                  options);
   });
-  std::vector<double> rms, bias;
+  std::vector<double> rms, bias, calibration_rms;
   for (const EyeInspection& eye : inspection.eyes) {
     if (!eye.calibrated || eye.corners_used == 0) continue;
     rms.push_back(eye.rms_px);
     bias.push_back(eye.view_bias_z);
+    calibration_rms.push_back(eye.calibration_rms_px);
   }
   inspection.median_eye_rms_px = Median(rms);
+  inspection.median_calibration_rms_px = Median(calibration_rms);
   inspection.median_view_bias_z = Median(bias);
 
   if (progress) progress("inspect: predicted 3D error against distance");
@@ -783,6 +792,7 @@ nlohmann::json InspectionToJson(const Inspection& inspection,
         {"exposures_used", e.exposures_used},
         {"corners_used", e.corners_used},
         {"residual_rms_px", e.rms_px},
+        {"calibration_rms_px", e.calibration_rms_px},
         {"view_bias_z", e.view_bias_z},
         {"outliers", outliers},
         {"coverage", e.coverage},
@@ -859,6 +869,7 @@ nlohmann::json InspectionToJson(const Inspection& inspection,
       {"eyes_ok", inspection.OkCount()},
       {"robust_sigma_px", inspection.robust_sigma_px},
       {"median_eye_rms_px", inspection.median_eye_rms_px},
+      {"median_calibration_rms_px", inspection.median_calibration_rms_px},
       {"median_view_bias_z", inspection.median_view_bias_z},
       {"median_board_distance_m", inspection.median_board_distance_mm / 1000.0},
       {"thresholds",

@@ -33,8 +33,10 @@ struct InspectionOptions {
   // coverage_radius_fraction * disc radius of an inlier corner.
   double coverage_radius_fraction = 0.1;
   // Verdicts (docs/inspect.md): few-exposures below min_exposures;
-  // poor-coverage below min_coverage; high-residual when the eye's RMS
-  // exceeds high_residual_ratio times the unit's median eye RMS or the
+  // poor-coverage below min_coverage; high-residual when the eye's inlier
+  // RMS exceeds high_residual_ratio times the unit's median eye RMS, or
+  // the calibration's own RMS (outliers it kept included) that many times
+  // the unit's robust sigma, or the
   // RMS of its views' mean-residual z-scores exceeds max_view_bias_z (a
   // systematic shift of whole views: a moved lens, a bad board pose);
   // cross-validation when the RMS over its pairs of measured / predicted
@@ -93,6 +95,9 @@ struct EyeInspection {
   int exposures_used = 0;
   int corners_used = 0;  // inliers
   double rms_px = 0.0;   // inliers, per component
+  // The calibration's own RMS over the corners it used (EyeCalibration):
+  // with the outliers a method without rejection kept (zhang-pairs).
+  double calibration_rms_px = 0.0;
   double view_bias_z = 0.0;
   std::vector<CornerResidual> corners;  // every corner of a used view
   double coverage = 0.0;
@@ -160,6 +165,7 @@ struct Inspection {
   std::string calibration_method;
   double robust_sigma_px = 0.0;
   double median_eye_rms_px = 0.0;
+  double median_calibration_rms_px = 0.0;
   double median_view_bias_z = 0.0;
   double median_board_distance_mm = 0.0;
   std::vector<EyeInspection> eyes;  // index id - 1

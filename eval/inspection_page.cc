@@ -216,10 +216,10 @@ cv::Mat ResidualPlot(const EyeInspection& eye, const Eye& geometry,
       cv::drawMarker(image, p, kRed, cv::MARKER_CROSS, 6);
       continue;
     }
-    auto [cell, inserted] = cells.try_emplace(
-        {static_cast<int>(r.observed.x() / kCell),
-         static_cast<int>(r.observed.y() / kCell)},
-        Eigen::Vector2d::Zero(), 0);
+    auto [cell, inserted] =
+        cells.try_emplace({static_cast<int>(r.observed.x() / kCell),
+                           static_cast<int>(r.observed.y() / kCell)},
+                          Eigen::Vector2d::Zero(), 0);
     cell->second.first += r.residual;
     ++cell->second.second;
   }

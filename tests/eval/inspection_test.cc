@@ -9,6 +9,7 @@
 #include <string>
 
 #include "calib/global_ba.h"
+#include "calib/zhang_pairs.h"
 #include "eval/inspection_page.h"
 #include "eval/pair_disparity.h"
 #include "tests/calib/simulated_case.h"
@@ -210,6 +211,30 @@ TEST(InspectionTest, OutliersAreListedByExposureAndCorner) {
     EXPECT_EQ(c.grid_col, copy.grid_col);
     EXPECT_NEAR(c.residual.y(), -8.0, 0.5);
   }
+}
+
+// zhang-pairs keeps gross outliers (2 % of the corners, 3 to 20 px): the
+// eyes whose fit they spoil (the calibration's own RMS above 1.25 px) are
+// named high-residual.
+constexpr double kSpoiltRmsPx = 1.25;
+
+TEST(InspectionTest, ZhangPairsWithOutliersIsNamed) {
+  SyntheticConfig config = SmallConfig();
+  config.observations.outlier_fraction = 0.02;
+  const SimulatedCase c = Simulate(config);
+  ZhangPairsOptions options;
+  options.threads = 2;
+  const Calibration calibration = CalibrateZhangPairs(c.dataset, options);
+  const Inspection inspection =
+      InspectCalibration(c.dataset, calibration, FastOptions());
+  int spoilt = 0;
+  for (const EyeInspection& e : inspection.eyes) {
+    if (calibration.eye(e.eye).rms_px < kSpoiltRmsPx) continue;
+    ++spoilt;
+    EXPECT_EQ(e.verdict, "high-residual") << e.eye;
+    EXPECT_GT(e.outliers(), 0) << e.eye;
+  }
+  EXPECT_GT(spoilt, 0) << Describe(inspection);
 }
 
 // The truth-free pair metric: zero between a calibration and itself, and a
