@@ -50,6 +50,9 @@ DEFINE_string(flat, "",
 DEFINE_string(dark, "",
               "detect --images: a dark frame (lens capped, the same exposure "
               "settings), subtracted first.");
+OMMA_FLAG_RANGE(board_rows, omma::NumberRange::AtLeast(0));
+OMMA_FLAG_RANGE(board_cols, omma::NumberRange::AtLeast(0));
+OMMA_FLAG_RANGE(repeat, omma::NumberRange::In(1, 10000));
 
 namespace omma::cli {
 namespace {
@@ -62,8 +65,13 @@ Board BoardFromFlags() {
     throw std::invalid_argument(
         "--board_rows and --board_cols are required (markers, >= 1)");
   }
-  return Board(FLAGS_board_rows, FLAGS_board_cols, kAnyPitchMm,
-               FLAGS_first_code);
+  try {
+    return Board(FLAGS_board_rows, FLAGS_board_cols, kAnyPitchMm,
+                 FLAGS_first_code);
+  } catch (const std::invalid_argument& e) {  // too many markers
+    throw std::invalid_argument(
+        std::string("--board_rows, --board_cols, --first_code: ") + e.what());
+  }
 }
 
 std::string CornersCsv(const CaltagDetection& detection) {
@@ -176,20 +184,31 @@ int RunDetectDataset() {
     images.push_back(
         {image.exposure, dataset.FilePath(image.file), image.file});
   }
-  AtomicDirectory out(FLAGS_out);
+  CheckOutputAgainstInputs(FLAGS_out, dataset.InputFiles());
+  AtomicDirectory out(FLAGS_out, FLAGS_force);
   const ShellLayout layout(source.shell, source.sensor);
   const ImageSetDetection detection =
       DetectImageSet(images, layout, dataset.board, DetectionOptionsFromFlags(),
                      FlatDarkCorrection(), DetectionProgressPrinter());
 
+  int skipped = 0;
+  for (const ImageDetectionReport& r : detection.images) {
+    skipped += !r.skipped.empty();
+  }
+  if (skipped == static_cast<int>(detection.images.size())) {
+    throw std::runtime_error(
+        "no image could be used: all " + std::to_string(skipped) +
+        " were skipped (the first: " + detection.images.front().skipped + ")");
+  }
   DatasetManifest manifest = source;
   manifest.observations = static_cast<int>(detection.observations.size());
   manifest.images = DatasetImages{};
   manifest.extra["detected_from"] = FLAGS_dataset;
   manifest.truth_file.clear();
-  if (!dataset.TruthPath().empty()) {
+  if (dataset.HasTruth()) {
     manifest.truth_file = "truth.json";
-    std::filesystem::copy_file(dataset.TruthPath(), out.FilePath("truth.json"));
+    WriteFileAtomically(out.FilePath("truth.json"),
+                        ReadFileToString(dataset.TruthPath()));
   }
   WriteJsonFile(out.FilePath("manifest.json"), ManifestToJson(manifest));
   if (dataset.design) {
@@ -222,20 +241,6 @@ int RunDetectDataset() {
   return 0;
 }
 
-// An output folder that is, or holds, an input would destroy it.
-void RefuseOutputOverInput(const std::string& out, const std::string& input) {
-  namespace fs = std::filesystem;
-  std::error_code error;
-  const fs::path out_path = fs::weakly_canonical(out, error);
-  const fs::path in_path = fs::weakly_canonical(input, error);
-  const auto [in_end, out_end] = std::mismatch(
-      in_path.begin(), in_path.end(), out_path.begin(), out_path.end());
-  if (out_end == out_path.end()) {
-    throw std::invalid_argument("--out " + out + " would replace the input " +
-                                input + "; choose another folder");
-  }
-}
-
 FlatDarkCorrection CorrectionFromFlags() {
   const cv::Mat flat =
       FLAGS_flat.empty() ? cv::Mat() : ReadRawImage(FLAGS_flat);
@@ -250,16 +255,17 @@ int RunDetectImages() {
   RequireFlag("design", FLAGS_design);
   RequireFlag("board", FLAGS_board);
   RequireFlag("out", FLAGS_out);
-  for (const std::string& input :
-       {FLAGS_images, FLAGS_design, FLAGS_board, FLAGS_flat, FLAGS_dark}) {
-    if (!input.empty()) RefuseOutputOverInput(FLAGS_out, input);
+  std::vector<std::string> inputs = {FLAGS_images, FLAGS_design, FLAGS_board};
+  for (const std::string& frame : {FLAGS_flat, FLAGS_dark}) {
+    if (!frame.empty()) inputs.push_back(frame);
   }
+  CheckOutputAgainstInputs(FLAGS_out, inputs);
   const UnitDesign design = ReadUnitDesign(FLAGS_design);
   const Board board = ReadBoard(FLAGS_board);
   const std::vector<ImageToDetect> images = ImagesOfFolder(FLAGS_images);
   const FlatDarkCorrection correction = CorrectionFromFlags();
   const ShellLayout layout = design.Layout();
-  AtomicDirectory out(FLAGS_out);
+  AtomicDirectory out(FLAGS_out, FLAGS_force);
   std::printf("detect: %zu images in %s, unit \"%s\" (%d eyes)\n",
               images.size(), FLAGS_images.c_str(), design.name.c_str(),
               layout.EyeCount());
@@ -304,14 +310,12 @@ int RunDetect(const std::vector<std::string>&) {
         "--dataset, --images and --image exclude each other");
   }
   if (!FLAGS_images.empty()) return RunDetectImages();
-  if (!FLAGS_dataset.empty()) {
-    RefuseOutputOverInput(FLAGS_out, FLAGS_dataset);
-    return RunDetectDataset();
-  }
+  if (!FLAGS_dataset.empty()) return RunDetectDataset();
   RequireFlag("image", FLAGS_image);
   RequireFlag("out", FLAGS_out);
-  if (FLAGS_repeat < 1) throw std::invalid_argument("--repeat must be >= 1");
   const Board board = BoardFromFlags();
+  CheckOutputAgainstInputs(FLAGS_out, {FLAGS_image, FLAGS_mask});
+  CheckOutputFile(FLAGS_out);
   const cv::Mat image = ReadRawImage(FLAGS_image);
   const cv::Mat mask = MaskFromFlag(image);
   CaltagDetection detection;
@@ -400,10 +404,37 @@ Command DetectCommand() {
       "(--repeat N times it N times). A corner that fails any check is\n"
       "left out; an unreadable image is an error and writes nothing.\n"
       "Steps, options and accuracy: docs/detection.md.";
-  command.flags = {"images",     "design",     "board",      "flat",
-                   "dark",       "dataset",    "threads",    "image",
-                   "board_rows", "board_cols", "first_code", "mask",
-                   "repeat",     "out"};
+  command.flags = {"out"};
+  command.modes = {
+      {"images",
+       "--images",
+       "omma detect --images DIR --design unit.json --board board.json\n"
+       "            [--flat FILE] [--dark FILE] [--threads N] [--force]\n"
+       "            --out D\n\n"
+       "A folder of photographs detected into the new dataset folder D\n"
+       "without truth (see omma detect --help).",
+       {"images", "design", "board", "flat", "dark", "threads", "force"}},
+      {"dataset",
+       "--dataset",
+       "omma detect --dataset D --out D2 [--threads N] [--force]\n\n"
+       "Every raw image listed in D/manifest.json, detected into the new\n"
+       "dataset folder D2 (see omma detect --help). An existing D2 is\n"
+       "replaced only when omma wrote it and --force is given.",
+       {"dataset", "threads", "force"}},
+      {"image",
+       "--image",
+       "omma detect --image FILE --board-rows R --board-cols C\n"
+       "            [--first-code 0] [--mask FILE] [--repeat 1]\n"
+       "            --out corners.csv\n\n"
+       "The grid corners of one CALTag board image (see omma detect --help).",
+       {"image", "board_rows", "board_cols", "first_code", "mask", "repeat"}}};
+  command.selected_mode = [](const std::vector<std::string>&) {
+    return std::string(!FLAGS_images.empty()    ? "images"
+                       : !FLAGS_dataset.empty() ? "dataset"
+                       : !FLAGS_image.empty()   ? "image"
+                                                : "");
+  };
+  command.mode_key = "--images, --dataset or --image";
   command.run = RunDetect;
   return command;
 }

@@ -292,12 +292,19 @@ Eigen::Matrix3d Triangulator::CalibrationCovariance(
       eyes.push_back(v.eye);
     }
   }
-  // One working copy (without the bulky cross-covariances) whose eyes are
-  // perturbed one parameter at a time and restored.
-  Calibration perturbed = calibration_;
-  perturbed.cross_covariances.clear();
+  // One working triangulator over a copy of the calibration (without the
+  // bulky covariances) whose eyes are perturbed one parameter at a time and
+  // restored: copying the calibration per evaluation cost more than the
+  // triangulations themselves.
+  Calibration slim = calibration_;
+  slim.cross_covariances.clear();
+  for (EyeCalibration& e : slim.eyes) {
+    e.uncertainty.reset();
+    e.views.clear();
+  }
+  Triangulator perturbed(slim);
   const auto evaluate = [&]() {
-    return Triangulator(perturbed).Estimate(method, views).in_rig;
+    return perturbed.Estimate(method, views).in_rig;
   };
   // D_e = dP/dtheta_e of every eye with uncertainties, by central
   // differences with steps of 1e-3 sigma (over a narrow field a whole sigma
@@ -313,14 +320,14 @@ Eigen::Matrix3d Triangulator::CalibrationCovariance(
     *included = true;
     const int dimension = u->Layout().dimension();
     Eigen::Matrix3Xd d = Eigen::Matrix3Xd::Zero(3, dimension);
+    Eye& eye = perturbed.calibration_.unit.mutable_eye(id);
+    const Eye unperturbed = eye;
     for (int k = 0; k < dimension; ++k) {
       constexpr double kStepSigmas = 1e-3;
       const double step_size = kStepSigmas * u->Sigma(k);
       if (!(step_size > 0)) continue;
       Eigen::Vector3d ends[2];
       for (int side = 0; side < 2; ++side) {
-        Eye& eye = perturbed.unit.mutable_eye(id);
-        const Eye unperturbed = eye;
         eye = StepEyeParameter(unperturbed, k,
                                side == 0 ? step_size : -step_size);
         ends[side] = evaluate();

@@ -1,6 +1,7 @@
 #include "model/calibration.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 
 namespace omma {
@@ -84,7 +85,7 @@ nlohmann::json EyeToJson(const EyeCalibration& e) {
 EyeCalibration EyeFromJson(const JsonNode& node,
                            const EyeParameterLayout& layout) {
   EyeCalibration e;
-  e.id = node["id"].Int();
+  e.id = node["id"].Int(1, INT32_MAX);
   e.calibrated = node["calibrated"].Bool();
   if (node.Has("failure")) e.failure = node.String("failure");
   e.views_used = node.IntAtLeast("views_used", 0);
@@ -180,6 +181,14 @@ std::optional<double> Calibration::ParameterCovariance(int a, int i, int b,
   const int cols =
       EyeParameterLayout(unit.eye(b).intrinsics.model()).dimension();
   return it->covariance[static_cast<size_t>(i) * cols + j];
+}
+
+const BoardPoseEstimate* Calibration::FindBoardPose(int exposure) const {
+  const auto it = std::lower_bound(
+      board_poses.begin(), board_poses.end(), exposure,
+      [](const BoardPoseEstimate& b, int e) { return b.exposure < e; });
+  if (it == board_poses.end() || it->exposure != exposure) return nullptr;
+  return &*it;
 }
 
 int Calibration::CalibratedEyeCount() const {
@@ -285,6 +294,15 @@ nlohmann::json CalibrationToJson(const Calibration& c) {
     }
     json["cross_covariances"] = cross;
   }
+  if (!c.board_poses.empty()) {
+    nlohmann::json boards = nlohmann::json::array();
+    for (const BoardPoseEstimate& b : c.board_poses) {
+      boards.push_back({{"exposure", b.exposure},
+                        {"rig_from_board", PoseToJson(b.rig_from_board)}});
+    }
+    json["board_poses"] = boards;
+    json["board_warp"] = BoardWarpToJson(c.board_warp);
+  }
   return json;
 }
 
@@ -366,9 +384,10 @@ Calibration CalibrationFromJson(const JsonNode& node) {
     const JsonNode cross = node["cross_covariances"];
     for (size_t i = 0; i < cross.Size(); ++i) {
       EyeCrossCovariance x;
-      const std::vector<double> eyes_pair = cross[i]["eyes"].Numbers(2);
-      x.first = static_cast<int>(eyes_pair[0]);
-      x.second = static_cast<int>(eyes_pair[1]);
+      const JsonNode eyes_pair = cross[i]["eyes"];
+      if (eyes_pair.Size() != 2) eyes_pair.Fail("expected [first, second]");
+      x.first = eyes_pair[0].Int(1, layout.EyeCount());
+      x.second = eyes_pair[1].Int(1, layout.EyeCount());
       const bool sorted = c.cross_covariances.empty() ||
                           std::pair{c.cross_covariances.back().first,
                                     c.cross_covariances.back().second} <
@@ -387,12 +406,33 @@ Calibration CalibrationFromJson(const JsonNode& node) {
       c.cross_covariances.push_back(std::move(x));
     }
   }
+  if (node.Has("board_poses")) {
+    const JsonNode boards = node["board_poses"];
+    for (size_t i = 0; i < boards.Size(); ++i) {
+      BoardPoseEstimate b;
+      b.exposure = boards[i].IntAtLeast("exposure", 0);
+      if (!c.board_poses.empty() &&
+          c.board_poses.back().exposure >= b.exposure) {
+        boards[i]["exposure"].Fail("expected exposures in ascending order");
+      }
+      b.rig_from_board = PoseFromJson(boards[i]["rig_from_board"]);
+      c.board_poses.push_back(b);
+    }
+    if (node.Has("board_warp"))
+      c.board_warp = BoardWarpFromJson(node["board_warp"]);
+  }
   if (node.Has("solver")) c.solver = node["solver"].Raw();
   return c;
 }
 
 void WriteCalibration(const std::string& path, const Calibration& calibration) {
-  WriteJsonFile(path, CalibrationToJson(calibration));
+  nlohmann::json json = CalibrationToJson(calibration);
+  // Every estimate finite (JSON would hold null); the solver's free-form
+  // log is not an estimate.
+  nlohmann::json estimates = json;
+  estimates.erase("solver");
+  CheckAllFinite(estimates, path);
+  WriteJsonFile(path, json);
 }
 
 Calibration ReadCalibration(const std::string& path) {
