@@ -1,5 +1,6 @@
 # calib: the zhang-pairs baseline and the global bundle adjustment.
 add_library(omma_calib
+  cost_functions.cc
   coverage.cc
   global_ba.cc
   views.cc

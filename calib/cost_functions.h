@@ -6,8 +6,11 @@
 
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/cost_function.h>
+#include <ceres/jet.h>
+#include <ceres/sized_cost_function.h>
 
 #include <Eigen/Core>
+#include <array>
 
 #include "model/board.h"
 #include "model/lens_models.h"
@@ -60,18 +63,142 @@ struct CornerReprojectionError {
   double inverse_sigma;
 };
 
-// The cost function of CornerReprojectionError for the model `lens`: the
-// one run-time dispatch to the compile-time block sizes autodiff needs.
+// d(R(q) p)/dq (3 x 4, q = (w, x, y, z) in that order) of
+// QuaternionRotatePoint's polynomial  f = p + 2 w g + 2 v x g,  g = v x p,
+// v = (x, y, z):
+//   df/dw = 2 g,   df/dv = -2 w [p]x - 2 [g]x - 2 [v]x [p]x,
+// with [a]x b = a x b. Exact for any q, so that a manifold's tangent
+// directions see the same derivative as autodiff of the polynomial.
+Eigen::Matrix<double, 3, 4> QuaternionRotatePointJacobian(
+    const double q[4], const Eigen::Vector3d& p);
+
+// R(q) of QuaternionRotatePoint as a matrix (its columns are the images of
+// the unit vectors).
+Eigen::Matrix3d QuaternionRotationMatrix(const double q[4]);
+
+// CornerReprojectionError's residual with its Jacobians split into the
+// pose part and the projection part: the board and eye transforms are
+// differentiated analytically (QuaternionRotatePointJacobian, the warp's
+// height is linear in the sags), and only Model::Project is differentiated
+// by autodiff, over its Model::kParameterCount + 3 inputs (the intrinsics
+// and the point in the eye), instead of the 25 (opencv5) to 32 inputs of
+// the whole chain; the chain rule joins them. Same residual, same
+// parameter blocks and Jacobians (to rounding) as
+// ceres::AutoDiffCostFunction<CornerReprojectionError<Model>, ...>, which
+// tests/calib/cost_functions_test.cc checks.
+template <typename Model>
+class SplitCornerReprojectionCost
+    : public ceres::SizedCostFunction<2, Model::kParameterCount, 4, 3, 7, 2> {
+ public:
+  static constexpr int kIntrinsics = Model::kParameterCount;
+
+  explicit SplitCornerReprojectionCost(
+      const CornerReprojectionError<Model>& corner)
+      : corner_(corner) {
+    // dh / d(sag_x, sag_y): the height at unit sags (it is linear in them).
+    const double unit_x[2] = {1.0, 0.0}, unit_y[2] = {0.0, 1.0};
+    height_by_sag_ = {
+        BoardWarpHeight(unit_x, corner.width_mm, corner.height_mm,
+                        corner.board_point.x(), corner.board_point.y()),
+        BoardWarpHeight(unit_y, corner.width_mm, corner.height_mm,
+                        corner.board_point.x(), corner.board_point.y())};
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const double* intrinsics = parameters[0];
+    const double* eye_q = parameters[1];
+    const double* eye_t = parameters[2];
+    const double* board = parameters[3];
+    const double* warp = parameters[4];
+    const double in_board[3] = {
+        corner_.board_point.x(), corner_.board_point.y(),
+        warp[0] * height_by_sag_[0] + warp[1] * height_by_sag_[1]};
+    double in_rig[3], in_eye[3];
+    TransformPoint(board, board + 4, in_board, in_rig);
+    TransformPoint(eye_q, eye_t, in_rig, in_eye);
+    const double inverse_sigma = corner_.inverse_sigma;
+    if (jacobians == nullptr) {
+      double pixel[2];
+      if (!Model::Project(intrinsics, in_eye, pixel)) return false;
+      residuals[0] = (pixel[0] - corner_.observed.x()) * inverse_sigma;
+      residuals[1] = (pixel[1] - corner_.observed.y()) * inverse_sigma;
+      return true;
+    }
+    // The projection part: autodiff over (intrinsics, in_eye).
+    using Jet = ceres::Jet<double, kIntrinsics + 3>;
+    Jet intrinsics_jet[kIntrinsics], point_jet[3], pixel_jet[2];
+    for (int k = 0; k < kIntrinsics; ++k) {
+      intrinsics_jet[k] = Jet(intrinsics[k], k);
+    }
+    for (int i = 0; i < 3; ++i) point_jet[i] = Jet(in_eye[i], kIntrinsics + i);
+    if (!Model::Project(intrinsics_jet, point_jet, pixel_jet)) return false;
+    residuals[0] = (pixel_jet[0].a - corner_.observed.x()) * inverse_sigma;
+    residuals[1] = (pixel_jet[1].a - corner_.observed.y()) * inverse_sigma;
+    Eigen::Matrix<double, 2, 3> by_point;  // d residual / d in_eye
+    for (int r = 0; r < 2; ++r) {
+      by_point.row(r) =
+          pixel_jet[r].v.template tail<3>().transpose() * inverse_sigma;
+    }
+    if (jacobians[0] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, 2, kIntrinsics, Eigen::RowMajor>> j(
+          jacobians[0]);
+      for (int r = 0; r < 2; ++r) {
+        j.row(r) = pixel_jet[r].v.template head<kIntrinsics>().transpose() *
+                   inverse_sigma;
+      }
+    }
+    // The pose part: in_eye = R_e in_rig + t_e, in_rig = R_b in_board + t_b.
+    const Eigen::Map<const Eigen::Vector3d> rig(in_rig);
+    if (jacobians[1] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, 2, 4, Eigen::RowMajor>>(jacobians[1]) =
+          by_point * QuaternionRotatePointJacobian(eye_q, rig);
+    }
+    if (jacobians[2] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>>(jacobians[2]) =
+          by_point;
+    }
+    if (jacobians[3] == nullptr && jacobians[4] == nullptr) return true;
+    const Eigen::Matrix<double, 2, 3> by_rig =
+        by_point * QuaternionRotationMatrix(eye_q);
+    if (jacobians[3] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> j(jacobians[3]);
+      j.template leftCols<4>() =
+          by_rig * QuaternionRotatePointJacobian(
+                       board, Eigen::Map<const Eigen::Vector3d>(in_board));
+      j.template rightCols<3>() = by_rig;
+    }
+    if (jacobians[4] != nullptr) {
+      // d in_rig / d sag = R_b e_z dh/dsag.
+      const Eigen::Vector2d by_height =
+          by_rig * QuaternionRotationMatrix(board).col(2);
+      Eigen::Map<Eigen::Matrix<double, 2, 2, Eigen::RowMajor>> j(jacobians[4]);
+      j.col(0) = by_height * height_by_sag_[0];
+      j.col(1) = by_height * height_by_sag_[1];
+    }
+    return true;
+  }
+
+ private:
+  CornerReprojectionError<Model> corner_;
+  std::array<double, 2> height_by_sag_;
+};
+
+// The cost function of one corner for the model `lens`: the one run-time
+// dispatch to the compile-time block sizes. `split` (the default) takes
+// SplitCornerReprojectionCost, otherwise autodiff of the whole
+// CornerReprojectionError (the reference the split is tested against).
 inline ceres::CostFunction* CreateCornerReprojectionError(
     LensModelId lens, const Eigen::Vector2d& observed,
     const Eigen::Vector3d& board_point, double width_mm, double height_mm,
-    double sigma_px) {
+    double sigma_px, bool split = true) {
   return VisitLensModel(lens, [&](auto model) -> ceres::CostFunction* {
     using Model = decltype(model);
     using Functor = CornerReprojectionError<Model>;
+    const Functor corner(observed, board_point, width_mm, height_mm, sigma_px);
+    if (split) return new SplitCornerReprojectionCost<Model>(corner);
     return new ceres::AutoDiffCostFunction<Functor, 2, Model::kParameterCount,
-                                           4, 3, 7, 2>(
-        new Functor(observed, board_point, width_mm, height_mm, sigma_px));
+                                           4, 3, 7, 2>(new Functor(corner));
   });
 }
 

@@ -129,9 +129,24 @@ class GlobalProblem {
     std::string failure;
   };
   NormalInverse InvertNormalMatrix();
-  // Returns how the covariance was obtained, or why it is not available.
+  // Every eye's uncertainty and the cross-covariances from the inverse, in
+  // named steps (EyeCovarianceMaps, JointCovariance,
+  // UncertaintyFromCovariance). Returns how the covariance was obtained, or
+  // why it is not available.
   std::string ComputeUncertainties(Calibration& calibration,
                                    const NormalInverse& inverse);
+  struct EyeCovarianceMap {
+    std::vector<int> columns;           // per eye parameter; -1: constant
+    Eigen::MatrixXd to_eye_parameters;  // d(eye parameters) / d(tangent)
+  };
+  std::vector<EyeCovarianceMap> EyeCovarianceMaps(
+      const NormalInverse& inverse) const;
+  static std::vector<double> JointCovariance(const NormalInverse& inverse,
+                                             const EyeCovarianceMap& a,
+                                             const EyeCovarianceMap& b,
+                                             double variance_factor);
+  static EyeUncertainty UncertaintyFromCovariance(
+      const EyeParameterLayout& layout, std::vector<double> covariance);
   void AddShellPriors();
   // One variance-component step (docs/calibration.md); returns false when
   // the prior's weights did not change.
@@ -604,88 +619,109 @@ GlobalProblem::NormalInverse GlobalProblem::InvertNormalMatrix() {
   return out;
 }
 
+// Step 1: per eye, where its parameters sit among the inverse's tangent
+// columns (model/eye_parameters.h order; -1: held constant), and the
+// Jacobian of its parameters [intrinsics, w, c] with respect to its tangent
+// coordinates [intrinsics, delta (3), t (3)]. ceres::QuaternionManifold's
+// delta turns eye_from_rig into exp(2 delta) * R, a rotation vector
+// phi = 2 delta in the eye frame, the perturbation of EyePoseJacobian.
+std::vector<GlobalProblem::EyeCovarianceMap> GlobalProblem::EyeCovarianceMaps(
+    const NormalInverse& inverse) const {
+  const EyeParameterLayout layout(config_.lens_model);
+  const int dimension = layout.dimension();
+  std::vector<EyeCovarianceMap> maps(layout_.EyeCount());
+  for (int id = 1; id <= layout_.EyeCount(); ++id) {
+    if (!eye_observed_[id - 1]) continue;
+    EyeCovarianceMap& map = maps[id - 1];
+    map.columns.assign(dimension, -1);
+    const int intrinsics = inverse.eye_column[id - 1];
+    const int pose = inverse.eye_pose_column[id - 1];
+    if (intrinsics >= 0) {
+      for (int k = 0; k < layout.intrinsic_count(); ++k) {
+        map.columns[k] = intrinsics - inverse.board_columns + k;
+      }
+    }
+    if (pose >= 0) {
+      for (int k = 0; k < 6; ++k) {
+        map.columns[layout.rotation() + k] = pose - inverse.board_columns + k;
+      }
+    }
+    map.to_eye_parameters = Eigen::MatrixXd::Identity(dimension, dimension);
+    Eigen::Matrix<double, 6, 6> pose_jacobian =
+        EyePoseJacobian(eyes_[id - 1].EyeFromRig());
+    pose_jacobian.leftCols<3>() *= 2.0;
+    map.to_eye_parameters.block<6, 6>(layout.rotation(), layout.rotation()) =
+        pose_jacobian;
+  }
+  return maps;
+}
+
+// Step 2: Cov(eye a, eye b) in the eyes' parameters, row-major:
+// variance_factor * J_a C_ab J_b^T.
+std::vector<double> GlobalProblem::JointCovariance(const NormalInverse& inverse,
+                                                   const EyeCovarianceMap& a,
+                                                   const EyeCovarianceMap& b,
+                                                   double variance_factor) {
+  const int dimension = static_cast<int>(a.columns.size());
+  Eigen::MatrixXd tangent = Eigen::MatrixXd::Zero(dimension, dimension);
+  for (int i = 0; i < dimension; ++i) {
+    for (int j = 0; j < dimension; ++j) {
+      if (a.columns[i] >= 0 && b.columns[j] >= 0) {
+        tangent(i, j) = inverse.covariance(a.columns[i], b.columns[j]);
+      }
+    }
+  }
+  const Eigen::MatrixXd joint = variance_factor * a.to_eye_parameters *
+                                tangent * b.to_eye_parameters.transpose();
+  std::vector<double> row_major(static_cast<size_t>(dimension) * dimension);
+  for (int i = 0; i < dimension; ++i) {
+    for (int k = 0; k < dimension; ++k) {
+      row_major[static_cast<size_t>(i) * dimension + k] = joint(i, k);
+    }
+  }
+  return row_major;
+}
+
+// Step 3: an eye's uncertainty (its sigmas) from its own covariance.
+EyeUncertainty GlobalProblem::UncertaintyFromCovariance(
+    const EyeParameterLayout& layout, std::vector<double> covariance) {
+  EyeUncertainty u;
+  u.intrinsics.resize(layout.intrinsic_count());
+  u.covariance = std::move(covariance);
+  for (int i = 0; i < layout.intrinsic_count(); ++i) {
+    u.intrinsics[i] = std::sqrt(u.Covariance(i, i));
+  }
+  for (int i = 0; i < 3; ++i) {
+    u.rotation_rad[i] =
+        std::sqrt(u.Covariance(layout.rotation() + i, layout.rotation() + i));
+    u.position_mm[i] =
+        std::sqrt(u.Covariance(layout.position() + i, layout.position() + i));
+  }
+  return u;
+}
+
 std::string GlobalProblem::ComputeUncertainties(Calibration& calibration,
                                                 const NormalInverse& inverse) {
   if (!inverse.failure.empty()) return inverse.failure;
-  const Eigen::MatrixXd& covariance = inverse.covariance;
-  const int board_columns = inverse.board_columns;
-  const std::vector<int>& eye_column = inverse.eye_column;
-  const std::vector<int>& eye_pose_column = inverse.eye_pose_column;
   // The corner residuals are whitened by the a priori sigma, so their mean
   // square estimates (sigma_true / sigma_a_priori)^2.
   const double variance_factor =
       std::pow(calibration.ReprojectionRms() / options_.noise_sigma_px, 2);
-  // Per eye: the tangent columns of its parameters (model/eye_parameters.h;
-  // -1: held constant) and the Jacobian of those parameters with respect
-  // to its tangent coordinates [intrinsics, delta (3), t (3)].
-  // ceres::QuaternionManifold's delta turns eye_from_rig into
-  // exp(2 delta) * R, a rotation vector phi = 2 delta in the eye frame, the
-  // perturbation of EyePoseJacobian.
+  const std::vector<EyeCovarianceMap> maps = EyeCovarianceMaps(inverse);
   const EyeParameterLayout layout(config_.lens_model);
-  const int dimension = layout.dimension();
-  std::vector<std::vector<int>> index(layout_.EyeCount());
-  std::vector<Eigen::MatrixXd> to_eye_parameters(layout_.EyeCount());
   for (int id = 1; id <= layout_.EyeCount(); ++id) {
     if (!eye_observed_[id - 1]) continue;
-    const EyeParameters& eye = eyes_[id - 1];
-    index[id - 1].assign(dimension, -1);
-    if (eye_column[id - 1] >= 0) {
-      for (int k = 0; k < layout.intrinsic_count(); ++k)
-        index[id - 1][k] = eye_column[id - 1] - board_columns + k;
-    }
-    if (eye_pose_column[id - 1] >= 0) {
-      for (int k = 0; k < 6; ++k) {
-        index[id - 1][layout.rotation() + k] =
-            eye_pose_column[id - 1] - board_columns + k;
-      }
-    }
-    Eigen::MatrixXd& j = to_eye_parameters[id - 1];
-    j = Eigen::MatrixXd::Identity(dimension, dimension);
-    Eigen::Matrix<double, 6, 6> pose = EyePoseJacobian(eye.EyeFromRig());
-    pose.leftCols<3>() *= 2.0;
-    j.block<6, 6>(layout.rotation(), layout.rotation()) = pose;
+    calibration.eyes[id - 1].uncertainty = UncertaintyFromCovariance(
+        layout,
+        JointCovariance(inverse, maps[id - 1], maps[id - 1], variance_factor));
   }
-  // Cov(eye a, eye b) in EyeUncertainty's parameters, row-major.
-  const auto joint_covariance = [&](int a, int b) {
-    Eigen::MatrixXd tangent = Eigen::MatrixXd::Zero(dimension, dimension);
-    for (int i = 0; i < dimension; ++i) {
-      for (int j = 0; j < dimension; ++j) {
-        const int row = index[a - 1][i];
-        const int col = index[b - 1][j];
-        if (row >= 0 && col >= 0) tangent(i, j) = covariance(row, col);
-      }
-    }
-    const Eigen::MatrixXd joint = variance_factor * to_eye_parameters[a - 1] *
-                                  tangent *
-                                  to_eye_parameters[b - 1].transpose();
-    std::vector<double> row_major(static_cast<size_t>(dimension) * dimension);
-    for (int i = 0; i < dimension; ++i) {
-      for (int k = 0; k < dimension; ++k) {
-        row_major[static_cast<size_t>(i) * dimension + k] = joint(i, k);
-      }
-    }
-    return row_major;
-  };
-  for (int id = 1; id <= layout_.EyeCount(); ++id) {
-    if (!eye_observed_[id - 1]) continue;
-    EyeUncertainty u;
-    u.intrinsics.resize(layout.intrinsic_count());
-    u.covariance = joint_covariance(id, id);
-    for (int i = 0; i < layout.intrinsic_count(); ++i) {
-      u.intrinsics[i] = std::sqrt(u.Covariance(i, i));
-    }
-    for (int i = 0; i < 3; ++i) {
-      u.rotation_rad[i] =
-          std::sqrt(u.Covariance(layout.rotation() + i, layout.rotation() + i));
-      u.position_mm[i] =
-          std::sqrt(u.Covariance(layout.position() + i, layout.position() + i));
-    }
-    calibration.eyes[id - 1].uncertainty = u;
-  }
+  // Step 4: the cross-covariances of every pair of solved eyes.
   calibration.cross_covariances.clear();
   for (const auto& [a, b] : layout_.UnitPairs()) {
     if (!eye_observed_[a - 1] || !eye_observed_[b - 1]) continue;
-    calibration.cross_covariances.push_back({a, b, joint_covariance(a, b)});
+    calibration.cross_covariances.push_back(
+        {a, b,
+         JointCovariance(inverse, maps[a - 1], maps[b - 1], variance_factor)});
   }
   return "inverse Schur complement of J^T J over the board poses, scaled "
          "by the a posteriori variance factor " +

@@ -42,7 +42,8 @@ struct GlobalConfig {
   // prior_scale_iterations re-solves; off: trust the stated spread.
   bool estimate_prior_scale = true;
   int prior_scale_iterations = 4;
-  int min_markers_per_view = 50;      // for the Zhang initialisation
+  // For the Zhang initialisation, the baseline's rule.
+  int min_markers_per_view = ZhangPairsOptions().min_markers_per_view;
   int min_corners_per_exposure = 12;  // PnP of the exposure's board pose
   int min_corners_per_eye = 12;
 
@@ -65,7 +66,7 @@ struct GlobalSolverOptions {
   double gradient_tolerance = 1e-12;
   double parameter_tolerance = 1e-9;
   int threads = 2;
-  bool covariance = true;  // per-eye standard deviations (ceres::Covariance)
+  bool covariance = true;  // per-eye covariances (docs/calibration.md)
   bool verbose = false;
 
   void Check() const;

@@ -17,6 +17,14 @@
 #include "model/file_io.h"
 #include "model/lens_models.h"
 
+namespace {
+// The libraries' defaults are the flags' defaults (stated once, in
+// calib/global_ba.h and calib/zhang_pairs.h).
+const omma::GlobalConfig kGlobalConfig;
+const omma::GlobalSolverOptions kGlobalOptions;
+const omma::ZhangPairsOptions kZhangOptions;
+}  // namespace
+
 DEFINE_string(method, "global",
               "Calibration strategy: global (one bundle adjustment over all "
               "eyes, anchored on the shell) or zhang-pairs (the paper's "
@@ -29,49 +37,52 @@ DEFINE_string(variant, "",
               "global: \"\" (full), no-shell-prior (gauge fixed by the "
               "centre eye instead) or fixed-intrinsics (intrinsics held at "
               "per-eye Zhang values).");
-DEFINE_bool(board_warp, true,
+DEFINE_bool(board_warp, kGlobalConfig.estimate_board_warp,
             "global: estimate the board's non-flatness (two sags).");
-DEFINE_bool(estimate_shell_radius, false,
+DEFINE_bool(estimate_shell_radius, kGlobalConfig.estimate_shell_radius,
             "global: estimate the shell radius with the rig.");
-DEFINE_string(init_intrinsics, "nominal",
+DEFINE_string(init_intrinsics,
+              kGlobalConfig.init_intrinsics_from_zhang ? "zhang" : "nominal",
               "global: initial intrinsics, nominal (pinhole from the "
               "design) or zhang (per eye); the variant fixed-intrinsics "
               "always starts from, and keeps, Zhang's.");
-DEFINE_bool(estimate_prior_scale, true,
+DEFINE_bool(estimate_prior_scale, kGlobalConfig.estimate_prior_scale,
             "global: estimate the shell prior's true spread from its "
             "residuals (variance components) and reweight the prior, at "
-            "most 4 re-solves; false trusts --position_sigma_mm and "
+            "most GlobalConfig::prior_scale_iterations re-solves; false "
+            "trusts --position_sigma_mm and "
             "--axis_sigma_deg as stated.");
-DEFINE_double(noise_sigma_px, 0.25,
+DEFINE_double(noise_sigma_px, kGlobalOptions.noise_sigma_px,
               "global: a priori corner noise (px, per coordinate); weighs "
               "corners against the prior and scales the robust loss.");
-DEFINE_double(huber_sigmas, 3.0,
+DEFINE_double(huber_sigmas, kGlobalOptions.huber_sigmas,
               "global: Huber loss scale in noise sigmas (0: plain least "
               "squares).");
-DEFINE_double(outlier_sigmas, 5.0,
+DEFINE_double(outlier_sigmas, kGlobalOptions.outlier_sigmas,
               "global: after the first solve, corners with a residual beyond "
               "this many robust sigmas are rejected and the problem solved "
               "again.");
-DEFINE_int32(max_iterations, 100, "global: solver iteration limit.");
-DEFINE_double(function_tolerance, 1e-7,
+DEFINE_int32(max_iterations, kGlobalOptions.max_iterations,
+             "global: solver iteration limit.");
+DEFINE_double(function_tolerance, kGlobalOptions.function_tolerance,
               "global: stop when an iteration lowers the cost by less than "
               "this fraction (the first, coarse solve uses 1000 times "
               "more).");
 DEFINE_bool(solver_progress, false,
             "global: print Ceres' per-iteration progress (cost, gradient, "
             "step, trust region radius, times) to stdout.");
-DEFINE_string(trust_region, "dogleg",
+DEFINE_string(trust_region, kGlobalOptions.dogleg ? "dogleg" : "lm",
               "global: trust-region strategy, dogleg (Powell) or lm "
               "(Levenberg-Marquardt).");
-DEFINE_bool(covariance, true,
+DEFINE_bool(covariance, kGlobalOptions.covariance,
             "global: standard deviations of every eye's parameters.");
-DEFINE_int32(min_markers, 50,
+DEFINE_int32(min_markers, kZhangOptions.min_markers_per_view,
              "An eye's view is used when it shows at least this many whole "
              "markers (the paper's rule).");
-DEFINE_int32(min_common_corners, 20,
+DEFINE_int32(min_common_corners, kZhangOptions.min_common_corners,
              "zhang-pairs: a pair's view is used when both eyes see at least "
              "this many common corners.");
-DEFINE_bool(refine_pair_intrinsics, false,
+DEFINE_bool(refine_pair_intrinsics, kZhangOptions.refine_pair_intrinsics,
             "zhang-pairs: let cv::stereoCalibrate refine both eyes' "
             "intrinsics (default: CALIB_FIX_INTRINSIC).");
 DEFINE_bool(allow_missing, false,

@@ -18,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "model/lens/kb4.h"
 #include "model/lens/lens_model.h"
 #include "model/lens/opencv12.h"
 #include "model/lens/opencv5.h"
@@ -33,7 +34,7 @@ struct LensModelList {
 // The registration list; the order is the order of --help and the docs
 // (files name models, so it may change freely).
 using RegisteredLensModels = LensModelList<  //
-    OpenCv5Lens, OpenCv8Lens, OpenCv12Lens>;
+    OpenCv5Lens, OpenCv8Lens, OpenCv12Lens, Kb4Lens>;
 
 namespace lens_internal {
 

@@ -112,6 +112,43 @@ INSTANTIATE_TEST_SUITE_P(EveryLensModel, GlobalBaLensModelTest,
                          ::testing::ValuesIn(LensModelId::All()),
                          testing::LensModelTestName());
 
+// The richer-model case (docs/calibration.md, "Choosing a lens model"):
+// true eyes with thin-prism terms of 1 sigma `kThinPrismSigma`. opencv5
+// cannot absorb them over the 7 degree half field: its RMS stays above the
+// noise floor by more than kUnmodelledRmsExcess (measured 1.08 x), and its
+// pairs carry a systematic disparity error; opencv12 reaches the floor
+// within kNoiseFloorTolerance and removes most of the disparity error
+// (measured: median at 5 m 0.27 -> 0.11 px, scripts/lens-model-study).
+constexpr double kThinPrismSigma = 0.05;
+constexpr double kUnmodelledRmsExcess = 0.04;
+constexpr double kDisparityBiasReduction = 0.6;
+
+double NoiseFloorRatio(const SimulatedCase& c, const Calibration& calibration) {
+  const double residuals = calibration.solver["corner_residuals"].get<double>();
+  const double parameters = calibration.solver["parameters"].get<double>();
+  return calibration.ReprojectionRms() /
+         (c.simulated.config.observations.noise_px *
+          std::sqrt(1.0 - parameters / residuals));
+}
+
+TEST(GlobalBaTest, ThinPrismDistortionNeedsOpenCv12) {
+  SyntheticConfig config = SmallConfig();
+  config.realism.thin_prism_sigma = kThinPrismSigma;
+  const SimulatedCase c = Simulate(config);
+  GlobalConfig plain, rich;
+  plain.lens_model = LensModelId::Of<OpenCv5Lens>();
+  rich.lens_model = LensModelId::Of<OpenCv12Lens>();
+  const Calibration five = CalibrateGlobal(c.dataset, plain, FastOptions());
+  const Calibration twelve = CalibrateGlobal(c.dataset, rich, FastOptions());
+  EXPECT_GT(NoiseFloorRatio(c, five), 1.0 + kUnmodelledRmsExcess);
+  EXPECT_NEAR(NoiseFloorRatio(c, twelve), 1.0, kNoiseFloorTolerance);
+  const double five_disparity =
+      EvaluateCalibration(c.truth(), five).pair_disparity_error_5m_px.median;
+  const double twelve_disparity =
+      EvaluateCalibration(c.truth(), twelve).pair_disparity_error_5m_px.median;
+  EXPECT_LT(twelve_disparity, kDisparityBiasReduction * five_disparity);
+}
+
 // The shell prior fixes the gauge: the data are invariant under a rigid
 // motion of the whole rig (eyes and boards), so at the optimum the prior's
 // gradient along those motions vanishes. For translations that is
