@@ -151,12 +151,12 @@ class SplitCornerReprojectionCost
     // The pose part: in_eye = R_e in_rig + t_e, in_rig = R_b in_board + t_b.
     const Eigen::Map<const Eigen::Vector3d> rig(in_rig);
     if (jacobians[1] != nullptr) {
-      Eigen::Map<Eigen::Matrix<double, 2, 4, Eigen::RowMajor>>(jacobians[1]) =
-          by_point * QuaternionRotatePointJacobian(eye_q, rig);
+      Eigen::Map<Eigen::Matrix<double, 2, 4, Eigen::RowMajor>> j(jacobians[1]);
+      j = by_point * QuaternionRotatePointJacobian(eye_q, rig);
     }
     if (jacobians[2] != nullptr) {
-      Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>>(jacobians[2]) =
-          by_point;
+      Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> j(jacobians[2]);
+      j = by_point;
     }
     if (jacobians[3] == nullptr && jacobians[4] == nullptr) return true;
     const Eigen::Matrix<double, 2, 3> by_rig =

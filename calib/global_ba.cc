@@ -279,6 +279,11 @@ void GlobalProblem::BuildProblem() {
     problem_->SetManifold(eye.q, new ceres::QuaternionManifold);
     if (config_.fix_intrinsics) {
       problem_->SetParameterBlockConstant(eye.intrinsics.data());
+    } else if (!config_.fixed_distortion.empty()) {
+      problem_->SetManifold(
+          eye.intrinsics.data(),
+          new ceres::SubsetManifold(config_.lens_model.parameter_count(),
+                                    config_.FixedDistortionIndices()));
     }
   }
   position_sigma_mm_ = config_.position_sigma_mm;
@@ -629,6 +634,7 @@ std::vector<GlobalProblem::EyeCovarianceMap> GlobalProblem::EyeCovarianceMaps(
     const NormalInverse& inverse) const {
   const EyeParameterLayout layout(config_.lens_model);
   const int dimension = layout.dimension();
+  const std::vector<int> fixed = config_.FixedDistortionIndices();
   std::vector<EyeCovarianceMap> maps(layout_.EyeCount());
   for (int id = 1; id <= layout_.EyeCount(); ++id) {
     if (!eye_observed_[id - 1]) continue;
@@ -637,8 +643,12 @@ std::vector<GlobalProblem::EyeCovarianceMap> GlobalProblem::EyeCovarianceMaps(
     const int intrinsics = inverse.eye_column[id - 1];
     const int pose = inverse.eye_pose_column[id - 1];
     if (intrinsics >= 0) {
+      // Terms held fixed (GlobalConfig::fixed_distortion) have no column.
+      int column = intrinsics - inverse.board_columns;
       for (int k = 0; k < layout.intrinsic_count(); ++k) {
-        map.columns[k] = intrinsics - inverse.board_columns + k;
+        if (std::find(fixed.begin(), fixed.end(), k) == fixed.end()) {
+          map.columns[k] = column++;
+        }
       }
     }
     if (pose >= 0) {
@@ -835,9 +845,32 @@ void GlobalConfig::Check() const {
   require(!(estimate_shell_radius && !shell_prior),
           "estimate_shell_radius needs the shell prior");
   require(prior_scale_iterations >= 1, "prior_scale_iterations must be >= 1");
+  FixedDistortionIndices();  // throws on a name the model does not have
+  require(fixed_distortion.empty() || !fix_intrinsics,
+          "fixed_distortion does not apply with fix_intrinsics");
   require(!fix_intrinsics || init_intrinsics_from_zhang,
           "fix_intrinsics holds Zhang's intrinsics: set "
           "init_intrinsics_from_zhang");
+}
+
+std::vector<int> GlobalConfig::FixedDistortionIndices() const {
+  std::vector<int> indices;
+  for (const std::string& name : fixed_distortion) {
+    int found = -1;
+    for (int k = kCoreParameterCount; k < lens_model.parameter_count(); ++k) {
+      if (name == lens_model.parameter_name(k)) found = k;
+    }
+    if (found < 0) {
+      throw std::invalid_argument(
+          "fixed_distortion: \"" + name + "\" is not a distortion term of " +
+          lens_model.name() + " (" + lens_model.DistortionNames() + ")");
+    }
+    if (std::find(indices.begin(), indices.end(), found) == indices.end()) {
+      indices.push_back(found);
+    }
+  }
+  std::sort(indices.begin(), indices.end());
+  return indices;
 }
 
 std::string GlobalConfig::MethodName() const {
@@ -914,6 +947,7 @@ Calibration GlobalProblem::Run() {
       {"library", "Ceres " CERES_VERSION_STRING},
       {"linear_solver", "SPARSE_SCHUR, SuiteSparse, board poses eliminated"},
       {"lens_model", config_.lens_model.name()},
+      {"fixed_distortion", config_.fixed_distortion},
       {"shell_prior", config_.shell_prior},
       {"fix_intrinsics", config_.fix_intrinsics},
       {"board_warp_estimated", config_.estimate_board_warp},

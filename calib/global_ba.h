@@ -14,6 +14,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "calib/zhang_pairs.h"
 #include "model/calibration.h"
@@ -26,6 +27,11 @@ namespace omma {
 struct GlobalConfig {
   // The lens model of every eye (model/lens_models.h).
   LensModelId lens_model;
+  // Distortion terms of the model held at their start (zero from the
+  // nominal start), by name, as OpenCV's CALIB_FIX_K3 ... flags: a richer
+  // model's terms that the field cannot determine (docs/calibration.md,
+  // "Choosing a lens model").
+  std::vector<std::string> fixed_distortion;
   bool shell_prior = true;          // variant "no-shell-prior" turns it off
   bool fix_intrinsics = false;      // variant "fixed-intrinsics": Zhang's
   bool estimate_board_warp = true;  // two sags, as the simulator's model
@@ -49,6 +55,10 @@ struct GlobalConfig {
 
   // Throws std::invalid_argument naming the field.
   void Check() const;
+  // The parameter indices of fixed_distortion, sorted; throws
+  // std::invalid_argument for a name that is not one of the model's
+  // distortion terms.
+  std::vector<int> FixedDistortionIndices() const;
   // "global" or "global/<variant>" for reports.
   std::string MethodName() const;
 };

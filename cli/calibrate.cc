@@ -33,6 +33,12 @@ DEFINE_string(lens_model, "opencv5",
               "Lens model of every eye, both methods (the registered models "
               "are listed under omma calibrate --help; zhang-pairs needs one "
               "that OpenCV calibrates).");
+DEFINE_string(fix_distortion, "",
+              "global: comma-separated distortion terms of --lens_model held "
+              "at zero, as OpenCV's CALIB_FIX_K3 ... flags (e.g. "
+              "k3,k4,k5,k6 for opencv12 on a narrow field, where the "
+              "higher radial and rational terms are not determined; "
+              "docs/calibration.md).");
 DEFINE_string(variant, "",
               "global: \"\" (full), no-shell-prior (gauge fixed by the "
               "centre eye instead) or fixed-intrinsics (intrinsics held at "
@@ -217,6 +223,20 @@ ZhangPairsOptions ZhangOptionsFromFlags() {
 GlobalConfig GlobalConfigFromFlags() {
   GlobalConfig config;
   config.lens_model = LensModelFromFlag();
+  for (size_t start = 0; start < FLAGS_fix_distortion.size();) {
+    size_t end = FLAGS_fix_distortion.find(',', start);
+    if (end == std::string::npos) end = FLAGS_fix_distortion.size();
+    if (end > start) {
+      config.fixed_distortion.push_back(
+          FLAGS_fix_distortion.substr(start, end - start));
+    }
+    start = end + 1;
+  }
+  try {
+    config.FixedDistortionIndices();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--fix_distortion: ") + e.what());
+  }
   if (FLAGS_variant == "no-shell-prior") {
     config.shell_prior = false;
   } else if (FLAGS_variant == "fixed-intrinsics") {
@@ -405,10 +425,11 @@ Command CalibrateCommand() {
        "--method global",
        "omma calibrate --dataset DIR --out calib.json [--method global]\n\n" +
            common + global + missing,
-       {"variant", "board_warp", "estimate_shell_radius", "init_intrinsics",
-        "position_sigma_mm", "axis_sigma_deg", "estimate_prior_scale",
-        "noise_sigma_px", "huber_sigmas", "outlier_sigmas", "max_iterations",
-        "function_tolerance", "solver_progress", "trust_region", "covariance"}},
+       {"variant", "fix_distortion", "board_warp", "estimate_shell_radius",
+        "init_intrinsics", "position_sigma_mm", "axis_sigma_deg",
+        "estimate_prior_scale", "noise_sigma_px", "huber_sigmas",
+        "outlier_sigmas", "max_iterations", "function_tolerance",
+        "solver_progress", "trust_region", "covariance"}},
       {"zhang-pairs",
        "--method zhang-pairs",
        "omma calibrate --dataset DIR --out calib.json --method zhang-pairs"

@@ -116,9 +116,10 @@ INSTANTIATE_TEST_SUITE_P(EveryLensModel, GlobalBaLensModelTest,
 // true eyes with thin-prism terms of 1 sigma `kThinPrismSigma`. opencv5
 // cannot absorb them over the 7 degree half field: its RMS stays above the
 // noise floor by more than kUnmodelledRmsExcess (measured 1.08 x), and its
-// pairs carry a systematic disparity error; opencv12 reaches the floor
+// pairs carry a systematic disparity error; opencv12 (its thin prism; k3
+// and the rational terms held at zero) reaches the floor
 // within kNoiseFloorTolerance and removes most of the disparity error
-// (measured: median at 5 m 0.27 -> 0.11 px, scripts/lens-model-study).
+// (measured: median at 5 m 0.23 -> 0.08 px, scripts/lens-model-study).
 constexpr double kThinPrismSigma = 0.05;
 constexpr double kUnmodelledRmsExcess = 0.04;
 constexpr double kDisparityBiasReduction = 0.6;
@@ -138,6 +139,9 @@ TEST(GlobalBaTest, ThinPrismDistortionNeedsOpenCv12) {
   GlobalConfig plain, rich;
   plain.lens_model = LensModelId::Of<OpenCv5Lens>();
   rich.lens_model = LensModelId::Of<OpenCv12Lens>();
+  // The 7 degree half field determines the thin prism but not the higher
+  // radial and rational terms (docs/calibration.md).
+  rich.fixed_distortion = {"k3", "k4", "k5", "k6"};
   const Calibration five = CalibrateGlobal(c.dataset, plain, FastOptions());
   const Calibration twelve = CalibrateGlobal(c.dataset, rich, FastOptions());
   EXPECT_GT(NoiseFloorRatio(c, five), 1.0 + kUnmodelledRmsExcess);
