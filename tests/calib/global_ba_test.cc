@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "calib/views.h"
 #include "eval/calibration_errors.h"
@@ -53,13 +54,31 @@ constexpr double kExactWarpMm = 1e-4;
 // it.
 class GlobalBaLensModelTest : public ::testing::TestWithParam<LensModelId> {};
 
+// Terms the 7 degree half field does not determine (docs/calibration.md,
+// "Lens models"): OpenCV's rational k4..k6 (their denominator expands into
+// the numerator's powers of r^2) and kb4's k3, k4 (theta^7 and theta^9 at
+// theta <= 0.12). Free, the solve wanders along their valley past the
+// iteration limit, so they are held at zero (their true value here), as a
+// user would with --fix_distortion. A new model with such terms adds its
+// line here.
+GlobalConfig ConfigFor(LensModelId model) {
+  GlobalConfig config;
+  config.lens_model = model;
+  const std::string name = model.name();
+  if (name == "opencv8" || name == "opencv12") {
+    config.fixed_distortion = {"k4", "k5", "k6"};
+  } else if (name == "kb4") {
+    config.fixed_distortion = {"k3", "k4"};
+  }
+  return config;
+}
+
 TEST_P(GlobalBaLensModelTest, NoiseFreeCornersGiveTheTruthAndTheWarp) {
   SyntheticConfig config = testing::SmallConfigWithTrueLens(GetParam());
   config.observations.noise_px = 0.0;
   config.realism.board_warp = {1.5, -0.8};
   const SimulatedCase c = Simulate(config);
-  GlobalConfig global;
-  global.lens_model = GetParam();
+  GlobalConfig global = ConfigFor(GetParam());
   global.shell_prior = false;
   const Calibration calibration =
       CalibrateGlobal(c.dataset, global, FastOptions());
@@ -97,8 +116,7 @@ constexpr double kNoiseFloorTolerance = 0.02;
 TEST_P(GlobalBaLensModelTest, ReprojectionRmsIsAtTheNoiseFloor) {
   const SimulatedCase c =
       Simulate(testing::SmallConfigWithTrueLens(GetParam()));
-  GlobalConfig global;
-  global.lens_model = GetParam();
+  const GlobalConfig global = ConfigFor(GetParam());
   const Calibration calibration =
       CalibrateGlobal(c.dataset, global, FastOptions());
   const double residuals = calibration.solver["corner_residuals"].get<double>();

@@ -63,8 +63,14 @@ TEST_P(ZhangPairsLensModelTest, NoiseFreeCornersGiveTheTruth) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(EveryLensModel, ZhangPairsLensModelTest,
-                         ::testing::ValuesIn(LensModelId::All()),
+// Only opencv5: OpenCV's own calibrations of the richer models do not
+// recover noise-free truth over the 7 degree half field (measured on this
+// unit: opencv8 pair translations off by up to 578 mm, opencv12 eye
+// projections by up to 5 px, cv::fisheye::calibrate failing on 7 of 19
+// eyes), because they have no way to hold the undetermined terms; the
+// global method (GlobalBaLensModelTest) covers every model.
+INSTANTIATE_TEST_SUITE_P(OpenCv5, ZhangPairsLensModelTest,
+                         ::testing::Values(LensModelId::Of<OpenCv5Lens>()),
                          testing::LensModelTestName());
 
 // Tolerances from the Monte Carlo of docs/validation.md
