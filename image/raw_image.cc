@@ -1,6 +1,7 @@
 #include "image/raw_image.h"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cstdint>
 #include <filesystem>
@@ -13,6 +14,9 @@
 
 namespace omma {
 namespace {
+
+// OpenCV's own limit on decoded images (CV_IO_MAX_IMAGE_PIXELS).
+constexpr double kMaxImagePixels = 1073741824.0;
 
 std::string Describe(const cv::Mat& image) {
   if (image.empty()) return "an empty image";
@@ -32,6 +36,74 @@ void CheckJpegComplete(const std::string& path, const std::string& bytes) {
   const size_t eoi = bytes.rfind("\xFF\xD9");
   if (eoi == std::string::npos || bytes.size() - eoi > kMaxJpegTrailer + 2) {
     throw FormatError(path + ": truncated JPEG (no end-of-image marker)");
+  }
+}
+
+uint32_t BigEndian32(const std::string& bytes, size_t at) {
+  return (static_cast<uint32_t>(static_cast<uint8_t>(bytes[at])) << 24) |
+         (static_cast<uint32_t>(static_cast<uint8_t>(bytes[at + 1])) << 16) |
+         (static_cast<uint32_t>(static_cast<uint8_t>(bytes[at + 2])) << 8) |
+         static_cast<uint32_t>(static_cast<uint8_t>(bytes[at + 3]));
+}
+
+// CRC-32 of PNG chunks (ISO 3309, polynomial 0xEDB88320 reflected).
+uint32_t Crc32(const std::string& bytes, size_t begin, size_t end) {
+  static const std::array<uint32_t, 256> table = [] {
+    std::array<uint32_t, 256> t{};
+    for (uint32_t n = 0; n < 256; ++n) {
+      uint32_t c = n;
+      for (int k = 0; k < 8; ++k) c = c & 1 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      t[n] = c;
+    }
+    return t;
+  }();
+  uint32_t crc = 0xFFFFFFFFu;
+  for (size_t i = begin; i < end; ++i) {
+    crc = table[(crc ^ static_cast<uint8_t>(bytes[i])) & 0xFF] ^ (crc >> 8);
+  }
+  return crc ^ 0xFFFFFFFFu;
+}
+
+// A PNG's chunks checked before the decoder sees them, so that a cut,
+// corrupt or oversized file is one clear error (libpng would print its own
+// lines to stderr): every chunk inside the file with a matching CRC, IHDR
+// first with at most kMaxImagePixels, IEND at the end.
+void CheckPngComplete(const std::string& path, const std::string& bytes) {
+  static const char kSignature[] = "\x89PNG\r\n\x1a\n";
+  if (bytes.compare(0, 8, kSignature, 8) != 0) return;
+  size_t at = 8;
+  bool first = true;
+  while (true) {
+    if (at + 12 > bytes.size()) {
+      throw FormatError(path + ": truncated PNG (no IEND chunk)");
+    }
+    const uint32_t length = BigEndian32(bytes, at);
+    const std::string type = bytes.substr(at + 4, 4);
+    if (length > bytes.size() - at - 12) {
+      throw FormatError(path + ": truncated PNG (chunk " + type +
+                        " runs past the end of the file)");
+    }
+    const size_t data = at + 8;
+    if (Crc32(bytes, at + 4, data + length) !=
+        BigEndian32(bytes, data + length)) {
+      throw FormatError(path + ": corrupt PNG (chunk " + type +
+                        " fails its CRC check)");
+    }
+    if (first) {
+      if (type != "IHDR" || length != 13) {
+        throw FormatError(path + ": corrupt PNG (no IHDR chunk first)");
+      }
+      const double width = BigEndian32(bytes, data);
+      const double height = BigEndian32(bytes, data + 4);
+      if (width < 1 || height < 1 || width * height > kMaxImagePixels) {
+        throw FormatError(path + ": PNG of " + FormatNumber(width) + " x " +
+                          FormatNumber(height) +
+                          " px; expected 1 to 2^30 pixels");
+      }
+      first = false;
+    }
+    if (type == "IEND") return;
+    at = data + length + 4;
   }
 }
 
@@ -75,14 +147,27 @@ cv::Mat ReadRawImage(const std::string& path) {
   if (bytes.empty()) {
     throw FormatError(path + ": empty file, expected an 8- or 16-bit image");
   }
+  if (bytes.size() > static_cast<size_t>(INT32_MAX)) {
+    throw FormatError(path + ": larger than 2 GiB, not an image omma reads");
+  }
   CheckJpegComplete(path, bytes);
+  CheckPngComplete(path, bytes);
   cv::Mat image;
   try {
     const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1,
                          const_cast<char*>(bytes.data()));
     image = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {
-    throw FormatError(path + ": not a readable image (" + e.msg + ")");
+    // OpenCV's own text names its sources; the reader needs the verdict.
+    throw FormatError(
+        path + ": not a readable image (" +
+        (e.code == cv::Error::StsNoMem ? "too large to decode"
+         : e.msg.find("CV_IO_MAX_IMAGE_PIXELS") != std::string::npos
+             ? "more than 2^30 pixels"
+             : "corrupt or unsupported image data") +
+        ")");
+  } catch (const std::bad_alloc&) {
+    throw FormatError(path + ": not a readable image (too large to decode)");
   }
   if (image.empty()) {
     throw FormatError(path +

@@ -93,7 +93,13 @@ DatasetManifest ManifestFromJson(const JsonNode& node) {
                       std::to_string(m.shell.rings) + " rings");
   }
   m.pairs = node.IntAtLeast("pairs", 0);
-  m.exposures = node.IntAtLeast("exposures", 0);
+  const int layout_pairs =
+      static_cast<int>(ShellLayout(m.shell, m.sensor).AdjacentPairs().size());
+  if (m.pairs != layout_pairs) {
+    node["pairs"].Fail("expected " + std::to_string(layout_pairs) + " for " +
+                       std::to_string(m.shell.rings) + " rings");
+  }
+  m.exposures = node.IntIn("exposures", 0, kMaxExposures);
   m.observations = node.IntAtLeast("observations", 0);
   m.min_qualifying_exposures_per_eye =
       node.IntAtLeast("min_qualifying_exposures_per_eye", 0);

@@ -42,6 +42,10 @@ struct DatasetImages {
   bool empty() const { return exposures.empty() && flat_field.empty(); }
 };
 
+// The most exposures a dataset may declare (the paper's has about 230);
+// the solvers hold a board pose per exposure.
+inline constexpr int kMaxExposures = 100000;
+
 struct DatasetManifest {
   std::string name;
   uint64_t seed = 0;

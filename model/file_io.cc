@@ -243,6 +243,9 @@ std::string IntegerProblem(long long x, long long min, long long max) {
 }
 
 std::string FormatNumber(double x) {
+  if (std::isfinite(x) && x == std::floor(x) && std::abs(x) < 1e15) {
+    return std::to_string(static_cast<long long>(x));  // 200000, not 2e+05
+  }
   char text[64];
   const auto result = std::to_chars(text, text + sizeof(text), x);
   return std::string(text, result.ptr);

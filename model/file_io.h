@@ -52,7 +52,8 @@ std::string NumberProblem(double x, const NumberRange& range,
                           const std::string& noun = "a number");
 // Empty when min <= x <= max, else "expected an integer in [min, max], got x".
 std::string IntegerProblem(long long x, long long min, long long max);
-// The shortest text that reads back as `x` ("0.2", "1e+300", "inf", "nan").
+// The shortest text that reads back as `x` ("0.2", "1e+300", "inf", "nan"),
+// integers below 1e15 in full ("200000").
 std::string FormatNumber(double x);
 
 // ---------------------------------------------------------------------------

@@ -15,3 +15,10 @@ add_test(NAME cli.raw_pipeline
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/raw_pipeline_test.sh $<TARGET_FILE:omma>
           ${PROJECT_SOURCE_DIR}/datasets-synthetic/configs)
 set_tests_properties(cli.raw_pipeline PROPERTIES TIMEOUT 300)
+
+# Every reproducer of the reliability trial: exit 1 and one line (no
+# signal, stack trace or hang) or a correct result, inputs never changed.
+add_test(NAME cli.reliability
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reliability_test.sh $<TARGET_FILE:omma>
+          ${PROJECT_SOURCE_DIR}/datasets-synthetic/configs)
+set_tests_properties(cli.reliability PROPERTIES TIMEOUT 600)

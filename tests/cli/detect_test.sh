@@ -10,6 +10,13 @@ data="$3"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
+# Inputs are never modified: the sha256 of every input file, taken once
+# and compared after each stage.
+hashes() { find "$@" -type f -print0 | sort -z | xargs -0 -r sha256sum; }
+input_dirs=("$data")
+if [ -d "$real" ]; then input_dirs+=("$real"); fi
+inputs="$(hashes "${input_dirs[@]}")"
+check_inputs() { [ "$(hashes "${input_dirs[@]}")" = "$inputs" ] || fail "an input changed ($1)"; }
 
 # The real photograph lives beside the repository (../shared/data); a
 # checkout without it skips this part and says so.
@@ -61,4 +68,5 @@ status=0
 "$omma" detect --image "$work/other.png" --out "$work/bad.csv" >/dev/null 2>"$work/err.txt" || status=$?
 [ "$status" = 1 ] && grep -q "board_rows" "$work/err.txt" || fail "missing board size: $(cat "$work/err.txt")"
 [ ! -e "$work/bad.csv" ] || fail "output written after an error"
+check_inputs detect
 echo "detect: all checks passed"

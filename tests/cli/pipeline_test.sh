@@ -10,6 +10,9 @@ configs="$2"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
+# Inputs are never modified: the sha256 of every input file, taken once
+# and compared after each stage.
+hashes() { find "$@" -type f -print0 | sort -z | xargs -0 -r sha256sum; }
 
 "$omma" simulate --config "$configs/small.json" --out "$work/d" \
   --render --render-limit 1 >"$work/sim.txt" 2>"$work/sim.err"
@@ -20,6 +23,8 @@ for f in exposure_0000.png flat_field.png corners_truth.csv corners_decodable.cs
 done
 head -1 "$work/d/images/corners_truth.csv" | grep -qx "exposure,eye,grid_row,grid_col,x_px,y_px" \
   || fail "corners_truth.csv header"
+inputs="$(hashes "$configs" "$work/d")"
+check_inputs() { [ "$(hashes "$configs" "$work/d")" = "$inputs" ] || fail "an input changed ($1)"; }
 
 # A print-ready board: PDF and PNG with the board JSON beside them.
 "$omma" board --out "$work/board.pdf" --rows 4 --cols 6 >/dev/null
@@ -34,12 +39,14 @@ grep -q '"rows": 4' "$work/board.json" || fail "board.json: $(cat "$work/board.j
 grep -Eq "pairs calibrated +42 / 42" "$work/zp.txt" || fail "zhang-pairs: $(cat "$work/zp.txt")"
 "$omma" calibrate --dataset "$work/d" --out "$work/g.json" >"$work/g.txt" 2>/dev/null
 grep -Eq "eyes calibrated +19 / 19" "$work/g.txt" || fail "global: $(cat "$work/g.txt")"
+check_inputs calibrate
 
 "$omma" eval calib --truth "$work/d/truth.json" --calib "$work/g.json" \
   --out "$work/report.json" >/dev/null
 "$omma" eval compare --truth "$work/d/truth.json" \
   --calib "$work/zp.json,$work/g.json" --out "$work/compare.json" >/dev/null
 [ -s "$work/report.json" ] && [ -s "$work/compare.json" ] || fail "eval outputs missing"
+check_inputs eval
 
 "$omma" render-spot --truth "$work/d/truth.json" --eye 19 --distance_mm 2000 \
   --out "$work/spot.png" >/dev/null
@@ -52,6 +59,7 @@ d = m["point"]["distance_mm"]
 assert abs(d / 2000.0 - 1) < 0.03, d  # calibration-limited, a few per cent
 assert len(m["point"]["eyes"]) >= 3, m["point"]["eyes"]
 PY
+check_inputs "render-spot, measure"
 
 # Bad input: one line naming the key or the path, non-zero exit, no output.
 /usr/bin/python3 - "$configs/small.json" "$work/bad.json" <<'PY'
@@ -82,4 +90,5 @@ for bad in "--rows=0:--rows" "--pitch-mm=-1:--pitch_mm" \
   [ "$(wc -l <"$work/err.txt")" -eq 1 ] || fail "board error is not one line"
   [ ! -e "$work/bad.pdf" ] && [ ! -e "$work/bad.svg" ] || fail "a failed board left output"
 done
+check_inputs "bad input"
 echo "pipeline: all checks passed"

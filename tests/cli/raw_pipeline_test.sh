@@ -13,14 +13,20 @@ configs="$2"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
+# Inputs are never modified: the sha256 of every input file, taken once
+# and compared after each stage.
+hashes() { find "$@" -type f -print0 | sort -z | xargs -0 -r sha256sum; }
 
 "$omma" simulate --config "$configs/small.json" --out "$work/d" --render \
   >/dev/null 2>&1 || fail "simulate --render"
+inputs="$(hashes "$configs" "$work/d")"
+check_inputs() { [ "$(hashes "$configs" "$work/d")" = "$inputs" ] || fail "an input changed ($1)"; }
 "$omma" detect --dataset "$work/d" --out "$work/det" >"$work/det.txt" 2>"$work/det.err" \
   || fail "detect: $(cat "$work/det.err")"
 for f in manifest.json board.json truth.json observations.csv detection.json detection_errors.json; do
   [ -s "$work/det/$f" ] || fail "detect --dataset: $f missing"
 done
+check_inputs detect
 
 "$omma" calibrate --dataset "$work/d" --out "$work/corners.json" --covariance=false \
   >/dev/null 2>&1 || fail "calibrate (corner level)"
@@ -30,6 +36,7 @@ done
   --out "$work/corners-report.json" >/dev/null
 "$omma" eval calib --truth "$work/d/truth.json" --calib "$work/detected.json" \
   --out "$work/detected-report.json" >/dev/null
+check_inputs "calibrate, eval"
 
 /usr/bin/python3 - "$work" <<'PY' || fail "figures"
 import json, sys
@@ -58,6 +65,7 @@ head -c 2000 "$work/d/images/exposure_0003.png" >"$work/broken/images/exposure_0
 : >"$work/broken/images/exposure_0004.png"
 "$omma" board --out "$work/broken/images/exposure_0005.png" --rows 2 --cols 2 \
   --dpi 20 --board-json "$work/small-board.json" >/dev/null
+broken="$(hashes "$work/broken")"
 "$omma" detect --dataset "$work/broken" --out "$work/broken-det" >"$work/b.txt" 2>"$work/b.err" \
   || fail "detect with a truncated image failed: $(cat "$work/b.err")"
 for n in 3 4 5; do
@@ -65,4 +73,5 @@ for n in 3 4 5; do
 done
 grep -q "^24 images (3 skipped)" "$work/b.txt" || fail "skip count: $(cat "$work/b.txt")"
 grep -q '"images_skipped": 3' "$work/broken-det/detection.json" || fail "detection.json skip count"
+[ "$(hashes "$work/broken")" = "$broken" ] || fail "detect changed its input"
 echo "raw pipeline: OK"

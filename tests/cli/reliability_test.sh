@@ -1,0 +1,289 @@
+#!/usr/bin/env bash
+# Every reproducer of the reliability trial (docs/reliability.md): bad
+# input gives exit 1 and one error line (no signal, stack trace, hang or
+# library text), or a correct result; no command ever changes an input
+# (sha256 of every input file before and after each command).
+# Arguments: the omma binary and the configs folder.
+set -euo pipefail
+omma="$1"
+configs="$2"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+in="$work/in"    # inputs: hashed before and after every command
+out="$work/out"  # outputs of the commands that may write
+mkdir -p "$in" "$out"
+
+snapshot() { (cd "$in" && find . -type f -print0 | sort -z | xargs -0 -r sha256sum); }
+
+# run EXPECTED_STATUS LABEL omma-args...: runs omma with a time limit,
+# checks the status, that no signal, abort, stack trace or library text
+# appeared, that a failure says so in exactly one "omma CMD: error:" line
+# (the last; lines before it are progress or the list of what cannot be
+# calibrated), and that no input changed.
+run() {
+  local expected="$1" label="$2"
+  shift 2
+  local before status=0
+  before="$(snapshot)"
+  timeout 60 "$omma" "$@" >"$work/stdout" 2>"$work/stderr" || status=$?
+  [ "$status" != 124 ] || fail "$label: hung (killed after 60 s)"
+  [ "$status" -lt 128 ] || fail "$label: killed by signal $((status - 128))"
+  if grep -Eq "Check failed|terminate called|stack trace|Segmentation|Aborted|\[json\.exception|OpenCV\(|libpng|^[EWF][0-9]{8} " \
+      "$work/stderr" "$work/stdout"; then
+    fail "$label: library or crash text: $(cat "$work/stderr")"
+  fi
+  [ "$status" = "$expected" ] || fail "$label: exit $status, expected $expected: $(tail -3 "$work/stderr")"
+  if [ "$expected" = 1 ]; then
+    [ "$(grep -c ': error: ' "$work/stderr")" = 1 ] || fail "$label: not one error line: $(cat "$work/stderr")"
+    tail -1 "$work/stderr" | grep -Eq '^omma [a-z-]+: error: ' || fail "$label: error not last: $(cat "$work/stderr")"
+    if grep -v -E '^\[ *[0-9.]+ s\] |^  (eye|pair) [0-9]|^skipped: ' "$work/stderr" | grep -vq ': error: '; then
+      fail "$label: stray lines: $(cat "$work/stderr")"
+    fi
+  fi
+  [ "$before" = "$(snapshot)" ] || fail "$label: an input changed"
+}
+# expect_error LABEL PATTERN omma-args...: exit 1 and the error names PATTERN.
+expect_error() {
+  local label="$1" pattern="$2"
+  shift 2
+  run 1 "$label" "$@"
+  grep -q -- "$pattern" "$work/stderr" || fail "$label: error does not name \"$pattern\": $(cat "$work/stderr")"
+}
+py() { /usr/bin/python3 - "$@"; }
+
+# --- Inputs -----------------------------------------------------------------
+cp "$configs/small.json" "$in/small.json"
+"$omma" simulate --config "$in/small.json" --out "$in/d" --render --render-limit 1 >/dev/null 2>&1
+"$omma" calibrate --dataset "$in/d" --out "$in/g.json" >/dev/null 2>&1
+"$omma" render-spot --truth "$in/d/truth.json" --distance_mm 2000 --out "$in/spot.png" >/dev/null
+mkdir "$in/photos" && echo "not omma's" >"$in/photos/keep.txt"
+# derive SRC DST ROWS [huge|onepixel|dup|nocentre]: a copy of dataset SRC
+# with the first ROWS observation rows (-1: all), mutated, and the
+# manifest's count to match.
+derive() {
+  py "$@" <<'PY'
+import json, os, shutil, sys
+src, dst, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
+mutation = sys.argv[4] if len(sys.argv) > 4 else ""
+shutil.copytree(src, dst)
+lines = open(os.path.join(src, "observations.csv")).read().splitlines()
+rows = lines[1:] if n < 0 else lines[1:1 + n]
+def with_pixel(r, x, y):
+    return ",".join(r.split(",")[:4] + [x, y])
+if mutation == "huge":  # 2 % of the coordinates at 1e300
+    rows = [with_pixel(r, "1e300", "1e300") if i % 50 == 0 else r for i, r in enumerate(rows)]
+if mutation == "onepixel":
+    rows = [with_pixel(r, "100", "100") for r in rows]
+if mutation == "dup":
+    rows = rows + rows[:10]
+if mutation == "nocentre":
+    centre = json.load(open(os.path.join(src, "manifest.json")))["eyes"]
+    rows = [r for r in rows if int(r.split(",")[1]) != centre]
+open(os.path.join(dst, "observations.csv"), "w").write("\n".join([lines[0]] + rows) + "\n")
+m = json.load(open(os.path.join(dst, "manifest.json")))
+m["observations"] = len(rows)
+json.dump(m, open(os.path.join(dst, "manifest.json"), "w"))
+PY
+}
+for n in 0 10 50; do derive "$in/d" "$in/d$n" "$n"; done
+derive "$in/d" "$in/dhuge" -1 huge
+derive "$in/d" "$in/done" -1 onepixel
+derive "$in/d" "$in/ddup" -1 dup
+derive "$in/d" "$in/dnocentre" -1 nocentre
+# edit FILE PYTHON: FILE's JSON as j, changed by PYTHON, written to stdout.
+edit() {
+  py "$1" "$2" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+exec(sys.argv[2])
+print(json.dumps(j))
+PY
+}
+cp -r "$in/d" "$in/dboard"
+edit "$in/d/board.json" 'j["first_code"] = 2147483000' >"$in/dboard/board.json"
+cp -r "$in/d" "$in/dlayout"
+edit "$in/d/board.json" 'j["layout"] = "caltag-2"' >"$in/dlayout/board.json"
+edit "$in/d/truth.json" 'j["unit"]["eyes"][0]["sub_image"]["radius_px"] = 2147483647' >"$in/bigradius.json"
+edit "$in/small.json" 'j["shell"]["ringz"] = 3' >"$in/typo.json"
+edit "$in/small.json" 'j["observations"]["wrong_id_fraction"] = 0.02' >"$in/wrongid.json"
+sed 's/"radius_mm": [0-9.]*/"radius_mm": 1e400/' "$in/small.json" >"$in/overflow.json"
+grep -q 1e400 "$in/overflow.json" || fail "overflow.json not made"
+cp -r "$in/d" "$in/dnotruth" && rm "$in/dnotruth/truth.json"
+cp -r "$in/d" "$in/dunreadable"
+for f in "$in/dunreadable"/images/exposure_*.png; do printf 'not an image' >"$f"; done
+printf 'point,eye,x_px,y_px,sigma_px\n1,19,100,100,-0.5\n1,1,120,100,0.1\n' >"$in/negsigma.csv"
+printf 'point,eye,x_px,y_px\n1,19,100,100\n1,1,120,100\n1,19,101,100\n' >"$in/dupeye.csv"
+head -1 "$in/d/observations.csv" >"$in/dfrac.csv"
+cp -r "$in/d" "$in/dfrac"
+{ head -1 "$in/d/observations.csv"; echo "0,1.5,0,12,67.2,300.9"; } >"$in/dfrac/observations.csv"
+edit "$in/dfrac/manifest.json" 'j["observations"] = 1' >"$in/dfrac.json" && mv "$in/dfrac.json" "$in/dfrac/manifest.json"
+d="$in/d"
+
+# --- Crashes ------------------------------------------------------------------
+for n in 0 10 50; do
+  expect_error "calibrate $n rows" "be calibrated" calibrate --dataset "$in/d$n" --out "$out/c.json"
+done
+for n in 0 10; do
+  expect_error "calibrate $n rows, allow missing" "no eye can be calibrated" \
+    calibrate --dataset "$in/d$n" --out "$out/c.json" --allow_missing
+  expect_error "no-shell-prior $n rows" "no eye can be calibrated" \
+    calibrate --dataset "$in/d$n" --variant no-shell-prior --out "$out/c.json" --allow_missing
+done
+expect_error "no-shell-prior, 50 rows" "centre eye 19" \
+  calibrate --dataset "$in/d50" --variant no-shell-prior --out "$out/c.json" --allow_missing
+expect_error "1e300 coordinates" "observations.csv: line 2: column x_px" \
+  calibrate --dataset "$in/dhuge" --out "$out/c.json"
+expect_error "zhang-pairs, 1e300 coordinates" "column x_px" \
+  calibrate --dataset "$in/dhuge" --method zhang-pairs --out "$out/c.json"
+expect_error "board code overflow" "first_code" board --out "$out/b.pdf" --first_code 2147483000 --rows 100 --cols 100
+for cmd in info calibrate; do
+  expect_error "$cmd: board.json overflow" "board.json: rows, cols, first_code" \
+    $cmd --dataset "$in/dboard" $([ $cmd = calibrate ] && echo --out "$out/c.json")
+done
+expect_error "detect: board.json overflow" "board.json" detect --dataset "$in/dboard" --out "$out/det"
+
+# --- Hangs --------------------------------------------------------------------
+expect_error "eval calib, radius 2^31-1" "sub_image.radius_px" \
+  eval calib --truth "$in/bigradius.json" --calib "$in/g.json"
+for bad in "--step_m=1e-9:distances" "--repeats=2000000000:--repeats" "--last_m=100000:--last_m"; do
+  expect_error "eval distance $bad" "${bad#*:}" eval distance --dataset "$d" --calib "$in/g.json" \
+    --out "$out/dist" "${bad%%:*}"
+  [ ! -e "$out/dist" ] || fail "eval distance $bad left $out/dist"
+done
+
+# --- Inputs are never destroyed -------------------------------------------------
+expect_error "simulate over a foreign folder" "not written by omma" \
+  simulate --config "$in/small.json" --out "$in/photos"
+expect_error "simulate over an earlier output" "--force" simulate --config "$in/small.json" --out "$d"
+mkdir "$in/cfg" && cp "$in/small.json" "$in/cfg/" && : >"$in/cfg/.omma-output"
+expect_error "simulate --force over the folder of its config" "holds the input" \
+  simulate --config "$in/cfg/small.json" --out "$in/cfg" --force
+expect_error "detect --out its dataset" "is an input" detect --dataset "$d" --out "$d" --force
+expect_error "calibrate over observations.csv" "is an input" calibrate --dataset "$d" --out "$d/observations.csv"
+expect_error "calibrate --out the dataset folder's parent" "holds the input" calibrate --dataset "$d" --out "$in"
+expect_error "eval calib --out = --calib" "is an input" \
+  eval calib --truth "$d/truth.json" --calib "$in/g.json" --out "$in/g.json"
+expect_error "eval calib --out = --truth" "is an input" \
+  eval calib --truth "$d/truth.json" --calib "$in/g.json" --out "$d/truth.json"
+expect_error "eval compare --out = a calibration" "is an input" \
+  eval compare --truth "$d/truth.json" --calib "$in/g.json" --out "$in/g.json"
+expect_error "render-spot --out = --truth" "is an input" render-spot --truth "$d/truth.json" --out "$d/truth.json"
+expect_error "measure --out = --image" "is an input" measure --calib "$in/g.json" --image "$in/spot.png" --out "$in/spot.png"
+expect_error "detect --out = --image" "is an input" \
+  detect --image "$d/images/exposure_0000.png" --board-rows 4 --board-cols 6 --out "$d/images/exposure_0000.png"
+expect_error "eval distance --out holding an input" "holds the input" \
+  eval distance --dataset "$d" --calib "$in/g.json" --out "$in" --force
+run 0 "simulate --force over an earlier output" simulate --config "$in/small.json" --out "$out/s"
+run 0 "simulate --force over an earlier output" simulate --config "$in/small.json" --out "$out/s" --force
+[ -f "$out/s/.omma-output" ] || fail "no marker in $out/s"
+
+# --- Nothing left behind ----------------------------------------------------------
+expect_error "board --board_json into a missing folder" "nodir" \
+  board --out "$out/b.pdf" --board_json "$out/nodir/b.json"
+[ ! -e "$out/b.pdf" ] || fail "a failed board left b.pdf"
+expect_error "eval distance argument error" "--eyes" \
+  eval distance --dataset "$d" --calib "$in/g.json" --out "$out/dist2" --eyes 127
+[ ! -e "$out/dist2" ] || fail "eval distance left an empty folder"
+start=$(date +%s)
+expect_error "calibrate --out into a missing folder" "does not exist" \
+  calibrate --dataset "$d" --method zhang-pairs --out "$out/nodir/c.json"
+[ $(($(date +%s) - start)) -le 5 ] || fail "the output path was checked after the solve"
+
+# --- Nonsense with exit 0 -----------------------------------------------------------
+expect_error "zhang-pairs, every corner at one pixel" "do not fit" \
+  calibrate --dataset "$in/done" --method zhang-pairs --out "$out/c.json"
+expect_error "global, every corner at one pixel" "global" \
+  calibrate --dataset "$in/done" --out "$out/c.json"
+expect_error "board --pitch_mm inf" "--pitch_mm: expected a number in (0, 1000], got inf" \
+  board --out "$out/b.pdf" --pitch_mm inf
+for flag in "--distance_mm=inf" "--distance_mm=nan" "--offset_deg=nan" "--offset_deg=inf"; do
+  expect_error "render-spot $flag" "${flag%%=*}" render-spot --truth "$d/truth.json" --out "$out/s.png" "$flag"
+done
+expect_error "negative sigma_px" "line 2: column sigma_px" \
+  measure --calib "$in/g.json" --correspondences "$in/negsigma.csv"
+for sigma in -1 nan; do
+  expect_error "--centroid_sigma_px $sigma" "--centroid_sigma_px" \
+    measure --calib "$in/g.json" --image "$in/spot.png" --centroid_sigma_px "$sigma"
+done
+expect_error "duplicate observation rows" "repeats line 2" calibrate --dataset "$in/ddup" --out "$out/c.json"
+expect_error "duplicate correspondence eyes" "line 4: point 1: eye 19 repeats line 2" \
+  measure --calib "$in/g.json" --correspondences "$in/dupeye.csv"
+expect_error "config typo" "typo.json: shell.ringz: unknown key" simulate --config "$in/typo.json" --out "$out/t"
+run 0 "wrong_id_fraction" simulate --config "$in/wrongid.json" --out "$out/w"
+grep -Eq "[1-9][0-9]* wrong ids" "$work/stdout" || fail "no wrong ids: $(cat "$work/stdout")"
+expect_error "board layout" "board.json: layout" info --dataset "$in/dlayout"
+expect_error "--variant with zhang-pairs" "--variant does not apply" \
+  calibrate --dataset "$d" --method zhang-pairs --variant no-shell-prior --out "$out/c.json"
+expect_error "--min_markers with global" "--min_markers applies to global only" \
+  calibrate --dataset "$d" --min_markers 40 --out "$out/c.json"
+expect_error "--labels with eval calib" "--labels does not apply" \
+  eval calib --truth "$d/truth.json" --calib "$in/g.json" --labels a
+expect_error "negative threads" "--threads" calibrate --dataset "$d" --threads -1 --out "$out/c.json"
+expect_error "detect: every image unreadable" "no image could be used" \
+  detect --dataset "$in/dunreadable" --out "$out/det"
+run 0 "info without its truth" info --dataset "$in/dnotruth"
+grep -q "missing" "$work/stdout" || fail "info shows a missing truth as present: $(cat "$work/stdout")"
+py "$in/d" "$out/other.json" <<'PY'
+import json, sys
+c = json.load(open(sys.argv[1] + "/manifest.json"))["config"]
+c["shell"]["rings"] = 1
+json.dump(c, open(sys.argv[2], "w"))
+PY
+"$omma" simulate --config "$out/other.json" --out "$out/other" >/dev/null 2>&1
+"$omma" calibrate --dataset "$out/other" --out "$out/other-g.json" >/dev/null 2>&1
+expect_error "eval distance with another unit's calibration" "does not match the truth" \
+  eval distance --dataset "$d" --calib "$out/other-g.json" --out "$out/dist3"
+expect_error "eval calib with another unit's calibration" "other-g.json: calibration does not match" \
+  eval calib --truth "$d/truth.json" --calib "$out/other-g.json"
+
+# --- Misleading results ---------------------------------------------------------------
+run 0 "zhang-pairs without the centre eye" \
+  calibrate --dataset "$in/dnocentre" --method zhang-pairs --allow_missing --out "$out/zp.json"
+grep -q "chained from eye [0-9]* (the centre eye 19 could not be calibrated)" "$work/stdout" \
+  || fail "summary: $(cat "$work/stdout")"
+py "$out/zp.json" <<'PY' || fail "zhang-pairs rig without the centre eye"
+import json, sys
+c = json.load(open(sys.argv[1]))
+root = c["solver"]["rig_root_eye"]
+assert root != 19 and 1 <= root <= 6, root  # an eye of the inner ring
+assert "the centre eye 19 could not be calibrated" in c["solver"]["rig"], c["solver"]["rig"]
+assert 19 in c["solver"]["rig_unreached_eyes"], c["solver"]["rig_unreached_eyes"]
+PY
+run 1 "coverage before the solve" calibrate --dataset "$in/d50" --out "$out/c.json"
+grep -q "found before solving" "$work/stderr" || fail "coverage: $(cat "$work/stderr")"
+grep -Eq "^  eye [0-9]+: only" "$work/stderr" || fail "gaps by eye: $(cat "$work/stderr")"
+grep -Eq "^  pair [0-9]+-[0-9]+: eye" "$work/stderr" || fail "gaps by pair: $(cat "$work/stderr")"
+
+# --- Messages -------------------------------------------------------------------------
+expect_error "JSON number overflow" "overflow.json: shell.radius_mm: number out of range" \
+  simulate --config "$in/overflow.json" --out "$out/o"
+expect_error "a folder as --image" "is a folder" measure --calib "$in/g.json" --image "$in/photos"
+expect_error "a fractional eye" "line 2: column eye: expected a non-negative integer" info --dataset "$in/dfrac"
+"$omma" board --out "$out/tiny.png" --rows 2 --cols 2 --dpi 20 >/dev/null
+expect_error "measure: wrong-size image" "tiny.png: expected a" measure --calib "$in/g.json" --image "$out/tiny.png"
+py "$out/tiny.png" "$in/huge.png" <<'PY'
+import struct, sys, zlib
+b = bytearray(open(sys.argv[1], "rb").read())
+b[16:24] = struct.pack(">II", 200000, 200000)
+b[29:33] = struct.pack(">I", zlib.crc32(bytes(b[12:29])) & 0xFFFFFFFF)
+open(sys.argv[2], "wb").write(b)
+PY
+expect_error "a PNG header of 4e10 pixels" "huge.png: PNG of 200000 x 200000 px" \
+  detect --image "$in/huge.png" --board-rows 2 --board-cols 2 --out "$out/x.csv"
+head -c 2000 "$d/images/exposure_0000.png" >"$in/cut.png"
+expect_error "a truncated PNG" "cut.png: truncated PNG" measure --calib "$in/g.json" --image "$in/cut.png"
+"$omma" calibrate --help >"$work/help.txt"
+grep -q 'default "0.2")' "$work/help.txt" || fail "help default: $(grep -A1 position_sigma "$work/help.txt")"
+! grep -q '0000000' "$work/help.txt" || fail "float noise in help"
+"$omma" eval calib --help >"$work/help.txt"
+! grep -q "repeats" "$work/help.txt" || fail "eval calib --help shows eval distance"
+"$omma" render-spot --help | grep -q "seed" || fail "render-spot --help"
+! "$omma" render-spot --help | grep -q "keeps the seed of the config" || fail "seed help"
+run 0 "render-spot default eye on a small unit" render-spot --truth "$d/truth.json" --out "$out/spot.png"
+run 0 "eval distance default eyes on a small unit" eval distance --dataset "$d" --calib "$in/g.json" \
+  --out "$out/dist4" --first_m 1 --last_m 1 --repeats 1
+grep -q "^19 " "$work/stdout" || fail "default eyes: $(head -5 "$work/stdout")"
+expect_error "--function_tolerance out of range" "--function_tolerance" \
+  calibrate --dataset "$d" --function_tolerance 0.5 --out "$out/c.json"
+echo "reliability: all checks passed"
