@@ -29,6 +29,27 @@ add_library(omma_warnings INTERFACE)
 target_compile_options(omma_warnings INTERFACE -Wall -Wextra)
 target_compile_features(omma_warnings INTERFACE cxx_std_17)
 
+# Sanitizers and fuzzing (docs/reliability.md), on omma's own targets only
+# (every one links omma_warnings): scripts/test --sanitize builds with
+# OMMA_SANITIZE in build-sanitize/, scripts/fuzz with OMMA_FUZZ (clang) in
+# build-fuzz/.
+option(OMMA_SANITIZE "Build omma with AddressSanitizer and UBSan" OFF)
+option(OMMA_FUZZ "Also build the libFuzzer binary omma_fuzz (clang)" OFF)
+if(OMMA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "OMMA_FUZZ needs clang (libFuzzer): configure with "
+      "-DCMAKE_CXX_COMPILER=clang++; scripts/fuzz does")
+  endif()
+  set(OMMA_SANITIZE ON)
+  target_compile_options(omma_warnings INTERFACE -fsanitize=fuzzer-no-link)
+endif()
+if(OMMA_SANITIZE)
+  target_compile_options(omma_warnings INTERFACE
+    -fsanitize=address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer)
+  target_link_options(omma_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
 # The layers and their include roots; every build checks that no include
 # points up a layer.
 include(cmake/OmmaLayers.cmake)

@@ -225,7 +225,10 @@ void WriteSpotImage(const std::string& png_path, const RenderedSpot& spot) {
 
 SpotTruthFile ReadSpotTruth(const std::string& path) {
   const nlohmann::json json = ReadJsonFile(path);
-  const JsonNode root = JsonNode::Root(json, path);
+  return SpotTruthFromJson(JsonNode::Root(json, path));
+}
+
+SpotTruthFile SpotTruthFromJson(const JsonNode& root) {
   root.CheckFormat("omma.spot_truth", 1);
   SpotTruthFile truth;
   truth.image = root.String("image");

@@ -113,6 +113,7 @@ struct SpotTruthFile {
 nlohmann::json SpotTruthToJson(const RenderedSpot& spot,
                                const std::string& image_name);
 SpotTruthFile ReadSpotTruth(const std::string& path);
+SpotTruthFile SpotTruthFromJson(const JsonNode& root);
 
 }  // namespace omma
 

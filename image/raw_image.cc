@@ -39,6 +39,8 @@ void CheckJpegComplete(const std::string& path, const std::string& bytes) {
   }
 }
 
+bool IsDigit(char c) { return c >= '0' && c <= '9'; }
+
 uint32_t BigEndian32(const std::string& bytes, size_t at) {
   return (static_cast<uint32_t>(static_cast<uint8_t>(bytes[at])) << 24) |
          (static_cast<uint32_t>(static_cast<uint8_t>(bytes[at + 1])) << 16) |
@@ -107,6 +109,48 @@ void CheckPngComplete(const std::string& path, const std::string& bytes) {
   }
 }
 
+// Binary PGM/PPM (P5, P6): the header's size against the bytes that
+// follow it, so that a cut file is one clear error (OpenCV would print its
+// own lines to stderr).
+void CheckPnmComplete(const std::string& path, const std::string& bytes) {
+  if (bytes.size() < 2 || bytes[0] != 'P' || (bytes[1] != '5' && bytes[1] != '6')) {
+    return;
+  }
+  size_t at = 2;
+  double fields[3] = {0, 0, 0};  // width, height, maximum value
+  for (double& field : fields) {
+    while (at < bytes.size()) {  // whitespace and # comments
+      if (bytes[at] == '#') {
+        while (at < bytes.size() && bytes[at] != '\n') ++at;
+      } else if (std::isspace(static_cast<unsigned char>(bytes[at]))) {
+        ++at;
+      } else {
+        break;
+      }
+    }
+    const size_t start = at;
+    while (at < bytes.size() && at - start < 10 && IsDigit(bytes[at])) {
+      field = 10 * field + (bytes[at++] - '0');
+    }
+    if (at == start) throw FormatError(path + ": corrupt PNM header");
+  }
+  const double channels = bytes[1] == '6' ? 3 : 1;
+  const double sample_bytes = fields[2] > 255 ? 2 : 1;
+  if (fields[0] < 1 || fields[1] < 1 || fields[2] < 1 || fields[2] > 65535 ||
+      fields[0] * fields[1] > kMaxImagePixels) {
+    throw FormatError(path + ": PNM of " + FormatNumber(fields[0]) + " x " +
+                      FormatNumber(fields[1]) +
+                      " px; expected 1 to 2^30 pixels of 1 to 65535");
+  }
+  const double needed = fields[0] * fields[1] * channels * sample_bytes;
+  if (static_cast<double>(bytes.size()) < at + 1 + needed) {
+    throw FormatError(path + ": truncated PNM (" + FormatNumber(needed) +
+                      " bytes of pixels declared, " +
+                      FormatNumber(static_cast<double>(bytes.size()) - at - 1) +
+                      " present)");
+  }
+}
+
 cv::Mat ToGrey(const cv::Mat& image, const std::string& path) {
   cv::Mat grey;
   switch (image.channels()) {
@@ -134,7 +178,6 @@ std::string Lower(std::string text) {
   return text;
 }
 
-bool IsDigit(char c) { return c >= '0' && c <= '9'; }
 
 }  // namespace
 
@@ -143,7 +186,10 @@ cv::Mat ReadRawImage(const std::string& path) {
   if (std::filesystem::is_directory(path, error)) {
     throw FormatError(path + ": is a folder, expected an image file");
   }
-  const std::string bytes = ReadFileToString(path);  // names a missing file
+  return DecodeRawImage(ReadFileToString(path), path);  // names a missing file
+}
+
+cv::Mat DecodeRawImage(const std::string& bytes, const std::string& path) {
   if (bytes.empty()) {
     throw FormatError(path + ": empty file, expected an 8- or 16-bit image");
   }
@@ -152,6 +198,7 @@ cv::Mat ReadRawImage(const std::string& path) {
   }
   CheckJpegComplete(path, bytes);
   CheckPngComplete(path, bytes);
+  CheckPnmComplete(path, bytes);
   cv::Mat image;
   try {
     const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1,

@@ -15,6 +15,8 @@ namespace omma {
 // Throws FormatError naming the file when it is missing, a folder,
 // unreadable, corrupt, truncated (JPEG), empty, or of another depth.
 cv::Mat ReadRawImage(const std::string& path);
+// The same from the file's bytes; errors name `path`.
+cv::Mat DecodeRawImage(const std::string& bytes, const std::string& path);
 
 // Throws FormatError "<name>: expected a W x H single-channel 8- or 16-bit
 // image (<whose>), got ..." unless `raw` is such an image.
