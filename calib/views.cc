@@ -13,6 +13,27 @@ int View::Find(int corner_id) const {
              : -1;
 }
 
+namespace {
+
+// Distinct board corners never image within half a pixel of each other
+// (adjacent corners are a pitch apart, tens of pixels): a view whose
+// corners all lie that close to their mean is a broken detection, and no
+// camera fits it.
+constexpr double kMinViewSpreadPx = 0.5;
+
+bool Degenerate(const View& view) {
+  if (view.pixels.size() < 2) return false;
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& p : view.pixels) mean += p;
+  mean /= static_cast<double>(view.pixels.size());
+  for (const Eigen::Vector2d& p : view.pixels) {
+    if ((p - mean).norm() >= kMinViewSpreadPx) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 ViewIndex::ViewIndex(const Board& board,
                      const std::vector<Observation>& observations,
                      int eye_count)
@@ -43,6 +64,7 @@ ViewIndex::ViewIndex(const Board& board,
       sorted.corner_ids.push_back(view.corner_ids[i]);
       sorted.pixels.push_back(view.pixels[i]);
     }
+    if (Degenerate(sorted)) continue;
     for (int r = 0; r < board.rows(); ++r) {
       for (int c = 0; c < board.cols(); ++c) {
         bool whole = true;

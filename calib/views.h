@@ -25,6 +25,9 @@ struct View {
   int Find(int corner_id) const;
 };
 
+// The views of a dataset by eye. A view of two or more corners that all
+// lie within half a pixel of their mean (a broken detection: distinct
+// corners never image there) is left out.
 class ViewIndex {
  public:
   ViewIndex(const Board& board, const std::vector<Observation>& observations,

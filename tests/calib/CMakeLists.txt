@@ -1,4 +1,5 @@
 add_executable(omma_calib_tests
+  coverage_test.cc
   global_ba_test.cc
   zhang_pairs_test.cc
 )

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
+#include <set>
+#include <tuple>
 
 #include "datasets-synthetic/unit_generator.h"
 #include "datasets-synthetic/visibility.h"
@@ -119,5 +122,48 @@ TEST(CornerSimulatorTest, DetectionBiasShiftsEveryCornerOfAnEye) {
   }
 }
 
+// Wrong ids (observations.wrong_id_fraction): a chosen corner takes a grid
+// neighbour's id, swapping with it when that one is seen. The pixels stay
+// where they were; only the listed rows change, each to a neighbour's id,
+// and no (exposure, eye, corner) repeats.
+TEST(CornerSimulatorTest, WrongIdsSwapNeighbourIdsOfTheListedRowsOnly) {
+  Fixture f;
+  const SimulatedObservations right = f.Simulate();
+  EXPECT_TRUE(right.wrong_id_rows.empty());
+  f.config.observations.wrong_id_fraction = 0.05;
+  const SimulatedObservations wrong = f.Simulate();
+  ASSERT_EQ(wrong.observations.size(), right.observations.size());
+  // Per (exposure, eye, pixel): the true corner of that pixel.
+  std::map<std::tuple<int, int, double, double>, std::pair<int, int>> truth;
+  for (const Observation& o : right.observations) {
+    truth[{o.exposure, o.eye, o.pixel.x(), o.pixel.y()}] = {o.grid_row,
+                                                            o.grid_col};
+  }
+  std::set<size_t> listed(wrong.wrong_id_rows.begin(),
+                          wrong.wrong_id_rows.end());
+  std::set<std::tuple<int, int, int, int>> keys;
+  for (size_t i = 0; i < wrong.observations.size(); ++i) {
+    const Observation& o = wrong.observations[i];
+    EXPECT_TRUE(keys.insert({o.exposure, o.eye, o.grid_row, o.grid_col}).second)
+        << "row " << i << " repeats a corner";
+    const auto it = truth.find({o.exposure, o.eye, o.pixel.x(), o.pixel.y()});
+    ASSERT_NE(it, truth.end()) << "row " << i << ": a pixel moved";
+    const int rows = std::abs(it->second.first - o.grid_row);
+    const int cols = std::abs(it->second.second - o.grid_col);
+    if (listed.count(i)) {
+      EXPECT_EQ(rows + cols, 1) << "row " << i << ": not a neighbour's id";
+    } else {
+      EXPECT_EQ(rows + cols, 0) << "row " << i << ": changed but not listed";
+    }
+  }
+  // Each chosen corner (5 %) that finds a neighbour on the board changes
+  // one row, or two when it swaps.
+  const double fraction =
+      static_cast<double>(listed.size()) / wrong.observations.size();
+  EXPECT_GT(fraction, 0.04);
+  EXPECT_LT(fraction, 0.11);
+  // The other draws are untouched: noise, outliers and dropouts as before.
+  EXPECT_EQ(wrong.outlier_rows.size(), right.outlier_rows.size());
+}
 }  // namespace
 }  // namespace omma

@@ -126,5 +126,27 @@ TEST(SyntheticConfigTest, StreamsAreIndependentAndSeeded) {
             StreamSeed(2, RandomStream::kUnit));
 }
 
+TEST(SyntheticConfigTest, UnknownKeysAreErrorsAndWrongIdsAreAKnob) {
+  nlohmann::json typo = SmallJson();
+  typo["shell"]["ringz"] = 3;
+  EXPECT_NE(LoadError(typo).find("bad.json: shell.ringz: unknown key"),
+            std::string::npos);
+  nlohmann::json misspelt = SmallJson();
+  misspelt["observations"]["wrong_id_fractoin"] = 0.1;
+  EXPECT_NE(LoadError(misspelt).find("observations.wrong_id_fractoin"),
+            std::string::npos);
+  nlohmann::json json = SmallJson();
+  EXPECT_EQ(
+      SyntheticConfigFromJson(json, "c.json").observations.wrong_id_fraction,
+      0.0);  // absent: no wrong ids
+  json["observations"]["wrong_id_fraction"] = 0.02;
+  EXPECT_EQ(
+      SyntheticConfigFromJson(json, "c.json").observations.wrong_id_fraction,
+      0.02);
+  json["observations"]["wrong_id_fraction"] = 0.7;
+  EXPECT_NE(LoadError(json).find("observations.wrong_id_fraction: expected a "
+                                 "number in [0, 0.5]"),
+            std::string::npos);
+}
 }  // namespace
 }  // namespace omma

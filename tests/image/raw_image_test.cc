@@ -38,7 +38,7 @@ TEST(RawImageTest, RejectsMissingEmptyCorruptFilesAndFolders) {
   }
   ExpectFormatErrorNaming(dir.File("missing.png"), "missing.png");
   ExpectFormatErrorNaming(empty, "empty file");
-  ExpectFormatErrorNaming(corrupt, "not a readable image");
+  ExpectFormatErrorNaming(corrupt, "truncated PNG");
   ExpectFormatErrorNaming(dir.path(), "is a folder");
 }
 

@@ -187,13 +187,24 @@ TEST(BoardTest, BoardFileErrorsNameTheFileAndKey) {
   bad_pitch["pitch_mm"] = -1.0;
   nlohmann::json bad_format = BoardToJson(Board(3, 3, 10.0));
   bad_format["format"] = "omma.camera_unit";
+  nlohmann::json overflow = BoardToJson(Board(3, 3, 10.0));
+  overflow["rows"] = 100;
+  overflow["cols"] = 100;
+  overflow["first_code"] = 2147483000;  // first_code + rows * cols > 2^31
+  nlohmann::json layout = BoardToJson(Board(3, 3, 10.0));
+  layout["layout"] = "caltag-2";
+  nlohmann::json unknown = BoardToJson(Board(3, 3, 10.0));
+  unknown["pitch"] = 10.0;
   const struct {
     const nlohmann::json* json;
     std::string expected;
   } cases[] = {
       {&oversize, "board.json: rows, cols, first_code: board: 30 x 30"},
       {&bad_pitch, "board.json: pitch_mm: expected a number in (0, 1000]"},
-      {&bad_format, "board.json: format: expected \"omma.board\""}};
+      {&bad_format, "board.json: format: expected \"omma.board\""},
+      {&overflow, "from code 2147483000 need more than the 692"},
+      {&layout, "board.json: layout: expected \"caltag-1\""},
+      {&unknown, "board.json: pitch: unknown key"}};
   for (const auto& c : cases) {
     try {
       BoardFromJson(JsonNode::Root(*c.json, "board.json"));

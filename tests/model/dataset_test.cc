@@ -14,6 +14,8 @@ DatasetManifest ManifestWithImages() {
   DatasetManifest m;
   m.name = "test";
   m.eyes = ShellLayout::EyeCountForRings(m.shell.rings);
+  m.pairs =
+      static_cast<int>(ShellLayout(m.shell, m.sensor).AdjacentPairs().size());
   m.exposures = 5;
   m.images.exposures = {{0, "images/exposure_0000.png"},
                         {3, "images/exposure_0003.png"}};

@@ -166,7 +166,15 @@ TEST(ObservationsTest, ParseErrorsNameTheFileAndLine) {
       {header + "0,4,2,-3,4.5,6.5\n", "obs.csv: line 2: column grid_col"},
       {header + "0,4,2,3,nan,6.5\n", "obs.csv: line 2: column x_px"},
       {header + "0,4,2,3,4.5,inf\n", "obs.csv: line 2: column y_px"},
-      {header + "0,1.5,2,3,4.5,6.5\n", "obs.csv: line 2: "},
+      {header + "0,1.5,2,3,4.5,6.5\n",
+       "obs.csv: line 2: column eye: expected a non-negative integer, got "
+       "\"1.5\""},
+      {header + "0,1,2,3,1e300,6.5\n",
+       "obs.csv: line 2: column x_px: expected a number in [-1000000, "
+       "1000000], got 1e+300"},
+      {header + good + "1,1,2,3,4,5\n" + good,
+       "obs.csv: line 4: exposure 0, eye 1, grid corner (2, 3) repeats line "
+       "2"},
       {header + "0,99999999999,2,3,4.5,6.5\n", "obs.csv: line 2: column eye"},
       {header + good + "\n" + "x,1,2,3,4,5\n", "obs.csv: line 4: "},
   };

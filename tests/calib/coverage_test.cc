@@ -1,0 +1,172 @@
+#include "calib/coverage.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+#include <stdexcept>
+
+#include "calib/global_ba.h"
+#include "calib/zhang_pairs.h"
+#include "tests/calib/simulated_case.h"
+
+namespace omma {
+namespace {
+
+using testing::Simulate;
+using testing::SimulatedCase;
+using testing::SmallConfig;
+
+// The small unit without some eyes' observations (their views are gone).
+SimulatedCase WithoutEyes(const std::set<int>& eyes) {
+  SimulatedCase c = Simulate(SmallConfig());
+  std::vector<Observation>& o = c.dataset.observations;
+  o.erase(
+      std::remove_if(o.begin(), o.end(),
+                     [&](const Observation& x) { return eyes.count(x.eye); }),
+      o.end());
+  c.dataset.manifest.observations = static_cast<int>(o.size());
+  return c;
+}
+
+std::set<int> GapEyes(const CalibrationCoverage& coverage) {
+  std::set<int> ids;
+  for (const CoverageGap& gap : coverage.eyes) ids.insert(gap.first);
+  return ids;
+}
+
+std::set<int> FailedEyes(const Calibration& calibration) {
+  std::set<int> ids;
+  for (const EyeCalibration& e : calibration.eyes) {
+    if (!e.calibrated) ids.insert(e.id);
+  }
+  return ids;
+}
+
+TEST(CoverageTest, ZhangPairsPredictsTheEyesAndPairsTheSolverFails) {
+  const SimulatedCase c = WithoutEyes({3, 11});
+  ZhangPairsOptions options;
+  options.threads = 2;
+  const CalibrationCoverage coverage = ZhangPairsCoverage(c.dataset, options);
+  EXPECT_TRUE(coverage.fatal.empty()) << coverage.fatal;
+  EXPECT_EQ(GapEyes(coverage), (std::set<int>{3, 11}));
+  // Every pair of eye 3 and of eye 11, named "pair a-b".
+  const ShellLayout& layout = c.truth().Layout();
+  size_t pairs = 0;
+  for (const auto& [a, b] : layout.AdjacentPairs()) {
+    pairs += a == 3 || b == 3 || a == 11 || b == 11;
+  }
+  EXPECT_EQ(coverage.pairs.size(), pairs);
+  EXPECT_EQ(coverage.eyes.front().Name(), "eye 3");
+  EXPECT_NE(coverage.pairs.front().Name().find("pair "), std::string::npos);
+  const Calibration calibration = CalibrateZhangPairs(c.dataset, options);
+  EXPECT_EQ(FailedEyes(calibration), GapEyes(coverage));
+  EXPECT_EQ(calibration.pairs.size() -
+                static_cast<size_t>(calibration.CalibratedPairCount()),
+            coverage.pairs.size());
+}
+
+TEST(CoverageTest, GlobalPredictsTheEyesTheSolverFails) {
+  const SimulatedCase c = WithoutEyes({5});
+  GlobalConfig config;
+  const CalibrationCoverage coverage = GlobalCoverage(c.dataset, config);
+  EXPECT_EQ(GapEyes(coverage), (std::set<int>{5}));
+  GlobalSolverOptions options;
+  options.covariance = false;
+  const Calibration calibration =
+      CalibrateGlobal(c.dataset, config, options, nullptr);
+  EXPECT_EQ(FailedEyes(calibration), GapEyes(coverage));
+}
+
+TEST(CoverageTest, NothingToSolveIsFatalAndNeverReachesTheSolver) {
+  SimulatedCase c = Simulate(SmallConfig());
+  c.dataset.observations.resize(10);
+  c.dataset.manifest.observations = 10;
+  GlobalConfig config;
+  EXPECT_NE(GlobalCoverage(c.dataset, config).fatal.find("no eye"),
+            std::string::npos);
+  ZhangPairsOptions zhang;
+  EXPECT_NE(ZhangPairsCoverage(c.dataset, zhang).fatal.find("no eye"),
+            std::string::npos);
+  // The solver itself refuses too (it once aborted in Ceres).
+  GlobalSolverOptions options;
+  EXPECT_THROW(CalibrateGlobal(c.dataset, config, options), std::runtime_error);
+  config.shell_prior = false;
+  EXPECT_THROW(CalibrateGlobal(c.dataset, config, options), std::runtime_error);
+}
+
+TEST(CoverageTest, NoShellPriorNeedsTheCentreEye) {
+  const SimulatedCase c = WithoutEyes({19});
+  GlobalConfig config;
+  config.shell_prior = false;
+  const CalibrationCoverage coverage = GlobalCoverage(c.dataset, config);
+  EXPECT_NE(coverage.fatal.find("centre eye 19"), std::string::npos)
+      << coverage.fatal;
+  GlobalSolverOptions options;
+  EXPECT_THROW(CalibrateGlobal(c.dataset, config, options), std::runtime_error);
+}
+
+TEST(CoverageTest, ZhangPairsRootsTheRigAtAnotherEyeWithoutTheCentre) {
+  const SimulatedCase c = WithoutEyes({19});
+  ZhangPairsOptions options;
+  options.threads = 2;
+  const Calibration calibration = CalibrateZhangPairs(c.dataset, options);
+  const int root = calibration.solver["rig_root_eye"].get<int>();
+  EXPECT_EQ(calibration.unit.eye(root).ring, 1);  // the innermost ring
+  EXPECT_NE(calibration.solver["rig"].get<std::string>().find(
+                "the centre eye 19 could not be calibrated"),
+            std::string::npos);
+  // Every other eye is reached from the root, and no longer keeps its
+  // nominal pose.
+  EXPECT_EQ(calibration.solver["rig_unreached_eyes"],
+            nlohmann::json::array({19}));
+  const CameraUnit nominal = CameraUnit::Nominal(
+      c.dataset.manifest.shell, c.dataset.manifest.sensor, 1000.0);
+  int moved = 0;
+  for (int id = 1; id < 19; ++id) {
+    if (id == root) continue;
+    moved += ComparePoses(calibration.unit.eye(id).eye_from_rig,
+                          nominal.eye(id).eye_from_rig)
+                 .translation_mm > 1e-6;
+  }
+  EXPECT_EQ(moved, 17);
+}
+
+TEST(CoverageTest, DegenerateCornersAreNotACalibration) {
+  SimulatedCase c = Simulate(SmallConfig());
+  for (Observation& o : c.dataset.observations) o.pixel = {100.0, 100.0};
+  ZhangPairsOptions options;
+  options.threads = 2;
+  // No view carries geometry: nothing can be calibrated, by either method.
+  EXPECT_NE(ZhangPairsCoverage(c.dataset, options).fatal.find("no eye"),
+            std::string::npos);
+  EXPECT_NE(GlobalCoverage(c.dataset, GlobalConfig()).fatal.find("no eye"),
+            std::string::npos);
+  const Calibration calibration = CalibrateZhangPairs(c.dataset, options);
+  EXPECT_EQ(calibration.CalibratedEyeCount(), 0);
+}
+
+TEST(CoverageTest, AFitFarFromTheCornersIsNotACalibration) {
+  // Corners scrambled within each view: the views have their spread, but
+  // no camera maps the board onto them.
+  SimulatedCase c = Simulate(SmallConfig());
+  std::vector<Observation>& o = c.dataset.observations;
+  for (size_t i = 0; i + 7 < o.size(); i += 7)
+    std::swap(o[i].pixel, o[i + 7].pixel);
+  for (size_t i = 0; i + 1 < o.size(); i += 3) {
+    o[i].pixel = Eigen::Vector2d(o[i].pixel.y(), 380.0 - o[i].pixel.x());
+  }
+  ZhangPairsOptions options;
+  options.threads = 2;
+  const Calibration calibration = CalibrateZhangPairs(c.dataset, options);
+  for (const EyeCalibration& e : calibration.eyes) {
+    EXPECT_TRUE(!e.calibrated || e.rms_px <= options.max_rms_px) << e.id;
+    if (!e.calibrated && e.failure.find("RMS") != std::string::npos) {
+      EXPECT_NE(e.failure.find("do not fit a camera"), std::string::npos);
+    }
+  }
+  EXPECT_LT(calibration.CalibratedEyeCount(), 19);
+}
+
+}  // namespace
+}  // namespace omma
