@@ -23,6 +23,7 @@ find_package(glog REQUIRED)
 find_package(gflags REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(PNG REQUIRED)
 
 # Per-target warnings, never global flags.
 add_library(omma_warnings INTERFACE)

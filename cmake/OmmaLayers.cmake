@@ -16,7 +16,7 @@ include(GNUInstallDirs)
 set(OMMA_LAYER_DEPENDENCIES
   "model:"
   "image:model"
-  "datasets-synthetic:model"
+  "datasets-synthetic:image model"
   "detect:image model"
   "calib:model"
   "measure:image model"

@@ -4,7 +4,6 @@ add_library(omma_datasets_synthetic
   board_printer.cc
   corner_simulator.cc
   exposure_planner.cc
-  png_file.cc
   printed_sheet.cc
   raw_renderer.cc
   sensor_model.cc
@@ -17,9 +16,9 @@ add_library(omma_datasets_synthetic
 omma_expose_folder(omma_datasets_synthetic datasets-synthetic)
 target_link_libraries(omma_datasets_synthetic
   PUBLIC omma_model
-  PRIVATE omma_warnings Threads::Threads)
-# The renderers' images are cv::Mat (in their headers); PNG writing and the
-# PSF blur are private.
+  PRIVATE omma_image omma_warnings Threads::Threads)
+# The renderers' images are cv::Mat (in their headers); the PSF blur is
+# private.
 target_link_libraries(omma_datasets_synthetic
   PUBLIC opencv_core
   PRIVATE opencv_imgcodecs opencv_imgproc)

@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "datasets-synthetic/png_file.h"
+#include "image/png_codec.h"
 #include "model/file_io.h"
 #include "model/parallel.h"
 

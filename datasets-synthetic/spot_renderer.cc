@@ -6,8 +6,8 @@
 #include <optional>
 #include <stdexcept>
 
-#include "datasets-synthetic/png_file.h"
 #include "datasets-synthetic/synthetic_config.h"
+#include "image/png_codec.h"
 
 namespace omma {
 namespace {

@@ -9,9 +9,9 @@
 #include <filesystem>
 #include <opencv2/core.hpp>
 
-#include "datasets-synthetic/png_file.h"
 #include "datasets-synthetic/raw_renderer.h"
 #include "datasets-synthetic/unit_generator.h"
+#include "image/png_codec.h"
 #include "model/file_io.h"
 
 namespace omma {

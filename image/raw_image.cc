@@ -1,7 +1,6 @@
 #include "image/raw_image.h"
 
 #include <algorithm>
-#include <array>
 #include <cctype>
 #include <cstdint>
 #include <filesystem>
@@ -9,14 +8,12 @@
 #include <opencv2/imgproc.hpp>
 #include <system_error>
 
+#include "image/png_codec.h"
 #include "image/robust_statistics.h"
 #include "model/file_io.h"
 
 namespace omma {
 namespace {
-
-// OpenCV's own limit on decoded images (CV_IO_MAX_IMAGE_PIXELS).
-constexpr double kMaxImagePixels = 1073741824.0;
 
 std::string Describe(const cv::Mat& image) {
   if (image.empty()) return "an empty image";
@@ -41,79 +38,12 @@ void CheckJpegComplete(const std::string& path, const std::string& bytes) {
 
 bool IsDigit(char c) { return c >= '0' && c <= '9'; }
 
-uint32_t BigEndian32(const std::string& bytes, size_t at) {
-  return (static_cast<uint32_t>(static_cast<uint8_t>(bytes[at])) << 24) |
-         (static_cast<uint32_t>(static_cast<uint8_t>(bytes[at + 1])) << 16) |
-         (static_cast<uint32_t>(static_cast<uint8_t>(bytes[at + 2])) << 8) |
-         static_cast<uint32_t>(static_cast<uint8_t>(bytes[at + 3]));
-}
-
-// CRC-32 of PNG chunks (ISO 3309, polynomial 0xEDB88320 reflected).
-uint32_t Crc32(const std::string& bytes, size_t begin, size_t end) {
-  static const std::array<uint32_t, 256> table = [] {
-    std::array<uint32_t, 256> t{};
-    for (uint32_t n = 0; n < 256; ++n) {
-      uint32_t c = n;
-      for (int k = 0; k < 8; ++k) c = c & 1 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[n] = c;
-    }
-    return t;
-  }();
-  uint32_t crc = 0xFFFFFFFFu;
-  for (size_t i = begin; i < end; ++i) {
-    crc = table[(crc ^ static_cast<uint8_t>(bytes[i])) & 0xFF] ^ (crc >> 8);
-  }
-  return crc ^ 0xFFFFFFFFu;
-}
-
-// A PNG's chunks checked before the decoder sees them, so that a cut,
-// corrupt or oversized file is one clear error (libpng would print its own
-// lines to stderr): every chunk inside the file with a matching CRC, IHDR
-// first with at most kMaxImagePixels, IEND at the end.
-void CheckPngComplete(const std::string& path, const std::string& bytes) {
-  static const char kSignature[] = "\x89PNG\r\n\x1a\n";
-  if (bytes.compare(0, 8, kSignature, 8) != 0) return;
-  size_t at = 8;
-  bool first = true;
-  while (true) {
-    if (at + 12 > bytes.size()) {
-      throw FormatError(path + ": truncated PNG (no IEND chunk)");
-    }
-    const uint32_t length = BigEndian32(bytes, at);
-    const std::string type = bytes.substr(at + 4, 4);
-    if (length > bytes.size() - at - 12) {
-      throw FormatError(path + ": truncated PNG (chunk " + type +
-                        " runs past the end of the file)");
-    }
-    const size_t data = at + 8;
-    if (Crc32(bytes, at + 4, data + length) !=
-        BigEndian32(bytes, data + length)) {
-      throw FormatError(path + ": corrupt PNG (chunk " + type +
-                        " fails its CRC check)");
-    }
-    if (first) {
-      if (type != "IHDR" || length != 13) {
-        throw FormatError(path + ": corrupt PNG (no IHDR chunk first)");
-      }
-      const double width = BigEndian32(bytes, data);
-      const double height = BigEndian32(bytes, data + 4);
-      if (width < 1 || height < 1 || width * height > kMaxImagePixels) {
-        throw FormatError(path + ": PNG of " + FormatNumber(width) + " x " +
-                          FormatNumber(height) +
-                          " px; expected 1 to 2^30 pixels");
-      }
-      first = false;
-    }
-    if (type == "IEND") return;
-    at = data + length + 4;
-  }
-}
-
 // Binary PGM/PPM (P5, P6): the header's size against the bytes that
 // follow it, so that a cut file is one clear error (OpenCV would print its
 // own lines to stderr).
 void CheckPnmComplete(const std::string& path, const std::string& bytes) {
-  if (bytes.size() < 2 || bytes[0] != 'P' || (bytes[1] != '5' && bytes[1] != '6')) {
+  if (bytes.size() < 2 || bytes[0] != 'P' ||
+      (bytes[1] != '5' && bytes[1] != '6')) {
     return;
   }
   size_t at = 2;
@@ -137,7 +67,7 @@ void CheckPnmComplete(const std::string& path, const std::string& bytes) {
   const double channels = bytes[1] == '6' ? 3 : 1;
   const double sample_bytes = fields[2] > 255 ? 2 : 1;
   if (fields[0] < 1 || fields[1] < 1 || fields[2] < 1 || fields[2] > 65535 ||
-      fields[0] * fields[1] > kMaxImagePixels) {
+      fields[0] * fields[1] > kMaxDecodedPixels) {
     throw FormatError(path + ": PNM of " + FormatNumber(fields[0]) + " x " +
                       FormatNumber(fields[1]) +
                       " px; expected 1 to 2^30 pixels of 1 to 65535");
@@ -171,33 +101,10 @@ cv::Mat ToGrey(const cv::Mat& image, const std::string& path) {
   }
 }
 
-std::string Lower(std::string text) {
-  for (char& c : text) {
-    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  }
-  return text;
-}
-
-
-}  // namespace
-
-cv::Mat ReadRawImage(const std::string& path) {
-  std::error_code error;
-  if (std::filesystem::is_directory(path, error)) {
-    throw FormatError(path + ": is a folder, expected an image file");
-  }
-  return DecodeRawImage(ReadFileToString(path), path);  // names a missing file
-}
-
-cv::Mat DecodeRawImage(const std::string& bytes, const std::string& path) {
-  if (bytes.empty()) {
-    throw FormatError(path + ": empty file, expected an 8- or 16-bit image");
-  }
-  if (bytes.size() > static_cast<size_t>(INT32_MAX)) {
-    throw FormatError(path + ": larger than 2 GiB, not an image omma reads");
-  }
+// TIFF, JPEG, PNM and whatever else OpenCV reads, after the checks that
+// keep its decoders' own messages off stderr.
+cv::Mat DecodeOtherImage(const std::string& bytes, const std::string& path) {
   CheckJpegComplete(path, bytes);
-  CheckPngComplete(path, bytes);
   CheckPnmComplete(path, bytes);
   cv::Mat image;
   try {
@@ -222,6 +129,35 @@ cv::Mat DecodeRawImage(const std::string& bytes, const std::string& path) {
                       "format), expected an 8- or 16-bit PNG, TIFF, JPEG "
                       "or PGM");
   }
+  return image;
+}
+
+std::string Lower(std::string text) {
+  for (char& c : text) {
+    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  }
+  return text;
+}
+
+}  // namespace
+
+cv::Mat ReadRawImage(const std::string& path) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) {
+    throw FormatError(path + ": is a folder, expected an image file");
+  }
+  return DecodeRawImage(ReadFileToString(path), path);  // names a missing file
+}
+
+cv::Mat DecodeRawImage(const std::string& bytes, const std::string& path) {
+  if (bytes.empty()) {
+    throw FormatError(path + ": empty file, expected an 8- or 16-bit image");
+  }
+  if (bytes.size() > static_cast<size_t>(INT32_MAX)) {
+    throw FormatError(path + ": larger than 2 GiB, not an image omma reads");
+  }
+  const cv::Mat image =
+      IsPngData(bytes) ? DecodePng(bytes, path) : DecodeOtherImage(bytes, path);
   if (image.depth() != CV_8U && image.depth() != CV_16U) {
     throw FormatError(path + ": expected 8 or 16 bits per sample, got " +
                       cv::typeToString(image.type()));

@@ -10,7 +10,7 @@ add_executable(omma_datasets_synthetic_tests
 )
 target_link_libraries(omma_datasets_synthetic_tests PRIVATE
   omma_test_support
-  omma_datasets_synthetic omma_warnings opencv_imgcodecs opencv_imgproc
+  omma_datasets_synthetic omma_image omma_warnings opencv_imgcodecs opencv_imgproc
   GTest::gtest_main)
 target_compile_definitions(omma_datasets_synthetic_tests PRIVATE
   OMMA_CONFIG_DIR="${PROJECT_SOURCE_DIR}/datasets-synthetic/configs")

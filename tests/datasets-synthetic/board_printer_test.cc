@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "datasets-synthetic/png_file.h"
 #include "datasets-synthetic/printed_sheet.h"
+#include "image/png_codec.h"
 #include "model/file_io.h"
 #include "tests/model/test_dir.h"
 
