@@ -13,6 +13,7 @@
 #include "cli/flags.h"
 #include "image/raw_image.h"
 #include "measure/correspondences.h"
+#include "measure/measurement_output.h"
 #include "measure/measurement_unit.h"
 #include "measure/spot_centroid.h"
 #include "measure/spot_views.h"
@@ -77,26 +78,8 @@ int MeasureImage(const Calibration& calibration, TriangulationMethod method) {
               address.Describe().c_str());
   PrintPoint(point);
   if (!FLAGS_out.empty()) {
-    nlohmann::json spots_json = nlohmann::json::array();
-    for (const SubImageSpot& s : spots) {
-      if (s.status != SpotStatus::kFound) continue;
-      spots_json.push_back(
-          {{"eye", s.eye},
-           {"raw_px", {s.raw_px.x(), s.raw_px.y()}},
-           {"upright_px", {s.upright_px.x(), s.upright_px.y()}},
-           {"sigma_px", {s.sigma_px.x(), s.sigma_px.y()}}});
-    }
-    nlohmann::json unit = {{"n2", address.n2},
-                           {"n3", address.n3},
-                           {"others", address.others},
-                           {"reduced", address.IsReduced()}};
-    WriteJsonFile(FLAGS_out, {{"format", "omma.measurement"},
-                              {"version", 1},
-                              {"image", FLAGS_image},
-                              {"calibration", FLAGS_calib},
-                              {"unit", unit},
-                              {"spots", spots_json},
-                              {"point", Point3DToJson(point)}});
+    WriteJsonFile(FLAGS_out, SpotMeasurementToJson(FLAGS_image, FLAGS_calib,
+                                                   address, spots, point));
     std::printf("written %s\n", FLAGS_out.c_str());
   }
   return 0;
@@ -105,10 +88,7 @@ int MeasureImage(const Calibration& calibration, TriangulationMethod method) {
 int MeasureCorrespondences(const Calibration& calibration,
                            TriangulationMethod method) {
   const Triangulator triangulator(calibration);
-  std::string csv =
-      "point,method,reference_eye,eyes,x_rig_mm,y_rig_mm,z_rig_mm,"
-      "x_ref_mm,y_ref_mm,z_ref_mm,distance_mm,sigma_x_mm,sigma_y_mm,"
-      "sigma_z_mm,max_residual_px\n";
+  std::string csv = MeasuredPointsCsvHeader();
   std::map<int, std::vector<PointView>> points =
       ReadCorrespondences(FLAGS_correspondences);
   if (FLAGS_centroid_sigma_px > 0) {
@@ -125,22 +105,7 @@ int MeasureCorrespondences(const Calibration& calibration,
     }
     std::printf("point %d\n", id);
     PrintPoint(p);
-    std::string eyes;
-    for (int e : p.eyes) eyes += (eyes.empty() ? "" : " ") + std::to_string(e);
-    double max_residual = 0.0;
-    for (const ViewResidual3D& r : p.residuals) {
-      max_residual = std::max(max_residual, r.residual_px.norm());
-    }
-    const Eigen::Vector3d sigma = p.covariance.diagonal().cwiseSqrt();
-    char row[512];
-    std::snprintf(row, sizeof(row),
-                  "%d,%s,%d,%s,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,"
-                  "%.6f,%.6f\n",
-                  id, MethodName(method).c_str(), p.reference_eye, eyes.c_str(),
-                  p.in_rig.x(), p.in_rig.y(), p.in_rig.z(), p.in_reference.x(),
-                  p.in_reference.y(), p.in_reference.z(), p.distance_mm,
-                  sigma.x(), sigma.y(), sigma.z(), max_residual);
-    csv += row;
+    csv += MeasuredPointsCsvRow(id, p);
   }
   if (!FLAGS_out.empty()) {
     WriteFileAtomically(FLAGS_out, csv);

@@ -2,6 +2,7 @@
 # Needs model and image only, never calib's solvers.
 add_library(omma_measure
   correspondences.cc
+  measurement_output.cc
   measurement_unit.cc
   spot_centroid.cc
   spot_views.cc
@@ -9,5 +10,5 @@ add_library(omma_measure
 )
 omma_expose_folder(omma_measure measure)
 target_link_libraries(omma_measure
-  PUBLIC omma_model opencv_core
+  PUBLIC omma_model opencv_core nlohmann_json::nlohmann_json
   PRIVATE omma_image omma_warnings Threads::Threads opencv_imgproc)

@@ -1,6 +1,7 @@
 # GoogleTest suite for measure/ (and the spot renderer of
 # datasets-synthetic that feeds it).
 add_executable(omma_measure_tests
+  measurement_output_test.cc
   measurement_unit_test.cc
   spot_centroid_test.cc
   spot_renderer_test.cc
