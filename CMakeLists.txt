@@ -24,6 +24,9 @@ find_package(gflags REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PNG REQUIRED)
+# cairo (vector boards) has no CMake package; Debian ships its pkg-config.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo cairo-pdf cairo-svg)
 
 # Per-target warnings, never global flags.
 add_library(omma_warnings INTERFACE)

@@ -71,17 +71,19 @@ int RunBoard(const std::vector<std::string>&) {
 Command BoardCommand() {
   Command command;
   command.name = "board";
-  command.summary = "print a CALTag calibration board (PDF or PNG)";
+  command.summary = "print a CALTag calibration board (PDF, SVG or PNG)";
   command.usage =
-      "omma board --out board.pdf|board.png [--rows 15] [--cols 22]\n"
+      "omma board --out board.pdf|board.svg|board.png [--rows 15] [--cols 22]\n"
       "           [--pitch_mm 50.8] [--first_code 0] [--dpi 300]\n"
       "           [--margin_mm 10] [--board_json FILE]\n\n"
       "A print-ready CALTag board (layout 1: rows x cols markers with\n"
       "their code cells and a half-pitch checkerboard border) at true\n"
       "scale, on a sheet with a white margin and an orientation dot near\n"
-      "the bottom-left corner (the board origin). .pdf: a vector page of\n"
-      "exactly the sheet's size (print at 100 %, no fitting); .png: 8-bit\n"
-      "grey at --dpi, antialiased, the scale in its pHYs chunk. The\n"
+      "the bottom-left corner (the board origin). .pdf or .svg: a vector\n"
+      "page of exactly the sheet's size (print at 100 %, no fitting) with\n"
+      "a label (size, codes) and a scale bar in the bottom margin to check\n"
+      "the print with a ruler; .png: 8-bit grey at --dpi, antialiased, the\n"
+      "scale in its pHYs chunk (no label: the sheet the simulator sees). The\n"
       "default is the paper's A0 board (15 x 22 markers of 50.8 mm; sheet\n"
       "1188.4 x 832.8 mm). The board JSON (\"omma.board\") goes beside it.";
   command.flags = {"out",        "rows", "cols",      "pitch_mm",

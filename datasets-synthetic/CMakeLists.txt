@@ -16,7 +16,7 @@ add_library(omma_datasets_synthetic
 omma_expose_folder(omma_datasets_synthetic datasets-synthetic)
 target_link_libraries(omma_datasets_synthetic
   PUBLIC omma_model
-  PRIVATE omma_image omma_warnings Threads::Threads)
+  PRIVATE omma_image omma_warnings PkgConfig::CAIRO Threads::Threads)
 # The renderers' images are cv::Mat (in their headers); the PSF blur is
 # private.
 target_link_libraries(omma_datasets_synthetic

@@ -1,9 +1,12 @@
 #include "datasets-synthetic/board_printer.h"
 
+#include <cairo-pdf.h>
+#include <cairo-svg.h>
+#include <cairo.h>
+
 #include <cctype>
 #include <cmath>
 #include <cstdio>
-#include <initializer_list>
 #include <map>
 #include <stdexcept>
 #include <utility>
@@ -16,9 +19,6 @@
 namespace omma {
 namespace {
 
-// Control-point distance of a quarter circle drawn as one cubic Bezier,
-// in radii: 4/3 (sqrt 2 - 1).
-constexpr double kBezierCircle = 0.5522847498307936;
 constexpr int kBorderCells = PrintedSheet::kBorderCells;
 constexpr int kCellsPerMarker = PrintedSheet::kCellsPerMarker;
 
@@ -68,104 +68,149 @@ std::vector<CellRectangle> BlackRectangles(const PrintedSheet& sheet) {
   return rectangles;
 }
 
-// "a b c ..." with 4 decimals (1e-4 pt = 35 nm).
-std::string Numbers(std::initializer_list<double> values) {
+// cairo_write_func_t into a std::string.
+cairo_status_t AppendToString(void* closure, const unsigned char* data,
+                              unsigned int length) {
+  try {
+    static_cast<std::string*>(closure)->append(
+        reinterpret_cast<const char*>(data), length);
+  } catch (const std::bad_alloc&) {
+    return CAIRO_STATUS_NO_MEMORY;
+  }
+  return CAIRO_STATUS_SUCCESS;
+}
+
+// The bottom margin's text and scale bar, drawn only when the margin holds
+// letters of at least kMinLabelMm.
+constexpr double kMinLabelMm = 2.0;
+constexpr double kLabelHeightFraction = 0.3;  // of the margin
+// Scale bar lengths tried, longest first; ticks every tenth.
+constexpr double kScaleBarsMm[] = {200.0, 100.0, 50.0, 20.0, 10.0};
+
+// The label and the scale bar in the bottom margin, right of the corner
+// square that holds the orientation dot. Page points, y down.
+void DrawMarginText(cairo_t* cr, const PrintedSheet& sheet) {
+  const double margin = sheet.margin_mm();
+  const double letter_mm = kLabelHeightFraction * margin;
+  if (letter_mm < kMinLabelMm) return;
+  const double k = kPointsPerMm;
+  const double left = margin * k;  // past the corner square
+  const double right = (sheet.width_mm() - margin) * k;
+  const double baseline = (sheet.height_mm() - 0.35 * margin) * k;
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL,
+                         CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, letter_mm * k / 0.72);  // cap height ~0.72 em
+  const std::string label = SheetLabel(sheet);
+  cairo_text_extents_t text;
+  cairo_text_extents(cr, label.c_str(), &text);
+  if (left + text.x_advance > right) return;
+  cairo_move_to(cr, left, baseline);
+  cairo_show_text(cr, label.c_str());
+  // The longest bar that fits beside the label with one letter of gap.
+  const double gap = 2.0 * letter_mm * k;
+  for (double length_mm : kScaleBarsMm) {
+    const std::string caption = FormatNumber(length_mm) + " mm";
+    cairo_text_extents_t caption_extents;
+    cairo_text_extents(cr, caption.c_str(), &caption_extents);
+    const double bar = length_mm * k;
+    const double start = right - bar;
+    if (start - gap - caption_extents.x_advance < left + text.x_advance + gap) {
+      continue;
+    }
+    const double thickness = 0.08 * margin * k;
+    const double tick = 0.5 * letter_mm * k;
+    cairo_rectangle(cr, start, baseline - thickness, bar, thickness);
+    for (int i = 0; i <= 10; ++i) {
+      const double x = start + i * bar / 10.0;
+      const double height = (i % 5 == 0 ? 2.0 : 1.0) * tick;
+      cairo_rectangle(cr, std::min(x, right - thickness), baseline - height,
+                      thickness, height);
+    }
+    cairo_fill(cr);
+    cairo_move_to(cr, start - gap / 2 - caption_extents.x_advance, baseline);
+    cairo_show_text(cr, caption.c_str());
+    return;
+  }
+}
+
+// The sheet on a cairo surface of sheet.width_mm() x sheet.height_mm()
+// at kPointsPerMm: black cells as merged rectangles, the orientation dot,
+// and the margin's label and scale bar. Page y points down, board y up.
+void DrawSheet(cairo_t* cr, const PrintedSheet& sheet) {
+  const double cell = sheet.CellMm();
+  const double k = kPointsPerMm;
+  const auto x_pt = [&](double x_mm) { return (x_mm - sheet.min_x_mm()) * k; };
+  const auto y_pt = [&](double y_mm) { return (sheet.max_y_mm() - y_mm) * k; };
+  cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
+  for (const CellRectangle& r : BlackRectangles(sheet)) {
+    cairo_rectangle(cr, x_pt(r.i0 * cell), y_pt(r.j1 * cell),
+                    (r.i1 - r.i0) * cell * k, (r.j1 - r.j0) * cell * k);
+  }
+  cairo_fill(cr);
+  if (sheet.HasMark()) {
+    cairo_arc(cr, x_pt(sheet.MarkCentre().x()), y_pt(sheet.MarkCentre().y()),
+              sheet.MarkRadiusMm() * k, 0.0, 2.0 * M_PI);
+    cairo_fill(cr);
+  }
+  DrawMarginText(cr, sheet);
+}
+
+enum class VectorFormat { kPdf, kSvg };
+
+std::string VectorSheet(const PrintedSheet& sheet, VectorFormat format) {
   std::string out;
-  for (double v : values) {
-    char number[32];
-    std::snprintf(number, sizeof(number), "%.4f", v);
-    if (!out.empty()) out += ' ';
-    out += number;
+  const double width = sheet.width_mm() * kPointsPerMm;
+  const double height = sheet.height_mm() * kPointsPerMm;
+  cairo_surface_t* surface = format == VectorFormat::kPdf
+                                 ? cairo_pdf_surface_create_for_stream(
+                                       AppendToString, &out, width, height)
+                                 : cairo_svg_surface_create_for_stream(
+                                       AppendToString, &out, width, height);
+  if (format == VectorFormat::kPdf) {
+    cairo_pdf_surface_set_metadata(surface, CAIRO_PDF_METADATA_TITLE,
+                                   SheetLabel(sheet).c_str());
+    cairo_pdf_surface_set_metadata(surface, CAIRO_PDF_METADATA_CREATOR,
+                                   "omma board");
+  } else {
+    cairo_svg_surface_set_document_unit(surface, CAIRO_SVG_UNIT_PT);
+  }
+  cairo_t* cr = cairo_create(surface);
+  DrawSheet(cr, sheet);
+  cairo_show_page(cr);
+  const cairo_status_t drawn = cairo_status(cr);
+  cairo_destroy(cr);
+  cairo_surface_finish(surface);
+  const cairo_status_t finished = cairo_surface_status(surface);
+  cairo_surface_destroy(surface);
+  const cairo_status_t status =
+      drawn != CAIRO_STATUS_SUCCESS ? drawn : finished;
+  if (status != CAIRO_STATUS_SUCCESS) {
+    throw std::runtime_error(std::string("drawing the board failed: ") +
+                             cairo_status_to_string(status));
   }
   return out;
 }
 
-// The content stream: page coordinates in points, origin at the sheet's
-// bottom-left corner.
-std::string ContentStream(const PrintedSheet& sheet) {
-  const double cell = sheet.CellMm();
-  const auto x_pt = [&](double x_mm) {
-    return (x_mm - sheet.min_x_mm()) * kPointsPerMm;
-  };
-  const auto y_pt = [&](double y_mm) {
-    return (y_mm - sheet.min_y_mm()) * kPointsPerMm;
-  };
-  std::string content = "0 g\n";
-  for (const CellRectangle& r : BlackRectangles(sheet)) {
-    content += Numbers({x_pt(r.i0 * cell), y_pt(r.j0 * cell),
-                        (r.i1 - r.i0) * cell * kPointsPerMm,
-                        (r.j1 - r.j0) * cell * kPointsPerMm}) +
-               " re\n";
-  }
-  content += "f\n";
-  if (sheet.HasMark()) {
-    const double cx = x_pt(sheet.MarkCentre().x());
-    const double cy = y_pt(sheet.MarkCentre().y());
-    const double r = sheet.MarkRadiusMm() * kPointsPerMm;
-    const double k = kBezierCircle * r;
-    // Four quarter arcs, counter-clockwise from (cx + r, cy).
-    content += Numbers({cx + r, cy}) + " m\n";
-    content += Numbers({cx + r, cy + k, cx + k, cy + r, cx, cy + r}) + " c\n";
-    content += Numbers({cx - k, cy + r, cx - r, cy + k, cx - r, cy}) + " c\n";
-    content += Numbers({cx - r, cy - k, cx - k, cy - r, cx, cy - r}) + " c\n";
-    content += Numbers({cx + k, cy - r, cx + r, cy - k, cx + r, cy}) + " c\n";
-    content += "h f\n";
-  }
-  return content;
-}
-
-std::string PdfString(const std::string& text) {
-  std::string out = "(";
-  for (char ch : text) {
-    if (ch == '(' || ch == ')' || ch == '\\') out += '\\';
-    out += ch;
-  }
-  return out + ")";
-}
-
 }  // namespace
 
-std::string SheetPdf(const PrintedSheet& sheet) {
+std::string SheetLabel(const PrintedSheet& sheet) {
   const Board& board = sheet.board();
-  const std::string content = ContentStream(sheet);
-  char title[200];
-  std::snprintf(title, sizeof(title),
-                "CALTag board %d x %d markers of %.3f mm, first code %d, "
-                "margin %.3f mm; print at 100 %%",
+  char label[256];
+  std::snprintf(label, sizeof(label),
+                "CALTag %d x %d markers of %.3f mm, codes %d to %d - print at "
+                "100 %%, no scaling",
                 board.rows(), board.cols(), board.pitch_mm(),
-                board.first_code(), sheet.margin_mm());
-  const std::vector<std::string> objects = {
-      "<< /Type /Catalog /Pages 2 0 R >>",
-      "<< /Type /Pages /Kids [3 0 R] /Count 1 >>",
-      "<< /Type /Page /Parent 2 0 R /MediaBox [" +
-          Numbers({0.0, 0.0, sheet.width_mm() * kPointsPerMm,
-                   sheet.height_mm() * kPointsPerMm}) +
-          "] /Contents 4 0 R /Resources << >> >>",
-      "<< /Length " + std::to_string(content.size()) + " >>\nstream\n" +
-          content + "endstream",
-      "<< /Title " + PdfString(title) + " /Creator (omma board) >>"};
+                board.first_code(),
+                board.first_code() + board.MarkerCount() - 1);
+  return label;
+}
 
-  // PDF 1.4 file structure (ISO 32000-1, 7.5): header, objects, a
-  // cross-reference table of 20-byte entries giving each object's byte
-  // offset, the trailer and the offset of the table.
-  std::string pdf = "%PDF-1.4\n%\xe2\xe3\xcf\xd3\n";
-  std::vector<size_t> offsets;
-  for (size_t i = 0; i < objects.size(); ++i) {
-    offsets.push_back(pdf.size());
-    pdf += std::to_string(i + 1) + " 0 obj\n" + objects[i] + "\nendobj\n";
-  }
-  const size_t xref = pdf.size();
-  pdf += "xref\n0 " + std::to_string(objects.size() + 1) + "\n";
-  pdf += "0000000000 65535 f \n";
-  for (size_t offset : offsets) {
-    char entry[24];
-    std::snprintf(entry, sizeof(entry), "%010zu 00000 n \n", offset);
-    pdf += entry;
-  }
-  pdf += "trailer\n<< /Size " + std::to_string(objects.size() + 1) +
-         " /Root 1 0 R /Info 5 0 R >>\nstartxref\n" + std::to_string(xref) +
-         "\n%%EOF\n";
-  return pdf;
+std::string SheetPdf(const PrintedSheet& sheet) {
+  return VectorSheet(sheet, VectorFormat::kPdf);
+}
+
+std::string SheetSvg(const PrintedSheet& sheet) {
+  return VectorSheet(sheet, VectorFormat::kSvg);
 }
 
 cv::Mat RasterizeSheet(const PrintedSheet& sheet, double dots_per_inch,
@@ -229,11 +274,13 @@ void WriteSheet(const std::string& path, const PrintedSheet& sheet,
   };
   if (has_extension(".pdf")) {
     WriteFileAtomically(path, SheetPdf(sheet));
+  } else if (has_extension(".svg")) {
+    WriteFileAtomically(path, SheetSvg(sheet));
   } else if (has_extension(".png")) {
     WritePngFile(path, RasterizeSheet(sheet, dots_per_inch), dots_per_inch);
   } else {
-    throw std::invalid_argument(path +
-                                ": unknown extension (expected .pdf or .png)");
+    throw std::invalid_argument(
+        path + ": unknown extension (expected .pdf, .svg or .png)");
   }
 }
 

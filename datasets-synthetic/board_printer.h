@@ -1,5 +1,5 @@
 // Print-ready files of a CALTag sheet (printed_sheet.h) at true scale:
-// a vector PDF and an antialiased PNG raster (`omma board`).
+// a vector PDF or SVG and an antialiased PNG raster (`omma board`).
 #ifndef OMMA_DATASETS_SYNTHETIC_BOARD_PRINTER_H_
 #define OMMA_DATASETS_SYNTHETIC_BOARD_PRINTER_H_
 
@@ -13,14 +13,21 @@ namespace omma {
 // PDF points per millimetre: 1 pt = 1/72 inch.
 constexpr double kPointsPerMm = 72.0 / 25.4;
 
-// A one-page PDF 1.4 of the sheet: the page (MediaBox) is the sheet,
-// width_mm x height_mm at kPointsPerMm, its origin (bottom-left) at the
-// sheet's bottom-left corner, y up as in the board frame. The content
-// stream fills black rectangles: the pattern's cells (pitch / 8) merged
-// into horizontal runs and runs of equal extent on consecutive rows merged
-// into one rectangle; the mark is a circle of four Bezier arcs. The paper
-// stays unpainted (white). Uncompressed; cross-reference offsets exact.
+// The sheet's one-line label: "CALTag R x C markers of P mm, codes F to
+// L - print at 100 %, no scaling".
+std::string SheetLabel(const PrintedSheet& sheet);
+
+// A one-page vector PDF (cairo) of the sheet: the page is the sheet,
+// width_mm x height_mm at kPointsPerMm. Black: the pattern's cells
+// (pitch / 8) merged into horizontal runs, runs of equal extent on
+// consecutive rows merged into one rectangle, and the orientation dot; the
+// paper stays unpainted (white). When the margin holds letters of at least
+// 2 mm, its bottom strip right of the dot carries SheetLabel() and a scale
+// bar (the longest of 200, 100, 50, 20 or 10 mm that fits, ticks every
+// tenth) to check the print's scale with a ruler. Title metadata: the label.
 std::string SheetPdf(const PrintedSheet& sheet);
+// The same page as SVG (units: pt).
+std::string SheetSvg(const PrintedSheet& sheet);
 
 // An 8-bit grey raster of the sheet at `dots_per_inch`: ceil(size / pixel)
 // pixels of 25.4 / dots_per_inch mm, row 0 at the sheet's top edge, column
@@ -32,8 +39,10 @@ std::string SheetPdf(const PrintedSheet& sheet);
 cv::Mat RasterizeSheet(const PrintedSheet& sheet, double dots_per_inch,
                        int supersampling = 4);
 
-// Writes the sheet to `path` by its extension: ".pdf" (SheetPdf) or ".png"
-// (RasterizeSheet at dots_per_inch, the scale in a pHYs chunk); atomically.
+// Writes the sheet to `path` by its extension: ".pdf" (SheetPdf), ".svg"
+// (SheetSvg) or ".png" (RasterizeSheet at dots_per_inch, the scale in a
+// pHYs chunk; the sheet as the simulator photographs it, without the
+// margin's label and scale bar); atomically.
 // Throws std::invalid_argument for another extension, FormatError naming
 // the path when it cannot be written.
 void WriteSheet(const std::string& path, const PrintedSheet& sheet,

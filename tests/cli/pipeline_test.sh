@@ -28,7 +28,7 @@ check_inputs() { [ "$(hashes "$configs" "$work/d")" = "$inputs" ] || fail "an in
 
 # A print-ready board: PDF and PNG with the board JSON beside them.
 "$omma" board --out "$work/board.pdf" --rows 4 --cols 6 >/dev/null
-head -c 8 "$work/board.pdf" | grep -q "%PDF-1.4" || fail "board.pdf is not a PDF"
+head -c 5 "$work/board.pdf" | grep -q "%PDF-" || fail "board.pdf is not a PDF"
 grep -q '"rows": 4' "$work/board.json" || fail "board.json: $(cat "$work/board.json")"
 "$omma" board --out "$work/board.png" --rows 4 --cols 6 --dpi 50 >/dev/null
 [ -s "$work/board.png" ] || fail "board.png missing"
@@ -79,7 +79,7 @@ if "$omma" calibrate --dataset "$work/nothing" --out "$work/x.json" 2>"$work/err
 fi
 grep -q "nothing/manifest.json" "$work/err.txt" || fail "error text: $(cat "$work/err.txt")"
 for bad in "--rows=0:--rows" "--pitch-mm=-1:--pitch_mm" \
-           "--rows=40 --cols=40:692" "--out=$work/bad.svg:unknown extension"; do
+           "--rows=40 --cols=40:692" "--out=$work/bad.eps:unknown extension"; do
   args="${bad%%:*}"
   expected="${bad#*:}"
   # shellcheck disable=SC2086
@@ -88,7 +88,7 @@ for bad in "--rows=0:--rows" "--pitch-mm=-1:--pitch_mm" \
   fi
   grep -q -- "$expected" "$work/err.txt" || fail "board $args: $(cat "$work/err.txt")"
   [ "$(wc -l <"$work/err.txt")" -eq 1 ] || fail "board error is not one line"
-  [ ! -e "$work/bad.pdf" ] && [ ! -e "$work/bad.svg" ] || fail "a failed board left output"
+  [ ! -e "$work/bad.pdf" ] && [ ! -e "$work/bad.eps" ] || fail "a failed board left output"
 done
 check_inputs "bad input"
 echo "pipeline: all checks passed"

@@ -7,7 +7,6 @@
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <regex>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -20,109 +19,65 @@
 namespace omma {
 namespace {
 
-// Page size and rectangle coordinates are written with 4 decimals.
-constexpr double kPdfPrecisionPt = 1e-4;
+// cairo writes page sizes with 6 decimals.
+constexpr double kPagePrecisionPt = 1e-5;
 
 // A board small enough to check cell by cell, with an odd pitch.
 Board SmallBoard() { return Board(3, 5, 30.0, 7); }
 
-struct PdfRectangle {
-  double x, y, w, h;
-  bool Contains(double px, double py) const {
-    return px > x && px < x + w && py > y && py < y + h;
-  }
-};
-
-// The "x y w h re" operators of a content stream.
-std::vector<PdfRectangle> Rectangles(const std::string& content) {
-  std::vector<PdfRectangle> out;
-  std::istringstream lines(content);
-  std::string line;
-  while (std::getline(lines, line)) {
-    PdfRectangle r;
-    char op[3] = {0};
-    if (std::sscanf(line.c_str(), "%lf %lf %lf %lf %2s", &r.x, &r.y, &r.w, &r.h,
-                    op) == 5 &&
-        std::string(op) == "re") {
-      out.push_back(r);
-    }
-  }
-  return out;
+// What a reader needs first of a PDF: the header, the end-of-file marker
+// and a cross-reference offset.
+void ExpectPdfFrame(const std::string& pdf) {
+  EXPECT_EQ(pdf.rfind("%PDF-", 0), 0u);
+  EXPECT_NE(pdf.find("startxref"), std::string::npos);
+  EXPECT_NE(pdf.rfind("%%EOF"), std::string::npos);
 }
 
-// The structure of a PDF file as a reader sees it: each xref entry points
-// at its "N 0 obj", startxref at "xref", and the content stream's /Length
-// is its byte count. Returns the content stream.
-std::string CheckedContent(const std::string& pdf) {
-  EXPECT_EQ(pdf.rfind("%PDF-1.4\n", 0), 0u);
-  const size_t eof = pdf.rfind("startxref\n");
-  EXPECT_NE(eof, std::string::npos);
-  const size_t xref = std::stoul(pdf.substr(eof + 10));
-  EXPECT_EQ(pdf.compare(xref, 5, "xref\n"), 0);
-  std::istringstream table(pdf.substr(xref + 5));
-  int first = 0, count = 0;
-  table >> first >> count;
-  EXPECT_EQ(first, 0);
-  std::string offset, generation, kind;
-  table >> offset >> generation >> kind;  // the free entry
-  EXPECT_EQ(kind, "f");
-  for (int object = 1; object < count; ++object) {
-    table >> offset >> generation >> kind;
-    EXPECT_EQ(offset.size(), 10u);
-    const std::string header = std::to_string(object) + " 0 obj\n";
-    EXPECT_EQ(pdf.compare(std::stoul(offset), header.size(), header), 0)
-        << "object " << object;
-  }
-  std::smatch match;
-  const std::regex stream("/Length (\\d+) >>\nstream\n");
-  EXPECT_TRUE(std::regex_search(pdf, match, stream));
-  const size_t begin = match.position(0) + match.length(0);
-  const size_t length = std::stoul(match[1]);
-  EXPECT_EQ(pdf.compare(begin + length, 9, "endstream"), 0);
-  return pdf.substr(begin, length);
+// The strip of the bottom margin right of the orientation dot's corner
+// square, where the label and the scale bar go, in raster pixels.
+cv::Rect LabelStrip(const PrintedSheet& sheet, double dpi, cv::Size size) {
+  const double pixel_mm = 25.4 / dpi;
+  const int top = static_cast<int>(
+      std::floor((sheet.height_mm() - sheet.margin_mm()) / pixel_mm));
+  const int left = static_cast<int>(std::floor(sheet.margin_mm() / pixel_mm));
+  return cv::Rect(left, top, size.width - left, size.height - top);
 }
 
 TEST(BoardPrinterTest, PdfIsWellFormedAndThePageIsTheSheetInPoints) {
   const PrintedSheet sheet(Board::PaperA0());
   const std::string pdf = SheetPdf(sheet);
-  CheckedContent(pdf);
+  ExpectPdfFrame(pdf);
   std::smatch match;
   ASSERT_TRUE(std::regex_search(
-      pdf, match,
-      std::regex("/MediaBox \\[0.0000 0.0000 ([0-9.]+) ([0-9.]+)\\]")));
+      pdf, match, std::regex("/MediaBox \\[ ?0 0 ([0-9.]+) ([0-9.]+) ?\\]")));
   // 1168.4 mm of board and border plus 2 x 10 mm of margin, at 72 / 25.4.
   EXPECT_NEAR(std::stod(match[1]), (1168.4 + 20.0) * 72.0 / 25.4,
-              kPdfPrecisionPt);
+              kPagePrecisionPt);
   EXPECT_NEAR(std::stod(match[2]), (812.8 + 20.0) * 72.0 / 25.4,
-              kPdfPrecisionPt);
+              kPagePrecisionPt);
   // Merged runs keep the A0 board small.
   EXPECT_LT(pdf.size(), 200000u);
+  EXPECT_EQ(SheetLabel(sheet),
+            "CALTag 15 x 22 markers of 50.800 mm, codes 0 to 329 - print at "
+            "100 %, no scaling");
 }
 
-// Every cell of the printed area, the border included, is covered by a
-// rectangle exactly when Board::IsWhiteAt says it is black.
-TEST(BoardPrinterTest, PdfRectanglesArePreciselyTheBlackCells) {
+TEST(BoardPrinterTest, SvgPageIsTheSheetInPoints) {
   const PrintedSheet sheet(SmallBoard());
-  const std::vector<PdfRectangle> rectangles =
-      Rectangles(CheckedContent(SheetPdf(sheet)));
-  ASSERT_FALSE(rectangles.empty());
-  const double cell = sheet.CellMm();
-  const Board& board = sheet.board();
-  for (int j = -4; j < board.rows() * 8 + 4; ++j) {
-    for (int i = -4; i < board.cols() * 8 + 4; ++i) {
-      const double x = (i + 0.5) * cell, y = (j + 0.5) * cell;
-      const double px = (x - sheet.min_x_mm()) * kPointsPerMm;
-      const double py = (y - sheet.min_y_mm()) * kPointsPerMm;
-      int covering = 0;
-      for (const PdfRectangle& r : rectangles) covering += r.Contains(px, py);
-      EXPECT_EQ(covering, board.IsWhiteAt(x, y) ? 0 : 1)
-          << "cell (" << i << ", " << j << ")";
-    }
-  }
+  const std::string svg = SheetSvg(sheet);
+  std::smatch match;
+  ASSERT_TRUE(std::regex_search(
+      svg, match,
+      std::regex("<svg[^>]* width=\"([0-9.]+)pt\" height=\"([0-9.]+)pt\"")));
+  EXPECT_NEAR(std::stod(match[1]), sheet.width_mm() * kPointsPerMm,
+              kPagePrecisionPt);
+  EXPECT_NEAR(std::stod(match[2]), sheet.height_mm() * kPointsPerMm,
+              kPagePrecisionPt);
+  EXPECT_NE(svg.rfind("</svg>"), std::string::npos);
 }
 
 // A real PDF reader draws the same sheet as the raster: poppler's
-// pdftoppm, when installed (skipped otherwise; not a build dependency).
+// pdftoppm (poppler-utils, installed by scripts/setup; skipped without).
 TEST(BoardPrinterTest, PopplerRendersThePdfAsTheRaster) {
   if (std::system("command -v pdftoppm >/dev/null 2>&1") != 0) {
     GTEST_SKIP() << "pdftoppm (poppler-utils) is not installed";
@@ -143,10 +98,48 @@ TEST(BoardPrinterTest, PopplerRendersThePdfAsTheRaster) {
   ASSERT_LE(std::abs(page.rows - raster.rows), 1);
   const cv::Rect common(0, 0, std::min(page.cols, raster.cols),
                         std::min(page.rows, raster.rows));
+  // The label and the scale bar are on the page only: printed, there.
+  const cv::Rect strip = LabelStrip(sheet, kDpi, common.size());
+  EXPECT_GT(cv::countNonZero(page(strip) < 128), 0) << "no label printed";
+  cv::Mat page_without_label = page(common).clone();
+  raster(strip).copyTo(page_without_label(strip));
   cv::Mat difference;
-  cv::absdiff(page(common), raster(common), difference);
+  cv::absdiff(page_without_label, raster(common), difference);
   EXPECT_LT(cv::countNonZero(difference > 128),
             kMaxDifferentFraction * common.area());
+}
+
+// Every cell of the printed area, the border included, has its shade on
+// the page a PDF reader draws (at a resolution where a cell is 8 px).
+TEST(BoardPrinterTest, PdfCellsArePreciselyTheBlackCells) {
+  if (std::system("command -v pdftoppm >/dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "pdftoppm (poppler-utils) is not installed";
+  }
+  const PrintedSheet sheet(SmallBoard());
+  const double dpi = 8.0 * 25.4 / sheet.CellMm();
+  ScopedTestDir dir;
+  WriteSheet(dir.File("board.pdf"), sheet, dpi);
+  const std::string command = "pdftoppm -r " + std::to_string(dpi) + " -gray " +
+                              dir.File("board.pdf") + " " + dir.File("page");
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  const cv::Mat page = cv::imread(dir.File("page-1.pgm"), cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(page.empty());
+  const double pixel_mm = 25.4 / dpi;
+  const double cell = sheet.CellMm();
+  const Board& board = sheet.board();
+  for (int j = -4; j < board.rows() * 8 + 4; ++j) {
+    for (int i = -4; i < board.cols() * 8 + 4; ++i) {
+      const double x = (i + 0.5) * cell, y = (j + 0.5) * cell;
+      const int column =
+          static_cast<int>(std::floor((x - sheet.min_x_mm()) / pixel_mm));
+      const int row =
+          static_cast<int>(std::floor((sheet.max_y_mm() - y) / pixel_mm));
+      ASSERT_TRUE(row >= 0 && row < page.rows && column >= 0 &&
+                  column < page.cols);
+      EXPECT_EQ(page.at<uint8_t>(row, column) > 128, board.IsWhiteAt(x, y))
+          << "cell (" << i << ", " << j << ")";
+    }
+  }
 }
 
 TEST(BoardPrinterTest, PngPixelsAtCellCentresHaveTheCellsShadeAtTheDpi) {
@@ -195,7 +188,7 @@ TEST(BoardPrinterTest, WrittenPngCarriesItsScaleAndPdfItsPage) {
   EXPECT_DOUBLE_EQ(PngPixelsPerMetre(png), std::round(200.0 / 0.0254));
   const cv::Mat back = cv::imread(dir.File("board.png"), cv::IMREAD_UNCHANGED);
   EXPECT_EQ(cv::countNonZero(back != RasterizeSheet(sheet, 200.0)), 0);
-  CheckedContent(ReadFileToString(dir.File("board.PDF")));
+  ExpectPdfFrame(ReadFileToString(dir.File("board.PDF")));
   EXPECT_EQ(dir.Entries(),
             std::vector<std::string>({"board.PDF", "board.png"}));
 }
@@ -203,7 +196,7 @@ TEST(BoardPrinterTest, WrittenPngCarriesItsScaleAndPdfItsPage) {
 TEST(BoardPrinterTest, UnknownExtensionAndBadDpiAreErrors) {
   ScopedTestDir dir;
   const PrintedSheet sheet(SmallBoard());
-  EXPECT_THROW(WriteSheet(dir.File("board.svg"), sheet, 300.0),
+  EXPECT_THROW(WriteSheet(dir.File("board.eps"), sheet, 300.0),
                std::invalid_argument);
   EXPECT_THROW(RasterizeSheet(sheet, 0.0), std::invalid_argument);
   EXPECT_THROW(PrintedSheet(SmallBoard(), -1.0), std::invalid_argument);
