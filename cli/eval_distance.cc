@@ -2,7 +2,6 @@
 #include <gflags/gflags.h>
 
 #include <cstdio>
-#include <filesystem>
 #include <stdexcept>
 #include <string>
 
@@ -10,6 +9,7 @@
 #include "cli/flags.h"
 #include "datasets-synthetic/synthetic_dataset.h"
 #include "eval/calibration_errors.h"
+#include "eval/comparison.h"
 #include "eval/distance_experiment.h"
 #include "model/file_io.h"
 
@@ -51,21 +51,27 @@ int RunEvalDistance(const std::vector<std::string>& files) {
   inputs.insert(inputs.end(), files.begin(), files.end());
   CheckOutputAgainstInputs(FLAGS_out, inputs);
   const CameraUnit truth = ReadTrueUnit(truth_path);
-  std::vector<NamedCalibration> calibrations;
+  std::vector<Calibration> read;
+  std::vector<std::string> methods;
   for (const std::string& file : files) {
-    Calibration c = ReadCalibration(file);
+    read.push_back(ReadCalibration(file));
     try {
-      CheckSameLayout(truth, c);
+      CheckSameLayout(truth, read.back());
     } catch (const std::invalid_argument& e) {
       throw FormatError(file + ": " + e.what() + " (" + truth_path + ")");
     }
-    std::string label = c.method;
-    for (const NamedCalibration& other : calibrations) {
-      if (other.label == label) {
-        label = std::filesystem::path(file).stem().string();
-      }
+    methods.push_back(read.back().method);
+  }
+  const std::vector<std::string> labels =
+      DefaultComparisonLabels(methods, files);
+  std::vector<NamedCalibration> calibrations;
+  for (size_t i = 0; i < read.size(); ++i) {
+    if (labels[i] == "truth") {
+      throw FormatError(files[i] +
+                        ": a calibration labelled \"truth\" "
+                        "would be confused with the true unit's row");
     }
-    calibrations.push_back({label, std::move(c)});
+    calibrations.push_back({labels[i], std::move(read[i])});
   }
   calibrations.push_back({"truth", CalibrationFromUnit(truth, "truth")});
   DistanceExperimentConfig config;

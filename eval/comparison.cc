@@ -35,31 +35,30 @@ void CheckLabels(const std::vector<std::string>& labels) {
 }  // namespace
 
 std::vector<std::string> DefaultComparisonLabels(
-    const std::vector<CalibrationErrors>& reports,
+    const std::vector<std::string>& methods,
     const std::vector<std::string>& files) {
-  if (!files.empty() && files.size() != reports.size()) {
+  if (!files.empty() && files.size() != methods.size()) {
     throw std::invalid_argument(
         "DefaultComparisonLabels: " + std::to_string(files.size()) +
-        " files for " + std::to_string(reports.size()) + " reports");
+        " files for " + std::to_string(methods.size()) + " calibrations");
   }
   std::map<std::string, int> method_count;
-  for (const CalibrationErrors& r : reports) ++method_count[r.method];
-  // Stems among the reports of each repeated method.
+  for (const std::string& m : methods) ++method_count[m];
+  // Stems among the calibrations of each repeated method.
   std::map<std::string, std::map<std::string, int>> stem_count;
-  for (size_t i = 0; i < reports.size() && !files.empty(); ++i) {
-    ++stem_count[reports[i].method][FileStem(files[i])];
+  for (size_t i = 0; i < methods.size() && !files.empty(); ++i) {
+    ++stem_count[methods[i]][FileStem(files[i])];
   }
   std::vector<std::string> labels;
-  for (size_t i = 0; i < reports.size(); ++i) {
-    const std::string& method = reports[i].method.empty()
-                                    ? std::string("calibration")
-                                    : reports[i].method;
-    if (method_count[reports[i].method] == 1 && !reports[i].method.empty()) {
+  for (size_t i = 0; i < methods.size(); ++i) {
+    const std::string& method =
+        methods[i].empty() ? std::string("calibration") : methods[i];
+    if (method_count[methods[i]] == 1 && !methods[i].empty()) {
       labels.push_back(method);
       continue;
     }
     const std::string stem = files.empty() ? "" : FileStem(files[i]);
-    if (!stem.empty() && stem_count[reports[i].method][stem] == 1) {
+    if (!stem.empty() && stem_count[methods[i]][stem] == 1) {
       labels.push_back(method + " (" + stem + ")");
     } else {
       labels.push_back(method + " #" + std::to_string(i + 1));
@@ -97,8 +96,10 @@ Comparison CompareCalibrations(const CameraUnit& truth,
     }
     if (!files.empty()) reports.back().calibration_file = files[i];
   }
+  std::vector<std::string> methods;
+  for (const CalibrationErrors& r : reports) methods.push_back(r.method);
   const std::vector<std::string> names =
-      labels.empty() ? DefaultComparisonLabels(reports, files) : labels;
+      labels.empty() ? DefaultComparisonLabels(methods, files) : labels;
   CheckLabels(names);
   Comparison comparison;
   for (size_t i = 0; i < reports.size(); ++i) {

@@ -31,9 +31,10 @@ struct Comparison {
 // otherwise a repeated method gets the file's name without folder and
 // ".json" in parentheses ("global (calib-a)"), or its 1-based position
 // ("global #2") where the file names do not tell them apart. `files` is
-// empty or has one entry per report.
+// empty or has one entry per method. Used wherever calibrations are
+// compared side by side (eval compare, eval distance).
 std::vector<std::string> DefaultComparisonLabels(
-    const std::vector<CalibrationErrors>& reports,
+    const std::vector<std::string>& methods,
     const std::vector<std::string>& files = {});
 
 // Evaluates every calibration against `truth`. `files` (empty or one per
