@@ -5,16 +5,20 @@ add_executable(omma
   calibrate.cc
   detect.cc
   eval.cc
+  eval_depth.cc
   eval_distance.cc
   flags.cc
   info.cc
   measure.cc
+  reconstruct.cc
+  render_scene.cc
   render_spot.cc
   main.cc
   simulate.cc
 )
 omma_expose_folder(omma cli PRIVATE)
-target_compile_definitions(omma PRIVATE OMMA_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(omma PRIVATE OMMA_VERSION="${PROJECT_VERSION}"
+  OMMA_STANDARD_SCENES_DIR="${PROJECT_SOURCE_DIR}/datasets-synthetic/scenes")
 target_link_libraries(omma PRIVATE
   omma_model omma_image omma_datasets_synthetic omma_detect omma_calib
   omma_measure omma_eval gflags

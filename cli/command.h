@@ -31,6 +31,8 @@ Command DetectCommand();
 Command EvalCommand();
 Command InfoCommand();
 Command MeasureCommand();
+Command ReconstructCommand();
+Command RenderSceneCommand();
 Command RenderSpotCommand();
 
 }  // namespace omma::cli

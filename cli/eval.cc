@@ -26,7 +26,7 @@ DEFINE_string(labels, "",
 namespace omma::cli {
 namespace {
 
-constexpr char kModes[] = "calib, compare, distance";
+constexpr char kModes[] = "calib, compare, distance, depth";
 
 int RunEvalCalib() {
   RequireFlag("truth", FLAGS_truth);
@@ -83,6 +83,11 @@ int RunEval(const std::vector<std::string>& args) {
                                 "--calib FILE");
   }
   if (args[0] == "compare") return RunEvalCompare(args);
+  if (args[0] == "depth") {
+    std::vector<std::string> files = SplitCommas(FLAGS_calib);
+    files.insert(files.end(), args.begin() + 1, args.end());
+    return RunEvalDepth(files);
+  }
   if (args[0] == "distance") {
     std::vector<std::string> files = SplitCommas(FLAGS_calib);
     files.insert(files.end(), args.begin() + 1, args.end());
@@ -107,7 +112,7 @@ int RunEval(const std::vector<std::string>& args) {
 Command EvalCommand() {
   Command command;
   command.name = "eval";
-  command.summary = "judge calibrations against the true unit";
+  command.summary = "judge calibrations and 3D against the truth";
   command.usage =
       "omma eval calib --truth FILE --calib FILE [--out report.json]\n"
       "omma eval compare --truth FILE [--calib A.json,B.json,...]\n"
@@ -144,10 +149,24 @@ Command EvalCommand() {
       "Writes DIR/distance.json and distance.csv: per (eye, distance,\n"
       "method, calibration) the paper's error p averaged over the repeats,\n"
       "the limit error (3 sigma of the repeats) and the error predicted by\n"
-      "the propagated covariance.";
+      "the propagated covariance.\n\n"
+      "omma eval depth --dataset D --calib A.json,B.json --out DIR\n"
+      "    [--scenes a.json,b.json] [--seed N] [--threads N]\n"
+      "Depth maps against the truth (docs/depth.md): each scene (default:\n"
+      "the standard scenes of datasets-synthetic/scenes/) rendered through\n"
+      "D's true unit, reconstructed with each calibration and the true one\n"
+      "(the floor), triangulated by avg-binocular and nview, and judged per\n"
+      "panorama pixel against the scene's geometry: median and p90 relative\n"
+      "range error, completeness (textured pixels two eyes see that get a\n"
+      "depth), wrong fraction (> 10 % off), blockiness (the median error\n"
+      "jump across measurement-unit boundaries minus inside units) and\n"
+      "seconds. Writes DIR/depth.json and per scene DIR/depth-<scene>.png\n"
+      "(the truth, zhang-pairs with avg-binocular and global with nview,\n"
+      "depth maps above their error maps).";
   command.flags = {"truth",   "calib",   "labels",     "out",
                    "dataset", "eyes",    "first_m",    "last_m",
-                   "step_m",  "repeats", "offset_deg", "seed"};
+                   "step_m",  "repeats", "offset_deg", "seed",
+                   "scenes",  "threads"};
   command.run = RunEval;
   command.takes_positional = true;
   return command;

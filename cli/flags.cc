@@ -31,6 +31,11 @@ DEFINE_string(image, "",
               "for measure a raw compound image with one laser spot, for "
               "detect an image of a CALTag board.");
 
+DEFINE_string(triangulation, "nview",
+              "binocular (n2 with n3; measure only), avg-binocular (the "
+              "paper: n2 with n1, n3, n4, averaged) or nview (every eye that "
+              "sees the point).");
+
 DEFINE_double(offset_deg, 2.5,
               "Laser spot: its angle off the eye's axis towards n3, so that "
               "the four eyes of the unit see it whole (0: on the axis, "

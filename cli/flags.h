@@ -17,6 +17,7 @@ DECLARE_string(truth);
 DECLARE_string(calib);
 DECLARE_double(offset_deg);
 DECLARE_string(image);
+DECLARE_string(triangulation);
 
 namespace omma::cli {
 // Throws std::invalid_argument "--NAME is required" when `value` is empty.
@@ -28,6 +29,7 @@ std::vector<std::string> SplitCommas(const std::string& list);
 int ParseInt(const std::string& flag, const std::string& text);
 // The eval modes that live in their own files.
 int RunEvalDistance(const std::vector<std::string>& calibration_files);
+int RunEvalDepth(const std::vector<std::string>& calibration_files);
 }  // namespace omma::cli
 
 #endif  // OMMA_CLI_FLAGS_H_

@@ -23,7 +23,7 @@ void PrintMainHelp() {
       "it.\n\nUsage: omma COMMAND [--flag=value ...]\n\nCommands:\n",
       OMMA_VERSION);
   for (const Command& c : Commands()) {
-    std::printf("  %-10s %s\n", c.name.c_str(), c.summary.c_str());
+    std::printf("  %-12s %s\n", c.name.c_str(), c.summary.c_str());
   }
   std::printf(
       "\n`omma COMMAND --help` explains a command and its flags; flag names\n"
@@ -127,8 +127,10 @@ void Progress(const std::string& message) {
 
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
-      SimulateCommand(), BoardCommand(), DetectCommand(),  CalibrateCommand(),
-      EvalCommand(),     InfoCommand(),  MeasureCommand(), RenderSpotCommand()};
+      SimulateCommand(),    BoardCommand(),       DetectCommand(),
+      CalibrateCommand(),   EvalCommand(),        InfoCommand(),
+      MeasureCommand(),     ReconstructCommand(), RenderSceneCommand(),
+      RenderSpotCommand()};
   return commands;
 }
 

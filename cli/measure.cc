@@ -24,9 +24,6 @@ DEFINE_string(correspondences, "",
               "CSV of pixel correspondences: point,eye,x_px,y_px[,sigma_px] "
               "in upright sub-image pixels; a point's first row is its "
               "reference eye n2.");
-DEFINE_string(triangulation, "nview",
-              "binocular (n2 with n3), avg-binocular (the paper: n2 with n1, "
-              "n3, n4, averaged) or nview (every eye that sees the point).");
 DEFINE_double(centroid_sigma_px, 0.0,
               "Pixel sigma for the covariance; 0 uses the spot detector's "
               "estimate (image) or the CSV column / 0.1 px (CSV).");

@@ -7,6 +7,9 @@ add_library(omma_datasets_synthetic
   png_file.cc
   printed_sheet.cc
   raw_renderer.cc
+  scene.cc
+  scene_renderer.cc
+  subimage_optics.cc
   sensor_model.cc
   spot_renderer.cc
   synthetic_config.cc

@@ -21,11 +21,6 @@ constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 // each multiplies the height error by the sag's slope times the ray's
 // obliquity (< 0.01 for sags of millimetres on a metre-sized board).
 constexpr int kWarpSteps = 2;
-// The irradiance is computed this far beyond the disc, in PSF sigmas (plus
-// one pixel), so the blur at the disc's edge reads rendered pixels:
-// OpenCV's float Gaussian kernel reaches 4 sigma.
-constexpr double kPsfReachSigmas = 4.0;
-
 uint64_t MixSeed(uint64_t stream_seed, uint32_t index) {
   std::seed_seq sequence{static_cast<uint32_t>(stream_seed),
                          static_cast<uint32_t>(stream_seed >> 32), index};
@@ -66,84 +61,27 @@ uint64_t FlatFieldNoiseSeed(uint64_t seed) {
   return StreamSeed(seed, RandomStream::kFlatField);
 }
 
-RawRenderer::EyeRays RawRenderer::BuildEyeRays(const Eye& eye,
-                                               double vignetting_edge) {
-  const SubImage& sub = eye.sub_image;
-  EyeRays rays;
-  rays.eye_id = eye.id;
-  rays.size = sub.window_size;
-  rays.disc_centre = sub.UprightCentre();
-  rays.radius = sub.radius_px;
-  // V(radius) = vignetting_edge: (1 + radius^2 / rho0^2)^-2 = edge.
-  rays.inverse_rho0_squared = (1.0 / std::sqrt(vignetting_edge) - 1.0) /
-                              (sub.radius_px * sub.radius_px);
-  const int corners = rays.size + 1;
-  rays.corner_rays.resize(static_cast<size_t>(corners) * corners);
-  for (int j = 0; j < corners; ++j) {
-    for (int k = 0; k < corners; ++k) {
-      const std::optional<Eigen::Vector3d> ray =
-          eye.intrinsics.Unproject(Eigen::Vector2d(k - 0.5, j - 0.5));
-      rays.corner_rays[static_cast<size_t>(j) * corners + k] =
-          ray ? Eigen::Vector2f(static_cast<float>(ray->x()),
-                                static_cast<float>(ray->y()))
-              : Eigen::Vector2f(kNaN, kNaN);
-    }
-  }
-  rays.disc_span.assign(static_cast<size_t>(rays.size), {0, -1});
-  for (int y = 0; y < rays.size; ++y) {
-    auto& span = rays.disc_span[static_cast<size_t>(y)];
-    for (int x = 0; x < rays.size; ++x) {
-      if (!sub.ContainsUpright(Eigen::Vector2d(x, y))) continue;
-      if (span.first > span.second) span.first = x;
-      span.second = x;
-    }
-  }
-  return rays;
-}
-
 RawRenderer::RawRenderer(const CameraUnit& truth, const Board& board,
                          const BoardWarp& warp, const RenderConfig& config)
-    : truth_(truth),
+    : optics_(truth, config),
       sheet_(board, config.paper_margin_mm),
-      warp_(warp),
-      config_(config) {
-  config.Check();
-  rays_.resize(static_cast<size_t>(truth.EyeCount()));
-  ParallelFor(rays_.size(), HardwareThreads(), [&](size_t i) {
-    rays_[i] = BuildEyeRays(truth_.eyes()[i], config.vignetting_edge);
-  });
-  const int height = truth.sensor().height_px;
-  eyes_of_row_.resize(static_cast<size_t>(height));
-  for (const Eye& eye : truth.eyes()) {
-    const SubImage& sub = eye.sub_image;
-    for (int r = std::max(0, sub.window_y);
-         r < std::min(height, sub.window_y + sub.window_size); ++r) {
-      eyes_of_row_[static_cast<size_t>(r)].push_back(eye.id);
-    }
-  }
-}
-
-double RawRenderer::Vignetting(const EyeRays& rays, double x, double y) const {
-  const double rho2 = (Eigen::Vector2d(x, y) - rays.disc_centre).squaredNorm();
-  const double a = 1.0 + rho2 * rays.inverse_rho0_squared;
-  return 1.0 / (a * a);
-}
+      warp_(warp) {}
 
 double RawRenderer::Reflectance(Shade shade) const {
   switch (shade) {
     case Shade::kWhite:
       return 1.0;
     case Shade::kBlack:
-      return config_.black_reflectance;
+      return config().black_reflectance;
     case Shade::kOffSheet:
       break;
   }
-  return config_.surround_reflectance;
+  return config().surround_reflectance;
 }
 
-Eigen::Vector2f RawRenderer::CornerHit(const EyeRays& rays, size_t corner,
+Eigen::Vector2f RawRenderer::CornerHit(const EyeRayTable& rays, int i, int j,
                                        const EyeInBoard& eye) const {
-  const Eigen::Vector2f& ray = rays.corner_rays[corner];
+  const Eigen::Vector2f& ray = rays.Corner(i, j);
   if (std::isnan(ray.x())) return {kNaN, kNaN};
   const std::optional<Eigen::Vector2d> hit = HitBoard(
       eye.centre, eye.rotation * Eigen::Vector3d(ray.x(), ray.y(), 1.0), warp_,
@@ -152,7 +90,7 @@ Eigen::Vector2f RawRenderer::CornerHit(const EyeRays& rays, size_t corner,
              : Eigen::Vector2f(kNaN, kNaN);
 }
 
-bool RawRenderer::MaySeeSheet(const EyeRays& rays,
+bool RawRenderer::MaySeeSheet(const EyeRayTable& rays,
                               const EyeInBoard& eye) const {
   if (!(eye.centre.z() > 0.0)) return false;  // the back
   // The pixel-to-board map is monotonic across the window, so the board
@@ -165,8 +103,7 @@ bool RawRenderer::MaySeeSheet(const EyeRays& rays,
                                {i, corners - 1},
                                {0, i},
                                {corners - 1, i}}) {
-      const Eigen::Vector2f hit =
-          CornerHit(rays, static_cast<size_t>(j) * corners + k, eye);
+      const Eigen::Vector2f hit = CornerHit(rays, k, j, eye);
       if (std::isnan(hit.x())) return true;  // a ray misses: look closer
       low = low.cwiseMin(hit);
       high = high.cwiseMax(hit);
@@ -182,7 +119,7 @@ double RawRenderer::PixelReflectance(const Eigen::Vector2f& c00,
                                      const Eigen::Vector2f& c11) const {
   if (std::isnan(c00.x()) || std::isnan(c10.x()) || std::isnan(c01.x()) ||
       std::isnan(c11.x())) {
-    return config_.surround_reflectance;
+    return config().surround_reflectance;
   }
   const Eigen::Vector2f low = c00.cwiseMin(c10).cwiseMin(c01).cwiseMin(c11);
   const Eigen::Vector2f high = c00.cwiseMax(c10).cwiseMax(c01).cwiseMax(c11);
@@ -191,7 +128,7 @@ double RawRenderer::PixelReflectance(const Eigen::Vector2f& c00,
   if (uniform) return Reflectance(*uniform);
   // Samples at the centres of an n x n grid of sub-pixels, mapped
   // bilinearly between the corner hits.
-  const int n = config_.supersampling;
+  const int n = config().supersampling;
   double sum = 0.0;
   for (int sy = 0; sy < n; ++sy) {
     const float b = (sy + 0.5f) / n;
@@ -206,22 +143,25 @@ double RawRenderer::PixelReflectance(const Eigen::Vector2f& c00,
   return sum / (n * n);
 }
 
-void RawRenderer::Irradiance(const EyeRays& rays, const EyeInBoard& eye,
+void RawRenderer::Irradiance(const EyeRayTable& rays, const EyeInBoard& eye,
                              cv::Mat* window) const {
   const int size = rays.size;
   const int corners = size + 1;
-  const double white = config_.white_e;
-  window->setTo(white * config_.surround_reflectance);
+  const double white = config().white_e;
+  window->setTo(white * config().surround_reflectance);
   if (!(eye.centre.z() > 0.0)) return;  // the back
 
   std::vector<Eigen::Vector2f> hits(rays.corner_rays.size());
-  for (size_t k = 0; k < hits.size(); ++k) hits[k] = CornerHit(rays, k, eye);
+  for (int j = 0; j < corners; ++j) {
+    for (int i = 0; i < corners; ++i) {
+      hits[static_cast<size_t>(j) * corners + i] = CornerHit(rays, i, j, eye);
+    }
+  }
   const auto hit = [&](int x, int y) -> const Eigen::Vector2f& {
     return hits[static_cast<size_t>(y) * corners + x];
   };
   // Only the disc and the PSF's reach around it are needed.
-  const double reach =
-      rays.radius + kPsfReachSigmas * config_.psf_sigma_px + 1.0;
+  const double reach = optics_.IrradianceReach(rays);
   for (int y = 0; y < size; ++y) {
     const double dy = y - rays.disc_centre.y();
     if (std::abs(dy) > reach) continue;
@@ -239,81 +179,45 @@ void RawRenderer::Irradiance(const EyeRays& rays, const EyeInBoard& eye,
   }
 }
 
-cv::Mat RawRenderer::Signal(const EyeRays& rays, const EyeInBoard& eye) const {
+cv::Mat RawRenderer::Signal(const EyeRayTable& rays,
+                            const EyeInBoard& eye) const {
   cv::Mat window(rays.size, rays.size, CV_32FC1);
   Irradiance(rays, eye, &window);
-  if (config_.psf_sigma_px > 0.0) {
-    cv::GaussianBlur(window, window, cv::Size(), config_.psf_sigma_px,
-                     config_.psf_sigma_px, cv::BORDER_REPLICATE);
-  }
-  for (int y = 0; y < rays.size; ++y) {
-    float* row = window.ptr<float>(y);
-    const auto& span = rays.disc_span[static_cast<size_t>(y)];
-    for (int x = 0; x < rays.size; ++x) {
-      row[x] = x < span.first || x > span.second
-                   ? 0.0f
-                   : static_cast<float>(row[x] * Vignetting(rays, x, y));
-    }
-  }
+  optics_.Image(rays, &window);
   return window;
 }
 
 RawRenderer::EyeInBoard RawRenderer::PlaceEye(
     int eye_id, const Pose& rig_from_board) const {
   const Pose board_from_eye =
-      rig_from_board.Inverse() * truth_.eye(eye_id).eye_from_rig.Inverse();
+      rig_from_board.Inverse() *
+      optics_.truth().eye(eye_id).eye_from_rig.Inverse();
   return {board_from_eye.RotationMatrix(), board_from_eye.translation()};
 }
 
 cv::Mat RawRenderer::EyeSignal(int eye_id, const Pose& rig_from_board) const {
   const EyeInBoard eye = PlaceEye(eye_id, rig_from_board);  // checks the id
-  return Signal(rays_[static_cast<size_t>(eye_id - 1)], eye);
-}
-
-cv::Mat RawRenderer::Expose(const std::vector<cv::Mat>& windows,
-                            double uniform_reflectance,
-                            uint64_t noise_seed) const {
-  const int width = truth_.sensor().width_px;
-  const int height = truth_.sensor().height_px;
-  const double uniform_e = config_.white_e * uniform_reflectance;
-  const auto row_signal = [&](int row, double* signal) {
-    for (int id : eyes_of_row_[static_cast<size_t>(row)]) {
-      const size_t index = static_cast<size_t>(id - 1);
-      const EyeRays& rays = rays_[index];
-      const SubImage& sub = truth_.eye(id).sub_image;
-      // SubImage::RawToUpright for whole pixels: upright (x, y) is raw
-      // (window_x + S - 1 - x, window_y + S - 1 - y).
-      const int last = rays.size - 1;
-      const int y = sub.window_y + last - row;
-      const auto& span = rays.disc_span[static_cast<size_t>(y)];
-      const float* window = index < windows.size() && !windows[index].empty()
-                                ? windows[index].ptr<float>(y)
-                                : nullptr;
-      for (int x = span.first; x <= span.second; ++x) {
-        const int column = sub.window_x + last - x;
-        if (column < 0 || column >= width) continue;
-        signal[column] =
-            window != nullptr ? window[x] : uniform_e * Vignetting(rays, x, y);
-      }
-    }
-  };
-  return ExposeSensor(width, height, config_.sensor, noise_seed, row_signal);
+  return Signal(optics_.rays(eye_id), eye);
 }
 
 cv::Mat RawRenderer::RenderExposure(const Pose& rig_from_board,
                                     uint64_t noise_seed) const {
   // Eyes that see nothing of the sheet keep an empty window: their disc
   // is the uniform surround (which the PSF leaves uniform).
-  std::vector<cv::Mat> windows(rays_.size());
-  ParallelFor(rays_.size(), HardwareThreads(), [&](size_t i) {
-    const EyeInBoard eye = PlaceEye(static_cast<int>(i) + 1, rig_from_board);
-    if (MaySeeSheet(rays_[i], eye)) windows[i] = Signal(rays_[i], eye);
+  const size_t eyes = static_cast<size_t>(optics_.EyeCount());
+  std::vector<cv::Mat> windows(eyes);
+  ParallelFor(eyes, HardwareThreads(), [&](size_t i) {
+    const int id = static_cast<int>(i) + 1;
+    const EyeInBoard eye = PlaceEye(id, rig_from_board);
+    const EyeRayTable& rays = optics_.rays(id);
+    if (MaySeeSheet(rays, eye)) windows[i] = Signal(rays, eye);
   });
-  return Expose(windows, config_.surround_reflectance, noise_seed);
+  return optics_.Expose(windows, config().white_e * config().surround_reflectance,
+                        noise_seed);
 }
 
 cv::Mat RawRenderer::RenderFlatField(uint64_t noise_seed) const {
-  return Expose({}, 1.0, noise_seed);
+  return optics_.Expose({}, config().white_e, noise_seed);
 }
 
 void AddImageCornerTruth(const CameraUnit& truth, const Board& board,

@@ -21,14 +21,11 @@
 //     smooth: its curvature across one pixel is far below 1e-3 px).
 //     Reflectance: white paper 1, printed black black_reflectance, beyond
 //     the sheet surround_reflectance; irradiance = white_e * reflectance.
-//  3. Optics. A Gaussian PSF of psf_sigma_px (cv::GaussianBlur over the
-//     whole window, edges replicated), then vignetting
-//     V(rho) = 1 / (1 + (rho / rho0)^2)^2, rho the distance from the disc
-//     centre, rho0 = radius / sqrt(vignetting_edge^(-1/2) - 1) so that
-//     V(radius) = vignetting_edge; then the field stop: only pixels whose
-//     centre lies in the disc (SubImage::ContainsUpright) receive light.
-//  4. Sensor. The chain of sensor_model.h on every pixel: signal inside the
-//     discs, background_e only in the dark gaps between them.
+//  3. Optics: PSF, vignetting and field stop (subimage_optics.h, shared
+//     with the scene renderer).
+//  4. Sensor: the chain of sensor_model.h on every pixel, signal inside
+//     the discs, background_e only in the dark gaps between them
+//     (SubImageOptics::Expose).
 // The flat field is the same chain with a uniform white target
 // (irradiance white_e * V inside every disc).
 //
@@ -45,6 +42,7 @@
 #include <vector>
 
 #include "datasets-synthetic/printed_sheet.h"
+#include "datasets-synthetic/subimage_optics.h"
 #include "datasets-synthetic/synthetic_config.h"
 #include "model/board.h"
 #include "model/camera_unit.h"
@@ -60,9 +58,9 @@ uint64_t FlatFieldNoiseSeed(uint64_t seed);
 
 class RawRenderer {
  public:
-  // Builds every eye's ray table (parallel; a pixel corner whose ray
-  // cannot be unprojected sees the surround). Throws std::invalid_argument
-  // for a bad config.
+  // Builds every eye's ray table (subimage_optics.h; parallel; a pixel
+  // corner whose ray cannot be unprojected sees the surround). Throws
+  // std::invalid_argument for a bad config.
   RawRenderer(const CameraUnit& truth, const Board& board,
               const BoardWarp& warp, const RenderConfig& config);
 
@@ -77,26 +75,9 @@ class RawRenderer {
   cv::Mat EyeSignal(int eye_id, const Pose& rig_from_board) const;
 
   const PrintedSheet& sheet() const { return sheet_; }
-  const RenderConfig& config() const { return config_; }
+  const RenderConfig& config() const { return optics_.config(); }
 
  private:
-  // The one-off per-eye tables.
-  struct EyeRays {
-    int eye_id = 0;
-    int size = 0;  // the window side S
-    // Normalised undistorted (x/z, y/z) of the (S + 1)^2 pixel corners,
-    // corner (i, j) at upright (i - 1/2, j - 1/2), row-major; NaN where
-    // the unprojection fails.
-    std::vector<Eigen::Vector2f> corner_rays;
-    // Per upright row: the columns [first, last] whose centre lies in the
-    // disc (first > last: none).
-    std::vector<std::pair<int, int>> disc_span;
-    Eigen::Vector2d disc_centre = Eigen::Vector2d::Zero();
-    double radius = 0.0;
-    double inverse_rho0_squared = 0.0;  // vignetting: 1 / rho0^2
-  };
-
-  static EyeRays BuildEyeRays(const Eye& eye, double vignetting_edge);
   // An eye in the board frame: board_from_eye's rotation and the eye's
   // centre.
   struct EyeInBoard {
@@ -105,35 +86,26 @@ class RawRenderer {
   };
   EyeInBoard PlaceEye(int eye_id, const Pose& rig_from_board) const;
   double Reflectance(Shade shade) const;
-  // The board (x, y) where the ray of pixel corner `corner` meets the
+  // The board (x, y) where the ray of pixel corner (i, j) meets the
   // printed surface; NaN when it misses.
-  Eigen::Vector2f CornerHit(const EyeRays& rays, size_t corner,
+  Eigen::Vector2f CornerHit(const EyeRayTable& rays, int i, int j,
                             const EyeInBoard& eye) const;
   // False when no ray of the window can reach the sheet (the surround).
-  bool MaySeeSheet(const EyeRays& rays, const EyeInBoard& eye) const;
+  bool MaySeeSheet(const EyeRayTable& rays, const EyeInBoard& eye) const;
   // Step 2: the mean reflectance over a pixel from its corner hits.
   double PixelReflectance(const Eigen::Vector2f& c00,
                           const Eigen::Vector2f& c10,
                           const Eigen::Vector2f& c01,
                           const Eigen::Vector2f& c11) const;
   // Steps 1-2: the irradiance of one eye's window before the PSF.
-  void Irradiance(const EyeRays& rays, const EyeInBoard& eye,
+  void Irradiance(const EyeRayTable& rays, const EyeInBoard& eye,
                   cv::Mat* window) const;
   // Steps 1-3.
-  cv::Mat Signal(const EyeRays& rays, const EyeInBoard& eye) const;
-  // Step 4: exposes the sensor; an eye without a window (or beyond
-  // `windows`) receives white_e * uniform_reflectance * V.
-  cv::Mat Expose(const std::vector<cv::Mat>& windows,
-                 double uniform_reflectance, uint64_t noise_seed) const;
-  double Vignetting(const EyeRays& rays, double x, double y) const;
+  cv::Mat Signal(const EyeRayTable& rays, const EyeInBoard& eye) const;
 
-  CameraUnit truth_;
+  SubImageOptics optics_;
   PrintedSheet sheet_;
   BoardWarp warp_;
-  RenderConfig config_;
-  std::vector<EyeRays> rays_;  // rays_[id - 1]
-  // The eyes whose window covers each raw row.
-  std::vector<std::vector<int>> eyes_of_row_;
 };
 
 // The truth of the rendered images, in the observations format

@@ -159,6 +159,7 @@ enum class RandomStream : uint32_t {
   kSpots = 3,
   kRawImages = 4,
   kFlatField = 5,
+  kScenes = 6,
 };
 uint64_t StreamSeed(uint64_t seed, RandomStream stream);
 

@@ -3,10 +3,11 @@ add_library(omma_eval
   calibration_errors.cc
   calibration_report.cc
   comparison.cc
+  depth_evaluation.cc
   detection_errors.cc
   distance_experiment.cc
 )
 omma_expose_folder(omma_eval eval)
 target_link_libraries(omma_eval
   PUBLIC omma_model omma_datasets_synthetic omma_measure
-  PRIVATE omma_warnings)
+  PRIVATE omma_warnings opencv_imgproc)

@@ -1,7 +1,10 @@
 # measure: spot centroids, measurement units, triangulation.
 # Needs model and image only, never calib's solvers.
 add_library(omma_measure
+  depth_map.cc
+  depth_outputs.cc
   measurement_unit.cc
+  panorama.cc
   spot_centroid.cc
   spot_views.cc
   triangulation.cc
@@ -9,4 +12,5 @@ add_library(omma_measure
 omma_expose_folder(omma_measure measure)
 target_link_libraries(omma_measure
   PUBLIC omma_model opencv_core
-  PRIVATE omma_image omma_warnings Threads::Threads opencv_imgproc)
+  PRIVATE omma_image omma_warnings Threads::Threads opencv_imgproc
+          opencv_imgcodecs)

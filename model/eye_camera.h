@@ -55,18 +55,27 @@ void Distort(const T* intrinsics, const T* unmodelled, const T& x, const T& y,
   *yd += y * radial;
 }
 
-// Point in the eye frame (mm) -> pixel. Returns false, leaving `pixel`
-// untouched, for points not in front of the eye (Z <= 0).
+// Point in the eye frame (mm) -> pixel, for a point the caller knows to
+// lie in front of the eye (Z > 0): no check, no branch, so loops over
+// many points vectorise.
 template <typename T>
-bool ProjectToPixel(const T* intrinsics, const T* unmodelled,
+void ProjectInFront(const T* intrinsics, const T* unmodelled,
                     const T point_in_eye[3], T pixel[2]) {
-  if (!(point_in_eye[2] > T(0))) return false;
   const T x = point_in_eye[0] / point_in_eye[2];
   const T y = point_in_eye[1] / point_in_eye[2];
   T xd, yd;
   Distort(intrinsics, unmodelled, x, y, &xd, &yd);
   pixel[0] = intrinsics[kFx] * xd + intrinsics[kCx];
   pixel[1] = intrinsics[kFy] * yd + intrinsics[kCy];
+}
+
+// Point in the eye frame (mm) -> pixel. Returns false, leaving `pixel`
+// untouched, for points not in front of the eye (Z <= 0).
+template <typename T>
+bool ProjectToPixel(const T* intrinsics, const T* unmodelled,
+                    const T point_in_eye[3], T pixel[2]) {
+  if (!(point_in_eye[2] > T(0))) return false;
+  ProjectInFront(intrinsics, unmodelled, point_in_eye, pixel);
   return true;
 }
 

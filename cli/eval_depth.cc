@@ -1,0 +1,70 @@
+// omma eval depth: depth maps of the standard scenes against the truth.
+#include <gflags/gflags.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+#include "cli/command.h"
+#include "cli/flags.h"
+#include "datasets-synthetic/synthetic_dataset.h"
+#include "eval/depth_evaluation.h"
+#include "image/raw_image.h"
+#include "model/file_io.h"
+#include "model/parallel.h"
+
+DEFINE_string(scenes, "",
+              "eval depth: comma-separated scene files (\"omma.scene\"); "
+              "default: every scene in the source tree's "
+              "datasets-synthetic/scenes/.");
+
+namespace omma::cli {
+
+int RunEvalDepth(const std::vector<std::string>& files) {
+  RequireFlag("dataset", FLAGS_dataset);
+  RequireFlag("out", FLAGS_out);
+  const CameraUnit truth = ReadTrueUnit(FLAGS_dataset + "/truth.json");
+  std::vector<NamedCalibration> calibrations;
+  for (const std::string& file : files) {
+    Calibration c = ReadCalibration(file);
+    std::string label = c.method;
+    for (const NamedCalibration& other : calibrations) {
+      if (other.label == label) {
+        label = std::filesystem::path(file).stem().string();
+      }
+    }
+    calibrations.push_back({label, std::move(c)});
+  }
+  calibrations.push_back({"truth", CalibrationFromUnit(truth, "truth")});
+  DepthEvaluationConfig config;
+  config.scene_files = SplitCommas(FLAGS_scenes);
+  if (config.scene_files.empty()) {
+    for (const auto& entry :
+         std::filesystem::directory_iterator(OMMA_STANDARD_SCENES_DIR)) {
+      if (entry.path().extension() == ".json") {
+        config.scene_files.push_back(entry.path().string());
+      }
+    }
+    std::sort(config.scene_files.begin(), config.scene_files.end(),
+              NaturalLess);
+  }
+  if (FLAGS_seed >= 0) config.seed = static_cast<uint64_t>(FLAGS_seed);
+  config.matching.threads = FLAGS_threads > 0 ? FLAGS_threads : HardwareThreads();
+  std::filesystem::create_directories(FLAGS_out);
+  const std::vector<DepthRow> rows =
+      RunDepthEvaluation(truth, calibrations, config, FLAGS_out, Progress);
+  WriteJsonFile(FLAGS_out + "/depth.json", DepthRowsToJson(rows, config));
+  std::fputs(FormatDepthTable(rows).c_str(), stdout);
+  std::printf(
+      "med/p90: |range / true range - 1| over pixels with a depth; 1-10m: "
+      "the median where the truth is 1-10 m; compl.: eligible pixels with a "
+      "depth; wrong: > 10 %% off; blocky: median jump across units minus "
+      "inside (%%); s: seconds of the depth map\nwritten %s/depth.json and "
+      "depth-<scene>.png\n",
+      FLAGS_out.c_str());
+  return 0;
+}
+
+}  // namespace omma::cli

@@ -1,0 +1,63 @@
+// omma render-scene: a raw compound image of a 3D scene, with its true
+// depth per sub-image pixel.
+#include <gflags/gflags.h>
+
+#include <cstdio>
+#include <string>
+
+#include "cli/command.h"
+#include "cli/flags.h"
+#include "datasets-synthetic/scene.h"
+#include "datasets-synthetic/scene_renderer.h"
+#include "datasets-synthetic/synthetic_dataset.h"
+
+DEFINE_string(scene, "",
+              "render-scene: the scene file (\"omma.scene\", docs/formats.md; "
+              "the standard scenes are in datasets-synthetic/scenes/).");
+
+namespace omma::cli {
+namespace {
+
+int RunRenderScene(const std::vector<std::string>&) {
+  RequireFlag("truth", FLAGS_truth);
+  RequireFlag("scene", FLAGS_scene);
+  RequireFlag("out", FLAGS_out);
+  const CameraUnit unit = ReadTrueUnit(FLAGS_truth);
+  const Scene scene = ReadScene(FLAGS_scene);
+  const SceneRenderer renderer(unit, scene, RenderConfig());
+  const uint64_t seed = FLAGS_seed >= 0 ? static_cast<uint64_t>(FLAGS_seed) : 1;
+  Progress("rendering \"" + scene.name + "\" through " +
+           std::to_string(unit.EyeCount()) + " eyes");
+  const RenderedScene rendered = renderer.Render(SceneNoiseSeed(seed));
+  WriteRenderedScene(FLAGS_out, rendered, renderer,
+                     {FLAGS_scene, FLAGS_truth, seed});
+  std::printf("scene \"%s\": %zu of %d eyes see it\nwritten %s, %s and %s\n",
+              scene.name.c_str(), rendered.eyes_seeing_scene.size(),
+              unit.EyeCount(), FLAGS_out.c_str(),
+              SceneDepthPath(FLAGS_out).c_str(),
+              SceneTruthPath(FLAGS_out).c_str());
+  return 0;
+}
+
+}  // namespace
+
+Command RenderSceneCommand() {
+  Command command;
+  command.name = "render-scene";
+  command.summary = "render a 3D scene into a raw compound image, with depth";
+  command.usage =
+      "omma render-scene --truth truth.json --scene scene.json --out raw.png\n"
+      "                  [--seed N]\n\n"
+      "Renders the scene (textured planes, boxes, spheres, a ground plane;\n"
+      "docs/formats.md) through the true unit with the image model of the\n"
+      "other renderers (PSF, vignetting, field stop, photon and read noise,\n"
+      "8-bit; docs/simulator.md). Beside raw.png it writes raw.depth.tiff\n"
+      "(float32, the sensor's size, raw pixels: the true range in mm from\n"
+      "each pixel's eye along the pixel's ray, 0 where none) and\n"
+      "raw.truth.json. --seed sets the noise (default 1).";
+  command.flags = {"truth", "scene", "out", "seed"};
+  command.run = RunRenderScene;
+  return command;
+}
+
+}  // namespace omma::cli

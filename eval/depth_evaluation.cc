@@ -1,0 +1,488 @@
+#include "eval/depth_evaluation.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+#include "datasets-synthetic/png_file.h"
+#include "datasets-synthetic/scene_renderer.h"
+#include "measure/depth_outputs.h"
+#include "model/file_io.h"
+#include "model/parallel.h"
+
+namespace omma {
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+// A point is unoccluded from an eye when the eye's ray meets the scene
+// within this relative distance of it (plus kOcclusionSlackMm).
+constexpr double kOcclusionTolerance = 1e-4;
+constexpr double kOcclusionSlackMm = 0.5;
+// Figures: each panel's width, and the error maps' colour limit (%).
+constexpr int kPanelWidthPx = 800;
+constexpr double kErrorLimitPct = 5.0;
+
+double Median(std::vector<double> v) {
+  const size_t n = v.size();
+  std::nth_element(v.begin(), v.begin() + n / 2, v.end());
+  const double upper = v[n / 2];
+  if (n % 2 == 1) return upper;
+  return 0.5 * (upper + *std::max_element(v.begin(), v.begin() + n / 2));
+}
+
+// Nearest rank: the ceil(p n)-th smallest.
+double Percentile(std::vector<double> v, double p) {
+  const size_t rank = std::max<size_t>(
+      1, static_cast<size_t>(std::ceil(p * static_cast<double>(v.size()))));
+  std::nth_element(v.begin(), v.begin() + (rank - 1), v.end());
+  return v[rank - 1];
+}
+
+nlohmann::json Optional(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json();
+}
+
+void CheckSameUnit(const CameraUnit& truth, const NamedCalibration& c) {
+  const CameraUnit& u = c.calibration.unit;
+  const auto describe = [](const CameraUnit& unit) {
+    char text[160];
+    std::snprintf(text, sizeof(text),
+                  "%d eyes, %d rings, shell %.1f mm, sensor %d x %d px",
+                  unit.EyeCount(), unit.shell().rings, unit.shell().radius_mm,
+                  unit.sensor().width_px, unit.sensor().height_px);
+    return std::string(text);
+  };
+  if (u.EyeCount() != truth.EyeCount() ||
+      u.shell().rings != truth.shell().rings ||
+      std::abs(u.shell().radius_mm - truth.shell().radius_mm) > 1e-9 ||
+      std::abs(u.shell().pitch_deg - truth.shell().pitch_deg) > 1e-9 ||
+      u.sensor().width_px != truth.sensor().width_px ||
+      u.sensor().height_px != truth.sensor().height_px ||
+      std::abs(u.sensor().pixels_per_pitch - truth.sensor().pixels_per_pitch) >
+          1e-9) {
+    throw FormatError("calibration \"" + c.label + "\": a unit of " +
+                      describe(u) + ", but the dataset's unit has " +
+                      describe(truth) +
+                      " (expected a calibration of the dataset's unit)");
+  }
+}
+
+// A signed error map: blue (rel < 0) - white - red (rel > 0), clipped at
+// +-limit_pct, black where undefined, with a scale bar.
+cv::Mat ErrorPicture(const cv::Mat& rel, const std::string& title,
+                     double limit_pct) {
+  const auto colour = [&](double pct) {
+    const double t = std::clamp(pct / limit_pct, -1.0, 1.0);
+    const double a = std::abs(t);
+    const int fade = static_cast<int>(std::lround(255.0 * (1.0 - a)));
+    return t < 0 ? cv::Vec3b(255, static_cast<uint8_t>(fade),
+                             static_cast<uint8_t>(fade))
+                 : cv::Vec3b(static_cast<uint8_t>(fade),
+                             static_cast<uint8_t>(fade), 255);
+  };
+  cv::Mat map(rel.size(), CV_8UC3, cv::Scalar(0, 0, 0));
+  for (int v = 0; v < rel.rows; ++v) {
+    for (int u = 0; u < rel.cols; ++u) {
+      const float e = rel.at<float>(v, u);
+      if (!std::isnan(e)) map.at<cv::Vec3b>(v, u) = colour(100.0 * e);
+    }
+  }
+  const double font = std::max(rel.rows, 200) / 900.0;
+  const int thickness = std::max(1, static_cast<int>(std::lround(font * 2)));
+  const int top = static_cast<int>(45 * font) + 10;
+  const int right = static_cast<int>(210 * font) + 20;
+  cv::Mat canvas(rel.rows + top, rel.cols + right, CV_8UC3, cv::Scalar(0, 0, 0));
+  map.copyTo(canvas(cv::Rect(0, top, map.cols, map.rows)));
+  cv::putText(canvas, title, cv::Point(5, top - 10), cv::FONT_HERSHEY_SIMPLEX,
+              font, cv::Scalar(255, 255, 255), thickness, cv::LINE_AA);
+  const int bar_x = rel.cols + static_cast<int>(15 * font) + 5;
+  const int bar_w = static_cast<int>(30 * font) + 6;
+  const int bar_top = top + rel.rows / 10;
+  const int bar_h = rel.rows * 8 / 10;
+  for (int y = 0; y < bar_h; ++y) {
+    const double pct = limit_pct * (1.0 - 2.0 * y / std::max(1, bar_h - 1));
+    const cv::Vec3b c = colour(pct);
+    cv::line(canvas, cv::Point(bar_x, bar_top + y),
+             cv::Point(bar_x + bar_w, bar_top + y), cv::Scalar(c[0], c[1], c[2]));
+  }
+  for (double pct : {limit_pct, limit_pct / 2, 0.0, -limit_pct / 2, -limit_pct}) {
+    const int y = bar_top + static_cast<int>(std::lround(
+                                (1.0 - (pct / limit_pct + 1.0) / 2.0) * (bar_h - 1)));
+    char label[32];
+    std::snprintf(label, sizeof(label), "%+.1f %%", pct);
+    cv::putText(canvas, label,
+                cv::Point(bar_x + bar_w + static_cast<int>(10 * font) + 2,
+                          y + static_cast<int>(10 * font)),
+                cv::FONT_HERSHEY_SIMPLEX, 0.8 * font, cv::Scalar(255, 255, 255),
+                thickness, cv::LINE_AA);
+  }
+  return canvas;
+}
+
+cv::Mat Panel(const cv::Mat& picture) {
+  const double scale = static_cast<double>(kPanelWidthPx) / picture.cols;
+  cv::Mat out;
+  cv::resize(picture, out, cv::Size(), scale, scale, cv::INTER_AREA);
+  return out;
+}
+
+// Panels side by side (rows of equal count), padded to equal heights.
+cv::Mat Tile(const std::vector<std::vector<cv::Mat>>& rows) {
+  int width = 0, height = 0;
+  std::vector<int> row_heights;
+  for (const auto& row : rows) {
+    int w = 0, h = 0;
+    for (const cv::Mat& m : row) {
+      w += m.cols;
+      h = std::max(h, m.rows);
+    }
+    width = std::max(width, w);
+    row_heights.push_back(h);
+    height += h;
+  }
+  cv::Mat canvas(height, width, CV_8UC3, cv::Scalar(0, 0, 0));
+  int y = 0;
+  for (size_t r = 0; r < rows.size(); ++r) {
+    int x = 0;
+    for (const cv::Mat& m : rows[r]) {
+      m.copyTo(canvas(cv::Rect(x, y, m.cols, m.rows)));
+      x += m.cols;
+    }
+    y += row_heights[r];
+  }
+  return canvas;
+}
+
+std::string FileStem(const std::string& path) {
+  return std::filesystem::path(path).stem().string();
+}
+
+}  // namespace
+
+void DepthEvaluationConfig::Check() const {
+  if (scene_files.empty()) {
+    throw std::invalid_argument("depth evaluation: expected at least one scene");
+  }
+  if (methods.empty()) {
+    throw std::invalid_argument("depth evaluation: expected at least one method");
+  }
+  if (jump_offset_px < 1) {
+    throw std::invalid_argument("depth evaluation: jump_offset_px: expected >= 1");
+  }
+  if (!(seen_margin_px >= 0.0)) {
+    throw std::invalid_argument("depth evaluation: seen_margin_px: expected >= 0");
+  }
+  matching.Check();
+  render.Check();
+}
+
+PanoramaTruth ComputePanoramaTruth(const CameraUnit& truth, const Scene& scene,
+                                   const Panorama& panorama,
+                                   double seen_margin_px, int threads) {
+  const int size = panorama.geometry().size;
+  PanoramaTruth out;
+  out.range_mm = cv::Mat(size, size, CV_32FC1, cv::Scalar(kNaN));
+  out.surface = cv::Mat(size, size, CV_32SC1, cv::Scalar(-1));
+  out.eligible = cv::Mat::zeros(size, size, CV_8UC1);
+  out.eyes_seeing = cv::Mat::zeros(size, size, CV_8UC1);
+  const int count = truth.EyeCount();
+  std::vector<EyeRayGrid> rays(static_cast<size_t>(count));
+  std::vector<Pose> rig_from_eye(static_cast<size_t>(count));
+  ParallelFor(static_cast<size_t>(count), threads, [&](size_t i) {
+    const Eye& eye = truth.eyes()[i];
+    rays[i] = EyeRayGrid(eye.intrinsics, eye.sub_image.window_size);
+    rig_from_eye[i] = eye.eye_from_rig.Inverse();
+  });
+  const ShellLayout& layout = truth.Layout();
+  ParallelFor(static_cast<size_t>(size), threads, [&](size_t row) {
+    const int v = static_cast<int>(row);
+    for (int u = 0; u < size; ++u) {
+      const int id = panorama.owner().at<int16_t>(v, u);
+      if (id <= 0) continue;
+      const cv::Vec2f x2 = panorama.upright().at<cv::Vec2f>(v, u);
+      const Pose& pose = rig_from_eye[static_cast<size_t>(id - 1)];
+      const Eigen::Vector3d centre = pose.translation();
+      const Eigen::Vector3d direction =
+          pose.rotation() *
+          rays[static_cast<size_t>(id - 1)].Ray(x2[0], x2[1]).cast<double>();
+      const std::optional<SceneHit> hit = scene.Intersect(centre, direction);
+      if (!hit) continue;
+      out.range_mm.at<float>(v, u) = static_cast<float>(hit->range_mm);
+      out.surface.at<int32_t>(v, u) = hit->SurfaceId();
+      // The owner sees it (x2 lies in its disc); which neighbours do?
+      int seeing = 1;
+      for (int other : layout.Eye(id).neighbours) {
+        const Eye& eye = truth.eye(other);
+        const std::optional<Eigen::Vector2d> pixel =
+            eye.intrinsics.Project(eye.eye_from_rig * hit->point);
+        if (!pixel) continue;
+        const double r = eye.sub_image.radius_px - seen_margin_px;
+        if ((*pixel - eye.sub_image.UprightCentre()).squaredNorm() > r * r) {
+          continue;
+        }
+        const Eigen::Vector3d from = rig_from_eye[static_cast<size_t>(other - 1)]
+                                         .translation();
+        const double distance = (hit->point - from).norm();
+        const std::optional<SceneHit> first =
+            scene.Intersect(from, hit->point - from);
+        if (first && first->range_mm >= distance * (1.0 - kOcclusionTolerance) -
+                                            kOcclusionSlackMm) {
+          ++seeing;
+        }
+      }
+      out.eyes_seeing.at<uint8_t>(v, u) = static_cast<uint8_t>(seeing);
+      out.eligible.at<uint8_t>(v, u) = scene.IsTextured(*hit) && seeing >= 2;
+    }
+  });
+  return out;
+}
+
+cv::Mat RelativeError(const cv::Mat& range_mm, const PanoramaTruth& truth) {
+  cv::Mat rel(range_mm.size(), CV_32FC1, cv::Scalar(kNaN));
+  for (int v = 0; v < range_mm.rows; ++v) {
+    for (int u = 0; u < range_mm.cols; ++u) {
+      const float rho = range_mm.at<float>(v, u);
+      const float truth_rho = truth.range_mm.at<float>(v, u);
+      if (std::isnan(rho) || std::isnan(truth_rho)) continue;
+      rel.at<float>(v, u) = rho / truth_rho - 1.0f;
+    }
+  }
+  return rel;
+}
+
+DepthMetrics EvaluateDepth(const cv::Mat& range_mm, const DepthMap& map,
+                           const PanoramaTruth& truth,
+                           const DepthEvaluationConfig& config) {
+  DepthMetrics m;
+  const cv::Mat rel = RelativeError(range_mm, truth);
+  const cv::Mat& owner = map.panorama.owner();
+  std::vector<double> errors, errors_near;
+  for (int v = 0; v < rel.rows; ++v) {
+    for (int u = 0; u < rel.cols; ++u) {
+      if (owner.at<int16_t>(v, u) <= 0) continue;
+      const bool has_depth = !std::isnan(range_mm.at<float>(v, u));
+      const bool eligible = truth.eligible.at<uint8_t>(v, u) != 0;
+      m.eligible_pixels += eligible;
+      m.eligible_with_depth += eligible && has_depth;
+      if (!has_depth) continue;
+      ++m.pixels_with_depth;
+      const float e = rel.at<float>(v, u);
+      if (std::isnan(e)) {
+        ++m.wrong_pixels;  // a depth where the truth has no surface
+        continue;
+      }
+      const double pct = 100.0 * std::abs(e);
+      m.wrong_pixels += std::abs(e) > config.wrong_threshold;
+      errors.push_back(pct);
+      const float truth_rho = truth.range_mm.at<float>(v, u);
+      if (truth_rho >= config.accuracy_near_mm &&
+          truth_rho <= config.accuracy_far_mm) {
+        errors_near.push_back(pct);
+      }
+    }
+  }
+  if (!errors.empty()) {
+    m.median_rel_error_pct = Median(errors);
+    m.p90_rel_error_pct = Percentile(errors, 0.9);
+  }
+  m.pixels_1_10m = static_cast<int>(errors_near.size());
+  if (!errors_near.empty()) m.median_rel_error_pct_1_10m = Median(errors_near);
+  m.completeness = m.eligible_pixels > 0
+                       ? static_cast<double>(m.eligible_with_depth) /
+                             m.eligible_pixels
+                       : 0.0;
+  m.wrong_fraction = m.pixels_with_depth > 0
+                         ? static_cast<double>(m.wrong_pixels) / m.pixels_with_depth
+                         : 0.0;
+
+  // Blockiness.
+  const int s = config.jump_offset_px;
+  std::vector<double> across, inside;
+  const auto unit_of = [&](int u, int v) {
+    return std::make_pair(owner.at<int16_t>(v, u), map.unit_n3.at<int16_t>(v, u));
+  };
+  for (int v = 0; v < rel.rows; ++v) {
+    for (int u = 0; u < rel.cols; ++u) {
+      const float ep = rel.at<float>(v, u);
+      if (std::isnan(ep)) continue;
+      const int surface = truth.surface.at<int32_t>(v, u);
+      for (const auto& [du, dv] : {std::pair<int, int>{s, 0}, {0, s}}) {
+        const int uq = u + du, vq = v + dv;
+        if (uq >= rel.cols || vq >= rel.rows) continue;
+        const float eq = rel.at<float>(vq, uq);
+        if (std::isnan(eq) || truth.surface.at<int32_t>(vq, uq) != surface ||
+            truth.surface.at<int32_t>(v + dv / 2, u + du / 2) != surface) {
+          continue;
+        }
+        const double jump = 100.0 * std::abs(ep - eq);
+        (unit_of(u, v) == unit_of(uq, vq) ? inside : across).push_back(jump);
+      }
+    }
+  }
+  m.pairs_across = static_cast<int>(across.size());
+  m.pairs_inside = static_cast<int>(inside.size());
+  if (!across.empty()) m.jump_across_pct = Median(across);
+  if (!inside.empty()) m.jump_inside_pct = Median(inside);
+  if (m.jump_across_pct && m.jump_inside_pct) {
+    m.blockiness_pct = *m.jump_across_pct - *m.jump_inside_pct;
+  }
+  return m;
+}
+
+std::vector<DepthRow> RunDepthEvaluation(
+    const CameraUnit& truth, const std::vector<NamedCalibration>& calibrations,
+    const DepthEvaluationConfig& config, const std::string& figure_dir,
+    const DepthEvaluationProgress& progress) {
+  config.Check();
+  for (const NamedCalibration& c : calibrations) CheckSameUnit(truth, c);
+  const auto say = [&](const std::string& text) {
+    if (progress) progress(text);
+  };
+  DepthMapOptions matching = config.matching;
+  matching.methods = config.methods;
+  std::vector<DepthRow> rows;
+  for (const std::string& file : config.scene_files) {
+    const Scene scene = ReadScene(file);
+    say("scene \"" + scene.name + "\": rendering");
+    const SceneRenderer renderer(truth, scene, config.render);
+    const RenderedScene rendered = renderer.Render(SceneNoiseSeed(config.seed));
+    // Per calibration: the depth maps and the truth on its panorama.
+    struct Result {
+      DepthMap map;
+      PanoramaTruth truth;
+    };
+    std::vector<Result> results;
+    for (const NamedCalibration& c : calibrations) {
+      say("scene \"" + scene.name + "\": depth map with " + c.label);
+      const auto start = std::chrono::steady_clock::now();
+      Result r;
+      r.map = ComputeDepthMap(c.calibration, rendered.raw, file + " (rendered)",
+                              matching);
+      const double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+              .count();
+      r.truth = ComputePanoramaTruth(truth, scene, r.map.panorama,
+                                     config.seen_margin_px, matching.threads);
+      for (size_t k = 0; k < config.methods.size(); ++k) {
+        DepthRow row;
+        row.scene = scene.name;
+        row.calibration = c.label;
+        row.method = MethodName(config.methods[k]);
+        row.metrics = EvaluateDepth(r.map.range_mm[k], r.map, r.truth, config);
+        row.seconds = seconds;
+        rows.push_back(row);
+      }
+      results.push_back(std::move(r));
+    }
+    if (figure_dir.empty()) continue;
+    // The figure: the truth, then the configured columns; depth above,
+    // error below.
+    const size_t truth_index =
+        static_cast<size_t>(std::find_if(calibrations.begin(), calibrations.end(),
+                                         [](const NamedCalibration& c) {
+                                           return c.label == "truth";
+                                         }) -
+                            calibrations.begin());
+    const size_t reference = truth_index < results.size() ? truth_index : 0;
+    const auto [near, far] = DepthPictureRange(results[reference].truth.range_mm);
+    std::vector<cv::Mat> depth_row = {Panel(DepthPicture(
+        results[reference].truth.range_mm, "truth (" + scene.name + ")", near, far))};
+    std::vector<cv::Mat> error_row = {Panel(ErrorPicture(
+        cv::Mat(results[reference].truth.range_mm.size(), CV_32FC1,
+                cv::Scalar(kNaN)),
+        "relative error", kErrorLimitPct))};
+    for (const auto& [label, method] : config.figure_columns) {
+      for (size_t c = 0; c < calibrations.size(); ++c) {
+        if (calibrations[c].label != label) continue;
+        for (size_t k = 0; k < config.methods.size(); ++k) {
+          if (MethodName(config.methods[k]) != method) continue;
+          const cv::Mat& range = results[c].map.range_mm[k];
+          depth_row.push_back(
+              Panel(DepthPicture(range, label + ", " + method, near, far)));
+          error_row.push_back(Panel(
+              ErrorPicture(RelativeError(range, results[c].truth),
+                           label + ", " + method + ": error", kErrorLimitPct)));
+        }
+      }
+    }
+    std::filesystem::create_directories(figure_dir);
+    WritePngFile(figure_dir + "/depth-" + FileStem(file) + ".png",
+                 Tile({depth_row, error_row}));
+  }
+  return rows;
+}
+
+nlohmann::json DepthRowsToJson(const std::vector<DepthRow>& rows,
+                               const DepthEvaluationConfig& config) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const DepthRow& r : rows) {
+    const DepthMetrics& m = r.metrics;
+    list.push_back({{"scene", r.scene},
+                    {"calibration", r.calibration},
+                    {"method", r.method},
+                    {"median_rel_error_pct", Optional(m.median_rel_error_pct)},
+                    {"p90_rel_error_pct", Optional(m.p90_rel_error_pct)},
+                    {"median_rel_error_pct_1_10m",
+                     Optional(m.median_rel_error_pct_1_10m)},
+                    {"pixels_1_10m", m.pixels_1_10m},
+                    {"completeness", m.completeness},
+                    {"eligible_pixels", m.eligible_pixels},
+                    {"eligible_with_depth", m.eligible_with_depth},
+                    {"wrong_fraction", m.wrong_fraction},
+                    {"pixels_with_depth", m.pixels_with_depth},
+                    {"wrong_pixels", m.wrong_pixels},
+                    {"blockiness", Optional(m.blockiness_pct)},
+                    {"jump_across_pct", Optional(m.jump_across_pct)},
+                    {"jump_inside_pct", Optional(m.jump_inside_pct)},
+                    {"pairs_across", m.pairs_across},
+                    {"pairs_inside", m.pairs_inside},
+                    {"seconds", r.seconds}});
+  }
+  std::vector<std::string> methods;
+  for (TriangulationMethod m : config.methods) methods.push_back(MethodName(m));
+  return {{"format", "omma.depth_evaluation"},
+          {"version", 1},
+          {"scenes", config.scene_files},
+          {"methods", methods},
+          {"seed", config.seed},
+          {"seen_margin_px", config.seen_margin_px},
+          {"jump_offset_px", config.jump_offset_px},
+          {"wrong_threshold", config.wrong_threshold},
+          {"accuracy_range_mm", {config.accuracy_near_mm, config.accuracy_far_mm}},
+          {"render", RenderConfigToJson(config.render)},
+          {"rows", list}};
+}
+
+std::string FormatDepthTable(const std::vector<DepthRow>& rows) {
+  std::string out;
+  char line[256];
+  std::snprintf(line, sizeof(line), "%-13s %-12s %-13s %8s %8s %8s %7s %7s %8s %6s\n",
+                "scene", "calibration", "method", "med %", "p90 %", "1-10m %",
+                "compl.", "wrong", "blocky %", "s");
+  out += line;
+  const auto value = [](const std::optional<double>& v) {
+    char text[32];
+    if (!v) return std::string("-");
+    std::snprintf(text, sizeof(text), "%.3f", *v);
+    return std::string(text);
+  };
+  for (const DepthRow& r : rows) {
+    const DepthMetrics& m = r.metrics;
+    std::snprintf(line, sizeof(line),
+                  "%-13s %-12s %-13s %8s %8s %8s %7.3f %7.4f %8s %6.1f\n",
+                  r.scene.c_str(), r.calibration.c_str(), r.method.c_str(),
+                  value(m.median_rel_error_pct).c_str(),
+                  value(m.p90_rel_error_pct).c_str(),
+                  value(m.median_rel_error_pct_1_10m).c_str(), m.completeness,
+                  m.wrong_fraction, value(m.blockiness_pct).c_str(), r.seconds);
+    out += line;
+  }
+  return out;
+}
+
+}  // namespace omma

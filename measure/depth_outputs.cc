@@ -1,0 +1,231 @@
+#include "measure/depth_outputs.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "model/file_io.h"
+
+namespace omma {
+namespace {
+
+// The percentiles that set the colour scale.
+constexpr double kNearPercentile = 0.01;
+constexpr double kFarPercentile = 0.99;
+
+// The largest 1, 2, 5 x 10^k <= value (down) or smallest >= value (up).
+double NiceValue(double value, bool up) {
+  const double decade = std::pow(10.0, std::floor(std::log10(value)));
+  const double steps[] = {1.0, 2.0, 5.0, 10.0};
+  if (up) {
+    for (double s : steps) {
+      if (s * decade >= value * (1.0 - 1e-9)) return s * decade;
+    }
+    return 10.0 * decade;
+  }
+  for (int i = 3; i >= 0; --i) {
+    if (steps[i] * decade <= value * (1.0 + 1e-9)) return steps[i] * decade;
+  }
+  return decade;
+}
+
+std::string MetresLabel(double mm) {
+  char text[32];
+  const double m = mm / 1000.0;
+  if (m >= 1.0) {
+    std::snprintf(text, sizeof(text), "%g m", m);
+  } else {
+    std::snprintf(text, sizeof(text), "%.2g m", m);
+  }
+  return text;
+}
+
+void Put(cv::Mat* canvas, const std::string& text, cv::Point at, double scale,
+         int thickness) {
+  cv::putText(*canvas, text, at, cv::FONT_HERSHEY_SIMPLEX, scale,
+              cv::Scalar(255, 255, 255), thickness, cv::LINE_AA);
+}
+
+std::string EncodeTiffBytes(const cv::Mat& image, const std::string& name) {
+  std::vector<unsigned char> bytes;
+  if (!cv::imencode(".tiff", image, bytes)) {
+    throw FormatError(name + ": cannot encode the image as TIFF");
+  }
+  return std::string(bytes.begin(), bytes.end());
+}
+
+}  // namespace
+
+std::string EncodePngBytes(const cv::Mat& image, const std::string& name) {
+  std::vector<unsigned char> bytes;
+  if (!cv::imencode(".png", image, bytes)) {
+    throw FormatError(name + ": cannot encode the image as PNG");
+  }
+  return std::string(bytes.begin(), bytes.end());
+}
+
+std::pair<double, double> DepthPictureRange(const cv::Mat& range_mm) {
+  std::vector<float> values;
+  for (int v = 0; v < range_mm.rows; v += 2) {
+    const float* row = range_mm.ptr<float>(v);
+    for (int u = 0; u < range_mm.cols; u += 2) {
+      if (std::isfinite(row[u]) && row[u] > 0.0f) values.push_back(row[u]);
+    }
+  }
+  if (values.empty()) return {1000.0, 10000.0};
+  const auto percentile = [&](double p) {
+    const size_t k = static_cast<size_t>(p * (values.size() - 1));
+    std::nth_element(values.begin(), values.begin() + k, values.end());
+    return static_cast<double>(values[k]);
+  };
+  double near = NiceValue(percentile(kNearPercentile), false);
+  double far = NiceValue(percentile(kFarPercentile), true);
+  if (far <= near) far = NiceValue(near * 1.01, true);
+  return {near, far};
+}
+
+cv::Mat DepthPicture(const cv::Mat& range_mm, const std::string& title,
+                     double near_mm, double far_mm) {
+  if (!(near_mm > 0.0) || !(far_mm > near_mm)) {
+    std::tie(near_mm, far_mm) = DepthPictureRange(range_mm);
+  }
+  const double log_span = std::log(far_mm / near_mm);
+  cv::Mat levels(range_mm.size(), CV_8UC1, cv::Scalar(0));
+  cv::Mat valid(range_mm.size(), CV_8UC1, cv::Scalar(0));
+  for (int v = 0; v < range_mm.rows; ++v) {
+    const float* in = range_mm.ptr<float>(v);
+    uint8_t* out = levels.ptr<uint8_t>(v);
+    uint8_t* ok = valid.ptr<uint8_t>(v);
+    for (int u = 0; u < range_mm.cols; ++u) {
+      if (!std::isfinite(in[u]) || !(in[u] > 0.0f)) continue;
+      const double t = std::clamp(std::log(in[u] / near_mm) / log_span, 0.0, 1.0);
+      out[u] = static_cast<uint8_t>(std::lround(255.0 * t));
+      ok[u] = 255;
+    }
+  }
+  cv::Mat coloured;
+  cv::applyColorMap(levels, coloured, cv::COLORMAP_TURBO);
+  cv::Mat map(range_mm.size(), CV_8UC3, cv::Scalar(0, 0, 0));
+  coloured.copyTo(map, valid);
+
+  const int side = std::max(range_mm.rows, 200);
+  const double font = side / 900.0;
+  const int thickness = std::max(1, static_cast<int>(std::lround(font * 2)));
+  const int top = static_cast<int>(45 * font) + 10;
+  const int right = static_cast<int>(210 * font) + 20;
+  cv::Mat canvas(range_mm.rows + top, range_mm.cols + right, CV_8UC3,
+                 cv::Scalar(0, 0, 0));
+  map.copyTo(canvas(cv::Rect(0, top, map.cols, map.rows)));
+  Put(&canvas, title, cv::Point(5, top - 10), font, thickness);
+  // The scale bar: near at the bottom, far at the top.
+  const int bar_x = range_mm.cols + static_cast<int>(15 * font) + 5;
+  const int bar_w = static_cast<int>(30 * font) + 6;
+  const int bar_top = top + range_mm.rows / 10;
+  const int bar_h = range_mm.rows * 8 / 10;
+  for (int y = 0; y < bar_h; ++y) {
+    cv::Mat level(1, 1, CV_8UC1,
+                  cv::Scalar(255.0 * (bar_h - 1 - y) / std::max(1, bar_h - 1)));
+    cv::Mat colour;
+    cv::applyColorMap(level, colour, cv::COLORMAP_TURBO);
+    const cv::Vec3b c = colour.at<cv::Vec3b>(0, 0);
+    cv::line(canvas, cv::Point(bar_x, bar_top + y),
+             cv::Point(bar_x + bar_w, bar_top + y), cv::Scalar(c[0], c[1], c[2]));
+  }
+  for (double decade = std::pow(10.0, std::floor(std::log10(near_mm)));
+       decade <= far_mm; decade *= 10.0) {
+    for (double s : {1.0, 2.0, 5.0}) {
+      const double value = s * decade;
+      if (value < near_mm * (1 - 1e-9) || value > far_mm * (1 + 1e-9)) continue;
+      const double t = std::log(value / near_mm) / log_span;
+      const int y = bar_top + static_cast<int>(std::lround((1.0 - t) * (bar_h - 1)));
+      cv::line(canvas, cv::Point(bar_x + bar_w, y),
+               cv::Point(bar_x + bar_w + static_cast<int>(8 * font) + 2, y),
+               cv::Scalar(255, 255, 255), thickness);
+      Put(&canvas, MetresLabel(value),
+          cv::Point(bar_x + bar_w + static_cast<int>(14 * font) + 4,
+                    y + static_cast<int>(10 * font)),
+          0.8 * font, thickness);
+    }
+  }
+  return canvas;
+}
+
+void WriteReconstruction(const std::string& dir, const DepthMap& map,
+                         size_t method_index, const nlohmann::json& summary) {
+  AtomicDirectory out(dir);
+  const cv::Mat& range = map.range_mm.at(method_index);
+  const std::string method = MethodName(map.methods.at(method_index));
+  WriteFileAtomically(out.FilePath("reconstructed.png"),
+                      EncodePngBytes(map.reconstructed, "reconstructed.png"));
+  WriteFileAtomically(
+      out.FilePath("depth.png"),
+      EncodePngBytes(DepthPicture(range, "range from the reference eye (" +
+                                             method + ")"),
+                     "depth.png"));
+  cv::Mat range_zero = range.clone();
+  cv::patchNaNs(range_zero, 0.0);
+  WriteFileAtomically(out.FilePath("depth.tiff"),
+                      EncodeTiffBytes(range_zero, "depth.tiff"));
+  cv::Mat confidence;
+  map.confidence.convertTo(confidence, CV_8U, 255.0);
+  WriteFileAtomically(out.FilePath("confidence.png"),
+                      EncodePngBytes(confidence, "confidence.png"));
+
+  // points.ply: binary little-endian, x y z (mm, rig frame) and the
+  // reconstructed image's grey as the colour.
+  const cv::Mat points = map.PointsInRig(method_index);
+  std::string body;
+  size_t count = 0;
+  for (int v = 0; v < points.rows; ++v) {
+    for (int u = 0; u < points.cols; ++u) {
+      const cv::Vec3f& p = points.at<cv::Vec3f>(v, u);
+      if (std::isnan(p[0])) continue;
+      char record[15];
+      std::memcpy(record, &p[0], 12);
+      const uint8_t grey = map.reconstructed.at<uint8_t>(v, u);
+      record[12] = record[13] = record[14] = static_cast<char>(grey);
+      body.append(record, sizeof(record));
+      ++count;
+    }
+  }
+  const std::string header =
+      "ply\nformat binary_little_endian 1.0\ncomment omma reconstruct: rig "
+      "frame, mm\nelement vertex " +
+      std::to_string(count) +
+      "\nproperty float x\nproperty float y\nproperty float z\n"
+      "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+      "end_header\n";
+  WriteFileAtomically(out.FilePath("points.ply"), header + body);
+
+  const auto [near, far] = DepthPictureRange(range);
+  nlohmann::json info = {
+      {"format", "omma.reconstruction"},
+      {"version", 1},
+      {"method", method},
+      {"panorama",
+       {{"projection", "azimuthal-equidistant about the rig's +z"},
+        {"size_px", map.panorama.geometry().size},
+        {"pixel_angle_deg", map.panorama.geometry().pixel_angle_rad * 180.0 / M_PI}}},
+      {"pixels_owned", map.stats.panorama_pixels},
+      {"pixels_with_depth", map.stats.matched_pixels},
+      {"points", count},
+      {"colour_scale_mm", {near, far}},
+      {"seconds",
+       {{"cells", map.stats.seconds_cells},
+        {"matching", map.stats.seconds_matching},
+        {"image", map.stats.seconds_image}}},
+      {"files",
+       {{"reconstructed", "reconstructed.png"},
+        {"depth_picture", "depth.png"},
+        {"depth_mm", "depth.tiff"},
+        {"confidence", "confidence.png"},
+        {"points", "points.ply"}}}};
+  info.update(summary);
+  WriteJsonFile(out.FilePath("reconstruction.json"), info);
+  out.Commit();
+}
+
+}  // namespace omma

@@ -1,0 +1,39 @@
+// The files of `omma reconstruct` (docs/formats.md, "Reconstructions"):
+// the reconstructed image, the depth map as a colour picture with a scale
+// bar and as float32 millimetres, the confidence, the coloured point cloud
+// and a summary.
+#ifndef OMMA_MEASURE_DEPTH_OUTPUTS_H_
+#define OMMA_MEASURE_DEPTH_OUTPUTS_H_
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "measure/depth_map.h"
+
+namespace omma {
+
+// A colour picture of a range map (CV_32FC1 mm, NaN where none): a
+// logarithmic turbo colour scale from near (blue) to far (red) between
+// `near_mm` and `far_mm` (0: the 1st and 99th percentiles of the map,
+// rounded out to 1, 2, 5 x 10^k mm), black where there is no depth, and a
+// scale bar in metres on the right. `title` is written above it.
+cv::Mat DepthPicture(const cv::Mat& range_mm, const std::string& title,
+                     double near_mm = 0.0, double far_mm = 0.0);
+// The near and far ends DepthPicture would choose.
+std::pair<double, double> DepthPictureRange(const cv::Mat& range_mm);
+
+// PNG bytes of an 8-bit image (1 or 3 channels); throws FormatError
+// naming `name` when encoding fails.
+std::string EncodePngBytes(const cv::Mat& image, const std::string& name);
+
+// Writes DIR/reconstructed.png, depth.png, depth.tiff, confidence.png,
+// points.ply and reconstruction.json for method `method_index` of the
+// map, all inside one folder committed at the end (AtomicDirectory).
+// `summary` is merged into reconstruction.json.
+void WriteReconstruction(const std::string& dir, const DepthMap& map,
+                         size_t method_index, const nlohmann::json& summary);
+
+}  // namespace omma
+
+#endif  // OMMA_MEASURE_DEPTH_OUTPUTS_H_
