@@ -15,6 +15,13 @@
 #include "model/calibration.h"
 #include "model/parallel.h"
 
+DEFINE_string(flat, "",
+              "reconstruct: a flat field of the unit (the raw image of a "
+              "uniformly lit white target, e.g. render-scene's raw.flat.png "
+              "or simulate --render's images/flat_field.png), divided out "
+              "before matching; without it the vignetting biases the "
+              "matches (docs/depth.md).");
+
 namespace omma::cli {
 namespace {
 
@@ -30,16 +37,22 @@ int RunReconstruct(const std::vector<std::string>&) {
   }
   const Calibration calibration = ReadCalibration(FLAGS_calib);
   const cv::Mat raw = ReadRawImage(FLAGS_image);
+  const cv::Mat flat = FLAGS_flat.empty() ? cv::Mat() : ReadRawImage(FLAGS_flat);
+  if (flat.empty()) {
+    Progress("no --flat: the vignetting is not divided out (less accurate)");
+  }
   DepthMapOptions options;
   options.methods = {method};
   options.threads = FLAGS_threads > 0 ? FLAGS_threads : HardwareThreads();
   const DepthMap map =
-      ComputeDepthMap(calibration, raw, FLAGS_image, options, Progress);
+      ComputeDepthMap(calibration, raw, FLAGS_image, flat, FLAGS_flat, options,
+                      Progress);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
           .count();
   WriteReconstruction(FLAGS_out, map, 0,
                       {{"image", FLAGS_image},
+                       {"flat", FLAGS_flat},
                        {"calibration", FLAGS_calib},
                        {"calibration_method", calibration.method},
                        {"threads", options.threads},
@@ -71,7 +84,8 @@ Command ReconstructCommand() {
   command.summary = "reconstructed image and depth map of one raw image";
   command.usage =
       "omma reconstruct --calib C.json --image raw.png --out DIR\n"
-      "                 [--triangulation avg-binocular|nview] [--threads N]\n\n"
+      "                 [--flat flat.png] [--triangulation avg-binocular|nview]\n"
+      "                 [--threads N]\n\n"
       "The paper's 3D imaging (Fig. 12): every sub-image mapped onto one\n"
       "panorama of the rig's viewing sphere (azimuthal equidistant about\n"
       "the rig's +z, at the eyes' angular resolution) and blended, and for\n"
@@ -83,7 +97,7 @@ Command ReconstructCommand() {
       "depth.tiff (float32 range in mm from the pixel's reference eye, 0\n"
       "where none), confidence.png, points.ply (rig frame, mm, coloured)\n"
       "and reconstruction.json; progress goes to stderr.";
-  command.flags = {"calib", "image", "out", "triangulation", "threads"};
+  command.flags = {"calib", "image", "flat", "out", "triangulation", "threads"};
   command.run = RunReconstruct;
   return command;
 }

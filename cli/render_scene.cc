@@ -7,6 +7,7 @@
 
 #include "cli/command.h"
 #include "cli/flags.h"
+#include "datasets-synthetic/raw_renderer.h"
 #include "datasets-synthetic/scene.h"
 #include "datasets-synthetic/scene_renderer.h"
 #include "datasets-synthetic/synthetic_dataset.h"
@@ -28,12 +29,13 @@ int RunRenderScene(const std::vector<std::string>&) {
   const uint64_t seed = FLAGS_seed >= 0 ? static_cast<uint64_t>(FLAGS_seed) : 1;
   Progress("rendering \"" + scene.name + "\" through " +
            std::to_string(unit.EyeCount()) + " eyes");
-  const RenderedScene rendered = renderer.Render(SceneNoiseSeed(seed));
+  const RenderedScene rendered = renderer.Render(SceneNoiseSeed(seed), FlatFieldNoiseSeed(seed));
   WriteRenderedScene(FLAGS_out, rendered, renderer,
                      {FLAGS_scene, FLAGS_truth, seed});
-  std::printf("scene \"%s\": %zu of %d eyes see it\nwritten %s, %s and %s\n",
+  std::printf("scene \"%s\": %zu of %d eyes see it\nwritten %s, %s, %s and %s\n",
               scene.name.c_str(), rendered.eyes_seeing_scene.size(),
               unit.EyeCount(), FLAGS_out.c_str(),
+              SceneFlatPath(FLAGS_out).c_str(),
               SceneDepthPath(FLAGS_out).c_str(),
               SceneTruthPath(FLAGS_out).c_str());
   return 0;
@@ -51,10 +53,11 @@ Command RenderSceneCommand() {
       "Renders the scene (textured planes, boxes, spheres, a ground plane;\n"
       "docs/formats.md) through the true unit with the image model of the\n"
       "other renderers (PSF, vignetting, field stop, photon and read noise,\n"
-      "8-bit; docs/simulator.md). Beside raw.png it writes raw.depth.tiff\n"
-      "(float32, the sensor's size, raw pixels: the true range in mm from\n"
-      "each pixel's eye along the pixel's ray, 0 where none) and\n"
-      "raw.truth.json. --seed sets the noise (default 1).";
+      "8-bit; docs/simulator.md). Beside raw.png it writes raw.flat.png\n"
+      "(the unit's flat field: a uniform white target, for reconstruct\n"
+      "--flat), raw.depth.tiff (float32, the sensor's size, raw pixels: the\n"
+      "true range in mm from each pixel's eye along the pixel's ray, 0\n"
+      "where none) and raw.truth.json. --seed sets the noise (default 1).";
   command.flags = {"truth", "scene", "out", "seed"};
   command.run = RunRenderScene;
   return command;

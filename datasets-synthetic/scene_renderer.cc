@@ -143,7 +143,8 @@ cv::Mat SceneRenderer::EyeDepth(int eye_id) const {
   return Trace(eye_id).depth;
 }
 
-RenderedScene SceneRenderer::Render(uint64_t noise_seed) const {
+RenderedScene SceneRenderer::Render(uint64_t noise_seed,
+                                    uint64_t flat_seed) const {
   const CameraUnit& truth = optics_.truth();
   const size_t eyes = static_cast<size_t>(truth.EyeCount());
   std::vector<cv::Mat> windows(eyes);
@@ -169,6 +170,7 @@ RenderedScene SceneRenderer::Render(uint64_t noise_seed) const {
   }
   out.raw = optics_.Expose(
       windows, config().white_e * scene_.background_reflectance, noise_seed);
+  out.flat = optics_.Expose({}, config().white_e, flat_seed);
   // The depth in raw pixels: upright (x, y) of an eye is raw
   // (window_x + S - 1 - x, window_y + S - 1 - y).
   const int width = truth.sensor().width_px;
@@ -196,6 +198,10 @@ std::string SceneDepthPath(const std::string& png_path) {
   return Stem(png_path) + ".depth.tiff";
 }
 
+std::string SceneFlatPath(const std::string& png_path) {
+  return Stem(png_path) + ".flat.png";
+}
+
 std::string SceneTruthPath(const std::string& png_path) {
   return Stem(png_path) + ".truth.json";
 }
@@ -214,6 +220,8 @@ void WriteRenderedScene(const std::string& png_path,
       {"version", 1},
       {"image", std::filesystem::path(png_path).filename().string()},
       {"depth", std::filesystem::path(depth_path).filename().string()},
+      {"flat_field",
+       std::filesystem::path(SceneFlatPath(png_path)).filename().string()},
       {"width_px", rendered.raw.cols},
       {"height_px", rendered.raw.rows},
       {"scene", renderer.scene().name},
@@ -223,6 +231,7 @@ void WriteRenderedScene(const std::string& png_path,
       {"eyes_seeing_scene", rendered.eyes_seeing_scene},
       {"render", RenderConfigToJson(renderer.config())}};
   WritePngFile(png_path, rendered.raw);
+  WritePngFile(SceneFlatPath(png_path), rendered.flat);
   WriteFileAtomically(depth_path, std::string(tiff.begin(), tiff.end()));
   WriteJsonFile(SceneTruthPath(png_path), truth);
 }

@@ -49,6 +49,11 @@ uint64_t SceneNoiseSeed(uint64_t seed);
 
 struct RenderedScene {
   cv::Mat raw;       // sensor size, CV_8UC1 or CV_16UC1, raw pixels
+  // The same sensor photographing a uniform white target (white_e through
+  // every eye, vignetting and noise included, its own noise seed), as
+  // simulate --render's flat_field.png: what a user records once to divide
+  // the vignetting out.
+  cv::Mat flat;
   cv::Mat depth_mm;  // sensor size, CV_32FC1, raw pixels (see above)
   std::vector<int> eyes_seeing_scene;  // ascending
 };
@@ -59,10 +64,10 @@ class SceneRenderer {
   SceneRenderer(const CameraUnit& truth, const Scene& scene,
                 const RenderConfig& config);
 
-  // The raw image and the true depth. Throws std::invalid_argument naming
-  // the scene when no eye sees any of its objects (behind the camera or
-  // outside the field).
-  RenderedScene Render(uint64_t noise_seed) const;
+  // The raw image, its flat field (noise from flat_seed) and the true
+  // depth. Throws std::invalid_argument naming the scene when no eye sees
+  // any of its objects (behind the camera or outside the field).
+  RenderedScene Render(uint64_t noise_seed, uint64_t flat_seed) const;
 
   // One eye without noise, upright window (window_size square): the
   // expected signal electrons (CV_32FC1, zero outside the disc) and the
@@ -85,8 +90,10 @@ class SceneRenderer {
   Scene scene_;
 };
 
-// "dir/raw.png" -> "dir/raw.depth.tiff" and "dir/raw.truth.json".
+// "dir/raw.png" -> "dir/raw.depth.tiff", "dir/raw.flat.png" and
+// "dir/raw.truth.json".
 std::string SceneDepthPath(const std::string& png_path);
+std::string SceneFlatPath(const std::string& png_path);
 std::string SceneTruthPath(const std::string& png_path);
 
 // What render-scene writes beside the image ("omma.scene_truth" v1,
@@ -97,7 +104,8 @@ struct SceneImageInfo {
   uint64_t seed = 0;
 };
 
-// Writes raw.png, raw.depth.tiff (float32) and raw.truth.json, each under a
+// Writes raw.png, raw.flat.png, raw.depth.tiff (float32) and
+// raw.truth.json, each under a
 // temporary name renamed into place. Throws FormatError naming the path.
 void WriteRenderedScene(const std::string& png_path,
                         const RenderedScene& rendered,

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "datasets-synthetic/png_file.h"
+#include "datasets-synthetic/raw_renderer.h"
 #include "datasets-synthetic/scene_renderer.h"
 #include "measure/depth_outputs.h"
 #include "model/file_io.h"
@@ -124,6 +125,35 @@ cv::Mat ErrorPicture(const cv::Mat& rel, const std::string& title,
   return canvas;
 }
 
+// Eligible pixels with a depth grey, eligible ones without red, depths
+// where the truth has no surface yellow, the rest black.
+cv::Mat CompletenessPicture(const cv::Mat& range_mm, const PanoramaTruth& truth,
+                            const std::string& title) {
+  cv::Mat map(range_mm.size(), CV_8UC3, cv::Scalar(0, 0, 0));
+  for (int v = 0; v < map.rows; ++v) {
+    for (int u = 0; u < map.cols; ++u) {
+      const bool depth = !std::isnan(range_mm.at<float>(v, u));
+      if (truth.eligible.at<uint8_t>(v, u)) {
+        map.at<cv::Vec3b>(v, u) = depth ? cv::Vec3b(150, 150, 150)
+                                        : cv::Vec3b(0, 0, 255);
+      } else if (depth && std::isnan(truth.range_mm.at<float>(v, u))) {
+        map.at<cv::Vec3b>(v, u) = cv::Vec3b(0, 255, 255);
+      } else if (depth) {
+        map.at<cv::Vec3b>(v, u) = cv::Vec3b(90, 90, 90);
+      }
+    }
+  }
+  const double font = std::max(map.rows, 200) / 900.0;
+  const int thickness = std::max(1, static_cast<int>(std::lround(font * 2)));
+  const int top = static_cast<int>(45 * font) + 10;
+  const int right = static_cast<int>(210 * font) + 20;
+  cv::Mat canvas(map.rows + top, map.cols + right, CV_8UC3, cv::Scalar(0, 0, 0));
+  map.copyTo(canvas(cv::Rect(0, top, map.cols, map.rows)));
+  cv::putText(canvas, title, cv::Point(5, top - 10), cv::FONT_HERSHEY_SIMPLEX,
+              font, cv::Scalar(255, 255, 255), thickness, cv::LINE_AA);
+  return canvas;
+}
+
 cv::Mat Panel(const cv::Mat& picture) {
   const double scale = static_cast<double>(kPanelWidthPx) / picture.cols;
   cv::Mat out;
@@ -189,6 +219,7 @@ PanoramaTruth ComputePanoramaTruth(const CameraUnit& truth, const Scene& scene,
   out.range_mm = cv::Mat(size, size, CV_32FC1, cv::Scalar(kNaN));
   out.surface = cv::Mat(size, size, CV_32SC1, cv::Scalar(-1));
   out.eligible = cv::Mat::zeros(size, size, CV_8UC1);
+  out.eligible_any_view = cv::Mat::zeros(size, size, CV_8UC1);
   out.eyes_seeing = cv::Mat::zeros(size, size, CV_8UC1);
   const int count = truth.EyeCount();
   std::vector<EyeRayGrid> rays(static_cast<size_t>(count));
@@ -215,16 +246,15 @@ PanoramaTruth ComputePanoramaTruth(const CameraUnit& truth, const Scene& scene,
       out.range_mm.at<float>(v, u) = static_cast<float>(hit->range_mm);
       out.surface.at<int32_t>(v, u) = hit->SurfaceId();
       // The owner sees it (x2 lies in its disc); which neighbours do?
-      int seeing = 1;
+      int seeing = 1, seeing_any = 1;
       for (int other : layout.Eye(id).neighbours) {
         const Eye& eye = truth.eye(other);
         const std::optional<Eigen::Vector2d> pixel =
             eye.intrinsics.Project(eye.eye_from_rig * hit->point);
         if (!pixel) continue;
-        const double r = eye.sub_image.radius_px - seen_margin_px;
-        if ((*pixel - eye.sub_image.UprightCentre()).squaredNorm() > r * r) {
-          continue;
-        }
+        const double from_centre =
+            (*pixel - eye.sub_image.UprightCentre()).norm();
+        if (from_centre > eye.sub_image.radius_px) continue;
         const Eigen::Vector3d from = rig_from_eye[static_cast<size_t>(other - 1)]
                                          .translation();
         const double distance = (hit->point - from).norm();
@@ -232,11 +262,14 @@ PanoramaTruth ComputePanoramaTruth(const CameraUnit& truth, const Scene& scene,
             scene.Intersect(from, hit->point - from);
         if (first && first->range_mm >= distance * (1.0 - kOcclusionTolerance) -
                                             kOcclusionSlackMm) {
-          ++seeing;
+          ++seeing_any;
+          seeing += from_centre <= eye.sub_image.radius_px - seen_margin_px;
         }
       }
+      const bool textured = scene.IsTextured(*hit);
       out.eyes_seeing.at<uint8_t>(v, u) = static_cast<uint8_t>(seeing);
-      out.eligible.at<uint8_t>(v, u) = scene.IsTextured(*hit) && seeing >= 2;
+      out.eligible.at<uint8_t>(v, u) = textured && seeing >= 2;
+      out.eligible_any_view.at<uint8_t>(v, u) = textured && seeing_any >= 2;
     }
   });
   return out;
@@ -269,6 +302,9 @@ DepthMetrics EvaluateDepth(const cv::Mat& range_mm, const DepthMap& map,
       const bool eligible = truth.eligible.at<uint8_t>(v, u) != 0;
       m.eligible_pixels += eligible;
       m.eligible_with_depth += eligible && has_depth;
+      const bool any = truth.eligible_any_view.at<uint8_t>(v, u) != 0;
+      m.eligible_any_view_pixels += any;
+      m.eligible_any_view_with_depth += any && has_depth;
       if (!has_depth) continue;
       ++m.pixels_with_depth;
       const float e = rel.at<float>(v, u);
@@ -296,6 +332,11 @@ DepthMetrics EvaluateDepth(const cv::Mat& range_mm, const DepthMap& map,
                        ? static_cast<double>(m.eligible_with_depth) /
                              m.eligible_pixels
                        : 0.0;
+  m.completeness_any_view =
+      m.eligible_any_view_pixels > 0
+          ? static_cast<double>(m.eligible_any_view_with_depth) /
+                m.eligible_any_view_pixels
+          : 0.0;
   m.wrong_fraction = m.pixels_with_depth > 0
                          ? static_cast<double>(m.wrong_pixels) / m.pixels_with_depth
                          : 0.0;
@@ -350,7 +391,8 @@ std::vector<DepthRow> RunDepthEvaluation(
     const Scene scene = ReadScene(file);
     say("scene \"" + scene.name + "\": rendering");
     const SceneRenderer renderer(truth, scene, config.render);
-    const RenderedScene rendered = renderer.Render(SceneNoiseSeed(config.seed));
+    const RenderedScene rendered = renderer.Render(
+        SceneNoiseSeed(config.seed), FlatFieldNoiseSeed(config.seed));
     // Per calibration: the depth maps and the truth on its panorama.
     struct Result {
       DepthMap map;
@@ -362,7 +404,7 @@ std::vector<DepthRow> RunDepthEvaluation(
       const auto start = std::chrono::steady_clock::now();
       Result r;
       r.map = ComputeDepthMap(c.calibration, rendered.raw, file + " (rendered)",
-                              matching);
+                              rendered.flat, "flat field (rendered)", matching);
       const double seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
               .count();
@@ -392,10 +434,8 @@ std::vector<DepthRow> RunDepthEvaluation(
     const auto [near, far] = DepthPictureRange(results[reference].truth.range_mm);
     std::vector<cv::Mat> depth_row = {Panel(DepthPicture(
         results[reference].truth.range_mm, "truth (" + scene.name + ")", near, far))};
-    std::vector<cv::Mat> error_row = {Panel(ErrorPicture(
-        cv::Mat(results[reference].truth.range_mm.size(), CV_32FC1,
-                cv::Scalar(kNaN)),
-        "relative error", kErrorLimitPct))};
+    std::vector<cv::Mat> error_row;
+    bool first_column = true;
     for (const auto& [label, method] : config.figure_columns) {
       for (size_t c = 0; c < calibrations.size(); ++c) {
         if (calibrations[c].label != label) continue;
@@ -404,6 +444,13 @@ std::vector<DepthRow> RunDepthEvaluation(
           const cv::Mat& range = results[c].map.range_mm[k];
           depth_row.push_back(
               Panel(DepthPicture(range, label + ", " + method, near, far)));
+          if (first_column) {
+            // Under the truth: where the first column misses (red).
+            error_row.push_back(Panel(CompletenessPicture(
+                range, results[c].truth,
+                label + ", " + method + ": eligible without depth red")));
+            first_column = false;
+          }
           error_row.push_back(Panel(
               ErrorPicture(RelativeError(range, results[c].truth),
                            label + ", " + method + ": error", kErrorLimitPct)));
@@ -433,6 +480,7 @@ nlohmann::json DepthRowsToJson(const std::vector<DepthRow>& rows,
                     {"completeness", m.completeness},
                     {"eligible_pixels", m.eligible_pixels},
                     {"eligible_with_depth", m.eligible_with_depth},
+                    {"completeness_any_view", m.completeness_any_view},
                     {"wrong_fraction", m.wrong_fraction},
                     {"pixels_with_depth", m.pixels_with_depth},
                     {"wrong_pixels", m.wrong_pixels},

@@ -9,8 +9,10 @@
 // scene: the true range rho* from n2's true optical centre, and the
 // surface. p is eligible when the surface is textured and at least two
 // eyes see its point: its true projection lies inside the eye's disc,
-// `seen_margin_px` inside the edge, and nothing nearer hides it (the ray
-// from the eye's centre meets the point first).
+// `seen_margin_px` inside the edge (a window match needs its half-width
+// plus one pixel of image around the point; completeness_any_view counts
+// with no margin), and nothing nearer hides it (the ray from the eye's
+// centre meets the point first).
 // Per (scene, calibration, method), over the panorama's owned pixels:
 //   rel(p) = rho(p) / rho*(p) - 1 at pixels with a depth and a surface;
 //   median_rel_error_pct, p90_rel_error_pct: of |rel| x 100 over them
@@ -55,14 +57,17 @@ struct DepthEvaluationConfig {
   uint64_t seed = 1;    // the scene images' noise
   RenderConfig render;  // the raw-image model (docs/simulator.md)
   DepthMapOptions matching;
-  double seen_margin_px = 0.0;
+  // An eye sees a point for the completeness when its projection lies
+  // this far inside the disc: the half-window plus one pixel, the room a
+  // window match needs (completeness_any_view counts with 0).
+  double seen_margin_px = 5.0;
   int jump_offset_px = 8;
   double wrong_threshold = 0.10;
   double accuracy_near_mm = 1000.0;
   double accuracy_far_mm = 10000.0;
   // Figures: "calibration label:method" columns beside the truth.
   std::vector<std::pair<std::string, std::string>> figure_columns = {
-      {"zhang-pairs", "avg-binocular"}, {"global", "nview"}};
+      {"zhang-pairs", "avg-binocular"}, {"global", "nview"}, {"truth", "nview"}};
   void Check() const;  // throws std::invalid_argument
 };
 
@@ -71,6 +76,7 @@ struct PanoramaTruth {
   cv::Mat range_mm;  // CV_32FC1, NaN where the ray meets no surface
   cv::Mat surface;   // CV_32SC1, SceneHit::SurfaceId or -1
   cv::Mat eligible;  // CV_8UC1, 1: textured and seen by two eyes
+  cv::Mat eligible_any_view;  // the same with a margin of 0 px
   cv::Mat eyes_seeing;  // CV_8UC1
 };
 PanoramaTruth ComputePanoramaTruth(const CameraUnit& truth, const Scene& scene,
@@ -85,6 +91,10 @@ struct DepthMetrics {
   double completeness = 0.0;
   int eligible_pixels = 0;
   int eligible_with_depth = 0;
+  // The same when an eye sees a point anywhere in its disc (no margin).
+  double completeness_any_view = 0.0;
+  int eligible_any_view_pixels = 0;
+  int eligible_any_view_with_depth = 0;
   double wrong_fraction = 0.0;
   int pixels_with_depth = 0;
   int wrong_pixels = 0;

@@ -225,25 +225,31 @@ FlatDarkCorrection::FlatDarkCorrection(const cv::Mat& flat, const cv::Mat& dark,
   ratio.copyTo(gain_, lit);
 }
 
-cv::Mat FlatDarkCorrection::Apply(const cv::Mat& raw,
-                                  const std::string& name) const {
-  if (empty()) return raw;
+cv::Mat FlatDarkCorrection::ApplyFloat(const cv::Mat& raw,
+                                       const std::string& name) const {
+  cv::Mat value;
+  raw.convertTo(value, CV_32F);
+  if (empty()) return value;
   const cv::Mat& reference = flat_.empty() ? dark_ : flat_;
   if (raw.size() != reference.size() || raw.type() != reference.type()) {
     throw FormatError(name +
                       ": expected an image like the correction frames (" +
                       Describe(reference) + "), got " + Describe(raw));
   }
-  cv::Mat value;
-  raw.convertTo(value, CV_32F);
   if (!dark_.empty()) {
     cv::Mat dark_f;
     dark_.convertTo(dark_f, CV_32F);
     value -= dark_f;
   }
   if (!gain_.empty()) value = value.mul(gain_);
+  return value;
+}
+
+cv::Mat FlatDarkCorrection::Apply(const cv::Mat& raw,
+                                  const std::string& name) const {
+  if (empty()) return raw;
   cv::Mat out;
-  value.convertTo(out, raw.type());  // rounds and saturates
+  ApplyFloat(raw, name).convertTo(out, raw.type());  // rounds and saturates
   return out;
 }
 

@@ -54,6 +54,8 @@ class FlatDarkCorrection {
   // Throws FormatError naming `name` when `raw` does not match the
   // correction frames.
   cv::Mat Apply(const cv::Mat& raw, const std::string& name) const;
+  // The same unrounded, as CV_32F (the raw image converted when empty()).
+  cv::Mat ApplyFloat(const cv::Mat& raw, const std::string& name) const;
 
  private:
   cv::Mat flat_;  // as given

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cfloat>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -25,7 +26,7 @@ constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr int kCoreGrowPx = 2;
 // A partner's pixel must lie this far (px) inside its disc beyond the
 // window's half-width.
-constexpr double kPartnerMarginPx = 2.0;
+constexpr double kPartnerMarginPx = 1.0;
 // Fine offsets of the refinement, in coarse steps.
 constexpr float kFineOffsets[] = {-0.5f, -0.25f, 0.0f, 0.25f, 0.5f};
 constexpr int kFineCount = 5;
@@ -36,6 +37,12 @@ constexpr int kConsistencySteps = 1;
 // 1 - ZNCC is floored here in the n-view weights.
 constexpr double kMinMismatch = 0.005;
 constexpr int kMaxPartners = 3;
+// Inverse ranges within one window may differ by this fraction; an
+// outlier is tested against the pixels this far around it.
+constexpr float kMaxWindowJump = 0.2f;
+constexpr int kOutlierRingPx = 2;
+// Smoothing of the flat field (px, Gaussian sigma).
+constexpr double kFlatSmoothingPx = 3.0;
 
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since)
@@ -385,6 +392,9 @@ void EyeMatcher::ReferenceSums() {
 }
 
 std::atomic<long> g_samples{0};
+std::atomic<long> g_fallbacks{0};
+std::atomic<long> g_refined{0};
+std::atomic<long> g_r[8];
 // Pixels of the points a + w t, w per point (kField: w[i]) or one w[0].
 // flatten: the camera model is inlined, so the loop vectorises.
 template <bool kField>
@@ -538,7 +548,7 @@ bool EyeMatcher::Run(EyeResult* result,
   std::vector<int> best_k(cores, -1);
   std::vector<double> combined(static_cast<size_t>(hypotheses_));
   for (size_t c = 0; c < cores; ++c) {
-    if (var_i_[c] < min_variance_ * n) continue;
+    if (var_i_[c] < min_variance_ * n) { ++g_r[0]; continue; }
     std::array<bool, kMaxPartners> use{};
     for (int s = 0; s < kMaxPartners; ++s) use[s] = slots[c][s].first >= 0;
     const auto curve = [&](int s, int k) {
@@ -588,13 +598,21 @@ bool EyeMatcher::Run(EyeResult* result,
       }
       if (!dropped) break;
     }
-    if (k_star < 0) continue;
-    int count = 0;
-    for (int s = 0; s < kMaxPartners; ++s) count += use[s];
-    if (count == 0 || combined[k_star] < options_.min_zncc ||
-        (count == 1 && combined[k_star] < options_.min_zncc_single)) {
+    if (k_star < 0) {
+      bool any = false;
+      for (int s2 = 0; s2 < kMaxPartners; ++s2) {
+        if (slots[c][s2].first < 0) continue;
+        for (int k = 0; k < hypotheses_; ++k) any |= !std::isnan(curve(s2, k));
+      }
+      ++g_r[any ? 1 : 2];
       continue;
     }
+    int count = 0;
+    for (int s = 0; s < kMaxPartners; ++s) count += use[s];
+    if (count == 0) { ++g_r[2]; continue; }
+    if (combined[k_star] < options_.min_zncc) { ++g_r[3]; continue; }
+    if (count == 1 && combined[k_star] < options_.min_zncc_single) { ++g_r[4]; continue; }
+    ++g_r[5];
     best_k[c] = k_star;
     for (int s = 0; s < kMaxPartners; ++s) {
       if (!use[s]) continue;
@@ -721,6 +739,7 @@ bool EyeMatcher::Run(EyeResult* result,
         }
       }
       Refined r;
+      ++g_refined;
       const double spacing = kFineOffsets[1] - kFineOffsets[0];
       if (best > 0 && best + 1 < kFineCount && !std::isnan(fine[i][best - 1]) &&
           !std::isnan(fine[i][best + 1])) {
@@ -734,6 +753,7 @@ bool EyeMatcher::Run(EyeResult* result,
         // ZNCC noise: var(index) ~ (1 - rho) / (n * curvature).
         r.sigma_index = std::sqrt(mismatch / (n * std::max(curvature, 1e-6)));
       } else {
+        ++g_fallbacks;
         // The peak is not bracketed: keep the coarse start.
         const Partner& partner = partners_[static_cast<size_t>(k.partner)];
         const int kc = static_cast<int>(std::lround(k.start));
@@ -745,6 +765,66 @@ bool EyeMatcher::Run(EyeResult* result,
         r.sigma_index = 0.5;
       }
       refined[static_cast<size_t>(c)][kept_slot[i]] = r;
+    }
+  }
+
+  // Outliers and depth edges. An isolated wrong match differs from the
+  // median of the eight pixels kOutlierRingPx around it by more than
+  // kMaxWindowJump: it has no depth. Then a window that straddles a depth
+  // edge holds two surfaces and its match takes the more textured one's
+  // depth (the edge "fattens"), so a pixel whose window holds inverse
+  // ranges more than kMaxWindowJump apart has no depth either.
+  {
+    cv::Mat inverse(roi_.size(), CV_32FC1, cv::Scalar(kNaN));
+    for (size_t c = 0; c < cores; ++c) {
+      if (kept_count[c] == 0) continue;
+      double w = 0.0;
+      for (int s = 0; s < kept_count[c]; ++s) w += W(refined[c][s].index);
+      const int i = core_[c];
+      inverse.at<float>(i / roi_.width, i % roi_.width) =
+          static_cast<float>(w / kept_count[c]);
+    }
+    cv::Mat high(roi_.size(), CV_32FC1, cv::Scalar(-FLT_MAX));
+    cv::Mat low(roi_.size(), CV_32FC1, cv::Scalar(FLT_MAX));
+    const int d = kOutlierRingPx;
+    for (size_t c = 0; c < cores; ++c) {
+      if (kept_count[c] == 0) continue;
+      const int i = core_[c];
+      const int y = i / roi_.width, x = i % roi_.width;
+      const float w = inverse.at<float>(y, x);
+      std::array<float, 8> ring;
+      int n_ring = 0;
+      for (const auto& [dx, dy] : {std::pair<int, int>{-d, -d}, {0, -d}, {d, -d},
+                                   {-d, 0}, {d, 0}, {-d, d}, {0, d}, {d, d}}) {
+        const int xx = x + dx, yy = y + dy;
+        if (xx < 0 || yy < 0 || xx >= roi_.width || yy >= roi_.height) continue;
+        const float v = inverse.at<float>(yy, xx);
+        if (!std::isnan(v)) ring[n_ring++] = v;
+      }
+      if (n_ring >= 3) {
+        std::nth_element(ring.begin(), ring.begin() + n_ring / 2,
+                         ring.begin() + n_ring);
+        if (std::abs(w - ring[n_ring / 2]) > kMaxWindowJump * w) {
+          kept_count[c] = 0; ++g_r[6];
+          continue;
+        }
+      }
+      high.at<float>(y, x) = w;
+      low.at<float>(y, x) = w;
+    }
+    const cv::Mat window = cv::getStructuringElement(
+        cv::MORPH_RECT, cv::Size(2 * h_ + 1, 2 * h_ + 1));
+    cv::Mat window_max, window_min;
+    cv::dilate(high, window_max, window);
+    cv::erode(low, window_min, window);
+    for (size_t c = 0; c < cores; ++c) {
+      if (kept_count[c] == 0) continue;
+      const int i = core_[c];
+      const int y = i / roi_.width, x = i % roi_.width;
+      if (window_max.at<float>(y, x) - window_min.at<float>(y, x) >
+          kMaxWindowJump * high.at<float>(y, x)) {
+        kept_count[c] = 0; ++g_r[7];
+      }
     }
   }
 
@@ -874,6 +954,26 @@ void Fuse(const Panorama& panorama, int id, const EyeResult& r,
   }
 }
 
+// The flat field (as CV_32F) smoothed inside the discs: the vignetting is
+// smooth, the flat's photon noise is not (0.7 % per pixel at 20000 e-), so
+// a Gaussian of kFlatSmoothingPx normalised by the smoothed disc mask
+// (the field stop's edge stays sharp) divides out the one without adding
+// the other.
+cv::Mat SmoothFlatField(const cv::Mat& flat) {
+  if (flat.empty()) return cv::Mat();
+  cv::Mat level, mask, smooth_level, smooth_mask;
+  flat.convertTo(level, CV_32F);
+  const double threshold = flat.depth() == CV_16U ? 8.0 * 257.0 : 8.0;
+  cv::Mat lit = level > threshold;
+  lit.convertTo(mask, CV_32F, 1.0 / 255.0);
+  cv::GaussianBlur(level.mul(mask), smooth_level, cv::Size(), kFlatSmoothingPx);
+  cv::GaussianBlur(mask, smooth_mask, cv::Size(), kFlatSmoothingPx);
+  cv::Mat out = cv::Mat::zeros(level.size(), CV_32F);
+  cv::Mat ratio = smooth_level / cv::max(smooth_mask, 1e-6);
+  ratio.copyTo(out, lit);
+  return out;
+}
+
 }  // namespace
 
 void DepthMapOptions::Check() const {
@@ -972,14 +1072,27 @@ cv::Mat DepthMap::PointsInRig(size_t method_index) const {
 }
 
 DepthMap ComputeDepthMap(const Calibration& calibration, const cv::Mat& raw,
-                         const std::string& image_name,
+                         const std::string& image_name, const cv::Mat& flat,
+                         const std::string& flat_name,
                          const DepthMapOptions& options,
                          const DepthProgress& progress) {
   options.Check();
   const CameraUnit& unit = calibration.unit;
   CheckRawImage(raw, unit.sensor().width_px, unit.sensor().height_px,
                 image_name, "the calibration's sensor");
+  if (!flat.empty()) {
+    CheckRawImage(flat, unit.sensor().width_px, unit.sensor().height_px,
+                  flat_name, "the calibration's sensor");
+  }
   CheckSubImagesMatch(raw, unit, image_name);
+  // The vignetting divided out: ZNCC is blind to a gain, not to a gain
+  // that changes across the window, and the eyes see a point at
+  // different places of their discs.
+  cv::Mat raw_levels;
+  raw.convertTo(raw_levels, CV_32F);
+  const cv::Mat levels =
+      FlatDarkCorrection(SmoothFlatField(flat), cv::Mat(), flat_name, "")
+          .ApplyFloat(raw_levels, image_name);
   const auto say = [&](const std::string& message) {
     if (progress) progress(message);
   };
@@ -991,7 +1104,7 @@ DepthMap ComputeDepthMap(const Calibration& calibration, const cv::Mat& raw,
   const int count = unit.EyeCount();
   std::vector<cv::Mat> images(static_cast<size_t>(count));
   ParallelFor(static_cast<size_t>(count), options.threads, [&](size_t i) {
-    cv::Mat window = UprightWindow(raw, unit.eyes()[i].sub_image);
+    cv::Mat window = UprightWindow(levels, unit.eyes()[i].sub_image);
     // Centred on the eye's mean level: the ZNCC sums keep their precision.
     window -= cv::mean(window)[0];
     images[i] = window;
@@ -1036,7 +1149,8 @@ DepthMap ComputeDepthMap(const Calibration& calibration, const cv::Mat& raw,
                                list.end());
   }
   out.stats.seconds_matching = Seconds(start);
-  std::fprintf(stderr, "samples %ld\n", g_samples.load());
+  std::fprintf(stderr, "samples %ld refined %ld fallbacks %ld\n", g_samples.load(), g_refined.load(), g_fallbacks.load());
+  std::fprintf(stderr, "texture %ld nok %ld nopartner %ld lowzncc %ld single %ld passed %ld outlier %ld jump %ld\n", g_r[0].load(), g_r[1].load(), g_r[2].load(), g_r[3].load(), g_r[4].load(), g_r[5].load(), g_r[6].load(), g_r[7].load());
   out.stats.eyes_matched = matched_eyes;
   for (int id = 1; id <= count; ++id) {
     out.stats.panorama_pixels += static_cast<int>(out.panorama.PixelsOf(id).size());
@@ -1044,13 +1158,13 @@ DepthMap ComputeDepthMap(const Calibration& calibration, const cv::Mat& raw,
   out.stats.matched_pixels = cv::countNonZero(out.eyes_used);
 
   start = std::chrono::steady_clock::now();
-  // The blend reads the original levels, so the centring is undone.
-  std::vector<cv::Mat> levels(static_cast<size_t>(count));
+  // The blend reads the levels, not the centred ones.
+  std::vector<cv::Mat> windows(static_cast<size_t>(count));
   ParallelFor(static_cast<size_t>(count), options.threads, [&](size_t i) {
-    levels[i] = UprightWindow(raw, unit.eyes()[i].sub_image);
+    windows[i] = UprightWindow(levels, unit.eyes()[i].sub_image);
   });
   const size_t primary = 0;
-  out.reconstructed = ReconstructImage(out.panorama, levels,
+  out.reconstructed = ReconstructImage(out.panorama, windows,
                                        out.range_mm[primary], options.threads);
   out.stats.seconds_image = Seconds(start);
   return out;

@@ -75,7 +75,7 @@ struct DepthMapOptions {
   double max_range_mm = 30000.0;
   // Coarse hypothesis spacing: the image shift of the fastest partner.
   double sweep_step_px = 1.0;
-  int window_half = 3;  // h: windows of (2h + 1)^2 px
+  int window_half = 4;  // h: windows of (2h + 1)^2 px
   double min_zncc = 0.6;
   double min_zncc_single = 0.8;
   // Reference windows flatter than this (DN of an 8-bit image; scaled
@@ -130,12 +130,16 @@ struct DepthMap {
 
 using DepthProgress = std::function<void(const std::string&)>;
 
-// Throws FormatError naming `image_name` for an image that is not the
-// calibration's sensor size or whose sub-image discs are not where the
+// `flat` (may be empty) is a flat field of the unit (a uniformly lit white
+// target; image/raw_image.h FlatDarkCorrection divides it out): without
+// it the vignetting's slope across a window biases the matches
+// (docs/depth.md). Throws FormatError naming the image for one that is not
+// the calibration's sensor size or whose sub-image discs are not where the
 // calibration puts them (a calibration of another unit), and
 // std::invalid_argument for bad options.
 DepthMap ComputeDepthMap(const Calibration& calibration, const cv::Mat& raw,
-                         const std::string& image_name,
+                         const std::string& image_name, const cv::Mat& flat,
+                         const std::string& flat_name,
                          const DepthMapOptions& options,
                          const DepthProgress& progress = nullptr);
 
