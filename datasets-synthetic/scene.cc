@@ -308,17 +308,16 @@ std::optional<ObjectHit> IntersectObject(const SceneObject& object,
 double SceneTexture::Reflectance(const Eigen::Vector3d& local,
                                  double footprint_mm) const {
   if (!IsTextured()) return mean;
-  double sum = 0.0;
-  int octaves = 0;
+  double sum = 0.0, weights = 0.0;
   int octave = 0;
   for (double s = coarsest_mm; s >= finest_mm * (1.0 - 1e-9);
        s *= 0.5, ++octave) {
-    ++octaves;
     const double ratio = s / std::max(footprint_mm, 1e-12);
     if (ratio <= kFadeStartFootprints) continue;
     const double weight =
         std::min(1.0, (ratio - kFadeStartFootprints) /
                           (kFadeEndFootprints - kFadeStartFootprints));
+    weights += weight * weight;
     const uint64_t key = Mix64(seed * 0x9E3779B97F4A7C15ULL + octave);
     // A per-octave lattice offset, so the octaves' lattice points do not
     // coincide.
@@ -328,7 +327,10 @@ double SceneTexture::Reflectance(const Eigen::Vector3d& local,
     sum += weight *
            ValueNoise(local / s + offset / static_cast<double>(1 << 24), key);
   }
-  const double noise = sum / std::sqrt(static_cast<double>(std::max(1, octaves)));
+  if (!(weights > 0.0)) return mean;
+  // Normalised by the octaves the footprint leaves, so a far surface
+  // keeps its contrast in the octaves it shows.
+  const double noise = sum / std::sqrt(weights);
   return std::clamp(mean * (1.0 + contrast * std::clamp(noise, -1.0, 1.0)),
                     0.0, 1.0);
 }

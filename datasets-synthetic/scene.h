@@ -15,14 +15,15 @@
 // interpolation) evaluated at the surface point in the object's own frame,
 // lattice spacings from coarsest_mm halving down to finest_mm, so that a
 // matcher has something to lock onto from 0.5 m to 20 m:
-//   N(p) = sum_o w_o n_o(p / s_o) / sqrt(octaves),  n_o in [-1, 1],
+//   N(p) = sum_o w_o n_o(p / s_o) / sqrt(sum_o w_o^2),  n_o in [-1, 1],
 //   reflectance = clamp(mean * (1 + contrast * N), 0, 1).
 // Band limit: an octave whose lattice spacing s_o is below 3 pixel
 // footprints on the surface fades out (w_o = 0 below 1.5 footprints,
 // linear to 1 at 3), so a point sample of the texture does not alias and
 // every eye sees the same pattern (their footprints differ by the
-// baseline over the distance, under 2 %). The footprint is the renderer's
-// (range / focal length / |cos incidence|).
+// baseline over the distance, under 2 %); the normalisation by the octaves
+// left keeps the contrast of a far surface. The footprint is the
+// renderer's (range / focal length / |cos incidence|).
 //
 // File format "omma.scene" v1 (docs/formats.md); errors name the file and
 // the key.

@@ -27,6 +27,9 @@ constexpr int kCoreGrowPx = 2;
 // A partner's pixel must lie this far (px) inside its disc beyond the
 // window's half-width.
 constexpr double kPartnerMarginPx = 1.0;
+// The wide refinement window needs the start surface within this many
+// coarse steps over it.
+constexpr float kSmoothSteps = 1.0f;
 // Fine offsets of the refinement, in coarse steps.
 constexpr float kFineOffsets[] = {-0.5f, -0.25f, 0.0f, 0.25f, 0.5f};
 constexpr int kFineCount = 5;
@@ -41,6 +44,9 @@ constexpr int kMaxPartners = 3;
 // outlier is tested against the pixels this far around it.
 constexpr float kMaxWindowJump = 0.2f;
 constexpr int kOutlierRingPx = 2;
+// Flat-field pixels at or below this level (8-bit DN) are outside the
+// discs.
+constexpr double kMinFlatDn = 8.0;
 // Smoothing of the flat field (px, Gaussian sigma).
 constexpr double kFlatSmoothingPx = 3.0;
 
@@ -91,6 +97,64 @@ void BoxSums(const std::vector<float>& in, int width, int height, int h,
   }
 }
 
+// Box sums of half-width h of three planar width x height arrays at once.
+// Only the columns [first + h, last - h] of each row's span are summed
+// across (the windows of the pixels a sweep reads lie there); the vertical
+// pass runs over every column (cheap, vectorised) and its entries outside
+// those columns are meaningless but finite.
+void BoxSums3(const float* a, const float* b, const float* c, int width,
+              int height, int h, const std::vector<std::pair<int, int>>& spans,
+              std::vector<float>* scratch, std::vector<float>* out) {
+  const size_t size = static_cast<size_t>(width) * height;
+  Reserve(scratch, 3 * size);
+  Reserve(out, 3 * size);
+  float* ha = scratch->data();
+  float* hb = ha + size;
+  float* hc = hb + size;
+  for (int y = 0; y < height; ++y) {
+    const auto [first, last] = spans[static_cast<size_t>(y)];
+    if (last - first < 2 * h) continue;
+    const size_t row = static_cast<size_t>(y) * width;
+    float sa = 0.0f, sb = 0.0f, sc = 0.0f;
+    for (int x = first; x <= first + 2 * h; ++x) {
+      sa += a[row + x];
+      sb += b[row + x];
+      sc += c[row + x];
+    }
+    ha[row + first + h] = sa;
+    hb[row + first + h] = sb;
+    hc[row + first + h] = sc;
+    for (int x = first + h + 1; x <= last - h; ++x) {
+      sa += a[row + x + h] - a[row + x - h - 1];
+      sb += b[row + x + h] - b[row + x - h - 1];
+      sc += c[row + x + h] - c[row + x - h - 1];
+      ha[row + x] = sa;
+      hb[row + x] = sb;
+      hc[row + x] = sc;
+    }
+  }
+  const int n = 2 * h + 1;
+  if (height < n) return;
+  for (int channel = 0; channel < 3; ++channel) {
+    const float* in = scratch->data() + channel * size;
+    float* target = out->data() + channel * size;
+    std::vector<float> column(static_cast<size_t>(width), 0.0f);
+    for (int y = 0; y < n; ++y) {
+      const float* row = in + static_cast<size_t>(y) * width;
+      for (int x = 0; x < width; ++x) column[x] += row[x];
+    }
+    for (int y = h; y < height - h; ++y) {
+      if (y > h) {
+        const float* add = in + static_cast<size_t>(y + h) * width;
+        const float* sub = in + static_cast<size_t>(y - h - 1) * width;
+        for (int x = 0; x < width; ++x) column[x] += add[x] - sub[x];
+      }
+      float* row = target + static_cast<size_t>(y) * width;
+      for (int x = 0; x < width; ++x) row[x] = column[x];
+    }
+  }
+}
+
 // The vertex of the parabola through (-1, a), (0, b), (1, c), clamped to
 // [-1, 1]; 0 when it opens upwards.
 double ParabolaVertex(double a, double b, double c) {
@@ -102,8 +166,8 @@ double ParabolaVertex(double a, double b, double c) {
 // Buffers reused from eye to eye by each worker thread (large arrays
 // freed and allocated again would page-fault on every eye).
 struct Workspace {
-  std::vector<float> px, py, j, jj, ij, s_j, s_jj, s_ij, scratch;
-  std::vector<uint8_t> sees;
+  std::vector<float> px, py, j, jj, ij, sums, scratch;
+  std::vector<float> distance2;  // partner pixel to its disc centre
   std::vector<std::vector<float>> curves;  // one per partner
 };
 
@@ -118,8 +182,9 @@ struct Partner {
   std::vector<int> at;             // their region indices
   // Per region pixel: R r (structure of arrays) and the reference level.
   std::vector<float> ax, ay, az, reference;
-  // Per region row: the columns [first, last] some needed window covers.
-  std::vector<std::pair<int, int>> spans;
+  // Per region row: the columns [first, last] some needed window covers,
+  // for the sweep's windows and for the refinement's wide ones.
+  std::vector<std::pair<int, int>> spans, fine_spans;
   std::vector<float>* curve = nullptr;  // pixels x hypotheses
 };
 
@@ -146,6 +211,7 @@ class EyeMatcher {
         id_(id),
         eye_(panorama.eye(id)),
         h_(options.window_half),
+        big_(std::max(options.window_half, options.fine_window_half)),
         min_variance_(std::pow(options.min_texture_dn * dn_scale, 2)),
         work_(*work) {}
 
@@ -162,9 +228,11 @@ class EyeMatcher {
   void ReferenceSums();
   // ZNCC of every pixel of `partner` with the hypotheses w(q) (per region
   // pixel, or the constant `w` when `field` is null) into out[i] for
-  // partner.pixels[i]; NaN where the partner does not see it.
+  // partner.pixels[i] over the (2h+1)^2 window, and into big[i] over the
+  // (2 big_ + 1)^2 window when `big` is not null (then the fine spans are
+  // sampled); NaN where the partner does not see it.
   void Sweep(const Partner& partner, const std::vector<float>* field, float w,
-             std::vector<float>* out);
+             std::vector<float>* out, std::vector<float>* big = nullptr);
   float W(double index) const {
     return static_cast<float>(w_min_ + index * w_step_);
   }
@@ -177,6 +245,7 @@ class EyeMatcher {
   const int id_;
   const EyeGeometry& eye_;
   const int h_;
+  const int big_;  // the refinement's wide window, half-width
   const double min_variance_;
 
   cv::Rect roi_;
@@ -185,7 +254,8 @@ class EyeMatcher {
   std::vector<int> core_;              // roi indices
   std::vector<std::array<int, kMaxPartners>> unit_partners_;  // per core, 0
   std::vector<int16_t> unit_n3_;
-  std::vector<float> sum_i_, var_i_;   // per core pixel
+  std::vector<float> sum_i_, var_i_;   // per core pixel, (2h+1)^2
+  std::vector<float> sum_i_big_, var_i_big_;  // (2 big_ + 1)^2
   std::vector<Partner> partners_;
   double w_min_ = 0.0, w_step_ = 0.0;
   int hypotheses_ = 0;
@@ -214,7 +284,7 @@ void EyeMatcher::FindCore() {
   cv::Rect box = cv::boundingRect(grown);
   if (box.area() == 0) return;
   // Keep the core inside the disc's inner part.
-  const int margin = h_ + 1;
+  const int margin = big_ + 1;
   roi_ = cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin,
                   box.height + 2 * margin) &
          cv::Rect(0, 0, size, size);
@@ -226,8 +296,8 @@ void EyeMatcher::FindCore() {
       const size_t i = RoiIndex(x, y);
       rays_[i] = rays.Ray(x, y);
       reference_[i] = image.at<float>(y, x);
-      const bool interior = x >= roi_.x + h_ && y >= roi_.y + h_ &&
-                            x < roi_.br().x - h_ && y < roi_.br().y - h_;
+      const bool interior = x >= roi_.x + big_ && y >= roi_.y + big_ &&
+                            x < roi_.br().x - big_ && y < roi_.br().y - big_;
       if (interior && grown.at<uint8_t>(y, x) &&
           (Eigen::Vector2d(x, y) - eye_.disc_centre).squaredNorm() <=
               inner * inner) {
@@ -318,8 +388,8 @@ void EyeMatcher::PreparePartners() {
       y1 = std::max(y1, y);
     }
     if (p.pixels.empty()) continue;
-    p.region = cv::Rect(x0 - h_, y0 - h_, x1 - x0 + 1 + 2 * h_,
-                        y1 - y0 + 1 + 2 * h_) &
+    p.region = cv::Rect(x0 - big_, y0 - big_, x1 - x0 + 1 + 2 * big_,
+                        y1 - y0 + 1 + 2 * big_) &
                roi_;
     const size_t area = static_cast<size_t>(p.region.area());
     p.ax.resize(area);
@@ -348,19 +418,25 @@ void EyeMatcher::PreparePartners() {
       row_lo[static_cast<size_t>(y)] = std::min(row_lo[static_cast<size_t>(y)], x);
       row_hi[static_cast<size_t>(y)] = std::max(row_hi[static_cast<size_t>(y)], x);
     }
-    p.spans.assign(static_cast<size_t>(p.region.height), {0, -1});
-    for (int r = 0; r < p.region.height; ++r) {
-      int lo = p.region.width, hi = -1;
-      for (int y = std::max(0, r - h_); y <= std::min(p.region.height - 1, r + h_);
-           ++y) {
-        lo = std::min(lo, row_lo[static_cast<size_t>(y)]);
-        hi = std::max(hi, row_hi[static_cast<size_t>(y)]);
+    const auto spans = [&](int half) {
+      std::vector<std::pair<int, int>> out(static_cast<size_t>(p.region.height),
+                                           {0, -1});
+      for (int r = 0; r < p.region.height; ++r) {
+        int lo = p.region.width, hi = -1;
+        for (int y = std::max(0, r - half);
+             y <= std::min(p.region.height - 1, r + half); ++y) {
+          lo = std::min(lo, row_lo[static_cast<size_t>(y)]);
+          hi = std::max(hi, row_hi[static_cast<size_t>(y)]);
+        }
+        if (hi >= lo) {
+          out[static_cast<size_t>(r)] = {std::max(0, lo - half),
+                                         std::min(p.region.width - 1, hi + half)};
+        }
       }
-      if (hi >= lo) {
-        p.spans[static_cast<size_t>(r)] = {std::max(0, lo - h_),
-                                           std::min(p.region.width - 1, hi + h_)};
-      }
-    }
+      return out;
+    };
+    p.spans = spans(h_);
+    p.fine_spans = spans(big_);
     // |dp/dw| <= f |t|: the image shift per unit inverse range.
     fastest = std::max(fastest, std::max(g.intrinsics[0], g.intrinsics[1]) *
                                     p.pose.translation().norm());
@@ -379,22 +455,23 @@ void EyeMatcher::ReferenceSums() {
     squares[i] = reference_[i] * reference_[i];
   }
   std::vector<float> sums, sum_squares, scratch;
-  BoxSums(reference_, roi_.width, roi_.height, h_, &scratch, &sums);
-  BoxSums(squares, roi_.width, roi_.height, h_, &scratch, &sum_squares);
-  const float n = static_cast<float>((2 * h_ + 1) * (2 * h_ + 1));
-  sum_i_.resize(core_.size());
-  var_i_.resize(core_.size());
-  for (size_t c = 0; c < core_.size(); ++c) {
-    const size_t i = static_cast<size_t>(core_[c]);
-    sum_i_[c] = sums[i];
-    var_i_[c] = sum_squares[i] - sums[i] * sums[i] / n;
+  for (int pass = 0; pass < 2; ++pass) {
+    const int half = pass == 0 ? h_ : big_;
+    BoxSums(reference_, roi_.width, roi_.height, half, &scratch, &sums);
+    BoxSums(squares, roi_.width, roi_.height, half, &scratch, &sum_squares);
+    const float n = static_cast<float>((2 * half + 1) * (2 * half + 1));
+    std::vector<float>& sum = pass == 0 ? sum_i_ : sum_i_big_;
+    std::vector<float>& var = pass == 0 ? var_i_ : var_i_big_;
+    sum.resize(core_.size());
+    var.resize(core_.size());
+    for (size_t c = 0; c < core_.size(); ++c) {
+      const size_t i = static_cast<size_t>(core_[c]);
+      sum[c] = sums[i];
+      var[c] = sum_squares[i] - sums[i] * sums[i] / n;
+    }
   }
 }
 
-std::atomic<long> g_samples{0};
-std::atomic<long> g_fallbacks{0};
-std::atomic<long> g_refined{0};
-std::atomic<long> g_r[8];
 // Pixels of the points a + w t, w per point (kField: w[i]) or one w[0].
 // flatten: the camera model is inlined, so the loop vectorises.
 template <bool kField>
@@ -414,14 +491,17 @@ __attribute__((flatten)) void ProjectRow(
 }
 
 void EyeMatcher::Sweep(const Partner& partner, const std::vector<float>* field,
-                       float w, std::vector<float>* out) {
+                       float w, std::vector<float>* out,
+                       std::vector<float>* big) {
+  const std::vector<std::pair<int, int>>& spans =
+      big != nullptr ? partner.fine_spans : partner.spans;
   const cv::Rect& region = partner.region;
   const size_t count = static_cast<size_t>(region.area());
   Workspace& ws = work_;
   Reserve(&ws.j, count);
   Reserve(&ws.jj, count);
   Reserve(&ws.ij, count);
-  Reserve(&ws.sees, count);
+  Reserve(&ws.distance2, count);
   Reserve(&ws.px, static_cast<size_t>(region.width));
   Reserve(&ws.py, static_cast<size_t>(region.width));
   const EyeGeometry& g = *partner.geometry;
@@ -429,19 +509,16 @@ void EyeMatcher::Sweep(const Partner& partner, const std::vector<float>* field,
   const float limit = static_cast<float>(g.window_size - 1) - 1e-3f;
   const float cx = static_cast<float>(g.disc_centre.x());
   const float cy = static_cast<float>(g.disc_centre.y());
-  const float inner = static_cast<float>(g.disc_radius - h_ - kPartnerMarginPx);
-  const float inner2 = inner * inner;
   const float tx = partner.translation.x(), ty = partner.translation.y(),
               tz = partner.translation.z();
   const cv::Mat& image = *partner.image;
   float* px = ws.px.data();
   float* py = ws.py.data();
   for (int ry = 0; ry < region.height; ++ry) {
-    const auto [first, last] = partner.spans[static_cast<size_t>(ry)];
+    const auto [first, last] = spans[static_cast<size_t>(ry)];
     if (first > last) continue;
     const size_t base = static_cast<size_t>(ry) * region.width + first;
     const int n = last - first + 1;
-    g_samples += n;
     const float* ax = &partner.ax[base];
     const float* ay = &partner.ay[base];
     const float* az = &partner.az[base];
@@ -456,39 +533,50 @@ void EyeMatcher::Sweep(const Partner& partner, const std::vector<float>* field,
     float* j = &ws.j[base];
     float* jj = &ws.jj[base];
     float* ij = &ws.ij[base];
-    uint8_t* sees = &ws.sees[base];
+    float* distance2 = &ws.distance2[base];
     const float* reference = &partner.reference[base];
     for (int i = 0; i < n; ++i) {
       const float x = px[i], y = py[i];
       if (!(x >= 0.0f && y >= 0.0f && x < limit && y < limit)) {
         j[i] = jj[i] = ij[i] = 0.0f;
-        sees[i] = 0;
+        distance2[i] = FLT_MAX;
         continue;
       }
       const float dx = x - cx, dy = y - cy;
-      sees[i] = dx * dx + dy * dy <= inner2;
+      distance2[i] = dx * dx + dy * dy;
       const float value = SampleBilinear(image, x, y);
       j[i] = value;
       jj[i] = value * value;
       ij[i] = value * reference[i];
     }
   }
-  BoxSums(ws.j, region.width, region.height, h_, &ws.scratch, &ws.s_j);
-  BoxSums(ws.jj, region.width, region.height, h_, &ws.scratch, &ws.s_jj);
-  BoxSums(ws.ij, region.width, region.height, h_, &ws.scratch, &ws.s_ij);
-  const float nf = static_cast<float>((2 * h_ + 1) * (2 * h_ + 1));
-  out->resize(partner.pixels.size());
-  for (size_t i = 0; i < partner.pixels.size(); ++i) {
-    const int c = partner.pixels[i];
-    const size_t q = static_cast<size_t>(partner.at[i]);
-    if (!ws.sees[q]) {
-      (*out)[i] = kNaN;
-      continue;
+  // The ZNCC over each window size asked for.
+  for (int pass = 0; pass < (big != nullptr ? 2 : 1); ++pass) {
+    const int half = pass == 0 ? h_ : big_;
+    std::vector<float>* target = pass == 0 ? out : big;
+    const std::vector<float>& sum_i = pass == 0 ? sum_i_ : sum_i_big_;
+    const std::vector<float>& var_i = pass == 0 ? var_i_ : var_i_big_;
+    BoxSums3(ws.j.data(), ws.jj.data(), ws.ij.data(), region.width,
+             region.height, half, spans, &ws.scratch, &ws.sums);
+    const float* s_j = ws.sums.data();
+    const float* s_jj = s_j + count;
+    const float* s_ij = s_jj + count;
+    const float inner = static_cast<float>(g.disc_radius - half - kPartnerMarginPx);
+    const float inner2 = inner * inner;
+    const float nf = static_cast<float>((2 * half + 1) * (2 * half + 1));
+    target->resize(partner.pixels.size());
+    for (size_t i = 0; i < partner.pixels.size(); ++i) {
+      const int c = partner.pixels[i];
+      const size_t q = static_cast<size_t>(partner.at[i]);
+      if (!(ws.distance2[q] <= inner2)) {
+        (*target)[i] = kNaN;
+        continue;
+      }
+      const float var_j = s_jj[q] - s_j[q] * s_j[q] / nf;
+      const float cross = s_ij[q] - sum_i[c] * s_j[q] / nf;
+      const float denominator = var_i[c] * var_j;
+      (*target)[i] = denominator > 0.0f ? cross / std::sqrt(denominator) : 0.0f;
     }
-    const float var_j = ws.s_jj[q] - ws.s_j[q] * ws.s_j[q] / nf;
-    const float cross = ws.s_ij[q] - sum_i_[c] * ws.s_j[q] / nf;
-    const float denominator = var_i_[c] * var_j;
-    (*out)[i] = denominator > 0.0f ? cross / std::sqrt(denominator) : 0.0f;
   }
 }
 
@@ -545,16 +633,28 @@ bool EyeMatcher::Run(EyeResult* result,
   };
   std::vector<std::array<Kept, kMaxPartners>> kept(cores);
   std::vector<int> kept_count(cores, 0);
-  std::vector<int> best_k(cores, -1);
   std::vector<double> combined(static_cast<size_t>(hypotheses_));
   for (size_t c = 0; c < cores; ++c) {
-    if (var_i_[c] < min_variance_ * n) { ++g_r[0]; continue; }
+    if (var_i_[c] < min_variance_ * n) continue;
+    // The partners' curves, and each one's own peak.
+    std::array<const float*, kMaxPartners> curve{};
+    std::array<int, kMaxPartners> own{};
     std::array<bool, kMaxPartners> use{};
-    for (int s = 0; s < kMaxPartners; ++s) use[s] = slots[c][s].first >= 0;
-    const auto curve = [&](int s, int k) {
+    for (int s = 0; s < kMaxPartners; ++s) {
+      if (slots[c][s].first < 0) continue;
       const Partner& p = partners_[static_cast<size_t>(slots[c][s].first)];
-      return (*p.curve)[static_cast<size_t>(slots[c][s].second) * hypotheses_ + k];
-    };
+      curve[s] = p.curve->data() +
+                 static_cast<size_t>(slots[c][s].second) * hypotheses_;
+      own[s] = -1;
+      float own_best = -2.0f;
+      for (int k = 0; k < hypotheses_; ++k) {
+        if (curve[s][k] > own_best) {  // false for NaN
+          own_best = curve[s][k];
+          own[s] = k;
+        }
+      }
+      use[s] = own[s] >= 0;
+    }
     int k_star = -1;
     for (int pass = 0; pass < kMaxPartners; ++pass) {
       // C(k): the mean over the partners in use that see k.
@@ -564,10 +664,8 @@ bool EyeMatcher::Run(EyeResult* result,
         double sum = 0.0;
         int seen = 0;
         for (int s = 0; s < kMaxPartners; ++s) {
-          if (!use[s]) continue;
-          const float value = curve(s, k);
-          if (std::isnan(value)) continue;
-          sum += value;
+          if (!use[s] || std::isnan(curve[s][k])) continue;
+          sum += curve[s][k];
           ++seen;
         }
         combined[k] = seen > 0 ? sum / seen : -2.0;
@@ -580,55 +678,35 @@ bool EyeMatcher::Run(EyeResult* result,
       bool dropped = false;
       for (int s = 0; s < kMaxPartners; ++s) {
         if (!use[s]) continue;
-        const float at_star = curve(s, k_star);
-        int own = -1;
-        float own_best = -2.0f;
-        for (int k = 0; k < hypotheses_; ++k) {
-          const float value = curve(s, k);
-          if (!std::isnan(value) && value > own_best) {
-            own_best = value;
-            own = k;
-          }
-        }
-        if (std::isnan(at_star) || at_star < options_.min_zncc ||
-            std::abs(own - k_star) > kConsistencySteps) {
+        const float at_star = curve[s][k_star];
+        if (!(at_star >= options_.min_zncc) ||
+            std::abs(own[s] - k_star) > kConsistencySteps) {
           use[s] = false;
           dropped = true;
         }
       }
       if (!dropped) break;
     }
-    if (k_star < 0) {
-      bool any = false;
-      for (int s2 = 0; s2 < kMaxPartners; ++s2) {
-        if (slots[c][s2].first < 0) continue;
-        for (int k = 0; k < hypotheses_; ++k) any |= !std::isnan(curve(s2, k));
-      }
-      ++g_r[any ? 1 : 2];
-      continue;
-    }
+    if (k_star < 0) continue;
     int count = 0;
     for (int s = 0; s < kMaxPartners; ++s) count += use[s];
-    if (count == 0) { ++g_r[2]; continue; }
-    if (combined[k_star] < options_.min_zncc) { ++g_r[3]; continue; }
-    if (count == 1 && combined[k_star] < options_.min_zncc_single) { ++g_r[4]; continue; }
-    ++g_r[5];
-    best_k[c] = k_star;
+    if (count == 0 || combined[k_star] < options_.min_zncc ||
+        (count == 1 && combined[k_star] < options_.min_zncc_single)) {
+      continue;
+    }
     for (int s = 0; s < kMaxPartners; ++s) {
       if (!use[s]) continue;
       // The partner's own peak next to k*, and the parabola through it.
+      const float* f = curve[s];
       int k = k_star;
       for (int dk = -kConsistencySteps; dk <= kConsistencySteps; ++dk) {
         const int kk = k_star + dk;
-        if (kk >= 0 && kk < hypotheses_ && !std::isnan(curve(s, kk)) &&
-            curve(s, kk) > curve(s, k)) {
-          k = kk;
-        }
+        if (kk >= 0 && kk < hypotheses_ && f[kk] > f[k]) k = kk;
       }
       double vertex = 0.0;
-      if (k > 0 && k + 1 < hypotheses_) {
-        const float a = curve(s, k - 1), b = curve(s, k), d = curve(s, k + 1);
-        if (!std::isnan(a) && !std::isnan(d)) vertex = ParabolaVertex(a, b, d);
+      if (k > 0 && k + 1 < hypotheses_ && !std::isnan(f[k - 1]) &&
+          !std::isnan(f[k + 1])) {
+        vertex = ParabolaVertex(f[k - 1], f[k], f[k + 1]);
       }
       kept[c][kept_count[c]++] = {slots[c][s].first, slots[c][s].second,
                                   k + vertex};
@@ -718,42 +796,74 @@ bool EyeMatcher::Run(EyeResult* result,
       }
     }
     if (!any) continue;
+    // Where the start surface is smooth over the wide window (its inverse
+    // ranges within kSmoothSteps), the wide window refines; near a depth
+    // edge the sweep's window does.
+    cv::Mat field_image(region.height, region.width, CV_32FC1, field.data());
+    cv::Mat field_max, field_min;
+    const cv::Mat wide = cv::getStructuringElement(
+        cv::MORPH_RECT, cv::Size(2 * big_ + 1, 2 * big_ + 1));
+    cv::dilate(field_image, field_max, wide);
+    cv::erode(field_image, field_min, wide);
+    // The offset f* aligns the start surface over the window with the
+    // true one, so the estimate is the window's mean start plus f*: the
+    // start's own noise at the pixel does not leak in.
+    std::vector<float> mean_small, mean_big;
+    BoxSums(field, region.width, region.height, h_, &work_.scratch, &mean_small);
+    BoxSums(field, region.width, region.height, big_, &work_.scratch, &mean_big);
     std::vector<float> hypothesis(field.size());
     std::vector<std::array<float, kFineCount>> fine(p.pixels.size());
+    std::vector<std::array<float, kFineCount>> fine_big(p.pixels.size());
+    std::vector<float> zncc_big;
     for (int o = 0; o < kFineCount; ++o) {
       for (size_t q = 0; q < field.size(); ++q) {
         hypothesis[q] = W(field[q] + kFineOffsets[o]);
       }
-      Sweep(p, &hypothesis, 0.0f, &zncc);
-      for (size_t i = 0; i < p.pixels.size(); ++i) fine[i][o] = zncc[i];
+      Sweep(p, &hypothesis, 0.0f, &zncc, &zncc_big);
+      for (size_t i = 0; i < p.pixels.size(); ++i) {
+        fine[i][o] = zncc[i];
+        fine_big[i][o] = zncc_big[i];
+      }
     }
+    const float n_big = static_cast<float>((2 * big_ + 1) * (2 * big_ + 1));
     for (size_t i = 0; i < p.pixels.size(); ++i) {
       if (kept_slot[i] < 0) continue;
       const int c = p.pixels[i];
       const Kept& k = kept[static_cast<size_t>(c)][kept_slot[i]];
-      const double base = field[region_index(c)];
+      const size_t q = region_index(c);
+      const bool smooth =
+          field_max.at<float>(static_cast<int>(q) / region.width,
+                              static_cast<int>(q) % region.width) -
+              field_min.at<float>(static_cast<int>(q) / region.width,
+                                  static_cast<int>(q) % region.width) <=
+          kSmoothSteps;
+      bool wide_seen = smooth;
+      for (int o = 0; o < kFineCount && wide_seen; ++o) {
+        wide_seen = !std::isnan(fine_big[i][o]);
+      }
+      const std::array<float, kFineCount>& curve = wide_seen ? fine_big[i] : fine[i];
+      const float samples = wide_seen ? n_big : n;
+      const double base = (wide_seen ? mean_big[q] : mean_small[q]) / samples;
       int best = -1;
       for (int o = 0; o < kFineCount; ++o) {
-        if (!std::isnan(fine[i][o]) && (best < 0 || fine[i][o] > fine[i][best])) {
+        if (!std::isnan(curve[o]) && (best < 0 || curve[o] > curve[best])) {
           best = o;
         }
       }
       Refined r;
-      ++g_refined;
       const double spacing = kFineOffsets[1] - kFineOffsets[0];
-      if (best > 0 && best + 1 < kFineCount && !std::isnan(fine[i][best - 1]) &&
-          !std::isnan(fine[i][best + 1])) {
-        const double a = fine[i][best - 1], b = fine[i][best],
-                     d = fine[i][best + 1];
+      if (best > 0 && best + 1 < kFineCount && !std::isnan(curve[best - 1]) &&
+          !std::isnan(curve[best + 1])) {
+        const double a = curve[best - 1], b = curve[best], d = curve[best + 1];
         r.index = base + kFineOffsets[best] + spacing * ParabolaVertex(a, b, d);
         r.zncc = b;
         const double curvature = -(a - 2.0 * b + d) / (spacing * spacing);
         const double mismatch = std::max(kMinMismatch, 1.0 - b);
-        r.weight = std::max(curvature, 1e-6) / mismatch;
+        r.weight = samples * std::max(curvature, 1e-6) / mismatch;
         // ZNCC noise: var(index) ~ (1 - rho) / (n * curvature).
-        r.sigma_index = std::sqrt(mismatch / (n * std::max(curvature, 1e-6)));
+        r.sigma_index =
+            std::sqrt(mismatch / (samples * std::max(curvature, 1e-6)));
       } else {
-        ++g_fallbacks;
         // The peak is not bracketed: keep the coarse start.
         const Partner& partner = partners_[static_cast<size_t>(k.partner)];
         const int kc = static_cast<int>(std::lround(k.start));
@@ -761,7 +871,7 @@ bool EyeMatcher::Run(EyeResult* result,
                                          std::clamp(kc, 0, hypotheses_ - 1)];
         r.index = k.start;
         r.zncc = std::isnan(b) ? 0.0 : b;
-        r.weight = 1.0 / std::max(kMinMismatch, 1.0 - r.zncc);
+        r.weight = n / std::max(kMinMismatch, 1.0 - r.zncc);
         r.sigma_index = 0.5;
       }
       refined[static_cast<size_t>(c)][kept_slot[i]] = r;
@@ -805,7 +915,7 @@ bool EyeMatcher::Run(EyeResult* result,
         std::nth_element(ring.begin(), ring.begin() + n_ring / 2,
                          ring.begin() + n_ring);
         if (std::abs(w - ring[n_ring / 2]) > kMaxWindowJump * w) {
-          kept_count[c] = 0; ++g_r[6];
+          kept_count[c] = 0;
           continue;
         }
       }
@@ -823,7 +933,7 @@ bool EyeMatcher::Run(EyeResult* result,
       const int y = i / roi_.width, x = i % roi_.width;
       if (window_max.at<float>(y, x) - window_min.at<float>(y, x) >
           kMaxWindowJump * high.at<float>(y, x)) {
-        kept_count[c] = 0; ++g_r[7];
+        kept_count[c] = 0;
       }
     }
   }
@@ -959,11 +1069,10 @@ void Fuse(const Panorama& panorama, int id, const EyeResult& r,
 // a Gaussian of kFlatSmoothingPx normalised by the smoothed disc mask
 // (the field stop's edge stays sharp) divides out the one without adding
 // the other.
-cv::Mat SmoothFlatField(const cv::Mat& flat) {
+cv::Mat SmoothFlatField(const cv::Mat& flat, double threshold) {
   if (flat.empty()) return cv::Mat();
   cv::Mat level, mask, smooth_level, smooth_mask;
   flat.convertTo(level, CV_32F);
-  const double threshold = flat.depth() == CV_16U ? 8.0 * 257.0 : 8.0;
   cv::Mat lit = level > threshold;
   lit.convertTo(mask, CV_32F, 1.0 / 255.0);
   cv::GaussianBlur(level.mul(mask), smooth_level, cv::Size(), kFlatSmoothingPx);
@@ -987,6 +1096,9 @@ void DepthMapOptions::Check() const {
     fail("sweep_step_px: expected (0, 4]");
   }
   if (window_half < 1 || window_half > 10) fail("window_half: expected 1..10");
+  if (fine_window_half < window_half || fine_window_half > 15) {
+    fail("fine_window_half: expected window_half..15");
+  }
   if (!(min_zncc > -1.0 && min_zncc < 1.0)) fail("min_zncc: expected (-1, 1)");
   if (!(min_zncc_single >= min_zncc && min_zncc_single < 1.0)) {
     fail("min_zncc_single: expected [min_zncc, 1)");
@@ -1005,8 +1117,12 @@ void CheckSubImagesMatch(const cv::Mat& raw, const CameraUnit& unit,
   constexpr int kSamples = 48;
   constexpr double kInsidePx = 3.0, kOutsidePx = 4.0;
   const double dn_scale = raw.depth() == CV_16U ? 257.0 : 1.0;
-  cv::Mat image;
-  raw.convertTo(image, CV_32F);
+  const auto level = [&](const Eigen::Vector2d& p) {
+    const int x = static_cast<int>(std::lround(p.x()));
+    const int y = static_cast<int>(std::lround(p.y()));
+    return raw.depth() == CV_16U ? static_cast<double>(raw.at<uint16_t>(y, x))
+                                 : static_cast<double>(raw.at<uint8_t>(y, x));
+  };
   int eyes = 0, showing = 0;
   for (const Eye& eye : unit.eyes()) {
     const Eigen::Vector2d& c = eye.sub_image.centre_px;
@@ -1018,15 +1134,13 @@ void CheckSubImagesMatch(const cv::Mat& raw, const CameraUnit& unit,
       const Eigen::Vector2d dir(std::cos(a), std::sin(a));
       const Eigen::Vector2d pin = c + (r - kInsidePx) * dir;
       const Eigen::Vector2d pout = c + (r + kOutsidePx) * dir;
-      if (pout.x() < 0 || pout.y() < 0 || pout.x() > image.cols - 2 ||
-          pout.y() > image.rows - 2 || pin.x() < 0 || pin.y() < 0 ||
-          pin.x() > image.cols - 2 || pin.y() > image.rows - 2) {
+      if (pout.x() < 0 || pout.y() < 0 || pout.x() > raw.cols - 1 ||
+          pout.y() > raw.rows - 1 || pin.x() < 0 || pin.y() < 0 ||
+          pin.x() > raw.cols - 1 || pin.y() > raw.rows - 1) {
         continue;
       }
-      inside += SampleBilinear(image, static_cast<float>(pin.x()),
-                               static_cast<float>(pin.y()));
-      const double o = SampleBilinear(image, static_cast<float>(pout.x()),
-                                      static_cast<float>(pout.y()));
+      inside += level(pin);
+      const double o = level(pout);
       outside += o;
       outside2 += o * o;
       ++samples;
@@ -1085,14 +1199,6 @@ DepthMap ComputeDepthMap(const Calibration& calibration, const cv::Mat& raw,
                   flat_name, "the calibration's sensor");
   }
   CheckSubImagesMatch(raw, unit, image_name);
-  // The vignetting divided out: ZNCC is blind to a gain, not to a gain
-  // that changes across the window, and the eyes see a point at
-  // different places of their discs.
-  cv::Mat raw_levels;
-  raw.convertTo(raw_levels, CV_32F);
-  const cv::Mat levels =
-      FlatDarkCorrection(SmoothFlatField(flat), cv::Mat(), flat_name, "")
-          .ApplyFloat(raw_levels, image_name);
   const auto say = [&](const std::string& message) {
     if (progress) progress(message);
   };
@@ -1102,12 +1208,24 @@ DepthMap ComputeDepthMap(const Calibration& calibration, const cv::Mat& raw,
   auto start = std::chrono::steady_clock::now();
   out.panorama = Panorama(calibration, options.threads);
   const int count = unit.EyeCount();
+  const double dn_scale = raw.depth() == CV_16U ? 257.0 : 1.0;
+  // Every eye's upright window with the vignetting divided out (ZNCC is
+  // blind to a gain, not to a gain that changes across the window, and
+  // the eyes see a point at different places of their discs), eye by eye
+  // (the gain normalised to the eye's median flat level).
+  std::vector<cv::Mat> levels(static_cast<size_t>(count));
   std::vector<cv::Mat> images(static_cast<size_t>(count));
   ParallelFor(static_cast<size_t>(count), options.threads, [&](size_t i) {
-    cv::Mat window = UprightWindow(levels, unit.eyes()[i].sub_image);
+    const SubImage& sub = unit.eyes()[i].sub_image;
+    const cv::Mat window = UprightWindow(raw, sub);
+    levels[i] = flat.empty()
+                    ? window
+                    : FlatDarkCorrection(SmoothFlatField(UprightWindow(flat, sub),
+                                                         kMinFlatDn * dn_scale),
+                                         cv::Mat(), flat_name, "")
+                          .ApplyFloat(window, image_name);
     // Centred on the eye's mean level: the ZNCC sums keep their precision.
-    window -= cv::mean(window)[0];
-    images[i] = window;
+    images[i] = levels[i] - cv::mean(levels[i])[0];
   });
   out.stats.seconds_cells = Seconds(start);
   const int size = out.panorama.geometry().size;
@@ -1122,7 +1240,6 @@ DepthMap ComputeDepthMap(const Calibration& calibration, const cv::Mat& raw,
   out.unit_n3 = cv::Mat::zeros(size, size, CV_16SC1);
   out.eyes_used = cv::Mat::zeros(size, size, CV_8UC1);
   const Triangulator triangulator(calibration);
-  const double dn_scale = raw.depth() == CV_16U ? 257.0 : 1.0;
   std::atomic<int> done{0}, matched_eyes{0};
   std::mutex mutex;
   std::vector<std::vector<PixelCorrespondence>> kept(static_cast<size_t>(count));
@@ -1149,8 +1266,6 @@ DepthMap ComputeDepthMap(const Calibration& calibration, const cv::Mat& raw,
                                list.end());
   }
   out.stats.seconds_matching = Seconds(start);
-  std::fprintf(stderr, "samples %ld refined %ld fallbacks %ld\n", g_samples.load(), g_refined.load(), g_fallbacks.load());
-  std::fprintf(stderr, "texture %ld nok %ld nopartner %ld lowzncc %ld single %ld passed %ld outlier %ld jump %ld\n", g_r[0].load(), g_r[1].load(), g_r[2].load(), g_r[3].load(), g_r[4].load(), g_r[5].load(), g_r[6].load(), g_r[7].load());
   out.stats.eyes_matched = matched_eyes;
   for (int id = 1; id <= count; ++id) {
     out.stats.panorama_pixels += static_cast<int>(out.panorama.PixelsOf(id).size());
@@ -1159,12 +1274,8 @@ DepthMap ComputeDepthMap(const Calibration& calibration, const cv::Mat& raw,
 
   start = std::chrono::steady_clock::now();
   // The blend reads the levels, not the centred ones.
-  std::vector<cv::Mat> windows(static_cast<size_t>(count));
-  ParallelFor(static_cast<size_t>(count), options.threads, [&](size_t i) {
-    windows[i] = UprightWindow(levels, unit.eyes()[i].sub_image);
-  });
   const size_t primary = 0;
-  out.reconstructed = ReconstructImage(out.panorama, windows,
+  out.reconstructed = ReconstructImage(out.panorama, levels,
                                        out.range_mm[primary], options.threads);
   out.stats.seconds_image = Seconds(start);
   return out;

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
 #include "model/file_io.h"
+#include "model/parallel.h"
 
 namespace omma {
 namespace {
@@ -61,7 +63,8 @@ std::string EncodeTiffBytes(const cv::Mat& image, const std::string& name) {
 
 std::string EncodePngBytes(const cv::Mat& image, const std::string& name) {
   std::vector<unsigned char> bytes;
-  if (!cv::imencode(".png", image, bytes)) {
+  // Level 1: large pictures encode several times faster, 10-20 % bigger.
+  if (!cv::imencode(".png", image, bytes, {cv::IMWRITE_PNG_COMPRESSION, 1})) {
     throw FormatError(name + ": cannot encode the image as PNG");
   }
   return std::string(bytes.begin(), bytes.end());
@@ -158,47 +161,68 @@ void WriteReconstruction(const std::string& dir, const DepthMap& map,
   AtomicDirectory out(dir);
   const cv::Mat& range = map.range_mm.at(method_index);
   const std::string method = MethodName(map.methods.at(method_index));
-  WriteFileAtomically(out.FilePath("reconstructed.png"),
-                      EncodePngBytes(map.reconstructed, "reconstructed.png"));
-  WriteFileAtomically(
-      out.FilePath("depth.png"),
-      EncodePngBytes(DepthPicture(range, "range from the reference eye (" +
-                                             method + ")"),
-                     "depth.png"));
-  cv::Mat range_zero = range.clone();
-  cv::patchNaNs(range_zero, 0.0);
-  WriteFileAtomically(out.FilePath("depth.tiff"),
-                      EncodeTiffBytes(range_zero, "depth.tiff"));
-  cv::Mat confidence;
-  map.confidence.convertTo(confidence, CV_8U, 255.0);
-  WriteFileAtomically(out.FilePath("confidence.png"),
-                      EncodePngBytes(confidence, "confidence.png"));
-
-  // points.ply: binary little-endian, x y z (mm, rig frame) and the
-  // reconstructed image's grey as the colour.
-  const cv::Mat points = map.PointsInRig(method_index);
-  std::string body;
+  // The files are independent: encoded and written in parallel.
+  std::vector<std::function<void()>> jobs;
+  jobs.push_back([&] {
+    WriteFileAtomically(out.FilePath("reconstructed.png"),
+                        EncodePngBytes(map.reconstructed, "reconstructed.png"));
+  });
+  jobs.push_back([&] {
+    WriteFileAtomically(
+        out.FilePath("depth.png"),
+        EncodePngBytes(DepthPicture(range, "range from the reference eye (" +
+                                               method + ")"),
+                       "depth.png"));
+  });
+  jobs.push_back([&] {
+    cv::Mat range_zero = range.clone();
+    cv::patchNaNs(range_zero, 0.0);
+    WriteFileAtomically(out.FilePath("depth.tiff"),
+                        EncodeTiffBytes(range_zero, "depth.tiff"));
+    cv::Mat confidence;
+    map.confidence.convertTo(confidence, CV_8U, 255.0);
+    WriteFileAtomically(out.FilePath("confidence.png"),
+                        EncodePngBytes(confidence, "confidence.png"));
+  });
   size_t count = 0;
-  for (int v = 0; v < points.rows; ++v) {
-    for (int u = 0; u < points.cols; ++u) {
-      const cv::Vec3f& p = points.at<cv::Vec3f>(v, u);
-      if (std::isnan(p[0])) continue;
-      char record[15];
-      std::memcpy(record, &p[0], 12);
-      const uint8_t grey = map.reconstructed.at<uint8_t>(v, u);
-      record[12] = record[13] = record[14] = static_cast<char>(grey);
-      body.append(record, sizeof(record));
-      ++count;
+  jobs.push_back([&] {
+    // points.ply: binary little-endian, x y z (mm, rig frame) and the
+    // reconstructed image's grey as the colour.
+    const std::string header_start =
+        "ply\nformat binary_little_endian 1.0\ncomment omma reconstruct: rig "
+        "frame, mm\nelement vertex ";
+    const std::string header_end =
+        "\nproperty float x\nproperty float y\nproperty float z\n"
+        "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+        "end_header\n";
+    constexpr size_t kRecord = 15;
+    const cv::Mat& owner = map.panorama.owner();
+    for (int v = 0; v < range.rows; ++v) {
+      for (int u = 0; u < range.cols; ++u) count += !std::isnan(range.at<float>(v, u));
     }
-  }
-  const std::string header =
-      "ply\nformat binary_little_endian 1.0\ncomment omma reconstruct: rig "
-      "frame, mm\nelement vertex " +
-      std::to_string(count) +
-      "\nproperty float x\nproperty float y\nproperty float z\n"
-      "property uchar red\nproperty uchar green\nproperty uchar blue\n"
-      "end_header\n";
-  WriteFileAtomically(out.FilePath("points.ply"), header + body);
+    std::string file = header_start + std::to_string(count) + header_end;
+    size_t at = file.size();
+    file.resize(at + count * kRecord);
+    for (int v = 0; v < range.rows; ++v) {
+      for (int u = 0; u < range.cols; ++u) {
+        const float rho = range.at<float>(v, u);
+        if (std::isnan(rho)) continue;
+        const int id = owner.at<int16_t>(v, u);
+        const EyeGeometry& g = map.panorama.eye(id);
+        const cv::Vec2f x2 = map.panorama.upright().at<cv::Vec2f>(v, u);
+        const Eigen::Vector3f p =
+            (g.centre + static_cast<double>(rho) * g.rig_from_eye *
+                            map.panorama.rays(id).Ray(x2[0], x2[1]).cast<double>())
+                .cast<float>();
+        std::memcpy(&file[at], p.data(), 12);
+        const char grey = static_cast<char>(map.reconstructed.at<uint8_t>(v, u));
+        file[at + 12] = file[at + 13] = file[at + 14] = grey;
+        at += kRecord;
+      }
+    }
+    WriteFileAtomically(out.FilePath("points.ply"), file);
+  });
+  ParallelFor(jobs.size(), HardwareThreads(), [&](size_t i) { jobs[i](); });
 
   const auto [near, far] = DepthPictureRange(range);
   nlohmann::json info = {

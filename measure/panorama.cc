@@ -20,6 +20,9 @@ constexpr double kBlendMarginPx = 1.5;
 // The brightest covered pixels (this percentile) read kWhiteLevel.
 constexpr double kWhitePercentile = 0.995;
 constexpr double kWhiteLevel = 250.0;
+// The direction of a point 0.4 m away seen from an eye 68 mm off the
+// rig's centre differs from the panorama's by under this much.
+constexpr double kParallaxMarginRad = 0.03;
 
 double Angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
@@ -244,6 +247,13 @@ cv::Mat ReconstructImage(const Panorama& panorama,
   const int size = panorama.geometry().size;
   cv::Mat blended(size, size, CV_32FC1, cv::Scalar(0.0f));
   const cv::Mat& owner = panorama.owner();
+  // An eye can see a direction only within its view radius (plus the
+  // parallax of a near point, under kParallaxMarginRad): cheap to test.
+  std::vector<double> min_cosine(static_cast<size_t>(panorama.EyeCount()));
+  for (int id = 1; id <= panorama.EyeCount(); ++id) {
+    min_cosine[static_cast<size_t>(id - 1)] =
+        std::cos(panorama.eye(id).view_radius_rad + kParallaxMarginRad);
+  }
   ParallelFor(static_cast<size_t>(size), threads, [&](size_t row) {
     const int v = static_cast<int>(row);
     float* out = blended.ptr<float>(v);
@@ -266,7 +276,10 @@ cv::Mat ReconstructImage(const Panorama& panorama,
       eyes.push_back(id);
       for (int e : eyes) {
         const EyeGeometry& g = panorama.eye(e);
-        if (!g.calibrated) continue;
+        if (!g.calibrated ||
+            d.dot(g.view_centre) < min_cosine[static_cast<size_t>(e - 1)]) {
+          continue;
+        }
         const Eigen::Vector3d in_eye =
             g.rig_from_eye.transpose() * (point ? *point - g.centre : d);
         const std::optional<Eigen::Vector2d> x = ProjectInEye(g, in_eye);
