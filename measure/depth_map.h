@@ -77,7 +77,7 @@ struct DepthMapOptions {
   double sweep_step_px = 1.5;
   int window_half = 4;  // h: windows of (2h + 1)^2 px
   // H: the refinement's wide window where the surface is smooth over it.
-  int fine_window_half = 7;
+  int fine_window_half = 10;
   double min_zncc = 0.6;
   double min_zncc_single = 0.8;
   // Reference windows flatter than this (DN of an 8-bit image; scaled
