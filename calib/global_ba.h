@@ -32,9 +32,14 @@ struct GlobalConfig {
   // the solve converges from it to the same optimum, 37 s sooner on
   // paper-default). fix_intrinsics needs Zhang's.
   bool init_intrinsics_from_zhang = false;
-  // Manufacturing spread that weighs the shell prior (brief section 2).
+  // Manufacturing spread that weighs the shell prior (docs/simulator.md).
   double position_sigma_mm = 0.2;
   double axis_sigma_deg = 0.3;
+  // Estimate the prior's true spread from its residuals (variance
+  // components, docs/calibration.md) and reweight it, at most
+  // prior_scale_iterations re-solves; off: trust the stated spread.
+  bool estimate_prior_scale = true;
+  int prior_scale_iterations = 4;
   int min_markers_per_view = 50;      // for the Zhang initialisation
   int min_corners_per_exposure = 12;  // PnP of the exposure's board pose
   int min_corners_per_eye = 12;

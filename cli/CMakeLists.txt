@@ -3,12 +3,15 @@
 add_executable(omma
   board.cc
   calibrate.cc
+  design.cc
   detect.cc
   eval.cc
   eval_depth.cc
   eval_distance.cc
+  export.cc
   flags.cc
   info.cc
+  inspect.cc
   measure.cc
   reconstruct.cc
   render_scene.cc
@@ -21,5 +24,5 @@ target_compile_definitions(omma PRIVATE OMMA_VERSION="${PROJECT_VERSION}"
   OMMA_STANDARD_SCENES_DIR="${PROJECT_SOURCE_DIR}/datasets-synthetic/scenes")
 target_link_libraries(omma PRIVATE
   omma_model omma_image omma_datasets_synthetic omma_detect omma_calib
-  omma_measure omma_eval gflags
+  omma_measure omma_eval omma_export gflags glog::glog
   omma_warnings)

@@ -1,6 +1,7 @@
 // omma eval: judge results against the truth. Modes (the first positional
 // argument): calib (one calibration), compare (several, side by side),
-// distance (the paper's laser experiment, cli/eval_distance.cc).
+// distance (the paper's laser experiment, cli/eval_distance.cc), depth
+// (depth maps of scenes, cli/eval_depth.cc).
 #include <gflags/gflags.h>
 
 #include <algorithm>
@@ -28,12 +29,28 @@ namespace {
 
 constexpr char kModes[] = "calib, compare, distance, depth";
 
+// EvaluateCalibration with the calibration's file named in a mismatch.
+CalibrationErrors EvaluateWithFile(const CameraUnit& truth,
+                                   const Calibration& calibration,
+                                   const std::string& file) {
+  try {
+    CheckSameLayout(truth, calibration);
+  } catch (const std::invalid_argument& e) {
+    throw FormatError(file + ": " + e.what() + " (" + FLAGS_truth + ")");
+  }
+  return EvaluateCalibration(truth, calibration);
+}
+
 int RunEvalCalib() {
   RequireFlag("truth", FLAGS_truth);
   RequireFlag("calib", FLAGS_calib);
+  if (!FLAGS_out.empty()) {
+    CheckOutputAgainstInputs(FLAGS_out, {FLAGS_truth, FLAGS_calib});
+    CheckOutputFile(FLAGS_out);
+  }
   const CameraUnit truth = ReadTrueUnit(FLAGS_truth);
   const Calibration calibration = ReadCalibration(FLAGS_calib);
-  CalibrationErrors errors = EvaluateCalibration(truth, calibration);
+  CalibrationErrors errors = EvaluateWithFile(truth, calibration, FLAGS_calib);
   errors.truth_file = FLAGS_truth;
   errors.calibration_file = FLAGS_calib;
   if (!FLAGS_out.empty()) WriteReport(FLAGS_out, errors);
@@ -59,10 +76,17 @@ int RunEvalCompare(const std::vector<std::string>& args) {
         "--labels has " + std::to_string(labels.size()) + " labels for " +
         std::to_string(files.size()) + " calibration files");
   }
+  if (!FLAGS_out.empty()) {
+    std::vector<std::string> inputs = files;
+    inputs.push_back(FLAGS_truth);
+    CheckOutputAgainstInputs(FLAGS_out, inputs);
+    CheckOutputFile(FLAGS_out);
+  }
   const CameraUnit truth = ReadTrueUnit(FLAGS_truth);
   std::vector<Calibration> calibrations;
   for (const std::string& file : files) {
     calibrations.push_back(ReadCalibration(file));
+    EvaluateWithFile(truth, calibrations.back(), file);  // fits the truth?
   }
   Comparison comparison =
       CompareCalibrations(truth, calibrations, files, labels);
@@ -93,13 +117,6 @@ int RunEval(const std::vector<std::string>& args) {
     files.insert(files.end(), args.begin() + 1, args.end());
     return RunEvalDistance(files);
   }
-  if (args[0] != "calib") {
-    throw std::invalid_argument("unknown mode \"" + args[0] +
-                                "\"; modes: " + kModes);
-  }
-  if (!FLAGS_labels.empty()) {
-    throw std::invalid_argument("--labels applies to `omma eval compare` only");
-  }
   if (args.size() > 1) {
     throw std::invalid_argument("unexpected argument \"" + args[1] +
                                 "\" (flags are --name=value)");
@@ -110,48 +127,55 @@ int RunEval(const std::vector<std::string>& args) {
 }  // namespace
 
 Command EvalCommand() {
-  Command command;
-  command.name = "eval";
-  command.summary = "judge calibrations and 3D against the truth";
-  command.usage =
-      "omma eval calib --truth FILE --calib FILE [--out report.json]\n"
-      "omma eval compare --truth FILE [--calib A.json,B.json,...]\n"
-      "                  [--labels a,b,...] [--out compare.json] "
-      "[A.json B.json ...]\n\n"
+  const std::string calib =
+      "omma eval calib --truth FILE --calib FILE [--out report.json]\n\n"
       "Compares a calibration (omma calibrate) with the true unit it was\n"
       "made from: per eye, the RMS pixel displacement between true and\n"
       "estimated projection over the sub-image disc and the focal length\n"
       "and principal point errors; per adjacent pair, the rotation (deg)\n"
-      "and translation (mm) of true^-1 * estimated; the closure of every\n"
-      "triangle of pairs; the reprojection RMS overall and per ring.\n"
+      "and translation (mm) of true^-1 * estimated, and the disparity\n"
+      "error at 2, 5 and 10 m: the RMS over the first eye's disc of the\n"
+      "difference between estimated and true pixel in the second eye of\n"
+      "points at that depth (free of the principal point / rotation\n"
+      "trade-off of the narrow field); the closure of every triangle of\n"
+      "pairs; the reprojection RMS overall and per ring.\n"
       "Prints a table of median, p95 and max; --out writes the report\n"
       "(\"omma.calibration_report\", docs/formats.md). --truth takes a\n"
       "dataset's truth.json or an omma.camera_unit file. The eye position\n"
       "error is |centre_est - centre_true| (mm) in the calibration's own\n"
       "rig frame, not aligned to the truth: the shell frame for global,\n"
-      "the frame chained from the centre eye's nominal pose for\n"
-      "zhang-pairs.\n\n"
-      "compare judges several calibrations of the same truth (e.g. one per\n"
+      "the frame chained from the rig's root eye's nominal pose for\n"
+      "zhang-pairs.";
+  const std::string compare =
+      "omma eval compare --truth FILE [--calib A.json,B.json,...]\n"
+      "                  [--labels a,b,...] [--out compare.json] "
+      "[A.json B.json ...]\n\n"
+      "Judges several calibrations of the same truth (e.g. one per\n"
       "strategy) and prints one table with a column each, the statistics\n"
       "of eval calib. The files are given as a comma-separated --calib,\n"
       "as arguments after the mode (for names with commas), or both\n"
       "(--calib ones first). Columns are labelled by method, or by\n"
       "--labels. --out writes \"omma.comparison\": per calibration its\n"
-      "label, file and the full report of eval calib.\n\n"
+      "label, file and the full report of eval calib.";
+  const std::string distance =
       "omma eval distance --dataset D --calib A.json,B.json --out DIR\n"
       "    [--eyes 127,25,71] [--first_m 0.8] [--last_m 4.0] [--step_m 0.4]\n"
-      "    [--repeats 5] [--offset_deg 2.5] [--seed N]\n"
+      "    [--repeats 5] [--offset_deg 2.5] [--seed N] [--force]\n\n"
       "The paper's laser experiment on D's true unit: per eye and distance\n"
       "a spot rendered near the eye's axis (--offset_deg towards n3, so\n"
       "all four eyes of its unit see it whole), found by the spot detector,\n"
       "addressed and triangulated by binocular, averaged binocular and\n"
       "n-view with each calibration and with the true one (the floor).\n"
-      "Writes DIR/distance.json and distance.csv: per (eye, distance,\n"
-      "method, calibration) the paper's error p averaged over the repeats,\n"
-      "the limit error (3 sigma of the repeats) and the error predicted by\n"
-      "the propagated covariance.\n\n"
+      "Writes the folder DIR: distance.json and distance.csv, per (eye,\n"
+      "distance, method, calibration) the paper's error p averaged over\n"
+      "the repeats, the limit error (3 sigma of the repeats) and the error\n"
+      "predicted by the propagated covariance. The work is bounded: at\n"
+      "most 1000 distances, 10000 repeats and 100000 spot images in all.\n"
+      "An existing DIR is replaced only when omma wrote it and --force is\n"
+      "given.";
+  const std::string depth =
       "omma eval depth --dataset D --calib A.json,B.json --out DIR\n"
-      "    [--scenes a.json,b.json] [--seed N] [--threads N]\n"
+      "    [--scenes a.json,b.json] [--seed N] [--threads N] [--force]\n\n"
       "Depth maps against the truth (docs/depth.md): each scene (default:\n"
       "the standard scenes of datasets-synthetic/scenes/) rendered through\n"
       "D's true unit, reconstructed with each calibration and the true one\n"
@@ -160,13 +184,33 @@ Command EvalCommand() {
       "range error, completeness (textured pixels two eyes see that get a\n"
       "depth), wrong fraction (> 10 % off), blockiness (the median error\n"
       "jump across measurement-unit boundaries minus inside units) and\n"
-      "seconds. Writes DIR/depth.json and per scene DIR/depth-<scene>.png\n"
-      "(the truth, zhang-pairs with avg-binocular and global with nview,\n"
-      "depth maps above their error maps).";
-  command.flags = {"truth",   "calib",   "labels",     "out",
-                   "dataset", "eyes",    "first_m",    "last_m",
-                   "step_m",  "repeats", "offset_deg", "seed",
-                   "scenes",  "threads"};
+      "seconds. Writes the folder DIR: depth.json and per scene\n"
+      "depth-<scene>.png (the truth, zhang-pairs with avg-binocular and\n"
+      "global with nview, depth maps above their error maps). An existing\n"
+      "DIR is replaced only when omma wrote it and --force is given.";
+  Command command;
+  command.name = "eval";
+  command.summary = "judge calibrations and 3D against the truth";
+  command.usage =
+      "omma eval calib|compare|distance|depth ...: four modes, each with\n"
+      "its own page (omma eval calib --help).\n\n" +
+      calib + "\n\n" + compare + "\n\n" + distance + "\n\n" + depth;
+  command.modes = {
+      {"calib", "calib", calib, {"truth", "calib", "out"}},
+      {"compare", "compare", compare, {"truth", "calib", "labels", "out"}},
+      {"distance",
+       "distance",
+       distance,
+       {"dataset", "calib", "out", "force", "eyes", "first_m", "last_m",
+        "step_m", "repeats", "offset_deg", "seed"}},
+      {"depth",
+       "depth",
+       depth,
+       {"dataset", "calib", "out", "force", "scenes", "seed", "threads"}}};
+  command.selected_mode = [](const std::vector<std::string>& positional) {
+    return positional.empty() ? std::string() : positional[0];
+  };
+  command.mode_key = "the mode";
   command.run = RunEval;
   command.takes_positional = true;
   return command;

@@ -10,6 +10,7 @@
 #include "cli/command.h"
 #include "cli/flags.h"
 #include "datasets-synthetic/synthetic_dataset.h"
+#include "eval/calibration_errors.h"
 #include "eval/depth_evaluation.h"
 #include "image/raw_image.h"
 #include "model/file_io.h"
@@ -25,10 +26,26 @@ namespace omma::cli {
 int RunEvalDepth(const std::vector<std::string>& files) {
   RequireFlag("dataset", FLAGS_dataset);
   RequireFlag("out", FLAGS_out);
-  const CameraUnit truth = ReadTrueUnit(FLAGS_dataset + "/truth.json");
+  if (files.empty()) {
+    throw std::invalid_argument(
+        "expected calibration files: --calib A.json,B.json or A.json B.json "
+        "after the flags");
+  }
+  const std::string truth_path = FLAGS_dataset + "/truth.json";
+  std::vector<std::string> inputs = {FLAGS_dataset, truth_path};
+  inputs.insert(inputs.end(), files.begin(), files.end());
+  const std::vector<std::string> scene_flags = SplitCommas(FLAGS_scenes);
+  inputs.insert(inputs.end(), scene_flags.begin(), scene_flags.end());
+  CheckOutputAgainstInputs(FLAGS_out, inputs);
+  const CameraUnit truth = ReadTrueUnit(truth_path);
   std::vector<NamedCalibration> calibrations;
   for (const std::string& file : files) {
     Calibration c = ReadCalibration(file);
+    try {
+      CheckSameLayout(truth, c);
+    } catch (const std::invalid_argument& e) {
+      throw FormatError(file + ": " + e.what() + " (" + truth_path + ")");
+    }
     std::string label = c.method;
     for (const NamedCalibration& other : calibrations) {
       if (other.label == label) {
@@ -39,7 +56,7 @@ int RunEvalDepth(const std::vector<std::string>& files) {
   }
   calibrations.push_back({"truth", CalibrationFromUnit(truth, "truth")});
   DepthEvaluationConfig config;
-  config.scene_files = SplitCommas(FLAGS_scenes);
+  config.scene_files = scene_flags;
   if (config.scene_files.empty()) {
     for (const auto& entry :
          std::filesystem::directory_iterator(OMMA_STANDARD_SCENES_DIR)) {
@@ -51,11 +68,15 @@ int RunEvalDepth(const std::vector<std::string>& files) {
               NaturalLess);
   }
   if (FLAGS_seed >= 0) config.seed = static_cast<uint64_t>(FLAGS_seed);
-  config.matching.threads = FLAGS_threads > 0 ? FLAGS_threads : HardwareThreads();
-  std::filesystem::create_directories(FLAGS_out);
+  config.matching.threads =
+      FLAGS_threads > 0 ? FLAGS_threads : HardwareThreads();
+  AtomicDirectory out(FLAGS_out, FLAGS_force);
+  const std::string figure_dir =
+      std::filesystem::path(out.FilePath("depth.json")).parent_path().string();
   const std::vector<DepthRow> rows =
-      RunDepthEvaluation(truth, calibrations, config, FLAGS_out, Progress);
-  WriteJsonFile(FLAGS_out + "/depth.json", DepthRowsToJson(rows, config));
+      RunDepthEvaluation(truth, calibrations, config, figure_dir, Progress);
+  WriteJsonFile(out.FilePath("depth.json"), DepthRowsToJson(rows, config));
+  out.Commit();
   std::fputs(FormatDepthTable(rows).c_str(), stdout);
   std::printf(
       "med/p90: |range / true range - 1| over pixels with a depth; 1-10m: "

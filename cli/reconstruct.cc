@@ -13,14 +13,8 @@
 #include "measure/depth_map.h"
 #include "measure/depth_outputs.h"
 #include "model/calibration.h"
+#include "model/file_io.h"
 #include "model/parallel.h"
-
-DEFINE_string(flat, "",
-              "reconstruct: a flat field of the unit (the raw image of a "
-              "uniformly lit white target, e.g. render-scene's raw.flat.png "
-              "or simulate --render's images/flat_field.png), divided out "
-              "before matching; without it the vignetting biases the "
-              "matches (docs/depth.md).");
 
 namespace omma::cli {
 namespace {
@@ -30,33 +24,39 @@ int RunReconstruct(const std::vector<std::string>&) {
   RequireFlag("image", FLAGS_image);
   RequireFlag("out", FLAGS_out);
   const auto start = std::chrono::steady_clock::now();
-  const TriangulationMethod method = ParseTriangulationMethod(FLAGS_triangulation);
+  const TriangulationMethod method =
+      ParseTriangulationMethod(FLAGS_triangulation);
   if (method == TriangulationMethod::kBinocular) {
     throw std::invalid_argument(
         "--triangulation: expected avg-binocular or nview for a depth map");
   }
+  std::vector<std::string> inputs = {FLAGS_calib, FLAGS_image};
+  if (!FLAGS_flat.empty()) inputs.push_back(FLAGS_flat);
+  CheckOutputAgainstInputs(FLAGS_out, inputs);
+  AtomicDirectory out(FLAGS_out, FLAGS_force);
   const Calibration calibration = ReadCalibration(FLAGS_calib);
   const cv::Mat raw = ReadRawImage(FLAGS_image);
-  const cv::Mat flat = FLAGS_flat.empty() ? cv::Mat() : ReadRawImage(FLAGS_flat);
+  const cv::Mat flat =
+      FLAGS_flat.empty() ? cv::Mat() : ReadRawImage(FLAGS_flat);
   if (flat.empty()) {
     Progress("no --flat: the vignetting is not divided out (less accurate)");
   }
   DepthMapOptions options;
   options.methods = {method};
   options.threads = FLAGS_threads > 0 ? FLAGS_threads : HardwareThreads();
-  const DepthMap map =
-      ComputeDepthMap(calibration, raw, FLAGS_image, flat, FLAGS_flat, options,
-                      Progress);
+  const DepthMap map = ComputeDepthMap(calibration, raw, FLAGS_image, flat,
+                                       FLAGS_flat, options, Progress);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
           .count();
-  WriteReconstruction(FLAGS_out, map, 0,
+  WriteReconstruction(out, map, 0,
                       {{"image", FLAGS_image},
                        {"flat", FLAGS_flat},
                        {"calibration", FLAGS_calib},
                        {"calibration_method", calibration.method},
                        {"threads", options.threads},
                        {"seconds_total_before_writing", seconds}});
+  out.Commit();
   const double total =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
           .count();
@@ -84,8 +84,9 @@ Command ReconstructCommand() {
   command.summary = "reconstructed image and depth map of one raw image";
   command.usage =
       "omma reconstruct --calib C.json --image raw.png --out DIR\n"
-      "                 [--flat flat.png] [--triangulation avg-binocular|nview]\n"
-      "                 [--threads N]\n\n"
+      "                 [--flat flat.png] [--triangulation "
+      "avg-binocular|nview]\n"
+      "                 [--threads N] [--force]\n\n"
       "The paper's 3D imaging (Fig. 12): every sub-image mapped onto one\n"
       "panorama of the rig's viewing sphere (azimuthal equidistant about\n"
       "the rig's +z, at the eyes' angular resolution) and blended, and for\n"
@@ -96,8 +97,10 @@ Command ReconstructCommand() {
       "DIR/reconstructed.png, depth.png (colour, scale bar in metres),\n"
       "depth.tiff (float32 range in mm from the pixel's reference eye, 0\n"
       "where none), confidence.png, points.ply (rig frame, mm, coloured)\n"
-      "and reconstruction.json; progress goes to stderr.";
-  command.flags = {"calib", "image", "flat", "out", "triangulation", "threads"};
+      "and reconstruction.json; progress goes to stderr. An existing DIR is\n"
+      "replaced only when omma wrote it and --force is given.";
+  command.flags = {"calib", "image",         "flat",   "out",
+                   "force", "triangulation", "threads"};
   command.run = RunReconstruct;
   return command;
 }

@@ -11,6 +11,7 @@
 #include "datasets-synthetic/scene.h"
 #include "datasets-synthetic/scene_renderer.h"
 #include "datasets-synthetic/synthetic_dataset.h"
+#include "model/file_io.h"
 
 DEFINE_string(scene, "",
               "render-scene: the scene file (\"omma.scene\", docs/formats.md; "
@@ -23,21 +24,27 @@ int RunRenderScene(const std::vector<std::string>&) {
   RequireFlag("truth", FLAGS_truth);
   RequireFlag("scene", FLAGS_scene);
   RequireFlag("out", FLAGS_out);
+  for (const std::string& file :
+       {FLAGS_out, SceneFlatPath(FLAGS_out), SceneDepthPath(FLAGS_out),
+        SceneTruthPath(FLAGS_out)}) {
+    CheckOutputAgainstInputs(file, {FLAGS_truth, FLAGS_scene});
+    CheckOutputFile(file);
+  }
   const CameraUnit unit = ReadTrueUnit(FLAGS_truth);
   const Scene scene = ReadScene(FLAGS_scene);
   const SceneRenderer renderer(unit, scene, RenderConfig());
   const uint64_t seed = FLAGS_seed >= 0 ? static_cast<uint64_t>(FLAGS_seed) : 1;
   Progress("rendering \"" + scene.name + "\" through " +
            std::to_string(unit.EyeCount()) + " eyes");
-  const RenderedScene rendered = renderer.Render(SceneNoiseSeed(seed), FlatFieldNoiseSeed(seed));
+  const RenderedScene rendered =
+      renderer.Render(SceneNoiseSeed(seed), FlatFieldNoiseSeed(seed));
   WriteRenderedScene(FLAGS_out, rendered, renderer,
                      {FLAGS_scene, FLAGS_truth, seed});
-  std::printf("scene \"%s\": %zu of %d eyes see it\nwritten %s, %s, %s and %s\n",
-              scene.name.c_str(), rendered.eyes_seeing_scene.size(),
-              unit.EyeCount(), FLAGS_out.c_str(),
-              SceneFlatPath(FLAGS_out).c_str(),
-              SceneDepthPath(FLAGS_out).c_str(),
-              SceneTruthPath(FLAGS_out).c_str());
+  std::printf(
+      "scene \"%s\": %zu of %d eyes see it\nwritten %s, %s, %s and %s\n",
+      scene.name.c_str(), rendered.eyes_seeing_scene.size(), unit.EyeCount(),
+      FLAGS_out.c_str(), SceneFlatPath(FLAGS_out).c_str(),
+      SceneDepthPath(FLAGS_out).c_str(), SceneTruthPath(FLAGS_out).c_str());
   return 0;
 }
 

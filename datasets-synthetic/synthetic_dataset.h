@@ -15,6 +15,7 @@
 #include "model/camera_unit.h"
 #include "model/dataset.h"
 #include "model/file_io.h"
+#include "model/unit_design.h"
 
 namespace omma {
 
@@ -24,7 +25,8 @@ struct SyntheticTruth {
   BoardWarp board_warp;
   std::vector<Eigen::Vector2d> detection_bias_px;  // per eye, id - 1
   std::vector<PlannedExposure> exposures;          // index = exposure
-  std::vector<size_t> outlier_rows;  // rows of observations.csv (0-based)
+  std::vector<size_t> outlier_rows;   // rows of observations.csv (0-based)
+  std::vector<size_t> wrong_id_rows;  // rows with a wrong corner id
 };
 
 nlohmann::json TruthToJson(const SyntheticTruth& truth);
@@ -36,12 +38,18 @@ CameraUnit ReadTrueUnit(const std::string& path);
 
 struct SyntheticDataset {
   SyntheticConfig config;
+  UnitDesign design;  // what a lab would know of this unit (design.json)
   Board board = Board::PaperA0();
   SyntheticTruth truth;
   ExposurePlan plan;
   SimulatedObservations simulated;
   DatasetManifest manifest;
 };
+
+// The design of the units a config simulates: its shell and sensor, the
+// mean focal length as the nominal one and the manufacturing spread as
+// the tolerances.
+UnitDesign DesignOfConfig(const SyntheticConfig& config);
 
 // Generates the unit, plans the exposures and simulates the corners.
 // Throws PlanError when an eye cannot be covered.

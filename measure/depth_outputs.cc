@@ -104,7 +104,8 @@ cv::Mat DepthPicture(const cv::Mat& range_mm, const std::string& title,
     uint8_t* ok = valid.ptr<uint8_t>(v);
     for (int u = 0; u < range_mm.cols; ++u) {
       if (!std::isfinite(in[u]) || !(in[u] > 0.0f)) continue;
-      const double t = std::clamp(std::log(in[u] / near_mm) / log_span, 0.0, 1.0);
+      const double t =
+          std::clamp(std::log(in[u] / near_mm) / log_span, 0.0, 1.0);
       out[u] = static_cast<uint8_t>(std::lround(255.0 * t));
       ok[u] = 255;
     }
@@ -135,7 +136,8 @@ cv::Mat DepthPicture(const cv::Mat& range_mm, const std::string& title,
     cv::applyColorMap(level, colour, cv::COLORMAP_TURBO);
     const cv::Vec3b c = colour.at<cv::Vec3b>(0, 0);
     cv::line(canvas, cv::Point(bar_x, bar_top + y),
-             cv::Point(bar_x + bar_w, bar_top + y), cv::Scalar(c[0], c[1], c[2]));
+             cv::Point(bar_x + bar_w, bar_top + y),
+             cv::Scalar(c[0], c[1], c[2]));
   }
   for (double decade = std::pow(10.0, std::floor(std::log10(near_mm)));
        decade <= far_mm; decade *= 10.0) {
@@ -143,7 +145,8 @@ cv::Mat DepthPicture(const cv::Mat& range_mm, const std::string& title,
       const double value = s * decade;
       if (value < near_mm * (1 - 1e-9) || value > far_mm * (1 + 1e-9)) continue;
       const double t = std::log(value / near_mm) / log_span;
-      const int y = bar_top + static_cast<int>(std::lround((1.0 - t) * (bar_h - 1)));
+      const int y =
+          bar_top + static_cast<int>(std::lround((1.0 - t) * (bar_h - 1)));
       cv::line(canvas, cv::Point(bar_x + bar_w, y),
                cv::Point(bar_x + bar_w + static_cast<int>(8 * font) + 2, y),
                cv::Scalar(255, 255, 255), thickness);
@@ -156,9 +159,8 @@ cv::Mat DepthPicture(const cv::Mat& range_mm, const std::string& title,
   return canvas;
 }
 
-void WriteReconstruction(const std::string& dir, const DepthMap& map,
+void WriteReconstruction(const AtomicDirectory& out, const DepthMap& map,
                          size_t method_index, const nlohmann::json& summary) {
-  AtomicDirectory out(dir);
   const cv::Mat& range = map.range_mm.at(method_index);
   const std::string method = MethodName(map.methods.at(method_index));
   // The files are independent: encoded and written in parallel.
@@ -198,7 +200,8 @@ void WriteReconstruction(const std::string& dir, const DepthMap& map,
     constexpr size_t kRecord = 15;
     const cv::Mat& owner = map.panorama.owner();
     for (int v = 0; v < range.rows; ++v) {
-      for (int u = 0; u < range.cols; ++u) count += !std::isnan(range.at<float>(v, u));
+      for (int u = 0; u < range.cols; ++u)
+        count += !std::isnan(range.at<float>(v, u));
     }
     std::string file = header_start + std::to_string(count) + header_end;
     size_t at = file.size();
@@ -211,11 +214,13 @@ void WriteReconstruction(const std::string& dir, const DepthMap& map,
         const EyeGeometry& g = map.panorama.eye(id);
         const cv::Vec2f x2 = map.panorama.upright().at<cv::Vec2f>(v, u);
         const Eigen::Vector3f p =
-            (g.centre + static_cast<double>(rho) * g.rig_from_eye *
-                            map.panorama.rays(id).Ray(x2[0], x2[1]).cast<double>())
+            (g.centre +
+             static_cast<double>(rho) * g.rig_from_eye *
+                 map.panorama.rays(id).Ray(x2[0], x2[1]).cast<double>())
                 .cast<float>();
         std::memcpy(&file[at], p.data(), 12);
-        const char grey = static_cast<char>(map.reconstructed.at<uint8_t>(v, u));
+        const char grey =
+            static_cast<char>(map.reconstructed.at<uint8_t>(v, u));
         file[at + 12] = file[at + 13] = file[at + 14] = grey;
         at += kRecord;
       }
@@ -232,7 +237,8 @@ void WriteReconstruction(const std::string& dir, const DepthMap& map,
       {"panorama",
        {{"projection", "azimuthal-equidistant about the rig's +z"},
         {"size_px", map.panorama.geometry().size},
-        {"pixel_angle_deg", map.panorama.geometry().pixel_angle_rad * 180.0 / M_PI}}},
+        {"pixel_angle_deg",
+         map.panorama.geometry().pixel_angle_rad * 180.0 / M_PI}}},
       {"pixels_owned", map.stats.panorama_pixels},
       {"pixels_with_depth", map.stats.matched_pixels},
       {"points", count},
@@ -249,7 +255,6 @@ void WriteReconstruction(const std::string& dir, const DepthMap& map,
         {"points", "points.ply"}}}};
   info.update(summary);
   WriteJsonFile(out.FilePath("reconstruction.json"), info);
-  out.Commit();
 }
 
 }  // namespace omma

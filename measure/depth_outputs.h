@@ -10,6 +10,7 @@
 #include <string>
 
 #include "measure/depth_map.h"
+#include "model/file_io.h"
 
 namespace omma {
 
@@ -27,11 +28,11 @@ std::pair<double, double> DepthPictureRange(const cv::Mat& range_mm);
 // naming `name` when encoding fails.
 std::string EncodePngBytes(const cv::Mat& image, const std::string& name);
 
-// Writes DIR/reconstructed.png, depth.png, depth.tiff, confidence.png,
+// Writes reconstructed.png, depth.png, depth.tiff, confidence.png,
 // points.ply and reconstruction.json for method `method_index` of the
-// map, all inside one folder committed at the end (AtomicDirectory).
-// `summary` is merged into reconstruction.json.
-void WriteReconstruction(const std::string& dir, const DepthMap& map,
+// map into `out` (the caller commits it). `summary` is merged into
+// reconstruction.json.
+void WriteReconstruction(const AtomicDirectory& out, const DepthMap& map,
                          size_t method_index, const nlohmann::json& summary);
 
 }  // namespace omma

@@ -1,6 +1,7 @@
 #include "model/calibration.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 
 namespace omma {
@@ -55,7 +56,7 @@ nlohmann::json EyeToJson(const EyeCalibration& e) {
 
 EyeCalibration EyeFromJson(const JsonNode& node) {
   EyeCalibration e;
-  e.id = node["id"].Int();
+  e.id = node["id"].Int(1, INT32_MAX);
   e.calibrated = node["calibrated"].Bool();
   if (node.Has("failure")) e.failure = node.String("failure");
   e.views_used = node.IntAtLeast("views_used", 0);
@@ -100,6 +101,27 @@ PairCalibration PairFromJson(const JsonNode& node) {
 }
 
 }  // namespace
+
+Eye PerturbEyeParameter(const Eye& eye, int parameter, double step) {
+  Eye moved = eye;
+  if (parameter < kIntrinsicParameterCount) {
+    moved.intrinsics.mutable_parameters()[parameter] += step;
+    return moved;
+  }
+  const Pose rig_from_eye = eye.eye_from_rig.Inverse();
+  Eigen::Vector3d rotation = Eigen::Vector3d::Zero();
+  Eigen::Vector3d centre = rig_from_eye.translation();
+  if (parameter < 12) {
+    rotation[parameter - 9] = step;
+  } else {
+    centre[parameter - 12] += step;
+  }
+  const Pose turned =
+      Pose::FromRotationVector(rotation, Eigen::Vector3d::Zero()) *
+      Pose(rig_from_eye.rotation(), Eigen::Vector3d::Zero());
+  moved.eye_from_rig = Pose(turned.rotation(), centre).Inverse();
+  return moved;
+}
 
 double EyeUncertainty::Sigma(int k) const {
   return k < 9    ? intrinsics[k]
@@ -146,10 +168,26 @@ std::optional<double> Calibration::ParameterCovariance(int a, int i, int b,
   return it->covariance[i * kEyeParameterCount + j];
 }
 
+const BoardPoseEstimate* Calibration::FindBoardPose(int exposure) const {
+  const auto it = std::lower_bound(
+      board_poses.begin(), board_poses.end(), exposure,
+      [](const BoardPoseEstimate& b, int e) { return b.exposure < e; });
+  if (it == board_poses.end() || it->exposure != exposure) return nullptr;
+  return &*it;
+}
+
 int Calibration::CalibratedEyeCount() const {
   int n = 0;
   for (const EyeCalibration& e : eyes) n += e.calibrated;
   return n;
+}
+
+bool Calibration::HasRigPose(int id) const {
+  if (id < 1 || id > static_cast<int>(eyes.size()) || !eye(id).calibrated) {
+    return false;
+  }
+  const std::vector<int>& without = rig_frame.eyes_without_pose;
+  return !std::binary_search(without.begin(), without.end(), id);
 }
 
 int Calibration::CalibratedPairCount() const {
@@ -173,6 +211,8 @@ Calibration CalibrationFromUnit(const CameraUnit& unit,
                                 const std::string& method) {
   Calibration c;
   c.method = method;
+  c.extrinsics = ExtrinsicsKind::kRig;
+  c.rig_frame.description = "the shell frame of the unit itself";
   c.unit = unit;
   for (const Eye& eye : unit.eyes()) {
     EyeCalibration e;
@@ -209,17 +249,22 @@ nlohmann::json CalibrationToJson(const Calibration& c) {
   for (const EyeCalibration& e : c.eyes) eyes.push_back(EyeToJson(e));
   nlohmann::json pairs = nlohmann::json::array();
   for (const PairCalibration& p : c.pairs) pairs.push_back(PairToJson(p));
-  nlohmann::json json = {{"format", "omma.calibration"},
-                         {"version", 1},
-                         {"method", c.method},
-                         {"dataset", c.dataset},
-                         {"eyes_calibrated", c.CalibratedEyeCount()},
-                         {"pairs_calibrated", c.CalibratedPairCount()},
-                         {"reprojection_rms_px", c.ReprojectionRms()},
-                         {"unit", CameraUnitToJson(c.unit)},
-                         {"eyes", eyes},
-                         {"pairs", pairs},
-                         {"solver", c.solver}};
+  nlohmann::json json = {
+      {"format", "omma.calibration"},
+      {"version", 1},
+      {"method", c.method},
+      {"extrinsics", ExtrinsicsKindName(c.extrinsics)},
+      {"rig_frame",
+       {{"description", c.rig_frame.description},
+        {"eyes_without_pose", c.rig_frame.eyes_without_pose}}},
+      {"dataset", c.dataset},
+      {"eyes_calibrated", c.CalibratedEyeCount()},
+      {"pairs_calibrated", c.CalibratedPairCount()},
+      {"reprojection_rms_px", c.ReprojectionRms()},
+      {"unit", CameraUnitToJson(c.unit)},
+      {"eyes", eyes},
+      {"pairs", pairs},
+      {"solver", c.solver}};
   if (!c.cross_covariances.empty()) {
     nlohmann::json cross = nlohmann::json::array();
     for (const EyeCrossCovariance& x : c.cross_covariances) {
@@ -228,8 +273,60 @@ nlohmann::json CalibrationToJson(const Calibration& c) {
     }
     json["cross_covariances"] = cross;
   }
+  if (!c.board_poses.empty()) {
+    nlohmann::json boards = nlohmann::json::array();
+    for (const BoardPoseEstimate& b : c.board_poses) {
+      boards.push_back({{"exposure", b.exposure},
+                        {"rig_from_board", PoseToJson(b.rig_from_board)}});
+    }
+    json["board_poses"] = boards;
+    json["board_warp"] = BoardWarpToJson(c.board_warp);
+  }
   return json;
 }
+
+const char* ExtrinsicsKindName(ExtrinsicsKind kind) {
+  return kind == ExtrinsicsKind::kRig ? "rig" : "pairs";
+}
+
+namespace {
+
+// "extrinsics" and "rig_frame"; a file written before they existed reads
+// as pair extrinsics (valid for every method: a rig's pairs are its own),
+// with the eyes without pose from solver.rig_unreached_eyes.
+void ReadExtrinsicsKind(const JsonNode& node, Calibration* c) {
+  c->extrinsics = ExtrinsicsKind::kPairs;
+  if (node.Has("extrinsics")) {
+    const std::string kind = node.String("extrinsics");
+    if (kind == "rig") {
+      c->extrinsics = ExtrinsicsKind::kRig;
+    } else if (kind != "pairs") {
+      node["extrinsics"].Fail("expected \"rig\" or \"pairs\", got \"" + kind +
+                              "\"");
+    }
+  }
+  const int eyes = c->unit.EyeCount();
+  const auto read_eyes = [&](const JsonNode& list) {
+    for (size_t i = 0; i < list.Size(); ++i) {
+      const int id = list[i].Int();
+      if (id < 1 || id > eyes) {
+        list[i].Fail("expected an eye id in 1.." + std::to_string(eyes));
+      }
+      c->rig_frame.eyes_without_pose.push_back(id);
+    }
+  };
+  if (node.Has("rig_frame")) {
+    const JsonNode frame = node["rig_frame"];
+    c->rig_frame.description = frame.String("description");
+    read_eyes(frame["eyes_without_pose"]);
+  } else if (node.Has("solver") && node["solver"].Has("rig_unreached_eyes")) {
+    read_eyes(node["solver"]["rig_unreached_eyes"]);
+  }
+  std::sort(c->rig_frame.eyes_without_pose.begin(),
+            c->rig_frame.eyes_without_pose.end());
+}
+
+}  // namespace
 
 Calibration CalibrationFromJson(const JsonNode& node) {
   node.CheckFormat("omma.calibration", 1);
@@ -237,6 +334,7 @@ Calibration CalibrationFromJson(const JsonNode& node) {
   c.method = node.String("method");
   c.dataset = node.String("dataset");
   c.unit = CameraUnitFromJson(node["unit"]);
+  ReadExtrinsicsKind(node, &c);
   const JsonNode eyes = node["eyes"];
   if (static_cast<int>(eyes.Size()) != c.unit.EyeCount()) {
     eyes.Fail("expected one entry per eye of the unit (" +
@@ -263,9 +361,10 @@ Calibration CalibrationFromJson(const JsonNode& node) {
     const JsonNode cross = node["cross_covariances"];
     for (size_t i = 0; i < cross.Size(); ++i) {
       EyeCrossCovariance x;
-      const std::vector<double> eyes_pair = cross[i]["eyes"].Numbers(2);
-      x.first = static_cast<int>(eyes_pair[0]);
-      x.second = static_cast<int>(eyes_pair[1]);
+      const JsonNode eyes_pair = cross[i]["eyes"];
+      if (eyes_pair.Size() != 2) eyes_pair.Fail("expected [first, second]");
+      x.first = eyes_pair[0].Int(1, layout.EyeCount());
+      x.second = eyes_pair[1].Int(1, layout.EyeCount());
       const bool sorted = c.cross_covariances.empty() ||
                           std::pair{c.cross_covariances.back().first,
                                     c.cross_covariances.back().second} <
@@ -280,12 +379,33 @@ Calibration CalibrationFromJson(const JsonNode& node) {
       c.cross_covariances.push_back(std::move(x));
     }
   }
+  if (node.Has("board_poses")) {
+    const JsonNode boards = node["board_poses"];
+    for (size_t i = 0; i < boards.Size(); ++i) {
+      BoardPoseEstimate b;
+      b.exposure = boards[i].IntAtLeast("exposure", 0);
+      if (!c.board_poses.empty() &&
+          c.board_poses.back().exposure >= b.exposure) {
+        boards[i]["exposure"].Fail("expected exposures in ascending order");
+      }
+      b.rig_from_board = PoseFromJson(boards[i]["rig_from_board"]);
+      c.board_poses.push_back(b);
+    }
+    if (node.Has("board_warp"))
+      c.board_warp = BoardWarpFromJson(node["board_warp"]);
+  }
   if (node.Has("solver")) c.solver = node["solver"].Raw();
   return c;
 }
 
 void WriteCalibration(const std::string& path, const Calibration& calibration) {
-  WriteJsonFile(path, CalibrationToJson(calibration));
+  nlohmann::json json = CalibrationToJson(calibration);
+  // Every estimate finite (JSON would hold null); the solver's free-form
+  // log is not an estimate.
+  nlohmann::json estimates = json;
+  estimates.erase("solver");
+  CheckAllFinite(estimates, path);
+  WriteJsonFile(path, json);
 }
 
 Calibration ReadCalibration(const std::string& path) {

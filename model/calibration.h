@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "model/board.h"
 #include "model/camera_unit.h"
 #include "model/file_io.h"
 #include "model/pose.h"
@@ -47,6 +48,12 @@ struct EyeUncertainty {
   // The covariance, or diag(sigma^2) when there is none.
   double Covariance(int i, int j) const;
 };
+
+// `eye` with parameter k of the 15 above moved by `step`: an intrinsic
+// additively, a rotation component as rig_from_eye -> exp(step e_k) *
+// rig_from_eye (rotation about the eye's own centre), a centre coordinate
+// additively in the rig. Numerical propagation of EyeUncertainty uses it.
+Eye PerturbEyeParameter(const Eye& eye, int parameter, double step);
 
 // The cross-covariance E[(a - a_hat)(b - b_hat)^T] of two eyes'
 // 15 parameters (the order of EyeUncertainty), row-major, rows for eye
@@ -84,20 +91,56 @@ struct PairCalibration {
   double rms_px = 0.0;
 };
 
+// What a calibration holds, whatever method made it; measurement and
+// evaluation read this, never the method's name.
+//   kRig:   every calibrated eye's eye_from_rig in one rig frame; the pair
+//           extrinsics are derived from it (loops close exactly), and any
+//           two eyes are related through the rig.
+//   kPairs: per-pair stereo extrinsics, each its own estimate; the rig in
+//           `unit` is chained from them for reference only, so adjacent
+//           eyes are related through their pair and others through the
+//           chained rig.
+enum class ExtrinsicsKind { kRig, kPairs };
+const char* ExtrinsicsKindName(ExtrinsicsKind kind);  // "rig", "pairs"
+
+// The rig frame of a calibration's eye_from_rig poses, in words, and the
+// eyes that have no estimated pose (kept at nominal).
+struct RigFrame {
+  std::string description;
+  std::vector<int> eyes_without_pose;  // ascending
+};
+
+// One exposure's estimated board pose in the rig frame, where the method
+// estimates one pose per exposure (global): with the eyes' estimates it
+// reproduces every corner's residual without re-solving (omma inspect).
+struct BoardPoseEstimate {
+  int exposure = 0;
+  Pose rig_from_board;
+};
+
 struct Calibration {
-  std::string method;   // "zhang-pairs", "global", ...
+  std::string method;   // "zhang-pairs", "global", ... (reports only)
   std::string dataset;  // the dataset folder it came from
-  CameraUnit unit;      // estimates; uncalibrated eyes keep nominal
+  ExtrinsicsKind extrinsics = ExtrinsicsKind::kRig;
+  RigFrame rig_frame;
+  CameraUnit unit;  // estimates; uncalibrated eyes keep nominal
   std::vector<EyeCalibration> eyes;    // index id - 1
   std::vector<PairCalibration> pairs;  // sorted by (first, second)
   // Where the method gives them: for every pair of eyes that can share a
   // measurement unit (ShellLayout::UnitPairs), sorted by (first, second).
   std::vector<EyeCrossCovariance> cross_covariances;
+  // Where the method gives them (global): the board pose of every exposure
+  // it used, ascending by exposure, and the board's estimated warp. Empty
+  // for per-view methods (zhang-pairs), whose board poses are per eye.
+  std::vector<BoardPoseEstimate> board_poses;
+  BoardWarp board_warp;
   nlohmann::json solver = nlohmann::json::object();
 
   const EyeCalibration& eye(int id) const { return eyes.at(id - 1); }
   // The pair (a, b) in either order, or null.
   const PairCalibration* FindPair(int a, int b) const;
+  // The board pose of an exposure, or null.
+  const BoardPoseEstimate* FindBoardPose(int exposure) const;
   // b_from_a from the pair table (inverted when a > b); empty when the pair
   // is missing or uncalibrated.
   std::optional<Pose> PairPose(int a, int b) const;
@@ -105,6 +148,8 @@ struct Calibration {
   // covariance when a == b, the stored cross-covariance otherwise; nullopt
   // when the calibration does not give it.
   std::optional<double> ParameterCovariance(int a, int i, int b, int j) const;
+  // The eye is calibrated and its eye_from_rig was estimated.
+  bool HasRigPose(int id) const;
   int CalibratedEyeCount() const;
   int CalibratedPairCount() const;
   // Overall reprojection RMS over every calibrated eye's corners.
@@ -112,7 +157,8 @@ struct Calibration {
 };
 
 // The calibration that is exactly `unit`: every eye calibrated to its
-// values, every adjacent pair from its rig; the floor of every study.
+// values, a rig (kRig) and every adjacent pair from it; the floor of every
+// study.
 Calibration CalibrationFromUnit(const CameraUnit& unit,
                                 const std::string& method = "truth");
 

@@ -15,3 +15,30 @@ add_test(NAME cli.raw_pipeline
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/raw_pipeline_test.sh $<TARGET_FILE:omma>
           ${PROJECT_SOURCE_DIR}/datasets-synthetic/configs)
 set_tests_properties(cli.raw_pipeline PROPERTIES TIMEOUT 300)
+
+# A lab's folder of photographs (no manifest, no truth) -> design, detect,
+# calibrate, export; as accurate as the simulator route on the same images.
+add_test(NAME cli.photographs
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/photographs_test.sh $<TARGET_FILE:omma>
+          ${PROJECT_SOURCE_DIR}/datasets-synthetic/configs)
+set_tests_properties(cli.photographs PROPERTIES TIMEOUT 300)
+
+# Every README command block runs as written, in order.
+add_test(NAME cli.readme
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_test.sh ${PROJECT_SOURCE_DIR}
+          $<TARGET_FILE:omma>)
+set_tests_properties(cli.readme PROPERTIES TIMEOUT 400)
+
+# omma inspect without truth on the small config; the browser test opens
+# the report it leaves in the build tree.
+set(OMMA_INSPECT_REPORT ${CMAKE_CURRENT_BINARY_DIR}/inspect_report)
+add_test(NAME cli.inspect
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/inspect_test.sh $<TARGET_FILE:omma>
+          ${PROJECT_SOURCE_DIR}/datasets-synthetic/configs ${OMMA_INSPECT_REPORT})
+set_tests_properties(cli.inspect PROPERTIES TIMEOUT 300
+  FIXTURES_SETUP inspect_report)
+add_test(NAME cli.inspect_browser
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/inspect_browser_test.sh
+          ${OMMA_INSPECT_REPORT} 19)
+set_tests_properties(cli.inspect_browser PROPERTIES TIMEOUT 120
+  FIXTURES_REQUIRED inspect_report SKIP_RETURN_CODE 77)
