@@ -3,6 +3,7 @@ add_executable(omma_eval_tests
   calibration_errors_test.cc
   calibration_report_test.cc
   comparison_test.cc
+  depth_evaluation_test.cc
   detection_errors_test.cc
   distance_experiment_test.cc
   inspection_test.cc

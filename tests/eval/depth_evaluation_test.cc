@@ -1,0 +1,140 @@
+// The depth map against the true depth on the small unit (19 eyes): a
+// textured plane slanted from about 1.6 to 2.6 m, rendered through the true
+// unit and reconstructed with the true calibration (the floor) and with a
+// calibration whose per-pair extrinsics each carry their own small
+// rotation error (what a pairwise calibration leaves: every measurement
+// unit its own systematic error, the paper's "blocky feel").
+#include "eval/depth_evaluation.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <random>
+#include <string>
+
+#include "measure/depth_map.h"
+#include "model/file_io.h"
+#include "tests/eval/eval_test_util.h"
+#include "tests/model/test_dir.h"
+
+namespace omma {
+namespace {
+
+// Per-pair rotation error of the "pairs" calibration (deg, 1 sigma per
+// axis): at 2 m the pair disparity is about 6 px, and 0.005 deg at 1550 px
+// focal length moves a match by 0.14 px, a 2 % range error per pair.
+constexpr double kPairRotationSigmaDeg = 0.005;
+// The true calibration's median range error (%) on the plane: matching
+// noise only (measured 0.10-0.15 %).
+constexpr double kTruthMedianErrorPct = 0.4;
+constexpr double kMinCompleteness = 0.9;
+constexpr double kMaxWrongFraction = 0.01;
+// The pairs calibration's blockiness is at least this many times the
+// floor's, and at least kMinPairsBlockinessPct (measured about 0.5 %).
+constexpr double kBlockinessRatio = 3.0;
+constexpr double kMinPairsBlockinessPct = 0.1;
+
+constexpr char kSceneJson[] = R"({
+  "format": "omma.scene", "version": 1, "name": "slanted-small",
+  "texture": {"seed": 5, "finest_mm": 1.0, "coarsest_mm": 64.0,
+              "mean": 0.5, "contrast": 1.0},
+  "objects": [{"type": "plane", "centre_mm": [0, 0, 2000],
+               "normal": [0.5, 0, -0.8660254]}]})";
+
+Calibration PairsWithRotationErrors(const CameraUnit& truth) {
+  Calibration c = testing::PerfectCalibration(truth);
+  c.method = "pairs";
+  c.extrinsics = ExtrinsicsKind::kPairs;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> normal(0.0,
+                                          kPairRotationSigmaDeg * M_PI / 180.0);
+  for (PairCalibration& p : c.pairs) {
+    const Eigen::Vector3d error(normal(rng), normal(rng), normal(rng));
+    p.second_from_first =
+        Pose::FromRotationVector(error, Eigen::Vector3d::Zero()) *
+        p.second_from_first;
+  }
+  return c;
+}
+
+const DepthRow& Row(const std::vector<DepthRow>& rows,
+                    const std::string& calibration, const std::string& method) {
+  for (const DepthRow& r : rows) {
+    if (r.calibration == calibration && r.method == method) return r;
+  }
+  throw std::runtime_error("no row " + calibration + "/" + method);
+}
+
+class DepthEvaluationTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const CameraUnit truth = testing::SmallTrueUnit();
+    // No test is running yet: a file named after the process.
+    const std::string scene_file = ::testing::TempDir() + "omma_depth_scene_" +
+                                   std::to_string(::getpid()) + ".json";
+    WriteFileAtomically(scene_file, kSceneJson);
+    DepthEvaluationConfig config;
+    config.scene_files = {scene_file};
+    config.matching.threads = 2;
+    rows_ = new std::vector<DepthRow>(
+        RunDepthEvaluation(truth,
+                           {{"truth", CalibrationFromUnit(truth, "truth")},
+                            {"pairs", PairsWithRotationErrors(truth)}},
+                           config, ""));
+    std::filesystem::remove(scene_file);
+  }
+  static void TearDownTestSuite() { delete rows_; }
+  static std::vector<DepthRow>* rows_;
+};
+std::vector<DepthRow>* DepthEvaluationTest::rows_ = nullptr;
+
+TEST_F(DepthEvaluationTest, TheTrueCalibrationMeetsTheTrueDepth) {
+  ASSERT_EQ(rows_->size(), 4u);  // 2 calibrations x 2 methods
+  const DepthMetrics& m = Row(*rows_, "truth", "nview").metrics;
+  ASSERT_TRUE(m.median_rel_error_pct);
+  EXPECT_LT(*m.median_rel_error_pct, kTruthMedianErrorPct);
+  EXPECT_GE(m.completeness, kMinCompleteness)
+      << m.eligible_with_depth << " of " << m.eligible_pixels;
+  EXPECT_LE(m.wrong_fraction, kMaxWrongFraction);
+  EXPECT_GT(m.pixels_with_depth, 100000);  // most of 19 discs
+}
+
+TEST_F(DepthEvaluationTest, PerPairErrorsMakeItBlockyAndTheFloorIsNot) {
+  const DepthMetrics& floor = Row(*rows_, "truth", "nview").metrics;
+  const DepthMetrics& pairs = Row(*rows_, "pairs", "avg-binocular").metrics;
+  ASSERT_TRUE(floor.blockiness_pct && pairs.blockiness_pct);
+  EXPECT_GT(floor.pairs_across, 1000);
+  EXPECT_GT(floor.pairs_inside, 1000);
+  EXPECT_GT(*pairs.blockiness_pct, kMinPairsBlockinessPct);
+  EXPECT_GT(*pairs.blockiness_pct,
+            kBlockinessRatio * std::max(0.0, *floor.blockiness_pct));
+  // The per-pair errors also cost accuracy.
+  EXPECT_GT(*pairs.median_rel_error_pct, *floor.median_rel_error_pct);
+}
+
+TEST(DepthMapInputTest, AnImageOfAnotherSizeOrUnitIsOneClearError) {
+  const CameraUnit truth = testing::SmallTrueUnit();
+  const Calibration calibration = CalibrationFromUnit(truth, "truth");
+  DepthMapOptions options;
+  const cv::Mat small(100, 120, CV_8UC1, cv::Scalar(0));
+  try {
+    ComputeDepthMap(calibration, small, "raw.png", cv::Mat(), "", options);
+    FAIL() << "expected an error";
+  } catch (const FormatError& e) {
+    EXPECT_TRUE(Contains(e.what(), "raw.png")) << e.what();
+    EXPECT_TRUE(Contains(e.what(), "2048")) << e.what();
+  }
+  // The sensor's size, but no disc where the calibration puts them.
+  const cv::Mat uniform(truth.sensor().height_px, truth.sensor().width_px,
+                        CV_8UC1, cv::Scalar(120));
+  try {
+    ComputeDepthMap(calibration, uniform, "other.png", cv::Mat(), "", options);
+    FAIL() << "expected an error";
+  } catch (const FormatError& e) {
+    EXPECT_TRUE(Contains(e.what(), "other.png")) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace omma
