@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -26,12 +27,13 @@ namespace {
 // focal length moves a match by 0.14 px, a 2 % range error per pair.
 constexpr double kPairRotationSigmaDeg = 0.005;
 // The true calibration's median range error (%) on the plane: matching
-// noise only (measured 0.10-0.15 %).
+// noise only (measured 0.13 %).
 constexpr double kTruthMedianErrorPct = 0.4;
 constexpr double kMinCompleteness = 0.9;
 constexpr double kMaxWrongFraction = 0.01;
 // The pairs calibration's blockiness is at least this many times the
-// floor's, and at least kMinPairsBlockinessPct (measured about 0.5 %).
+// floor's (measured 0.17 % against 0.013 %), and at least
+// kMinPairsBlockinessPct.
 constexpr double kBlockinessRatio = 3.0;
 constexpr double kMinPairsBlockinessPct = 0.1;
 
@@ -83,6 +85,7 @@ class DepthEvaluationTest : public ::testing::Test {
                             {"pairs", PairsWithRotationErrors(truth)}},
                            config, ""));
     std::filesystem::remove(scene_file);
+    std::fputs(FormatDepthTable(*rows_).c_str(), stdout);  // for the log
   }
   static void TearDownTestSuite() { delete rows_; }
   static std::vector<DepthRow>* rows_;
