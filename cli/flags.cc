@@ -22,15 +22,15 @@ DEFINE_string(dataset, "",
               "observations.csv, truth.json).");
 DEFINE_int64(seed, -1,
              "Random seed (>= 0); -1 takes the default: simulate the "
-             "config's seed, render-spot 1, eval distance the experiment's "
-             "seed 1.");
+             "config's seed, render-spot and render-scene 1, eval distance "
+             "the experiment's seed 1, eval depth the scenes' noise seed 1.");
 DEFINE_string(truth, "",
               "The true unit: a dataset's truth.json (\"omma.truth\") or an "
               "\"omma.camera_unit\" file.");
 DEFINE_string(calib, "",
-              "Calibration file (\"omma.calibration\"); for eval compare and "
-              "eval distance a comma-separated list of them (more may follow "
-              "as arguments).");
+              "Calibration file (\"omma.calibration\"); for eval compare, "
+              "eval distance and eval depth a comma-separated list of them "
+              "(more may follow as arguments).");
 
 DEFINE_int32(threads, 0, "Worker threads; 0 uses every core.");
 DEFINE_int32(first_code, 0,

@@ -21,14 +21,13 @@ constexpr double kDepthToleranceMm = 0.01;
 constexpr double kDarkGapDn = 2.0;
 
 Scene PlaneAt(double z_mm) {
-  const nlohmann::json json = {
-      {"format", "omma.scene"},
-      {"version", 1},
-      {"name", "plane"},
-      {"objects",
-       {{{"type", "plane"},
-         {"centre_mm", {0, 0, z_mm}},
-         {"normal", {0, 0, -1}}}}}};
+  const nlohmann::json json = {{"format", "omma.scene"},
+                               {"version", 1},
+                               {"name", "plane"},
+                               {"objects",
+                                {{{"type", "plane"},
+                                  {"centre_mm", {0, 0, z_mm}},
+                                  {"normal", {0, 0, -1}}}}}};
   return SceneFromJson(JsonNode::Root(json, "plane.json"));
 }
 
@@ -37,8 +36,8 @@ class SceneRendererTest : public ::testing::Test {
   static void SetUpTestSuite() {
     unit_ = new CameraUnit(GenerateTrueUnit(testing::SmallConfig()).unit);
     renderer_ = new SceneRenderer(*unit_, PlaneAt(kPlaneZMm), RenderConfig());
-    rendered_ = new RenderedScene(renderer_->Render(SceneNoiseSeed(1),
-                                                    FlatFieldNoiseSeed(1)));
+    rendered_ = new RenderedScene(
+        renderer_->Render(SceneNoiseSeed(1), FlatFieldNoiseSeed(1)));
   }
   static void TearDownTestSuite() {
     delete rendered_;
@@ -64,8 +63,8 @@ TEST_F(SceneRendererTest, TheTrueDepthIsTheRangeAlongEachPixelsRay) {
          {Eigen::Vector2d(0, 0), Eigen::Vector2d(120, -40),
           Eigen::Vector2d(-90, 150), Eigen::Vector2d(-170, 3)}) {
       const Eigen::Vector2d upright = (centre + offset).array().round();
-      const Eigen::Vector3d d =
-          rig_from_eye.rotation() * eye.intrinsics.Unproject(upright)->normalized();
+      const Eigen::Vector3d d = rig_from_eye.rotation() *
+                                eye.intrinsics.Unproject(upright)->normalized();
       const double range = (kPlaneZMm - rig_from_eye.translation().z()) / d.z();
       const Eigen::Vector2d raw = eye.sub_image.UprightToRaw(upright);
       const float depth = rendered_->depth_mm.at<float>(
@@ -90,8 +89,8 @@ TEST_F(SceneRendererTest, TheTrueDepthIsTheRangeAlongEachPixelsRay) {
 TEST_F(SceneRendererTest, SubImagesShowTheTextureAndTheFlatFieldDoesNot) {
   const Eye& eye = unit_->eye(unit_->EyeCount());
   const cv::Rect window(static_cast<int>(eye.sub_image.centre_px.x()) - 60,
-                        static_cast<int>(eye.sub_image.centre_px.y()) - 60,
-                        120, 120);
+                        static_cast<int>(eye.sub_image.centre_px.y()) - 60, 120,
+                        120);
   cv::Scalar mean, deviation, flat_mean, flat_deviation;
   cv::meanStdDev(rendered_->raw(window), mean, deviation);
   cv::meanStdDev(rendered_->flat(window), flat_mean, flat_deviation);
@@ -99,7 +98,7 @@ TEST_F(SceneRendererTest, SubImagesShowTheTextureAndTheFlatFieldDoesNot) {
   // vignetting's slope (about 4 DN over 120 px).
   EXPECT_GT(deviation[0], 3.0 * flat_deviation[0]);
   EXPECT_LT(flat_deviation[0], 6.0);
-  EXPECT_GT(flat_mean[0], 150.0);     // white reads about 170 DN
+  EXPECT_GT(flat_mean[0], 150.0);  // white reads about 170 DN
 }
 
 TEST_F(SceneRendererTest, RenderingIsDeterministic) {
@@ -112,16 +111,16 @@ TEST_F(SceneRendererTest, RenderingIsDeterministic) {
 TEST_F(SceneRendererTest, ASceneNoEyeSeesIsAnError) {
   // In front (z > 0) but 80 degrees off the axis, outside the 35 degree
   // field of 2 rings.
-  const nlohmann::json json = {
-      {"format", "omma.scene"},
-      {"version", 1},
-      {"name", "aside"},
-      {"objects",
-       {{{"type", "sphere"},
-         {"centre_mm", {5000, 0, 880}},
-         {"radius_mm", 100}}}}};
+  const nlohmann::json json = {{"format", "omma.scene"},
+                               {"version", 1},
+                               {"name", "aside"},
+                               {"objects",
+                                {{{"type", "sphere"},
+                                  {"centre_mm", {5000, 0, 880}},
+                                  {"radius_mm", 100}}}}};
   const SceneRenderer renderer(
-      *unit_, SceneFromJson(JsonNode::Root(json, "aside.json")), RenderConfig());
+      *unit_, SceneFromJson(JsonNode::Root(json, "aside.json")),
+      RenderConfig());
   try {
     renderer.Render(1, 1);
     FAIL() << "expected an error";

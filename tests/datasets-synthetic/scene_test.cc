@@ -56,7 +56,8 @@ TEST(SceneTest, RaysMeetPlanesSpheresAndBoxesAtTheirDistance) {
   EXPECT_NEAR(box->range_mm, 1800.0, kRangeToleranceMm);
   EXPECT_NE(box->SurfaceId(), plane->SurfaceId());
   // Away from everything: the background.
-  EXPECT_FALSE(scene.Intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -1)));
+  EXPECT_FALSE(
+      scene.Intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -1)));
 }
 
 TEST(SceneTest, TheGroundLiesBelowTheCamera) {
@@ -67,7 +68,8 @@ TEST(SceneTest, TheGroundLiesBelowTheCamera) {
   ASSERT_TRUE(hit);
   EXPECT_NEAR(hit->point.y(), 1500.0, 1e-9);
   EXPECT_NEAR(hit->range_mm, 1500.0 * std::sqrt(2.0), 1e-9);
-  EXPECT_FALSE(scene.Intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, -1, 1)));
+  EXPECT_FALSE(
+      scene.Intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, -1, 1)));
 }
 
 TEST(SceneTest, TheTextureIsDeterministicTexturedAndBandLimited) {
@@ -110,10 +112,11 @@ TEST(SceneTest, BadScenesNameTheFileAndTheKey) {
                 .find("objects[0].radius: unknown key"),
             std::string::npos);
   // Behind the camera (the rig looks along +z).
-  const std::string behind =
-      ErrorOf(R"({"type": "sphere", "centre_mm": [0, 0, -1000], "radius_mm": 100},
+  const std::string behind = ErrorOf(
+      R"({"type": "sphere", "centre_mm": [0, 0, -1000], "radius_mm": 100},
                  {"type": "plane", "centre_mm": [0, 0, -500], "normal": [0, 0, 1]})");
-  EXPECT_NE(behind.find("every object lies behind the camera"), std::string::npos)
+  EXPECT_NE(behind.find("every object lies behind the camera"),
+            std::string::npos)
       << behind;
   // One object in front is enough.
   EXPECT_NO_THROW(SceneOf(
@@ -123,7 +126,8 @@ TEST(SceneTest, BadScenesNameTheFileAndTheKey) {
 
 TEST(SceneTest, TheStandardScenesLoad) {
   int scenes = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(OMMA_SCENES_DIR)) {
+  for (const auto& entry :
+       std::filesystem::directory_iterator(OMMA_SCENES_DIR)) {
     if (entry.path().extension() != ".json") continue;
     EXPECT_NO_THROW(ReadScene(entry.path().string())) << entry.path();
     ++scenes;
