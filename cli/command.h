@@ -54,6 +54,8 @@ Command ExportCommand();
 Command InfoCommand();
 Command InspectCommand();
 Command MeasureCommand();
+Command ReconstructCommand();
+Command RenderSceneCommand();
 Command RenderSpotCommand();
 
 }  // namespace omma::cli

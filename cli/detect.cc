@@ -44,9 +44,6 @@ DEFINE_string(design, "",
 DEFINE_string(board, "",
               "The board file (omma.board, the board.json `omma board` "
               "writes).");
-DEFINE_string(flat, "",
-              "detect --images: a flat-field image (a uniformly lit white "
-              "target through every eye), for the vignetting correction.");
 DEFINE_string(dark, "",
               "detect --images: a dark frame (lens capped, the same exposure "
               "settings), subtracted first.");

@@ -22,15 +22,15 @@ DEFINE_string(dataset, "",
               "observations.csv, truth.json).");
 DEFINE_int64(seed, -1,
              "Random seed (>= 0); -1 takes the default: simulate the "
-             "config's seed, render-spot 1, eval distance the experiment's "
-             "seed 1.");
+             "config's seed, render-spot and render-scene 1, eval distance "
+             "the experiment's seed 1, eval depth the scenes' noise seed 1.");
 DEFINE_string(truth, "",
               "The true unit: a dataset's truth.json (\"omma.truth\") or an "
               "\"omma.camera_unit\" file.");
 DEFINE_string(calib, "",
-              "Calibration file (\"omma.calibration\"); for eval compare and "
-              "eval distance a comma-separated list of them (more may follow "
-              "as arguments).");
+              "Calibration file (\"omma.calibration\"); for eval compare, "
+              "eval distance and eval depth a comma-separated list of them "
+              "(more may follow as arguments).");
 
 DEFINE_int32(threads, 0, "Worker threads; 0 uses every core.");
 DEFINE_int32(first_code, 0,
@@ -42,6 +42,17 @@ DEFINE_string(image, "",
               "for measure a raw compound image with one laser spot, for "
               "detect an image of a CALTag board.");
 
+DEFINE_string(flat, "",
+              "A flat-field image of the unit (the raw image of a uniformly "
+              "lit white target through every eye, e.g. render-scene's "
+              "raw.flat.png or simulate --render's images/flat_field.png), "
+              "divided out for the vignetting. detect --images: before "
+              "detection; reconstruct: before matching (without it the "
+              "vignetting biases the matches, docs/depth.md).");
+DEFINE_string(triangulation, "nview",
+              "binocular (n2 with n3; measure only), avg-binocular (the "
+              "paper: n2 with n1, n3, n4, averaged) or nview (every eye that "
+              "sees the point).");
 DEFINE_double(position_sigma_mm, 0.2,
               "Manufacturing spread of eye positions about the shell (mm, 1 "
               "sigma per axis). design: the tolerance written; calibrate "

@@ -21,6 +21,8 @@ DECLARE_string(truth);
 DECLARE_string(calib);
 DECLARE_double(offset_deg);
 DECLARE_string(image);
+DECLARE_string(flat);
+DECLARE_string(triangulation);
 DECLARE_double(position_sigma_mm);
 DECLARE_double(axis_sigma_deg);
 
@@ -51,6 +53,7 @@ int ParseInt(const std::string& flag, const std::string& text);
 int ThreadsFromFlag();
 // The eval modes that live in their own files.
 int RunEvalDistance(const std::vector<std::string>& calibration_files);
+int RunEvalDepth(const std::vector<std::string>& calibration_files);
 }  // namespace omma::cli
 
 #endif  // OMMA_CLI_FLAGS_H_

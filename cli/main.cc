@@ -29,7 +29,7 @@ void PrintMainHelp() {
       "it.\n\nUsage: omma COMMAND [--flag=value ...]\n\nCommands:\n",
       OMMA_VERSION);
   for (const Command& c : Commands()) {
-    std::printf("  %-11s %s\n", c.name.c_str(), c.summary.c_str());
+    std::printf("  %-12s %s\n", c.name.c_str(), c.summary.c_str());
   }
   std::printf(
       "\n`omma COMMAND --help` explains a command and its flags; flag names\n"
@@ -232,9 +232,11 @@ void Progress(const std::string& message) {
 
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
-      SimulateCommand(),  DesignCommand(),  BoardCommand(),     DetectCommand(),
-      CalibrateCommand(), EvalCommand(),    ExportCommand(),    InfoCommand(),
-      InspectCommand(),   MeasureCommand(), RenderSpotCommand()};
+      SimulateCommand(),  DesignCommand(),      BoardCommand(),
+      DetectCommand(),    CalibrateCommand(),   EvalCommand(),
+      ExportCommand(),    InfoCommand(),        InspectCommand(),
+      MeasureCommand(),   ReconstructCommand(), RenderSceneCommand(),
+      RenderSpotCommand()};
   return commands;
 }
 

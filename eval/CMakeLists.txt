@@ -3,6 +3,7 @@ add_library(omma_eval
   calibration_errors.cc
   calibration_report.cc
   comparison.cc
+  depth_evaluation.cc
   detection_errors.cc
   distance_experiment.cc
   inspection.cc
@@ -12,5 +13,5 @@ add_library(omma_eval
 omma_expose_folder(omma_eval eval)
 target_link_libraries(omma_eval
   PUBLIC omma_model omma_datasets_synthetic omma_measure opencv_core
-  PRIVATE omma_calib omma_warnings opencv_imgproc opencv_imgcodecs
+  PRIVATE omma_calib omma_image omma_warnings opencv_imgproc opencv_imgcodecs
           opencv_calib3d)
