@@ -46,6 +46,7 @@ add_subdirectory(detect)
 add_subdirectory(calib)
 add_subdirectory(measure)
 add_subdirectory(eval)
+add_subdirectory(plan)
 add_subdirectory(cli)
 
 # The installed package: libraries, headers, the omma program, and a CMake

@@ -12,6 +12,7 @@ add_executable(omma
   info.cc
   inspect.cc
   measure.cc
+  plan.cc
   render_spot.cc
   main.cc
   simulate.cc
@@ -20,5 +21,5 @@ omma_expose_folder(omma cli PRIVATE)
 target_compile_definitions(omma PRIVATE OMMA_VERSION="${PROJECT_VERSION}")
 target_link_libraries(omma PRIVATE
   omma_model omma_image omma_datasets_synthetic omma_detect omma_calib
-  omma_measure omma_eval omma_export gflags glog::glog
+  omma_measure omma_eval omma_export omma_plan gflags glog::glog
   omma_warnings)

@@ -55,6 +55,7 @@ Command InfoCommand();
 Command InspectCommand();
 Command MeasureCommand();
 Command RenderSpotCommand();
+Command PlanCommand();
 
 }  // namespace omma::cli
 

@@ -3,11 +3,13 @@
 
 #include <chrono>
 #include <cstdio>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include "cli/command.h"
 #include "cli/flags.h"
+#include "datasets-synthetic/capture_plan.h"
 #include "datasets-synthetic/synthetic_dataset.h"
 #include "model/file_io.h"
 
@@ -17,6 +19,11 @@ DEFINE_bool(render, false,
             "\"render\", docs/simulator.md).");
 DEFINE_int32(render_limit, 0,
              "simulate --render: render only the first N exposures (0: all).");
+
+DEFINE_string(plan, "",
+              "simulate: a capture plan (omma.capture_plan, `omma plan`): its "
+              "poses, in its order, are the exposures instead of the "
+              "config's pose sets.");
 
 OMMA_FLAG_RANGE(render_limit, omma::NumberRange::AtLeast(0));
 
@@ -35,9 +42,16 @@ int RunSimulate(const std::vector<std::string>&) {
   ImageRendering rendering;
   rendering.enabled = FLAGS_render;
   rendering.max_exposures = FLAGS_render_limit;
-  CheckOutputAgainstInputs(FLAGS_out, {FLAGS_config});
+  std::vector<std::string> inputs = {FLAGS_config};
+  std::optional<CapturePlan> plan;
+  if (!FLAGS_plan.empty()) {
+    inputs.push_back(FLAGS_plan);
+    plan = ReadCapturePlan(FLAGS_plan);
+  }
+  CheckOutputAgainstInputs(FLAGS_out, inputs);
   AtomicDirectory out(FLAGS_out, FLAGS_force);
-  const SyntheticDataset dataset = SimulateDataset(config, Progress);
+  const SyntheticDataset dataset =
+      SimulateDataset(config, Progress, plan ? &*plan : nullptr, FLAGS_plan);
   Progress("writing " + FLAGS_out);
   const DatasetManifest m =
       WriteSyntheticDataset(out, dataset, rendering, Progress);
@@ -56,8 +70,8 @@ int RunSimulate(const std::vector<std::string>&) {
       "  time                              %.1f s\n",
       FLAGS_out.c_str(), m.name.c_str(),
       static_cast<unsigned long long>(m.seed), m.eyes, m.pairs, m.exposures,
-      config.exposures.pose_sets.size(), m.observations,
-      dataset.simulated.outlier_rows.size(),
+      plan ? plan->poses.size() : config.exposures.pose_sets.size(),
+      m.observations, dataset.simulated.outlier_rows.size(),
       dataset.simulated.wrong_id_rows.size(),
       m.min_qualifying_exposures_per_eye, m.median_qualifying_exposures_per_eye,
       config.exposures.min_markers_per_view, seconds);
@@ -78,7 +92,7 @@ Command SimulateCommand() {
   command.summary = "simulate a camera unit and its CALTag calibration dataset";
   command.usage =
       "omma simulate --config FILE --out DIR [--seed N] [--force]\n"
-      "              [--render [--render_limit N]]\n\n"
+      "              [--plan plan.json] [--render [--render_limit N]]\n\n"
       "Generates a true camera unit from the config (nominal shell plus\n"
       "manufacturing and intrinsic spread), plans the paper's exposure\n"
       "procedure (pose sets swept over the field until every eye has\n"
@@ -86,6 +100,10 @@ Command SimulateCommand() {
       "Writes DIR/manifest.json, board.json, truth.json,\n"
       "observations.csv and coverage.csv (docs/formats.md). The same\n"
       "config and seed give byte-identical files.\n"
+      "--plan simulates the poses of a capture plan (omma plan) instead of\n"
+      "the config's pose sets (in the summary each pose is its own set).\n"
+      "The rest of the config (unit, noise, realism) applies; the plan's\n"
+      "board must be the config's.\n"
       "--render also writes DIR/images: exposure_NNNN.png (raw sensor\n"
       "images, the sheet traced through every true eye), flat_field.png\n"
       "and the true corners (corners_truth.csv, corners_decodable.csv),\n"
@@ -94,7 +112,8 @@ Command SimulateCommand() {
       "eyes, about 200 exposures) and small.json (for tests).\n"
       "An existing DIR is replaced only when omma wrote it (it holds\n"
       ".omma-output) and --force is given.";
-  command.flags = {"config", "out", "force", "seed", "render", "render_limit"};
+  command.flags = {"config", "out",    "force",       "seed",
+                   "plan",   "render", "render_limit"};
   command.run = RunSimulate;
   return command;
 }

@@ -22,7 +22,8 @@ set(OMMA_LAYER_DEPENDENCIES
   "measure:image model"
   "export:model"
   "eval:measure calib detect datasets-synthetic image model"
-  "cli:eval export measure calib detect datasets-synthetic image model"
+  "plan:eval measure datasets-synthetic image model"
+  "cli:plan eval export measure calib detect datasets-synthetic image model"
 )
 
 # omma_expose_folder(target folder [PRIVATE]): target's include root is a

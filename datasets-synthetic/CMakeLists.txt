@@ -2,6 +2,7 @@
 # exposure planner, corner simulation) and its configs.
 add_library(omma_datasets_synthetic
   board_printer.cc
+  capture_plan.cc
   corner_simulator.cc
   exposure_planner.cc
   png_file.cc

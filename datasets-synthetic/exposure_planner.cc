@@ -16,42 +16,10 @@ struct Candidate {
   std::vector<int> qualifying_eyes;
 };
 
-// Directions of a hexagonal lattice of pitch pitch_rad / subdivision,
-// mapped like the eyes, out to one eye pitch beyond the outer ring.
 std::vector<Eigen::Vector3d> CandidateAims(const ShellConfig& shell,
                                            int subdivision) {
-  const int extent = (shell.rings + 1) * subdivision;
-  const double step = DegToRad(shell.pitch_deg) / subdivision;
-  std::vector<Eigen::Vector3d> aims;
-  for (int j = -extent; j <= extent; ++j) {
-    for (int i = -extent; i <= extent; ++i) {
-      if (std::abs(i + j) > extent) continue;  // hexagonal patch
-      const double x = i + 0.5 * j;
-      const double y = std::sqrt(3.0) / 2.0 * j;
-      const double polar = std::hypot(x, y) * step;
-      const double azimuth = std::atan2(y, x);
-      aims.emplace_back(std::sin(polar) * std::cos(azimuth),
-                        std::sin(polar) * std::sin(azimuth), std::cos(polar));
-    }
-  }
-  return aims;
-}
-
-std::vector<int> QualifyingEyes(const CameraUnit& unit, const Board& board,
-                                const BoardWarp& warp, const Pose& pose,
-                                int min_markers, double max_obliquity_rad) {
-  const PlacedBoard placed(board, warp, pose);
-  std::vector<int> eyes;
-  for (const Eye& eye : unit.eyes()) {
-    // A view with its axis off the board shows at most about half its
-    // field on the board; the margin keeps this a necessary condition.
-    if (!AxisHitsBoard(eye, placed, 2.0 * board.pitch_mm())) continue;
-    if (ViewFromEye(eye, placed, max_obliquity_rad).whole_marker_count >=
-        min_markers) {
-      eyes.push_back(eye.id);
-    }
-  }
-  return eyes;
+  return AimLattice(DegToRad(shell.pitch_deg) / subdivision,
+                    (shell.rings + 1) * subdivision);
 }
 
 std::vector<Candidate> EvaluateCandidates(const CameraUnit& unit,
@@ -113,6 +81,57 @@ std::string EyeList(const std::vector<int>& eyes, const CameraUnit& unit,
 }
 
 }  // namespace
+
+std::vector<Eigen::Vector3d> AimLattice(double step_rad, int extent) {
+  std::vector<Eigen::Vector3d> aims;
+  for (int j = -extent; j <= extent; ++j) {
+    for (int i = -extent; i <= extent; ++i) {
+      if (std::abs(i + j) > extent) continue;  // hexagonal patch
+      const double x = i + 0.5 * j;
+      const double y = std::sqrt(3.0) / 2.0 * j;
+      const double polar = std::hypot(x, y) * step_rad;
+      const double azimuth = std::atan2(y, x);
+      aims.emplace_back(std::sin(polar) * std::cos(azimuth),
+                        std::sin(polar) * std::sin(azimuth), std::cos(polar));
+    }
+  }
+  return aims;
+}
+
+std::vector<int> QualifyingEyes(const CameraUnit& unit, const Board& board,
+                                const BoardWarp& warp, const Pose& pose,
+                                int min_markers, double max_obliquity_rad) {
+  const PlacedBoard placed(board, warp, pose);
+  std::vector<int> eyes;
+  for (const Eye& eye : unit.eyes()) {
+    // A view with its axis off the board shows at most about half its
+    // field on the board; the margin keeps this a necessary condition.
+    if (!AxisHitsBoard(eye, placed, 2.0 * board.pitch_mm())) continue;
+    if (ViewFromEye(eye, placed, max_obliquity_rad).whole_marker_count >=
+        min_markers) {
+      eyes.push_back(eye.id);
+    }
+  }
+  return eyes;
+}
+
+ExposurePlan PlanAtPoses(const CameraUnit& unit, const Board& board,
+                         const BoardWarp& warp,
+                         std::vector<PlannedExposure> exposures,
+                         int min_markers, double max_obliquity_rad) {
+  ParallelFor(exposures.size(), HardwareThreads(), [&](size_t e) {
+    exposures[e].qualifying_eyes =
+        QualifyingEyes(unit, board, warp, exposures[e].rig_from_board,
+                       min_markers, max_obliquity_rad);
+  });
+  ExposurePlan plan;
+  plan.qualifying_per_eye.assign(unit.EyeCount(), 0);
+  for (const PlannedExposure& e : exposures) {
+    for (int eye : e.qualifying_eyes) ++plan.qualifying_per_eye[eye - 1];
+  }
+  plan.exposures = std::move(exposures);
+  return plan;
+}
 
 int ExposurePlan::MinQualifying() const {
   return qualifying_per_eye.empty()

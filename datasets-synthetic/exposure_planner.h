@@ -60,6 +60,24 @@ class PlanError : public std::runtime_error {
 Pose BoardPoseForAim(const Board& board, const Eigen::Vector3d& aim,
                      const PoseSet& set);
 
+// Directions of a hexagonal lattice of step step_rad, mapped like the
+// eyes (azimuthal equidistant: polar angle = lattice radius), out to
+// `extent` steps from the centre (the rig's +z).
+std::vector<Eigen::Vector3d> AimLattice(double step_rad, int extent);
+
+// The eyes (ascending ids) that see at least min_markers whole markers of
+// the board at `pose` (step 2 above).
+std::vector<int> QualifyingEyes(const CameraUnit& unit, const Board& board,
+                                const BoardWarp& warp, const Pose& pose,
+                                int min_markers, double max_obliquity_rad);
+
+// A plan of given exposures (pose set, aim, rig_from_board, e.g. from a
+// capture plan file): fills in their qualifying eyes and the counts.
+ExposurePlan PlanAtPoses(const CameraUnit& unit, const Board& board,
+                         const BoardWarp& warp,
+                         std::vector<PlannedExposure> exposures,
+                         int min_markers, double max_obliquity_rad);
+
 using ProgressCallback = std::function<void(const std::string&)>;
 
 ExposurePlan PlanExposures(const CameraUnit& unit, const Board& board,

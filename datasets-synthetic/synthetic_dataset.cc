@@ -111,7 +111,9 @@ UnitDesign DesignOfConfig(const SyntheticConfig& config) {
 }
 
 SyntheticDataset SimulateDataset(const SyntheticConfig& config,
-                                 const ProgressCallback& progress) {
+                                 const ProgressCallback& progress,
+                                 const CapturePlan* plan,
+                                 const std::string& plan_file) {
   SyntheticDataset d;
   d.config = config;
   d.board = config.MakeBoard();
@@ -122,8 +124,26 @@ SyntheticDataset SimulateDataset(const SyntheticConfig& config,
   d.truth.board_warp = config.realism.board_warp;
 
   const double max_obliquity = DegToRad(config.observations.max_obliquity_deg);
-  d.plan = PlanExposures(d.truth.unit, d.board, d.truth.board_warp,
-                         config.exposures, max_obliquity, progress);
+  if (plan != nullptr) {
+    plan->CheckBoard(d.board, plan_file);
+    std::vector<CapturePose> ordered = plan->poses;
+    std::sort(ordered.begin(), ordered.end(),
+              [](const CapturePose& a, const CapturePose& b) {
+                return a.order < b.order;
+              });
+    CapturePlan sorted = *plan;
+    sorted.poses = ordered;
+    if (progress) {
+      progress("exposures from the capture plan " + plan_file + " (" +
+               std::to_string(ordered.size()) + " poses)");
+    }
+    d.plan = PlanAtPoses(d.truth.unit, d.board, d.truth.board_warp,
+                         sorted.Exposures(),
+                         config.exposures.min_markers_per_view, max_obliquity);
+  } else {
+    d.plan = PlanExposures(d.truth.unit, d.board, d.truth.board_warp,
+                           config.exposures, max_obliquity, progress);
+  }
   d.truth.exposures = d.plan.exposures;
 
   if (progress) progress("simulating corner observations");

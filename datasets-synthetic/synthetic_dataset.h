@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "datasets-synthetic/capture_plan.h"
 #include "datasets-synthetic/corner_simulator.h"
 #include "datasets-synthetic/exposure_planner.h"
 #include "datasets-synthetic/synthetic_config.h"
@@ -52,9 +53,14 @@ struct SyntheticDataset {
 UnitDesign DesignOfConfig(const SyntheticConfig& config);
 
 // Generates the unit, plans the exposures and simulates the corners.
-// Throws PlanError when an eye cannot be covered.
+// Throws PlanError when an eye cannot be covered. With a capture plan
+// (omma simulate --plan) its poses are the exposures, in its order, instead
+// of the config's pose sets (which are then not used); its board must be
+// the config's (FormatError naming plan_file).
 SyntheticDataset SimulateDataset(const SyntheticConfig& config,
-                                 const ProgressCallback& progress = nullptr);
+                                 const ProgressCallback& progress = nullptr,
+                                 const CapturePlan* plan = nullptr,
+                                 const std::string& plan_file = "");
 
 // Which raw images WriteSyntheticDataset renders (omma simulate --render).
 struct ImageRendering {

@@ -5,6 +5,7 @@ add_library(omma_eval
   comparison.cc
   detection_errors.cc
   distance_experiment.cc
+  predicted_error.cc
   inspection.cc
   inspection_page.cc
   pair_disparity.cc

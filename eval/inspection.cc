@@ -14,6 +14,7 @@
 #include "calib/views.h"
 #include "calib/zhang_pairs.h"
 #include "eval/distance_experiment.h"
+#include "eval/predicted_error.h"
 #include "measure/measurement_unit.h"
 #include "measure/spot_views.h"
 #include "measure/triangulation.h"
@@ -25,9 +26,6 @@ namespace {
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // Boards at this distance when the calibration gives no board poses.
 constexpr double kDefaultBoardDistanceMm = 2200.0;
-// A simulated spot this close to a disc's rim is flagged at_disc_edge, as
-// the spot detector flags a spot of about 1 px within 3 of its sizes.
-constexpr double kSpotEdgeMarginPx = 3.0;
 
 double Median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -252,64 +250,6 @@ void ComputeProjectionUncertainty(EyeInspection& inspection, const Eye& eye,
         finite.empty() ? 0.0 : *std::max_element(finite.begin(), finite.end()));
     inspection.projection_sigma_map_px.push_back(std::move(map));
   }
-}
-
-// Where the curve, going out from its minimum (the error is smallest near
-// the boards' distance and grows on both sides), first reaches `level`,
-// interpolated linearly in log(distance) and log(error) between the
-// bracketing samples; 0 when even the minimum is above the level, empty
-// when the curve stays below it.
-std::optional<double> Crossing(const std::vector<double>& distances,
-                               const std::vector<double>& values,
-                               double level) {
-  int best = -1;
-  for (size_t i = 0; i < values.size(); ++i) {
-    if (std::isfinite(values[i]) && (best < 0 || values[i] < values[best])) {
-      best = static_cast<int>(i);
-    }
-  }
-  if (best < 0) return std::nullopt;
-  if (values[best] >= level) return 0.0;
-  int previous = best;
-  for (size_t i = best + 1; i < values.size(); ++i) {
-    if (!std::isfinite(values[i])) continue;
-    if (values[i] >= level) {
-      const double x0 = std::log(distances[previous]);
-      const double x1 = std::log(distances[i]);
-      const double y0 = std::log(std::max(values[previous], 1e-12));
-      const double y1 = std::log(values[i]);
-      const double t = (std::log(level) - y0) / (y1 - y0);
-      return std::exp(x0 + t * (x1 - x0));
-    }
-    previous = static_cast<int>(i);
-  }
-  return std::nullopt;
-}
-
-// The spots a perfect detector would find for a point in the rig, as the
-// calibration itself projects it: the predicted error is then the
-// calibration's own (its covariance) plus the centroid noise.
-std::vector<SubImageSpot> SimulatedSpots(const CameraUnit& unit,
-                                         const Eigen::Vector3d& point,
-                                         double sigma_px) {
-  std::vector<SubImageSpot> spots;
-  for (const Eye& eye : unit.eyes()) {
-    SubImageSpot spot;
-    spot.eye = eye.id;
-    const std::optional<Eigen::Vector2d> pixel =
-        ProjectInDisc(eye, eye.eye_from_rig * point);
-    if (pixel) {
-      spot.status = SpotStatus::kFound;
-      spot.upright_px = *pixel;
-      spot.raw_px = eye.sub_image.UprightToRaw(*pixel);
-      spot.sigma_px = Eigen::Vector2d::Constant(sigma_px);
-      spot.edge_distance_px = eye.sub_image.radius_px -
-                              (*pixel - eye.sub_image.UprightCentre()).norm();
-      spot.at_disc_edge = spot.edge_distance_px < kSpotEdgeMarginPx;
-    }
-    spots.push_back(spot);
-  }
-  return spots;
 }
 
 void ComputeErrorCurves(EyeInspection& inspection,

@@ -276,12 +276,10 @@ Point3D Triangulator::Estimate(TriangulationMethod method,
   return out;
 }
 
-Eigen::Matrix3d Triangulator::CalibrationCovariance(
-    TriangulationMethod method, const std::vector<PointView>& views,
-    const Eigen::Vector3d& in_rig, bool* included) const {
-  (void)in_rig;
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-  *included = false;
+std::vector<std::pair<int, Eigen::Matrix<double, 3, kEyeParameterCount>>>
+Triangulator::PointDerivatives(TriangulationMethod method,
+                               const std::vector<PointView>& views,
+                               const StepFunction& step) const {
   std::vector<int> eyes;
   for (const PointView& v : views) {
     if (std::find(eyes.begin(), eyes.end(), v.eye) == eyes.end()) {
@@ -299,9 +297,37 @@ Eigen::Matrix3d Triangulator::CalibrationCovariance(
     e.views.clear();
   }
   Triangulator perturbed(slim);
-  const auto evaluate = [&]() {
-    return perturbed.Estimate(method, views).in_rig;
-  };
+  std::vector<std::pair<int, Eigen::Matrix<double, 3, kEyeParameterCount>>>
+      derivatives;
+  for (int id : eyes) {
+    Eigen::Matrix<double, 3, kEyeParameterCount> d =
+        Eigen::Matrix<double, 3, kEyeParameterCount>::Zero();
+    bool any = false;
+    Eye& eye = perturbed.calibration_.unit.mutable_eye(id);
+    const Eye unperturbed = eye;
+    for (int k = 0; k < kEyeParameterCount; ++k) {
+      const double step_size = step(id, k);
+      if (!(step_size > 0)) continue;
+      any = true;
+      Eigen::Vector3d ends[2];
+      for (int side = 0; side < 2; ++side) {
+        eye = PerturbEyeParameter(unperturbed, k,
+                                  side == 0 ? step_size : -step_size);
+        ends[side] = perturbed.Estimate(method, views).in_rig;
+        eye = unperturbed;
+      }
+      d.col(k) = (ends[0] - ends[1]) / (2.0 * step_size);
+    }
+    if (any) derivatives.emplace_back(id, d);
+  }
+  return derivatives;
+}
+
+Eigen::Matrix3d Triangulator::CalibrationCovariance(
+    TriangulationMethod method, const std::vector<PointView>& views,
+    const Eigen::Vector3d& in_rig, bool* included) const {
+  (void)in_rig;
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   // D_e = dP/dtheta_e of every eye with uncertainties, by central
   // differences with steps of 1e-3 sigma (over a narrow field a whole sigma
   // of the principal point or of the rotation alone moves a ray by more
@@ -309,31 +335,14 @@ Eigen::Matrix3d Triangulator::CalibrationCovariance(
   // is small, so the derivative must be local); then Cov(P) = sum over eyes a,
   // b of D_a Cov(theta_a, theta_b) D_b^T, the cross terms from the
   // calibration's cross-covariances (zero where it has none).
-  std::vector<std::pair<int, Eigen::Matrix<double, 3, kEyeParameterCount>>>
-      derivatives;
-  for (int id : eyes) {
+  const auto derivatives = PointDerivatives(method, views, [&](int id, int k) {
+    constexpr double kStepSigmas = 1e-3;
     const std::optional<EyeUncertainty>& u = calibration_.eye(id).uncertainty;
-    if (!u) continue;
-    *included = true;
-    Eigen::Matrix<double, 3, kEyeParameterCount> d =
-        Eigen::Matrix<double, 3, kEyeParameterCount>::Zero();
-    Eye& eye = perturbed.calibration_.unit.mutable_eye(id);
-    const Eye unperturbed = eye;
-    for (int k = 0; k < kEyeParameterCount; ++k) {
-      constexpr double kStepSigmas = 1e-3;
-      const double step_size = kStepSigmas * u->Sigma(k);
-      if (!(step_size > 0)) continue;
-      Eigen::Vector3d ends[2];
-      for (int side = 0; side < 2; ++side) {
-        eye = PerturbEyeParameter(unperturbed, k,
-                                  side == 0 ? step_size : -step_size);
-        ends[side] = evaluate();
-        eye = unperturbed;
-      }
-      d.col(k) = (ends[0] - ends[1]) / (2.0 * step_size);
-    }
-    derivatives.emplace_back(id, d);
-  }
+    return u ? kStepSigmas * u->Sigma(k) : 0.0;
+  });
+  *included = std::any_of(views.begin(), views.end(), [&](const PointView& v) {
+    return calibration_.eye(v.eye).uncertainty.has_value();
+  });
   for (const auto& [a, d_a] : derivatives) {
     for (const auto& [b, d_b] : derivatives) {
       Eigen::Matrix<double, kEyeParameterCount, kEyeParameterCount> c =

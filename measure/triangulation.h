@@ -18,9 +18,11 @@
 #define OMMA_MEASURE_TRIANGULATION_H_
 
 #include <Eigen/Core>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "model/calibration.h"
@@ -79,6 +81,18 @@ class Triangulator {
   // The same without covariances (used inside their computation).
   Point3D Estimate(TriangulationMethod method,
                    const std::vector<PointView>& views) const;
+
+  // dP/dtheta (rig frame, mm per unit) of the point a method estimates
+  // from `views`, for every eye of the views (in order of first use) with a
+  // positive step: theta the 15 parameters of EyeUncertainty, moved by
+  // PerturbEyeParameter, by central differences with step(eye, k); the
+  // pixels stay fixed. Throws std::runtime_error when a perturbed
+  // estimate fails.
+  using StepFunction = std::function<double(int eye, int parameter)>;
+  std::vector<std::pair<int, Eigen::Matrix<double, 3, kEyeParameterCount>>>
+  PointDerivatives(TriangulationMethod method,
+                   const std::vector<PointView>& views,
+                   const StepFunction& step) const;
 
   // eye_from_reference, by the rule of the file comment.
   Pose EyeFromReference(int eye, int reference) const;

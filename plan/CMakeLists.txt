@@ -1,0 +1,13 @@
+# plan: capture plans for a target working distance (omma plan): the
+# predicted information of board exposures at the nominal unit, the n-view
+# error it implies, the search over board poses and the capture sheet.
+add_library(omma_plan
+  calibration_planner.cc
+  capture_sheet.cc
+  information.cc
+  range_prediction.cc
+)
+omma_expose_folder(omma_plan plan)
+target_link_libraries(omma_plan
+  PUBLIC omma_model omma_datasets_synthetic omma_measure omma_eval
+  PRIVATE omma_warnings Ceres::ceres Threads::Threads)

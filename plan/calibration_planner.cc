@@ -1,0 +1,511 @@
+#include "plan/calibration_planner.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "eval/distance_experiment.h"
+#include "eval/predicted_error.h"
+#include "model/parallel.h"
+#include "plan/information.h"
+
+namespace omma {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+struct Candidate {
+  PoseSet set;
+  int tilt_index = 0;  // 0 untilted, 1..4 the four tilts
+  Eigen::Vector3d aim;
+  Pose pose;
+  ExposureInformation information;
+  std::vector<int> seen;       // eyes with any corner
+  std::vector<int> view_eyes;  // eyes with >= min_corners_per_view
+};
+
+std::vector<double> CandidateDistancesMm(const PlannerOptions& o) {
+  std::vector<double> out;
+  for (double d = o.min_distance_m; d < o.max_distance_m * (1 - 1e-3);
+       d *= o.distance_ratio) {
+    out.push_back(1000.0 * d);
+  }
+  out.push_back(1000.0 * o.max_distance_m);
+  return out;
+}
+
+std::vector<Candidate> MakeCandidates(const CameraUnit& nominal,
+                                      const Board& board,
+                                      const PlannerOptions& o) {
+  const ShellConfig& shell = nominal.shell();
+  const double pitch = DegToRad(shell.pitch_deg);
+  const double max_polar = shell.rings * pitch + DegToRad(shell.half_fov_deg);
+  const double t = o.tilt_fraction * o.max_tilt_deg;
+  const double tilts[5][2] = {{0, 0}, {t, 0}, {-t, 0}, {0, t}, {0, -t}};
+  std::vector<Candidate> candidates;
+  for (double distance : CandidateDistancesMm(o)) {
+    const double board_angle = std::atan(
+        0.5 * std::min(board.width_mm(), board.height_mm()) / distance);
+    const double step = std::max(0.5 * pitch, board_angle);
+    const int extent = static_cast<int>(std::ceil(max_polar / step));
+    for (const Eigen::Vector3d& aim : AimLattice(step, extent)) {
+      if (std::acos(std::clamp(aim.z(), -1.0, 1.0)) > max_polar + 1e-9) {
+        continue;
+      }
+      for (int k = 0; k < (t > 0 ? 5 : 1); ++k) {
+        Candidate c;
+        c.set.distance_mm = distance;
+        c.set.tilt_x_deg = tilts[k][0];
+        c.set.tilt_y_deg = tilts[k][1];
+        c.tilt_index = k;
+        c.aim = aim;
+        c.pose = BoardPoseForAim(board, aim, c.set);
+        candidates.push_back(std::move(c));
+      }
+    }
+  }
+  ParallelFor(candidates.size(), o.threads, [&](size_t i) {
+    Candidate& c = candidates[i];
+    c.information = ComputeExposureInformation(
+        nominal, board, c.pose, o.noise_px, DegToRad(o.max_obliquity_deg));
+    c.seen = c.information.EyesWith(1);
+    c.view_eyes = c.information.EyesWith(o.min_corners_per_view);
+  });
+  candidates.erase(std::remove_if(candidates.begin(), candidates.end(),
+                                  [&](const Candidate& c) {
+                                    return c.information.MaxCornersPerEye() <
+                                           o.min_corners_for_pose;
+                                  }),
+                   candidates.end());
+  return candidates;
+}
+
+Eigen::MatrixXd PriorInformation(const UnitDesign& design,
+                                 const CameraUnit& nominal,
+                                 const ParameterLayout& layout) {
+  Eigen::MatrixXd info = Eigen::MatrixXd::Zero(layout.Size(), layout.Size());
+  AddShellPriorInformation(nominal, design.tolerances, layout, info);
+  return info;
+}
+
+// The fraction of the smaller eye set shared with the other.
+double Overlap(const std::vector<int>& a, const std::vector<int>& b) {
+  if (a.empty() || b.empty()) return 0.0;
+  std::vector<int> common;
+  std::set_intersection(a.begin(), a.end(), b.begin(), b.end(),
+                        std::back_inserter(common));
+  return static_cast<double>(common.size()) /
+         static_cast<double>(std::min(a.size(), b.size()));
+}
+
+double Median(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(),
+                         [](double x) { return !std::isfinite(x); }),
+          v.end());
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// The predicted range of an information matrix.
+PredictedRange RangeOf(
+    const Eigen::MatrixXd& info,
+    const std::vector<std::vector<RangeSensitivity>>& sensitivities,
+    const std::vector<double>& distances_m, const std::vector<int>& eyes,
+    const std::string& label, int exposures) {
+  const Eigen::LLT<Eigen::MatrixXd> llt(info);
+  if (llt.info() != Eigen::Success) {
+    throw std::runtime_error("plan: the information of \"" + label +
+                             "\" is singular (an eye or a parameter is not "
+                             "determined by its exposures)");
+  }
+  // g^T info^-1 g = |L^-1 g|^2 for every sensitivity at once.
+  const ParameterLayout layout{static_cast<int>(
+      (info.rows() - ParameterLayout::kWarpParameters) / kEyeParameterCount)};
+  std::vector<const RangeSensitivity*> measurable;
+  for (const auto& at_distance : sensitivities) {
+    for (const RangeSensitivity& s : at_distance) {
+      if (s.measurable) measurable.push_back(&s);
+    }
+  }
+  Eigen::MatrixXd g(info.rows(), static_cast<int>(measurable.size()));
+  for (size_t k = 0; k < measurable.size(); ++k) {
+    g.col(k) = measurable[k]->Dense(layout);
+  }
+  const Eigen::MatrixXd x = llt.matrixL().solve(g);
+  std::map<const RangeSensitivity*, double> variance;
+  for (size_t k = 0; k < measurable.size(); ++k) {
+    variance[measurable[k]] =
+        x.col(k).squaredNorm() + measurable[k]->pixel_variance_mm2;
+  }
+  PredictedRange out;
+  out.label = label;
+  out.exposures = exposures;
+  out.distances_m = distances_m;
+  out.eyes = eyes;
+  for (size_t d = 0; d < distances_m.size(); ++d) {
+    std::vector<double> errors;
+    double sum = 0.0;
+    int count = 0;
+    for (const RangeSensitivity& s : sensitivities[d]) {
+      const double e = s.measurable
+                           ? 100.0 * std::sqrt(variance[&s]) / s.distance_mm
+                           : std::nan("");
+      errors.push_back(e);
+      if (std::isfinite(e)) {
+        sum += e * e;
+        ++count;
+      }
+    }
+    out.rms_pct.push_back(count ? std::sqrt(sum / count) : std::nan(""));
+    out.median_pct.push_back(Median(errors));
+    out.eye_error_pct.push_back(std::move(errors));
+  }
+  out.rms_at_1pct_m = Crossing(distances_m, out.rms_pct, 1.0);
+  out.rms_at_5pct_m = Crossing(distances_m, out.rms_pct, 5.0);
+  return out;
+}
+
+std::vector<double> CurveDistancesMm(const PlannerOptions& o) {
+  std::vector<double> mm;
+  for (double d : o.curve_distances_m) mm.push_back(1000.0 * d);
+  return mm;
+}
+
+nlohmann::json Optional(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+}  // namespace
+
+void PlannerOptions::Check() const {
+  const auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(what);
+  };
+  require(target_m > 0, "target_m must be > 0");
+  require(max_exposures >= 1, "max_exposures must be >= 1");
+  require(min_distance_m > 0, "min_distance_m must be > 0");
+  require(max_distance_m >= min_distance_m,
+          "max_distance_m must be >= min_distance_m");
+  require(max_tilt_deg >= 0 && max_tilt_deg < 80,
+          "max_tilt_deg must be in [0, 80)");
+  require(noise_px > 0, "noise_px must be > 0");
+  require(max_obliquity_deg > 0 && max_obliquity_deg < 90,
+          "max_obliquity_deg must be in (0, 90)");
+  require(distance_ratio > 1.01, "distance_ratio must be > 1.01");
+  require(tilt_fraction >= 0 && tilt_fraction <= 1,
+          "tilt_fraction must be in [0, 1]");
+  require(min_corners_for_pose >= 4, "min_corners_for_pose must be >= 4");
+  require(min_views_per_eye >= 1, "min_views_per_eye must be >= 1");
+  require(min_corners_per_view >= 1, "min_corners_per_view must be >= 1");
+  require(round_size >= 1, "round_size must be >= 1");
+  require(max_round_overlap >= 0 && max_round_overlap <= 1,
+          "max_round_overlap must be in [0, 1]");
+  require(spot.offset_deg >= 0, "spot offset_deg must be >= 0");
+  require(spot.spot_sigma_px > 0, "spot_sigma_px must be > 0");
+  require(!curve_distances_m.empty(), "curve_distances_m must not be empty");
+  for (double d : curve_distances_m) {
+    require(d > 0, "curve_distances_m must be > 0");
+  }
+  require(std::is_sorted(curve_distances_m.begin(), curve_distances_m.end()),
+          "curve_distances_m must be ascending");
+  require(threads >= 1, "threads must be >= 1");
+}
+
+nlohmann::json PredictedRange::ToJson() const {
+  nlohmann::json per_eye = nlohmann::json::array();
+  for (size_t e = 0; e < eyes.size(); ++e) {
+    nlohmann::json errors = nlohmann::json::array();
+    for (size_t d = 0; d < distances_m.size(); ++d) {
+      const double v = eye_error_pct[d][e];
+      errors.push_back(std::isfinite(v) ? nlohmann::json(v)
+                                        : nlohmann::json(nullptr));
+    }
+    per_eye.push_back({{"eye", eyes[e]}, {"error_pct", errors}});
+  }
+  const auto finite = [](const std::vector<double>& v) {
+    nlohmann::json out = nlohmann::json::array();
+    for (double x : v) {
+      out.push_back(std::isfinite(x) ? nlohmann::json(x)
+                                     : nlohmann::json(nullptr));
+    }
+    return out;
+  };
+  return {{"label", label},
+          {"exposures", exposures},
+          {"distances_m", distances_m},
+          {"rms_pct", finite(rms_pct)},
+          {"median_pct", finite(median_pct)},
+          {"working_distance_1pct_m", Optional(rms_at_1pct_m)},
+          {"working_distance_5pct_m", Optional(rms_at_5pct_m)},
+          {"eyes", per_eye}};
+}
+
+PredictedRange PredictRange(const UnitDesign& design, const Board& board,
+                            const std::vector<Pose>& rig_from_board,
+                            const PlannerOptions& options,
+                            const std::string& label) {
+  options.Check();
+  const CameraUnit nominal = design.NominalUnit();
+  const ParameterLayout layout{nominal.EyeCount()};
+  Eigen::MatrixXd info = PriorInformation(design, nominal, layout);
+  std::vector<ExposureInformation> exposures(rig_from_board.size());
+  ParallelFor(exposures.size(), options.threads, [&](size_t e) {
+    exposures[e] = ComputeExposureInformation(
+        nominal, board, rig_from_board[e], options.noise_px,
+        DegToRad(options.max_obliquity_deg));
+  });
+  for (const ExposureInformation& e : exposures) {
+    AddExposureInformation(e, layout, info);
+  }
+  const std::vector<int> eyes = EyesWithCompleteUnits(nominal);
+  const auto sensitivities = ComputeRangeSensitivities(
+      nominal, eyes, CurveDistancesMm(options), options.spot, options.threads);
+  return RangeOf(info, sensitivities, options.curve_distances_m, eyes, label,
+                 static_cast<int>(rig_from_board.size()));
+}
+
+PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
+                              const PlannerOptions& options,
+                              const std::vector<PlannedExposure>* compare,
+                              const std::string& compare_label,
+                              const PlannerProgress& progress) {
+  options.Check();
+  const auto report = [&](const std::string& m) {
+    if (progress) progress(m);
+  };
+  const Clock::time_point start = Clock::now();
+  PlannerResult result;
+  const CameraUnit nominal = design.NominalUnit();
+  const int eye_count = nominal.EyeCount();
+  const ParameterLayout layout{eye_count};
+
+  report("plan: candidate board poses and their information");
+  std::vector<Candidate> candidates = MakeCandidates(nominal, board, options);
+  result.candidates = static_cast<int>(candidates.size());
+  result.timing["candidates_s"] = SecondsSince(start);
+  report("plan: " + std::to_string(candidates.size()) + " candidates");
+
+  Clock::time_point step = Clock::now();
+  const std::vector<int> eyes = EyesWithCompleteUnits(nominal);
+  std::vector<double> distances_mm = CurveDistancesMm(options);
+  distances_mm.push_back(1000.0 * options.target_m);
+  auto sensitivities = ComputeRangeSensitivities(nominal, eyes, distances_mm,
+                                                 options.spot, options.threads);
+  const std::vector<RangeSensitivity> target = sensitivities.back();
+  sensitivities.pop_back();
+  // G: one column per measurable eye at the target distance.
+  std::vector<const RangeSensitivity*> columns;
+  double pixel_variance = 0.0;
+  for (const RangeSensitivity& s : target) {
+    if (s.measurable) {
+      columns.push_back(&s);
+      pixel_variance += s.pixel_variance_mm2;
+    }
+  }
+  if (columns.empty()) {
+    throw std::runtime_error(
+        "plan: no eye's spot is measurable at the target distance");
+  }
+  Eigen::MatrixXd g(layout.Size(), static_cast<int>(columns.size()));
+  for (size_t k = 0; k < columns.size(); ++k) {
+    g.col(k) = columns[k]->Dense(layout);
+  }
+  result.timing["sensitivities_s"] = SecondsSince(step);
+
+  Eigen::MatrixXd info = PriorInformation(design, nominal, layout);
+  std::vector<int> chosen;  // candidate indices, in the order chosen
+  std::vector<std::string> stage;
+  const auto take = [&](int c, const std::string& why) {
+    AddExposureInformation(candidates[c].information, layout, info);
+    chosen.push_back(c);
+    stage.push_back(why);
+  };
+
+  // 1. Covering: every eye min_views_per_eye views.
+  step = Clock::now();
+  std::vector<int> views(eye_count, 0);
+  while (static_cast<int>(chosen.size()) < options.max_exposures) {
+    int best = -1, best_gain = 0, best_corners = 0;
+    for (size_t c = 0; c < candidates.size(); ++c) {
+      int gain = 0;
+      for (int id : candidates[c].view_eyes) {
+        gain += views[id - 1] < options.min_views_per_eye;
+      }
+      const int corners = candidates[c].information.corners;
+      if (gain > best_gain ||
+          (gain == best_gain && gain > 0 && corners > best_corners)) {
+        best = static_cast<int>(c);
+        best_gain = gain;
+        best_corners = corners;
+      }
+    }
+    if (best < 0) break;
+    for (int id : candidates[best].view_eyes) ++views[id - 1];
+    take(best, "covering");
+  }
+  std::vector<int> short_eyes;
+  for (int id = 1; id <= eye_count; ++id) {
+    if (views[id - 1] < options.min_views_per_eye) short_eyes.push_back(id);
+  }
+  if (!short_eyes.empty()) {
+    std::ostringstream list;
+    for (size_t i = 0; i < short_eyes.size() && i < 12; ++i) {
+      list << (i ? ", " : "") << short_eyes[i];
+    }
+    if (short_eyes.size() > 12)
+      list << " and " << short_eyes.size() - 12 << " more";
+    throw std::runtime_error(
+        "plan: within " + std::to_string(options.max_exposures) +
+        " exposures and the lab limits, eyes " + list.str() +
+        " get fewer than " + std::to_string(options.min_views_per_eye) +
+        " views of " + std::to_string(options.min_corners_per_view) +
+        " corners");
+  }
+  result.covering_exposures = static_cast<int>(chosen.size());
+  result.timing["covering_s"] = SecondsSince(step);
+  report("plan: covering with " + std::to_string(chosen.size()) + " exposures");
+
+  // 2. Greedy rounds on the first-order gain of trace(G^T info^-1 G).
+  step = Clock::now();
+  const double target_mm = 1000.0 * options.target_m;
+  const auto target_rms = [&](const Eigen::MatrixXd& w) {
+    const double variance = (g.cwiseProduct(w).sum() + pixel_variance) /
+                            static_cast<double>(columns.size());
+    return 100.0 * std::sqrt(variance) / target_mm;
+  };
+  std::vector<double> gains(candidates.size());
+  while (true) {
+    const Eigen::LLT<Eigen::MatrixXd> llt(info);
+    if (llt.info() != Eigen::Success) {
+      throw std::runtime_error(
+          "plan: the information matrix is singular after the covering");
+    }
+    const Eigen::MatrixXd w = llt.solve(g);
+    result.target_rms_per_round.push_back(target_rms(w));
+    char text[160];
+    std::snprintf(text, sizeof(text),
+                  "plan: %zu exposures, predicted pooled RMS at %.1f m %.3f %%",
+                  chosen.size(), options.target_m,
+                  result.target_rms_per_round.back());
+    report(text);
+    const int room = options.max_exposures - static_cast<int>(chosen.size());
+    if (room <= 0) break;
+    ParallelFor(candidates.size(), options.threads, [&](size_t c) {
+      gains[c] = FirstOrderGain(candidates[c].information, layout, w);
+    });
+    std::vector<int> order(candidates.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      return gains[a] > gains[b] || (gains[a] == gains[b] && a < b);
+    });
+    std::vector<int> round;
+    for (int c : order) {
+      if (static_cast<int>(round.size()) >=
+          std::min(room, options.round_size)) {
+        break;
+      }
+      if (!(gains[c] > 0)) break;
+      const bool overlapping =
+          std::any_of(round.begin(), round.end(), [&](int r) {
+            return Overlap(candidates[c].seen, candidates[r].seen) >
+                   options.max_round_overlap;
+          });
+      if (!overlapping) round.push_back(c);
+    }
+    if (round.empty()) break;
+    for (int c : round) take(c, "information");
+  }
+  result.timing["rounds_s"] = SecondsSince(step);
+
+  // The capture sheet's order: by distance, then tilt, then around the
+  // field (polar angle, then azimuth), so the board stand moves least.
+  std::vector<int> order(chosen.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    const Candidate& ca = candidates[chosen[a]];
+    const Candidate& cb = candidates[chosen[b]];
+    const auto key = [](const Candidate& c) {
+      return std::make_tuple(
+          std::lround(c.set.distance_mm), c.tilt_index,
+          std::lround(1e4 * std::acos(std::clamp(c.aim.z(), -1.0, 1.0))),
+          std::atan2(c.aim.y(), c.aim.x()));
+    };
+    return key(ca) < key(cb);
+  });
+  CapturePlan& plan = result.plan;
+  plan.design = design.name;
+  plan.board_rows = board.rows();
+  plan.board_cols = board.cols();
+  plan.board_pitch_mm = board.pitch_mm();
+  for (size_t k = 0; k < order.size(); ++k) {
+    const Candidate& c = candidates[chosen[order[k]]];
+    CapturePose p;
+    p.order = static_cast<int>(k) + 1;
+    p.distance_mm = c.set.distance_mm;
+    p.tilt_x_deg = c.set.tilt_x_deg;
+    p.tilt_y_deg = c.set.tilt_y_deg;
+    p.roll_deg = c.set.roll_deg;
+    p.aim = c.aim;
+    p.rig_from_board = c.pose;
+    p.eyes = c.view_eyes;
+    p.stage = stage[order[k]];
+    plan.poses.push_back(p);
+  }
+
+  step = Clock::now();
+  result.planned = RangeOf(info, sensitivities, options.curve_distances_m, eyes,
+                           "plan", static_cast<int>(chosen.size()));
+  if (compare != nullptr) {
+    Eigen::MatrixXd compare_info = PriorInformation(design, nominal, layout);
+    std::vector<ExposureInformation> infos(compare->size());
+    ParallelFor(infos.size(), options.threads, [&](size_t e) {
+      infos[e] = ComputeExposureInformation(
+          nominal, board, (*compare)[e].rig_from_board, options.noise_px,
+          DegToRad(options.max_obliquity_deg));
+    });
+    for (const ExposureInformation& e : infos) {
+      AddExposureInformation(e, layout, compare_info);
+    }
+    result.compared =
+        RangeOf(compare_info, sensitivities, options.curve_distances_m, eyes,
+                compare_label, static_cast<int>(compare->size()));
+  }
+  result.timing["prediction_s"] = SecondsSince(step);
+  result.seconds = SecondsSince(start);
+
+  nlohmann::json prediction = {{"method", "nview"},
+                               {"spot_offset_deg", options.spot.offset_deg},
+                               {"spot_sigma_px", options.spot.spot_sigma_px},
+                               {"corner_noise_px", options.noise_px},
+                               {"plan", result.planned.ToJson()}};
+  if (result.compared) prediction["compared"] = result.compared->ToJson();
+  plan.details = {{"target_m", options.target_m},
+                  {"limits",
+                   {{"max_exposures", options.max_exposures},
+                    {"min_distance_m", options.min_distance_m},
+                    {"max_distance_m", options.max_distance_m},
+                    {"max_tilt_deg", options.max_tilt_deg}}},
+                  {"prediction", prediction},
+                  {"search",
+                   {{"candidates", result.candidates},
+                    {"covering_exposures", result.covering_exposures},
+                    {"round_size", options.round_size},
+                    {"target_rms_pct_per_round", result.target_rms_per_round},
+                    {"seconds", result.seconds},
+                    {"timing", result.timing}}}};
+  return result;
+}
+
+}  // namespace omma
