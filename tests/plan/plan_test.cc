@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "calib/global_ba.h"
 #include "datasets-synthetic/capture_plan.h"
@@ -104,6 +105,8 @@ TEST(PlanTest, PredictionAgreesWithTheCalibrationsCovariance) {
   for (double m : {3.2, 10.0}) {
     const int k = DistanceIndex(predicted, m);
     const double ratio = predicted.median_pct[k] / nview->median_error_pct[k];
+    std::printf("at %.1f m: plan's prediction %.3f %%, calibration's %.3f %%\n",
+                m, predicted.median_pct[k], nview->median_error_pct[k]);
     EXPECT_LT(ratio, kPredictionAgreement) << m << " m";
     EXPECT_GT(ratio, 1.0 / kPredictionAgreement) << m << " m";
   }
@@ -144,6 +147,11 @@ TEST(PlanTest, APlannedSetBeatsTheDefaultSetOfTheSameSize) {
       MeasuredRms(c.truth(), Calibrate(c.dataset), kTargetM);
   const double measured_planned =
       MeasuredRms(c.truth(), Calibrate(planned_case.dataset), kTargetM);
+  std::printf(
+      "at %.0f m, %d exposures: predicted RMS %.3f %% (planned) against "
+      "%.3f %% (default), measured %.3f %% against %.3f %%\n",
+      kTargetM, exposures, planned, compared, measured_planned,
+      measured_default);
   EXPECT_LT(measured_planned, measured_default)
       << "predicted " << planned << " against " << compared << " %";
   const std::string sheet = CaptureSheetHtml(
