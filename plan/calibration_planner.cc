@@ -402,9 +402,9 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
     report(text);
     const int room = options.max_exposures - static_cast<int>(chosen.size());
     if (room <= 0) break;
-    ParallelFor(candidates.size(), options.threads, [&](size_t c) {
-      gains[c] = FirstOrderGain(candidates[c].information, layout, w);
-    });
+    const FirstOrderGain gain(layout, w);
+    ParallelFor(candidates.size(), options.threads,
+                [&](size_t c) { gains[c] = gain(candidates[c].information); });
     std::vector<int> order(candidates.size());
     std::iota(order.begin(), order.end(), 0);
     std::sort(order.begin(), order.end(), [&](int a, int b) {

@@ -199,24 +199,29 @@ void AddExposureInformation(const ExposureInformation& exposure,
   info.block<2, 2>(warp, warp) -= exposure.bw.transpose() * k_wb;
 }
 
-double FirstOrderGain(const ExposureInformation& exposure,
-                      const ParameterLayout& layout, const Eigen::MatrixXd& w) {
-  // trace(X^T A X) as sum(X .* (A X)): never the m x m product.
-  const int m = static_cast<int>(w.cols());
-  const int warp = layout.WarpColumn();
-  const auto w_warp = w.middleRows(warp, 2);
-  double gain = w_warp.cwiseProduct(exposure.ww * w_warp).sum();
-  // Z = [eb; wb]^T W: the board rows of U^T W.
-  Eigen::Matrix<double, 6, Eigen::Dynamic> z = exposure.bw * w_warp;
-  Eigen::Matrix<double, kEyeParameterCount, Eigen::Dynamic> a_w(
-      kEyeParameterCount, m);
+FirstOrderGain::FirstOrderGain(const ParameterLayout& layout,
+                               const Eigen::MatrixXd& w)
+    : layout_(layout), w_(w) {
+  const auto w_warp = w.middleRows(layout.WarpColumn(), 2);
+  q_ww_ = w_warp * w_warp.transpose();
+  for (int id = 1; id <= layout.eyes; ++id) {
+    const auto w_eye = w.middleRows(layout.EyeColumn(id), kEyeParameterCount);
+    q_ee_.push_back(w_eye * w_eye.transpose());
+    q_ew_.push_back(w_eye * w_warp.transpose());
+  }
+}
+
+double FirstOrderGain::operator()(const ExposureInformation& exposure) const {
+  // trace(W^T S W) = <S, Q> for the block-diagonal part, and for the
+  // board's Schur term trace(Z^T K Z) with Z = [eb; wb]^T W (6 x m).
+  double gain = exposure.ww.cwiseProduct(q_ww_).sum();
+  Eigen::Matrix<double, 6, Eigen::Dynamic> z =
+      exposure.bw * w_.middleRows(layout_.WarpColumn(), 2);
   for (const EyeInformation& e : exposure.eyes) {
-    const auto w_eye =
-        w.middleRows(layout.EyeColumn(e.eye), kEyeParameterCount);
-    a_w.noalias() = e.ee * w_eye;
-    a_w.noalias() += 2.0 * e.ew * w_warp;
-    gain += w_eye.cwiseProduct(a_w).sum();
-    z.noalias() += e.eb.transpose() * w_eye;
+    gain += e.ee.cwiseProduct(q_ee_[e.eye - 1]).sum() +
+            2.0 * e.ew.cwiseProduct(q_ew_[e.eye - 1]).sum();
+    z.noalias() += e.eb.transpose() *
+                   w_.middleRows(layout_.EyeColumn(e.eye), kEyeParameterCount);
   }
   gain -= z.cwiseProduct(exposure.bb_inverse * z).sum();
   return gain;

@@ -76,10 +76,22 @@ void AddExposureInformation(const ExposureInformation& exposure,
                             const ParameterLayout& layout,
                             Eigen::MatrixXd& info);
 
-// The first-order decrease of trace(G^T info^-1 G) when the exposure is
-// added, given W = info^-1 G: trace(W^T S W) (S as above).
-double FirstOrderGain(const ExposureInformation& exposure,
-                      const ParameterLayout& layout, const Eigen::MatrixXd& w);
+// The first-order decrease of trace(G^T info^-1 G) when an exposure is
+// added, given W = info^-1 G: trace(W^T S W) (S as above). The diagonal
+// blocks of Q = W W^T (per eye, eye-warp and warp) are computed once per W
+// and shared by every exposure scored against it.
+class FirstOrderGain {
+ public:
+  FirstOrderGain(const ParameterLayout& layout, const Eigen::MatrixXd& w);
+  double operator()(const ExposureInformation& exposure) const;
+
+ private:
+  ParameterLayout layout_;
+  const Eigen::MatrixXd& w_;
+  std::vector<Matrix15> q_ee_;
+  std::vector<Eigen::Matrix<double, kEyeParameterCount, 2>> q_ew_;
+  Eigen::Matrix2d q_ww_;
+};
 
 // The shell prior of the global method (calib/cost_functions.h,
 // ShellPriorError) in these parameters: each eye's centre against its
