@@ -17,7 +17,7 @@ DEFINE_bool(cross_validation, true,
             "(same method) and compare every pair's disparity at 3 and 10 m "
             "against the difference the covariances predict.");
 DEFINE_double(predicted_centroid_sigma_px, 0.003,
-              "inspect: centroid sigma (px) of the measured spot in the "
+              "inspect, plan: centroid sigma (px) of the measured spot in the "
               "predicted 3D error (0.003: the spot detector's estimate on "
               "the simulator's laser-spot images; set a real spot's).");
 DEFINE_int32(min_exposures, 6,
