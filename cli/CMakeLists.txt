@@ -13,6 +13,7 @@ add_executable(omma
   info.cc
   inspect.cc
   measure.cc
+  plan.cc
   reconstruct.cc
   render_scene.cc
   render_spot.cc
@@ -24,5 +25,5 @@ target_compile_definitions(omma PRIVATE OMMA_VERSION="${PROJECT_VERSION}"
   OMMA_STANDARD_SCENES_DIR="${PROJECT_SOURCE_DIR}/datasets-synthetic/scenes")
 target_link_libraries(omma PRIVATE
   omma_model omma_image omma_datasets_synthetic omma_detect omma_calib
-  omma_measure omma_eval omma_export gflags glog::glog
+  omma_measure omma_eval omma_export omma_plan gflags glog::glog
   omma_warnings)

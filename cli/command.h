@@ -57,6 +57,7 @@ Command MeasureCommand();
 Command ReconstructCommand();
 Command RenderSceneCommand();
 Command RenderSpotCommand();
+Command PlanCommand();
 
 }  // namespace omma::cli
 

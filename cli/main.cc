@@ -235,8 +235,8 @@ const std::vector<Command>& Commands() {
       SimulateCommand(),  DesignCommand(),      BoardCommand(),
       DetectCommand(),    CalibrateCommand(),   EvalCommand(),
       ExportCommand(),    InfoCommand(),        InspectCommand(),
-      MeasureCommand(),   ReconstructCommand(), RenderSceneCommand(),
-      RenderSpotCommand()};
+      MeasureCommand(),   PlanCommand(),        ReconstructCommand(),
+      RenderSceneCommand(), RenderSpotCommand()};
   return commands;
 }
 

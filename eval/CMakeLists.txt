@@ -6,6 +6,7 @@ add_library(omma_eval
   depth_evaluation.cc
   detection_errors.cc
   distance_experiment.cc
+  predicted_error.cc
   inspection.cc
   inspection_page.cc
   pair_disparity.cc
