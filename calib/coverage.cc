@@ -30,6 +30,15 @@ void AddPairsOfMissingEyes(const ShellLayout& layout,
   }
 }
 
+// The views the index left out, for a message that otherwise counts
+// observations no view uses.
+std::string DegenerateViewsNote(const ViewIndex& index) {
+  if (index.degenerate_views() == 0) return "";
+  return "; " + std::to_string(index.degenerate_views()) +
+         " views left out because all their corners lie within half a pixel "
+         "of each other, which no camera images";
+}
+
 }  // namespace
 
 std::string CoverageGap::Name() const {
@@ -62,7 +71,7 @@ CalibrationCoverage ZhangPairsCoverage(const Dataset& dataset,
         std::to_string(options.min_views_per_eye) +
         " views with >= " + std::to_string(options.min_markers_per_view) +
         " whole markers (" + std::to_string(dataset.observations.size()) +
-        " observations)";
+        " observations" + DegenerateViewsNote(index) + ")";
   }
   AddPairsOfMissingEyes(layout, coverage);
   std::vector<char> missing(m.eyes + 1, 0);
@@ -141,12 +150,13 @@ CalibrationCoverage GlobalCoverage(const Dataset& dataset,
     }
   }
   if (static_cast<int>(coverage.eyes.size()) == m.eyes) {
-    coverage.fatal =
-        "no eye can be calibrated: none has " +
-        std::to_string(config.min_corners_per_eye) +
-        " corners in exposures where one eye sees >= " +
-        std::to_string(config.min_corners_per_exposure) + " corners (" +
-        std::to_string(dataset.observations.size()) + " observations)";
+    coverage.fatal = "no eye can be calibrated: none has " +
+                     std::to_string(config.min_corners_per_eye) +
+                     " corners in exposures where one eye sees >= " +
+                     std::to_string(config.min_corners_per_exposure) +
+                     " corners (" +
+                     std::to_string(dataset.observations.size()) +
+                     " observations" + DegenerateViewsNote(index) + ")";
   } else if (!config.shell_prior) {
     const int centre = layout.CentreEyeId();
     for (const CoverageGap& gap : coverage.eyes) {

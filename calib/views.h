@@ -25,6 +25,9 @@ struct View {
   int Find(int corner_id) const;
 };
 
+// The views of a dataset by eye. A view of two or more corners that all
+// lie within half a pixel of their mean (a broken detection: distinct
+// corners never image there) is left out.
 class ViewIndex {
  public:
   ViewIndex(const Board& board, const std::vector<Observation>& observations,
@@ -37,9 +40,12 @@ class ViewIndex {
   // The view of (eye, exposure), or null.
   const View* Find(int eye, int exposure) const;
   const Board& board() const { return board_; }
+  // How many views were left out as degenerate.
+  int degenerate_views() const { return degenerate_views_; }
 
  private:
   Board board_;
+  int degenerate_views_ = 0;
   std::vector<std::vector<View>> by_eye_;  // [eye - 1], sorted by exposure
 };
 

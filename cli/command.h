@@ -54,7 +54,10 @@ Command ExportCommand();
 Command InfoCommand();
 Command InspectCommand();
 Command MeasureCommand();
+Command ReconstructCommand();
+Command RenderSceneCommand();
 Command RenderSpotCommand();
+Command PlanCommand();
 
 }  // namespace omma::cli
 

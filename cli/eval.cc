@@ -1,6 +1,7 @@
 // omma eval: judge results against the truth. Modes (the first positional
 // argument): calib (one calibration), compare (several, side by side),
-// distance (the paper's laser experiment, cli/eval_distance.cc).
+// distance (the paper's laser experiment, cli/eval_distance.cc), depth
+// (depth maps of scenes, cli/eval_depth.cc).
 #include <gflags/gflags.h>
 
 #include <algorithm>
@@ -26,7 +27,7 @@ DEFINE_string(labels, "",
 namespace omma::cli {
 namespace {
 
-constexpr char kModes[] = "calib, compare, distance";
+constexpr char kModes[] = "calib, compare, distance, depth";
 
 // EvaluateCalibration with the calibration's file named in a mismatch.
 CalibrationErrors EvaluateWithFile(const CameraUnit& truth,
@@ -106,6 +107,11 @@ int RunEval(const std::vector<std::string>& args) {
                                 "--calib FILE");
   }
   if (args[0] == "compare") return RunEvalCompare(args);
+  if (args[0] == "depth") {
+    std::vector<std::string> files = SplitCommas(FLAGS_calib);
+    files.insert(files.end(), args.begin() + 1, args.end());
+    return RunEvalDepth(files);
+  }
   if (args[0] == "distance") {
     std::vector<std::string> files = SplitCommas(FLAGS_calib);
     files.insert(files.end(), args.begin() + 1, args.end());
@@ -167,13 +173,28 @@ Command EvalCommand() {
       "most 1000 distances, 10000 repeats and 100000 spot images in all.\n"
       "An existing DIR is replaced only when omma wrote it and --force is\n"
       "given.";
+  const std::string depth =
+      "omma eval depth --dataset D --calib A.json,B.json --out DIR\n"
+      "    [--scenes a.json,b.json] [--seed N] [--threads N] [--force]\n\n"
+      "Depth maps against the truth (docs/depth.md): each scene (default:\n"
+      "the standard scenes of datasets-synthetic/scenes/) rendered through\n"
+      "D's true unit, reconstructed with each calibration and the true one\n"
+      "(the floor), triangulated by avg-binocular and nview, and judged per\n"
+      "panorama pixel against the scene's geometry: median and p90 relative\n"
+      "range error, completeness (textured pixels two eyes see that get a\n"
+      "depth), wrong fraction (> 10 % off), blockiness (the median error\n"
+      "jump across measurement-unit boundaries minus inside units) and\n"
+      "seconds. Writes the folder DIR: depth.json and per scene\n"
+      "depth-<scene>.png (the truth, zhang-pairs with avg-binocular and\n"
+      "global with nview, depth maps above their error maps). An existing\n"
+      "DIR is replaced only when omma wrote it and --force is given.";
   Command command;
   command.name = "eval";
-  command.summary = "judge calibrations against the true unit";
+  command.summary = "judge calibrations and 3D against the truth";
   command.usage =
-      "omma eval calib|compare|distance ...: three modes, each with its\n"
-      "own page (omma eval calib --help).\n\n" +
-      calib + "\n\n" + compare + "\n\n" + distance;
+      "omma eval calib|compare|distance|depth ...: four modes, each with\n"
+      "its own page (omma eval calib --help).\n\n" +
+      calib + "\n\n" + compare + "\n\n" + distance + "\n\n" + depth;
   command.modes = {
       {"calib", "calib", calib, {"truth", "calib", "out"}},
       {"compare", "compare", compare, {"truth", "calib", "labels", "out"}},
@@ -181,7 +202,11 @@ Command EvalCommand() {
        "distance",
        distance,
        {"dataset", "calib", "out", "force", "eyes", "first_m", "last_m",
-        "step_m", "repeats", "offset_deg", "seed"}}};
+        "step_m", "repeats", "offset_deg", "seed"}},
+      {"depth",
+       "depth",
+       depth,
+       {"dataset", "calib", "out", "force", "scenes", "seed", "threads"}}};
   command.selected_mode = [](const std::vector<std::string>& positional) {
     return positional.empty() ? std::string() : positional[0];
   };

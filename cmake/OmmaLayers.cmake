@@ -16,13 +16,14 @@ include(GNUInstallDirs)
 set(OMMA_LAYER_DEPENDENCIES
   "model:"
   "image:model"
-  "datasets-synthetic:model"
+  "datasets-synthetic:image model"
   "detect:image model"
   "calib:model"
   "measure:image model"
   "export:model"
   "eval:measure calib detect datasets-synthetic image model"
-  "cli:eval export measure calib detect datasets-synthetic image model"
+  "plan:eval measure datasets-synthetic image model"
+  "cli:plan eval export measure calib detect datasets-synthetic image model"
 )
 
 # omma_expose_folder(target folder [PRIVATE]): target's include root is a

@@ -171,6 +171,7 @@ enum class RandomStream : uint32_t {
   kRawImages = 4,
   kFlatField = 5,
   kWrongIds = 6,
+  kScenes = 7,
 };
 uint64_t StreamSeed(uint64_t seed, RandomStream stream);
 

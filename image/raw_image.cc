@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 #include <system_error>
 
+#include "image/png_codec.h"
 #include "image/robust_statistics.h"
 #include "model/file_io.h"
 
@@ -35,6 +36,51 @@ void CheckJpegComplete(const std::string& path, const std::string& bytes) {
   }
 }
 
+bool IsDigit(char c) { return c >= '0' && c <= '9'; }
+
+// Binary PGM/PPM (P5, P6): the header's size against the bytes that
+// follow it, so that a cut file is one clear error (OpenCV would print its
+// own lines to stderr).
+void CheckPnmComplete(const std::string& path, const std::string& bytes) {
+  if (bytes.size() < 2 || bytes[0] != 'P' ||
+      (bytes[1] != '5' && bytes[1] != '6')) {
+    return;
+  }
+  size_t at = 2;
+  double fields[3] = {0, 0, 0};  // width, height, maximum value
+  for (double& field : fields) {
+    while (at < bytes.size()) {  // whitespace and # comments
+      if (bytes[at] == '#') {
+        while (at < bytes.size() && bytes[at] != '\n') ++at;
+      } else if (std::isspace(static_cast<unsigned char>(bytes[at]))) {
+        ++at;
+      } else {
+        break;
+      }
+    }
+    const size_t start = at;
+    while (at < bytes.size() && at - start < 10 && IsDigit(bytes[at])) {
+      field = 10 * field + (bytes[at++] - '0');
+    }
+    if (at == start) throw FormatError(path + ": corrupt PNM header");
+  }
+  const double channels = bytes[1] == '6' ? 3 : 1;
+  const double sample_bytes = fields[2] > 255 ? 2 : 1;
+  if (fields[0] < 1 || fields[1] < 1 || fields[2] < 1 || fields[2] > 65535 ||
+      fields[0] * fields[1] > kMaxDecodedPixels) {
+    throw FormatError(path + ": PNM of " + FormatNumber(fields[0]) + " x " +
+                      FormatNumber(fields[1]) +
+                      " px; expected 1 to 2^30 pixels of 1 to 65535");
+  }
+  const double needed = fields[0] * fields[1] * channels * sample_bytes;
+  if (static_cast<double>(bytes.size()) < at + 1 + needed) {
+    throw FormatError(path + ": truncated PNM (" + FormatNumber(needed) +
+                      " bytes of pixels declared, " +
+                      FormatNumber(static_cast<double>(bytes.size()) - at - 1) +
+                      " present)");
+  }
+}
+
 cv::Mat ToGrey(const cv::Mat& image, const std::string& path) {
   cv::Mat grey;
   switch (image.channels()) {
@@ -55,14 +101,43 @@ cv::Mat ToGrey(const cv::Mat& image, const std::string& path) {
   }
 }
 
+// TIFF, JPEG, PNM and whatever else OpenCV reads, after the checks that
+// keep its decoders' own messages off stderr.
+cv::Mat DecodeOtherImage(const std::string& bytes, const std::string& path) {
+  CheckJpegComplete(path, bytes);
+  CheckPnmComplete(path, bytes);
+  cv::Mat image;
+  try {
+    const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1,
+                         const_cast<char*>(bytes.data()));
+    image = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    // OpenCV's own text names its sources; the reader needs the verdict.
+    throw FormatError(
+        path + ": not a readable image (" +
+        (e.code == cv::Error::StsNoMem ? "too large to decode"
+         : e.msg.find("CV_IO_MAX_IMAGE_PIXELS") != std::string::npos
+             ? "more than 2^30 pixels"
+             : "corrupt or unsupported image data") +
+        ")");
+  } catch (const std::bad_alloc&) {
+    throw FormatError(path + ": not a readable image (too large to decode)");
+  }
+  if (image.empty()) {
+    throw FormatError(path +
+                      ": not a readable image (corrupt or of an unknown "
+                      "format), expected an 8- or 16-bit PNG, TIFF, JPEG "
+                      "or PGM");
+  }
+  return image;
+}
+
 std::string Lower(std::string text) {
   for (char& c : text) {
     c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   }
   return text;
 }
-
-bool IsDigit(char c) { return c >= '0' && c <= '9'; }
 
 }  // namespace
 
@@ -71,25 +146,18 @@ cv::Mat ReadRawImage(const std::string& path) {
   if (std::filesystem::is_directory(path, error)) {
     throw FormatError(path + ": is a folder, expected an image file");
   }
-  const std::string bytes = ReadFileToString(path);  // names a missing file
+  return DecodeRawImage(ReadFileToString(path), path);  // names a missing file
+}
+
+cv::Mat DecodeRawImage(const std::string& bytes, const std::string& path) {
   if (bytes.empty()) {
     throw FormatError(path + ": empty file, expected an 8- or 16-bit image");
   }
-  CheckJpegComplete(path, bytes);
-  cv::Mat image;
-  try {
-    const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1,
-                         const_cast<char*>(bytes.data()));
-    image = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw FormatError(path + ": not a readable image (" + e.msg + ")");
+  if (bytes.size() > static_cast<size_t>(INT32_MAX)) {
+    throw FormatError(path + ": larger than 2 GiB, not an image omma reads");
   }
-  if (image.empty()) {
-    throw FormatError(path +
-                      ": not a readable image (corrupt or of an unknown "
-                      "format), expected an 8- or 16-bit PNG, TIFF, JPEG "
-                      "or PGM");
-  }
+  const cv::Mat image =
+      IsPngData(bytes) ? DecodePng(bytes, path) : DecodeOtherImage(bytes, path);
   if (image.depth() != CV_8U && image.depth() != CV_16U) {
     throw FormatError(path + ": expected 8 or 16 bits per sample, got " +
                       cv::typeToString(image.type()));
@@ -225,25 +293,31 @@ FlatDarkCorrection::FlatDarkCorrection(const cv::Mat& flat, const cv::Mat& dark,
   ratio.copyTo(gain_, lit);
 }
 
-cv::Mat FlatDarkCorrection::Apply(const cv::Mat& raw,
-                                  const std::string& name) const {
-  if (empty()) return raw;
+cv::Mat FlatDarkCorrection::ApplyFloat(const cv::Mat& raw,
+                                       const std::string& name) const {
+  cv::Mat value;
+  raw.convertTo(value, CV_32F);
+  if (empty()) return value;
   const cv::Mat& reference = flat_.empty() ? dark_ : flat_;
   if (raw.size() != reference.size() || raw.type() != reference.type()) {
     throw FormatError(name +
                       ": expected an image like the correction frames (" +
                       Describe(reference) + "), got " + Describe(raw));
   }
-  cv::Mat value;
-  raw.convertTo(value, CV_32F);
   if (!dark_.empty()) {
     cv::Mat dark_f;
     dark_.convertTo(dark_f, CV_32F);
     value -= dark_f;
   }
   if (!gain_.empty()) value = value.mul(gain_);
+  return value;
+}
+
+cv::Mat FlatDarkCorrection::Apply(const cv::Mat& raw,
+                                  const std::string& name) const {
+  if (empty()) return raw;
   cv::Mat out;
-  value.convertTo(out, raw.type());  // rounds and saturates
+  ApplyFloat(raw, name).convertTo(out, raw.type());  // rounds and saturates
   return out;
 }
 

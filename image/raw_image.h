@@ -15,6 +15,8 @@ namespace omma {
 // Throws FormatError naming the file when it is missing, a folder,
 // unreadable, corrupt, truncated (JPEG), empty, or of another depth.
 cv::Mat ReadRawImage(const std::string& path);
+// The same from the file's bytes; errors name `path`.
+cv::Mat DecodeRawImage(const std::string& bytes, const std::string& path);
 
 // Throws FormatError "<name>: expected a W x H single-channel 8- or 16-bit
 // image (<whose>), got ..." unless `raw` is such an image.
@@ -54,6 +56,8 @@ class FlatDarkCorrection {
   // Throws FormatError naming `name` when `raw` does not match the
   // correction frames.
   cv::Mat Apply(const cv::Mat& raw, const std::string& name) const;
+  // The same unrounded, as CV_32F (the raw image converted when empty()).
+  cv::Mat ApplyFloat(const cv::Mat& raw, const std::string& name) const;
 
  private:
   cv::Mat flat_;  // as given

@@ -2,12 +2,17 @@
 # Needs model and image only, never calib's solvers.
 add_library(omma_measure
   correspondences.cc
+  depth_map.cc
+  depth_outputs.cc
+  measurement_output.cc
   measurement_unit.cc
+  panorama.cc
   spot_centroid.cc
   spot_views.cc
   triangulation.cc
 )
 omma_expose_folder(omma_measure measure)
 target_link_libraries(omma_measure
-  PUBLIC omma_model opencv_core
-  PRIVATE omma_image omma_warnings Threads::Threads opencv_imgproc)
+  PUBLIC omma_model opencv_core nlohmann_json::nlohmann_json
+  PRIVATE omma_image omma_warnings Threads::Threads opencv_imgproc
+          opencv_imgcodecs)

@@ -1,5 +1,6 @@
 add_executable(omma_calib_tests
   cost_functions_test.cc
+  coverage_test.cc
   global_ba_test.cc
   zhang_pairs_test.cc
 )

@@ -42,3 +42,10 @@ add_test(NAME cli.inspect_browser
           ${OMMA_INSPECT_REPORT} 19)
 set_tests_properties(cli.inspect_browser PROPERTIES TIMEOUT 120
   FIXTURES_REQUIRED inspect_report SKIP_RETURN_CODE 77)
+
+# Every reproducer of the reliability trial: exit 1 and one line (no
+# signal, stack trace or hang) or a correct result, inputs never changed.
+add_test(NAME cli.reliability
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reliability_test.sh $<TARGET_FILE:omma>
+          ${PROJECT_SOURCE_DIR}/datasets-synthetic/configs)
+set_tests_properties(cli.reliability PROPERTIES TIMEOUT 600)
