@@ -1,8 +1,11 @@
 // omma inspect: judge a calibration without truth (docs/inspect.md).
 #include <gflags/gflags.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <string>
+#include <thread>
 
 #include "cli/command.h"
 #include "cli/flags.h"
@@ -43,7 +46,10 @@ int RunInspect(const std::vector<std::string>&) {
   options.spot_sigma_px = FLAGS_predicted_centroid_sigma_px;
   options.min_exposures = FLAGS_min_exposures;
   options.min_coverage = FLAGS_min_coverage;
-  options.threads = FLAGS_threads > 0 ? FLAGS_threads : 2;
+  options.threads =
+      FLAGS_threads > 0
+          ? FLAGS_threads
+          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   const Inspection inspection =
       InspectCalibration(dataset, calibration, options, Progress);
   Progress("inspect: writing the report");
@@ -75,14 +81,18 @@ int RunInspect(const std::vector<std::string>&) {
         "median difference %.4f px\n",
         cv.distances_mm[k] / 1000.0, cv.z_rms[k], cv.median_difference_px[k]);
   }
+  const auto distance = [](const std::optional<double>& d) {
+    if (!d) return std::string("beyond the studied range");
+    char text[32];
+    std::snprintf(text, sizeof(text), "%.1f m", *d);
+    return std::string(text);
+  };
   for (const PooledErrorCurve& p : inspection.pooled_error) {
     std::printf(
-        "  predicted %s error reaches 1 %% at %s m, 5 %% at %s m\n",
-        p.method.c_str(),
-        p.distance_at_1pct_m ? std::to_string(*p.distance_at_1pct_m).c_str()
-                             : ">range",
-        p.distance_at_5pct_m ? std::to_string(*p.distance_at_5pct_m).c_str()
-                             : ">range");
+        "  predicted %s error (median over eyes) reaches 1 %% at %s, "
+        "5 %% at %s\n",
+        p.method.c_str(), distance(p.distance_at_1pct_m).c_str(),
+        distance(p.distance_at_5pct_m).c_str());
   }
   std::printf(
       "  time      %.1f s (cross-validation halves %.1f + %.1f s)\n"
