@@ -232,10 +232,10 @@ void Progress(const std::string& message) {
 
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
-      SimulateCommand(),  DesignCommand(),      BoardCommand(),
-      DetectCommand(),    CalibrateCommand(),   EvalCommand(),
-      ExportCommand(),    InfoCommand(),        InspectCommand(),
-      MeasureCommand(),   PlanCommand(),        ReconstructCommand(),
+      SimulateCommand(),    DesignCommand(),    BoardCommand(),
+      DetectCommand(),      CalibrateCommand(), EvalCommand(),
+      ExportCommand(),      InfoCommand(),      InspectCommand(),
+      MeasureCommand(),     PlanCommand(),      ReconstructCommand(),
       RenderSceneCommand(), RenderSpotCommand()};
   return commands;
 }

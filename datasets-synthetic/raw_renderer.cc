@@ -212,8 +212,8 @@ cv::Mat RawRenderer::RenderExposure(const Pose& rig_from_board,
     const EyeRayTable& rays = optics_.rays(id);
     if (MaySeeSheet(rays, eye)) windows[i] = Signal(rays, eye);
   });
-  return optics_.Expose(windows, config().white_e * config().surround_reflectance,
-                        noise_seed);
+  return optics_.Expose(
+      windows, config().white_e * config().surround_reflectance, noise_seed);
 }
 
 cv::Mat RawRenderer::RenderFlatField(uint64_t noise_seed) const {

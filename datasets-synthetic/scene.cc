@@ -28,9 +28,10 @@ uint64_t Mix64(uint64_t z) {
 
 // The lattice value at integer point (x, y, z) of octave `key`, in [-1, 1].
 double LatticeValue(int64_t x, int64_t y, int64_t z, uint64_t key) {
-  const uint64_t h = Mix64(key ^ (static_cast<uint64_t>(x) * 0x9E3779B97F4A7C15ULL) ^
-                           (static_cast<uint64_t>(y) * 0xC2B2AE3D27D4EB4FULL) ^
-                           (static_cast<uint64_t>(z) * 0x165667B19E3779F9ULL));
+  const uint64_t h =
+      Mix64(key ^ (static_cast<uint64_t>(x) * 0x9E3779B97F4A7C15ULL) ^
+            (static_cast<uint64_t>(y) * 0xC2B2AE3D27D4EB4FULL) ^
+            (static_cast<uint64_t>(z) * 0x165667B19E3779F9ULL));
   return static_cast<double>(h >> 11) * (2.0 / 9007199254740992.0) - 1.0;
 }
 
@@ -213,8 +214,7 @@ bool LiesBehindCamera(const SceneObject& o) {
         const Eigen::Vector3d sign(corner & 1 ? 1 : -1, corner & 2 ? 1 : -1,
                                    corner & 4 ? 1 : -1);
         const Eigen::Vector3d p =
-            o.centre_mm +
-            o.rig_from_object * sign.cwiseProduct(o.half_size_mm);
+            o.centre_mm + o.rig_from_object * sign.cwiseProduct(o.half_size_mm);
         if (p.z() > 0.0) return false;
       }
       return true;
@@ -242,7 +242,8 @@ std::optional<ObjectHit> IntersectObject(const SceneObject& object,
       const double t = (object.centre_mm - o).dot(n) / dn;
       if (!(t > kMinRangeMm)) return std::nullopt;
       if (!std::isinf(object.half_size_mm.x())) {
-        const Eigen::Vector3d local = r.transpose() * (o + t * d - object.centre_mm);
+        const Eigen::Vector3d local =
+            r.transpose() * (o + t * d - object.centre_mm);
         if (std::abs(local.x()) > object.half_size_mm.x() ||
             std::abs(local.y()) > object.half_size_mm.y()) {
           return std::nullopt;
@@ -331,8 +332,8 @@ double SceneTexture::Reflectance(const Eigen::Vector3d& local,
   // Normalised by the octaves the footprint leaves, so a far surface
   // keeps its contrast in the octaves it shows.
   const double noise = sum / std::sqrt(weights);
-  return std::clamp(mean * (1.0 + contrast * std::clamp(noise, -1.0, 1.0)),
-                    0.0, 1.0);
+  return std::clamp(mean * (1.0 + contrast * std::clamp(noise, -1.0, 1.0)), 0.0,
+                    1.0);
 }
 
 std::optional<SceneHit> Scene::Intersect(
@@ -375,7 +376,8 @@ Scene SceneFromJson(const JsonNode& node) {
         node.NumberIn("background_reflectance", 0.0, 1.0);
   }
   SceneTexture defaults;
-  if (node.Has("texture")) defaults = TextureFromJson(node["texture"], defaults);
+  if (node.Has("texture"))
+    defaults = TextureFromJson(node["texture"], defaults);
   const JsonNode objects = node["objects"];
   if (!objects.Raw().is_array() || objects.Raw().empty()) {
     objects.Fail("expected a list of at least one object (an empty scene)");

@@ -71,8 +71,8 @@ struct SceneObject {
 
 // Where a ray meets the scene.
 struct SceneHit {
-  int object = -1;  // index into Scene::objects
-  int face = 0;     // box: 0..5 (+x, -x, +y, -y, +z, -z); else 0
+  int object = -1;        // index into Scene::objects
+  int face = 0;           // box: 0..5 (+x, -x, +y, -y, +z, -z); else 0
   double range_mm = 0.0;  // distance from the ray's origin
   Eigen::Vector3d point = Eigen::Vector3d::Zero();   // rig frame
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // rig frame, unit

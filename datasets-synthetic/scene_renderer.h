@@ -48,7 +48,7 @@ namespace omma {
 uint64_t SceneNoiseSeed(uint64_t seed);
 
 struct RenderedScene {
-  cv::Mat raw;       // sensor size, CV_8UC1 or CV_16UC1, raw pixels
+  cv::Mat raw;  // sensor size, CV_8UC1 or CV_16UC1, raw pixels
   // The same sensor photographing a uniform white target (white_e through
   // every eye, vignetting and noise included, its own noise seed), as
   // simulate --render's flat_field.png: what a user records once to divide

@@ -67,17 +67,19 @@ struct DepthEvaluationConfig {
   double accuracy_far_mm = 10000.0;
   // Figures: "calibration label:method" columns beside the truth.
   std::vector<std::pair<std::string, std::string>> figure_columns = {
-      {"zhang-pairs", "avg-binocular"}, {"global", "nview"}, {"truth", "nview"}};
+      {"zhang-pairs", "avg-binocular"},
+      {"global", "nview"},
+      {"truth", "nview"}};
   void Check() const;  // throws std::invalid_argument
 };
 
 // The truth on one calibration's panorama.
 struct PanoramaTruth {
-  cv::Mat range_mm;  // CV_32FC1, NaN where the ray meets no surface
-  cv::Mat surface;   // CV_32SC1, SceneHit::SurfaceId or -1
-  cv::Mat eligible;  // CV_8UC1, 1: textured and seen by two eyes
+  cv::Mat range_mm;           // CV_32FC1, NaN where the ray meets no surface
+  cv::Mat surface;            // CV_32SC1, SceneHit::SurfaceId or -1
+  cv::Mat eligible;           // CV_8UC1, 1: textured and seen by two eyes
   cv::Mat eligible_any_view;  // the same with a margin of 0 px
-  cv::Mat eyes_seeing;  // CV_8UC1
+  cv::Mat eyes_seeing;        // CV_8UC1
 };
 PanoramaTruth ComputePanoramaTruth(const CameraUnit& truth, const Scene& scene,
                                    const Panorama& panorama,

@@ -50,6 +50,28 @@ constexpr double kMinFlatDn = 8.0;
 // Smoothing of the flat field (px, Gaussian sigma).
 constexpr double kFlatSmoothingPx = 3.0;
 
+// Fills the NaN entries of each of `lines` lines of `length` entries
+// (entry i of line l at l * line_step + i * entry_step): first from the
+// nearest valid entry before them, then, for those still NaN, after them.
+void FillGapsAlongLines(int lines, int length, int line_step, int entry_step,
+                        std::vector<float>* field) {
+  for (int l = 0; l < lines; ++l) {
+    for (int pass = 0; pass < 2; ++pass) {
+      float last = kNaN;
+      for (int i = 0; i < length; ++i) {
+        const int along = pass == 0 ? i : length - 1 - i;
+        float& f = (*field)[static_cast<size_t>(l) * line_step +
+                            static_cast<size_t>(along) * entry_step];
+        if (!std::isnan(f)) {
+          last = f;
+        } else if (!std::isnan(last)) {
+          f = last;
+        }
+      }
+    }
+  }
+}
+
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since)
       .count();
@@ -770,36 +792,8 @@ bool EyeMatcher::Run(EyeResult* result,
         if (sum_valid[q] > 0.5f) field[q] = sum_start[q] / sum_valid[q];
       }
     }
-    for (int y = 0; y < region.height; ++y) {
-      float last = kNaN;
-      for (int pass = 0; pass < 2; ++pass) {
-        for (int xi = 0; xi < region.width; ++xi) {
-          const int x = pass == 0 ? xi : region.width - 1 - xi;
-          float& f = field[static_cast<size_t>(y) * region.width + x];
-          if (!std::isnan(f)) {
-            last = f;
-          } else if (!std::isnan(last)) {
-            f = last;
-          }
-        }
-        last = kNaN;
-      }
-    }
-    for (int x = 0; x < region.width; ++x) {
-      float last = kNaN;
-      for (int pass = 0; pass < 2; ++pass) {
-        for (int yi = 0; yi < region.height; ++yi) {
-          const int y = pass == 0 ? yi : region.height - 1 - yi;
-          float& f = field[static_cast<size_t>(y) * region.width + x];
-          if (!std::isnan(f)) {
-            last = f;
-          } else if (!std::isnan(last)) {
-            f = last;
-          }
-        }
-        last = kNaN;
-      }
-    }
+    FillGapsAlongLines(region.height, region.width, region.width, 1, &field);
+    FillGapsAlongLines(region.width, region.height, 1, region.width, &field);
     bool any = false;
     for (float& f : field) {
       if (std::isnan(f)) {

@@ -119,9 +119,9 @@ struct DepthMap {
   // point from its reference eye's optical centre along the pixel's ray;
   // NaN where there is none.
   std::vector<cv::Mat> range_mm;
-  cv::Mat confidence;  // CV_32FC1: the mean ZNCC of the kept partners, 0
-  cv::Mat unit_n3;     // CV_16SC1: n3 of the pixel's measurement unit, 0
-  cv::Mat eyes_used;   // CV_8UC1: 1 + kept partners, 0 where no depth
+  cv::Mat confidence;     // CV_32FC1: the mean ZNCC of the kept partners, 0
+  cv::Mat unit_n3;        // CV_16SC1: n3 of the pixel's measurement unit, 0
+  cv::Mat eyes_used;      // CV_8UC1: 1 + kept partners, 0 where no depth
   cv::Mat reconstructed;  // CV_8UC1: the reconstructed image (Fig. 12b)
   std::vector<PixelCorrespondence> correspondences;
   DepthMapStats stats;

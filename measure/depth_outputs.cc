@@ -9,7 +9,6 @@
 #include <vector>
 
 #include "image/png_codec.h"
-#include "image/png_codec.h"
 #include "model/file_io.h"
 #include "model/parallel.h"
 

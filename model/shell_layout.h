@@ -2,13 +2,14 @@
 // numbering, directions and positions on the spherical shell, neighbours,
 // adjacent pairs, measurement units and the sub-image layout on the sensor.
 //
-// Layout (docs/formats.md, Conventions; docs/simulator.md): a plane hexagonal lattice with unit pitch
-// is mapped to the sphere by azimuthal equidistant projection, polar angle =
-// lattice radius * pitch angle, azimuth = lattice azimuth. Rig frame = shell
-// frame: origin at the sphere centre, z along the centre eye's axis, x
-// towards the ring start; azimuth counts counter-clockwise from +x to +y.
-// Eyes 1 .. N-1 run counter-clockwise ring by ring from the inner ring out,
-// each ring starting on the +x axis; the centre eye is N = 3K(K+1) + 1.
+// Layout (docs/formats.md, Conventions; docs/simulator.md): a plane hexagonal
+// lattice with unit pitch is mapped to the sphere by azimuthal equidistant
+// projection, polar angle = lattice radius * pitch angle, azimuth = lattice
+// azimuth. Rig frame = shell frame: origin at the sphere centre, z along the
+// centre eye's axis, x towards the ring start; azimuth counts counter-clockwise
+// from +x to +y. Eyes 1 .. N-1 run counter-clockwise ring by ring from the
+// inner ring out, each ring starting on the +x axis; the centre eye is N =
+// 3K(K+1) + 1.
 //
 // Sensor: sub-image centres follow an equidistant relay mapping,
 // centre = sensor centre + pixels_per_pitch * lattice (x, y), with sensor

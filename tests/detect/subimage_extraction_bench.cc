@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "detect/subimage_extraction.h"
 #include "datasets-synthetic/synthetic_config.h"
+#include "detect/subimage_extraction.h"
 #include "tests/detect/synthetic_raw_image.h"
 
 namespace omma {

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <string>
 
-#include "detect/circle_fit.h"
 #include "datasets-synthetic/synthetic_config.h"
+#include "detect/circle_fit.h"
 #include "model/file_io.h"
 #include "tests/detect/synthetic_raw_image.h"
 
