@@ -6,6 +6,11 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(OMMA_BUILD_TESTS "Build the GoogleTest suite" ON)
+# Unity (jumbo) sources for omma's libraries and program: a fresh build in
+# about 40 % of the time, at the price of larger rebuilds after an edit.
+# scripts/build turns it on; a developer's own configure leaves it off.
+option(OMMA_UNITY_BUILD "Compile each omma library from a few unity sources"
+       OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.0 REQUIRED)

@@ -34,7 +34,7 @@ OMMA_FLAG_RANGE(margin_mm, omma::NumberRange::In(0.0, 1000.0));
 namespace omma::cli {
 namespace {
 
-Board BoardFromFlags() {
+Board PrintedBoardFromFlags() {
   try {
     return Board(FLAGS_rows, FLAGS_cols, FLAGS_pitch_mm, FLAGS_first_code);
   } catch (const std::invalid_argument& e) {  // too many markers
@@ -45,7 +45,7 @@ Board BoardFromFlags() {
 
 int RunBoard(const std::vector<std::string>&) {
   RequireFlag("out", FLAGS_out);
-  const Board board = BoardFromFlags();
+  const Board board = PrintedBoardFromFlags();
   const PrintedSheet sheet(board, FLAGS_margin_mm);
   const std::string json_path =
       FLAGS_board_json.empty()

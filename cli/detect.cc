@@ -24,6 +24,7 @@
 #include "model/file_io.h"
 #include "model/observations.h"
 #include "model/parallel.h"
+#include "model/statistics.h"
 #include "model/unit_design.h"
 
 DEFINE_int32(board_rows, 0, "detect: markers per board column (rows).");
@@ -57,7 +58,7 @@ namespace {
 // The board's pitch plays no part in detection.
 constexpr double kAnyPitchMm = 1.0;
 
-Board BoardFromFlags() {
+Board DetectionBoardFromFlags() {
   if (FLAGS_board_rows < 1 || FLAGS_board_cols < 1) {
     throw std::invalid_argument(
         "--board_rows and --board_cols are required (markers, >= 1)");
@@ -99,12 +100,6 @@ void PrintStats(const CaltagDetectionStats& s) {
       "%d, validated %d\n",
       s.corners_from_markers, s.corners_predicted, s.corners_refined,
       s.corners_off_grid, s.corners_validated);
-}
-
-double Median(std::vector<double> values) {
-  std::nth_element(values.begin(), values.begin() + values.size() / 2,
-                   values.end());
-  return values[values.size() / 2];
 }
 
 cv::Mat MaskFromFlag(const cv::Mat& image) {
@@ -310,7 +305,7 @@ int RunDetect(const std::vector<std::string>&) {
   if (!FLAGS_dataset.empty()) return RunDetectDataset();
   RequireFlag("image", FLAGS_image);
   RequireFlag("out", FLAGS_out);
-  const Board board = BoardFromFlags();
+  const Board board = DetectionBoardFromFlags();
   CheckOutputAgainstInputs(FLAGS_out, {FLAGS_image, FLAGS_mask});
   CheckOutputFile(FLAGS_out);
   const cv::Mat image = ReadRawImage(FLAGS_image);

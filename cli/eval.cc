@@ -160,7 +160,8 @@ Command EvalCommand() {
   const std::string distance =
       "omma eval distance --dataset D --calib A.json,B.json --out DIR\n"
       "    [--eyes 127,25,71] [--first_m 0.8] [--last_m 4.0] [--step_m 0.4]\n"
-      "    [--repeats 5] [--offset_deg 2.5] [--seed N] [--force]\n\n"
+      "    [--repeats 5] [--offset_deg 2.5] [--seed N] [--threads N]\n"
+      "    [--force]\n\n"
       "The paper's laser experiment on D's true unit: per eye and distance\n"
       "a spot rendered near the eye's axis (--offset_deg towards n3, so\n"
       "all four eyes of its unit see it whole), found by the spot detector,\n"
@@ -171,6 +172,8 @@ Command EvalCommand() {
       "the repeats, the limit error (3 sigma of the repeats) and the error\n"
       "predicted by the propagated covariance. The work is bounded: at\n"
       "most 1000 distances, 10000 repeats and 100000 spot images in all.\n"
+      "The (eye, distance) items run on --threads workers (0: every\n"
+      "core); the figures do not depend on the count.\n"
       "An existing DIR is replaced only when omma wrote it and --force is\n"
       "given.";
   const std::string depth =
@@ -202,7 +205,7 @@ Command EvalCommand() {
        "distance",
        distance,
        {"dataset", "calib", "out", "force", "eyes", "first_m", "last_m",
-        "step_m", "repeats", "offset_deg", "seed"}},
+        "step_m", "repeats", "offset_deg", "seed", "threads"}},
       {"depth",
        "depth",
        depth,

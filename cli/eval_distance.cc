@@ -96,6 +96,7 @@ int RunEvalDistance(const std::vector<std::string>& files) {
   config.step_m = FLAGS_step_m;
   config.repeats = FLAGS_repeats;
   config.offset_deg = FLAGS_offset_deg;
+  config.threads = ThreadsFromFlag();
   if (FLAGS_seed >= 0) config.seed = static_cast<uint64_t>(FLAGS_seed);
   try {
     config.Check();

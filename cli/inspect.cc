@@ -38,7 +38,7 @@ int RunInspect(const std::vector<std::string>&) {
   RequireFlag("dataset", FLAGS_dataset);
   RequireFlag("calib", FLAGS_calib);
   RequireFlag("out", FLAGS_out);
-  AtomicDirectory out(FLAGS_out);
+  AtomicDirectory out(FLAGS_out, FLAGS_force);
   const Dataset dataset = ReadDataset(FLAGS_dataset);
   const Calibration calibration = ReadCalibration(FLAGS_calib);
   InspectionOptions options;
@@ -130,6 +130,7 @@ Command InspectCommand() {
   command.flags = {"dataset",
                    "calib",
                    "out",
+                   "force",
                    "threads",
                    "cross_validation",
                    "predicted_centroid_sigma_px",

@@ -28,7 +28,7 @@ set(OMMA_LAYER_DEPENDENCIES
 
 # omma_expose_folder(target folder [PRIVATE]): target's include root is a
 # link to ${PROJECT_SOURCE_DIR}/folder; PUBLIC unless PRIVATE is given (the
-# executable). A library is also installed with its headers
+# executable). The target is a unity build when OMMA_UNITY_BUILD is on. A library is also installed with its headers
 # (include/omma/<folder>/*.h) into the exported package "omma"
 # (cmake/ommaConfig.cmake.in).
 function(omma_expose_folder target folder)
@@ -45,6 +45,9 @@ function(omma_expose_folder target folder)
   target_include_directories(${target} ${scope}
     $<BUILD_INTERFACE:${root}>
     $<INSTALL_INTERFACE:include/omma>)
+  # Eight sources per unity file keep both cores busy on the larger folders.
+  set_target_properties(${target} PROPERTIES
+    UNITY_BUILD ${OMMA_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
   if(scope STREQUAL "PUBLIC")
     install(TARGETS ${target} EXPORT ommaTargets
       ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

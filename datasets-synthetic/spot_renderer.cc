@@ -14,7 +14,7 @@ namespace {
 
 // The PSF is evaluated within this many sigmas of its centre (the light
 // beyond, a fraction 2e-9 of the spot, is dropped).
-constexpr double kPsfReachSigmas = 6.0;
+constexpr double kSpotReachSigmas = 6.0;
 
 // Spot light landing on one raw pixel.
 struct Deposit {
@@ -41,7 +41,7 @@ std::vector<double> PixelIntegrals(double c, double sigma, int first,
 void DepositSpot(const SubImage& sub, const Eigen::Vector2d& centre,
                  double total_electrons, double sigma, int width, int height,
                  std::vector<Deposit>* deposits) {
-  const double reach = kPsfReachSigmas * sigma;
+  const double reach = kSpotReachSigmas * sigma;
   const int last = sub.window_size - 1;
   const int x0 = std::max(0, static_cast<int>(std::floor(centre.x() - reach)));
   const int x1 =
@@ -135,7 +135,7 @@ RenderedSpot RenderSpots(const CameraUnit& truth,
   const double sigma = config.spot_sigma_px;
   const double total_electrons =
       config.peak_signal_e * 2.0 * M_PI * sigma * sigma;
-  const double reach = kPsfReachSigmas * sigma + 1.0;
+  const double reach = kSpotReachSigmas * sigma + 1.0;
 
   RenderedSpot result;
   result.points_in_rig = points_in_rig;

@@ -18,7 +18,7 @@ constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 // OpenCV's float Gaussian kernel reaches 4 sigma, so the irradiance is
 // filled this far beyond the disc (plus one pixel): the blur at the disc's
 // edge reads rendered pixels.
-constexpr double kPsfReachSigmas = 4.0;
+constexpr double kCornerPsfReachSigmas = 4.0;
 
 EyeRayTable BuildEyeRayTable(const Eye& eye, double vignetting_edge) {
   const SubImage& sub = eye.sub_image;
@@ -92,7 +92,7 @@ double SubImageOptics::Vignetting(const EyeRayTable& rays, double x,
 }
 
 double SubImageOptics::IrradianceReach(const EyeRayTable& rays) const {
-  return rays.radius + kPsfReachSigmas * config_.psf_sigma_px + 1.0;
+  return rays.radius + kCornerPsfReachSigmas * config_.psf_sigma_px + 1.0;
 }
 
 void SubImageOptics::Image(const EyeRayTable& rays, cv::Mat* window) const {

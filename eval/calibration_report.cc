@@ -11,8 +11,8 @@
 namespace omma {
 namespace {
 
-constexpr char kFormat[] = "omma.calibration_report";
-constexpr int kVersion = 1;
+constexpr char kReportFormat[] = "omma.calibration_report";
+constexpr int kReportVersion = 1;
 
 // A number, or null when it does not exist (non-finite).
 nlohmann::json NumberOrNull(double x) {
@@ -290,8 +290,8 @@ nlohmann::json ReportToJson(const CalibrationErrors& r) {
                      {"rms_px", rms}});
   }
   return {
-      {"format", kFormat},
-      {"version", kVersion},
+      {"format", kReportFormat},
+      {"version", kReportVersion},
       {"method", r.method},
       {"dataset", r.dataset},
       {"truth_file", r.truth_file},
@@ -330,7 +330,7 @@ nlohmann::json ReportToJson(const CalibrationErrors& r) {
 }
 
 CalibrationErrors CalibrationErrorsFromJson(const JsonNode& node) {
-  node.CheckFormat(kFormat, kVersion);
+  node.CheckFormat(kReportFormat, kReportVersion);
   CalibrationErrors r;
   r.method = node.String("method");
   r.dataset = node.String("dataset");

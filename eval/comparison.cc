@@ -6,17 +6,13 @@
 #include <stdexcept>
 
 #include "eval/calibration_report.h"
+#include "model/file_io.h"
 
 namespace omma {
 namespace {
 
-constexpr char kFormat[] = "omma.comparison";
-constexpr int kVersion = 1;
-
-// The file's name without its folder and extension.
-std::string FileStem(const std::string& file) {
-  return std::filesystem::path(file).stem().string();
-}
+constexpr char kComparisonFormat[] = "omma.comparison";
+constexpr int kComparisonVersion = 1;
 
 // Throws unless every label is non-empty and they are distinct.
 void CheckLabels(const std::vector<std::string>& labels) {
@@ -116,14 +112,14 @@ nlohmann::json ComparisonToJson(const Comparison& comparison) {
                        {"file", e.file},
                        {"report", ReportToJson(e.report)}});
   }
-  return {{"format", kFormat},
-          {"version", kVersion},
+  return {{"format", kComparisonFormat},
+          {"version", kComparisonVersion},
           {"truth", comparison.truth_file},
           {"reports", reports}};
 }
 
 Comparison ComparisonFromJson(const JsonNode& node) {
-  node.CheckFormat(kFormat, kVersion);
+  node.CheckFormat(kComparisonFormat, kComparisonVersion);
   Comparison comparison;
   comparison.truth_file = node.String("truth");
   const JsonNode reports = node["reports"];

@@ -15,6 +15,7 @@
 #include "measure/depth_outputs.h"
 #include "model/file_io.h"
 #include "model/parallel.h"
+#include "model/statistics.h"
 
 namespace omma {
 namespace {
@@ -27,26 +28,6 @@ constexpr double kOcclusionSlackMm = 0.5;
 // Figures: each panel's width, and the error maps' colour limit (%).
 constexpr int kPanelWidthPx = 800;
 constexpr double kErrorLimitPct = 5.0;
-
-double Median(std::vector<double> v) {
-  const size_t n = v.size();
-  std::nth_element(v.begin(), v.begin() + n / 2, v.end());
-  const double upper = v[n / 2];
-  if (n % 2 == 1) return upper;
-  return 0.5 * (upper + *std::max_element(v.begin(), v.begin() + n / 2));
-}
-
-// Nearest rank: the ceil(p n)-th smallest.
-double Percentile(std::vector<double> v, double p) {
-  const size_t rank = std::max<size_t>(
-      1, static_cast<size_t>(std::ceil(p * static_cast<double>(v.size()))));
-  std::nth_element(v.begin(), v.begin() + (rank - 1), v.end());
-  return v[rank - 1];
-}
-
-nlohmann::json Optional(const std::optional<double>& v) {
-  return v ? nlohmann::json(*v) : nlohmann::json();
-}
 
 void CheckSameUnit(const CameraUnit& truth, const NamedCalibration& c) {
   const CameraUnit& u = c.calibration.unit;
@@ -191,10 +172,6 @@ cv::Mat Tile(const std::vector<std::vector<cv::Mat>>& rows) {
     y += row_heights[r];
   }
   return canvas;
-}
-
-std::string FileStem(const std::string& path) {
-  return std::filesystem::path(path).stem().string();
 }
 
 }  // namespace
@@ -485,9 +462,10 @@ nlohmann::json DepthRowsToJson(const std::vector<DepthRow>& rows,
         {{"scene", r.scene},
          {"calibration", r.calibration},
          {"method", r.method},
-         {"median_rel_error_pct", Optional(m.median_rel_error_pct)},
-         {"p90_rel_error_pct", Optional(m.p90_rel_error_pct)},
-         {"median_rel_error_pct_1_10m", Optional(m.median_rel_error_pct_1_10m)},
+         {"median_rel_error_pct", NumberOrNull(m.median_rel_error_pct)},
+         {"p90_rel_error_pct", NumberOrNull(m.p90_rel_error_pct)},
+         {"median_rel_error_pct_1_10m",
+          NumberOrNull(m.median_rel_error_pct_1_10m)},
          {"pixels_1_10m", m.pixels_1_10m},
          {"completeness", m.completeness},
          {"eligible_pixels", m.eligible_pixels},
@@ -496,9 +474,9 @@ nlohmann::json DepthRowsToJson(const std::vector<DepthRow>& rows,
          {"wrong_fraction", m.wrong_fraction},
          {"pixels_with_depth", m.pixels_with_depth},
          {"wrong_pixels", m.wrong_pixels},
-         {"blockiness", Optional(m.blockiness_pct)},
-         {"jump_across_pct", Optional(m.jump_across_pct)},
-         {"jump_inside_pct", Optional(m.jump_inside_pct)},
+         {"blockiness", NumberOrNull(m.blockiness_pct)},
+         {"jump_across_pct", NumberOrNull(m.jump_across_pct)},
+         {"jump_inside_pct", NumberOrNull(m.jump_inside_pct)},
          {"pairs_across", m.pairs_across},
          {"pairs_inside", m.pairs_inside},
          {"seconds", r.seconds}});

@@ -4,11 +4,13 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <mutex>
 #include <stdexcept>
 #include <tuple>
 
 #include "measure/measurement_unit.h"
 #include "measure/spot_views.h"
+#include "model/parallel.h"
 
 namespace omma {
 namespace {
@@ -90,6 +92,7 @@ void DistanceExperimentConfig::Check() const {
   if (!(offset_deg >= 0 && offset_deg <= 7)) {
     throw std::invalid_argument("offset_deg: expected 0 to 7 degrees");
   }
+  if (threads < 1) throw std::invalid_argument("threads: expected >= 1");
   const double images = static_cast<double>(eyes.size()) * DistanceCount() *
                         static_cast<double>(repeats);
   if (images > kMaxSpotImages) {
@@ -104,6 +107,99 @@ double DistanceExperimentConfig::DistanceCount() const {
   return std::floor((last_m - first_m) / step_m + 1e-9) + 1;
 }
 
+namespace {
+
+// The rows of one eye at one distance: config.repeats spot images, each
+// measured by every method with every calibration.
+std::vector<DistanceRow> MeasureAtDistance(
+    const CameraUnit& truth, const std::vector<NamedCalibration>& calibrations,
+    const std::vector<Triangulator>& triangulators,
+    const DistanceExperimentConfig& config, int eye, int step) {
+  std::vector<DistanceRow> rows;
+  const double distance_m = config.first_m + step * config.step_m;
+  const double distance_mm = 1000.0 * distance_m;
+  const Eigen::Vector3d point =
+      ExperimentSpotPoint(truth, eye, distance_mm, config.offset_deg);
+  // here[calibration][method]
+  std::vector<std::vector<DistanceRow>> here(calibrations.size(),
+                                             std::vector<DistanceRow>(3));
+  for (size_t c = 0; c < calibrations.size(); ++c) {
+    for (int m = 0; m < 3; ++m) {
+      DistanceRow& row = here[c][m];
+      row.eye = eye;
+      row.distance_m = distance_m;
+      row.method = MethodName(kMethods[m]);
+      row.calibration = calibrations[c].label;
+    }
+  }
+  for (int repeat = 0; repeat < config.repeats; ++repeat) {
+    const uint64_t seed = config.seed + 1000003ull * eye + 1009ull * step +
+                          static_cast<uint64_t>(repeat);
+    const RenderedSpot spot = RenderSpots(truth, {point}, config.render, seed);
+    const std::vector<SubImageSpot> spots =
+        FindSpots(spot.raw, truth, config.detection);
+    const SpotImageSummary summary = SummariseSpots(spots);
+    const SubImageSpot* reference = nullptr;
+    for (const SubImageSpot& s : spots) {
+      if (s.eye == eye && s.status == SpotStatus::kFound) reference = &s;
+    }
+    std::string failure =
+        !summary.ok ? summary.message
+        : reference == nullptr
+            ? "the spot is not found in eye " + std::to_string(eye)
+            : "";
+    for (size_t c = 0; c < calibrations.size(); ++c) {
+      for (int m = 0; m < 3; ++m) {
+        DistanceRow& row = here[c][m];
+        if (!failure.empty()) {
+          row.failure = failure;
+          continue;
+        }
+        try {
+          const AddressedUnit address = AddressMeasurementUnitInEye(
+              calibrations[c].calibration.unit, eye, reference->raw_px);
+          const std::vector<PointView> views =
+              ViewsForMethod(spots, address, kMethods[m]);
+          const Point3D p =
+              repeat == 0 ? triangulators[c].Triangulate(kMethods[m], views)
+                          : triangulators[c].Estimate(kMethods[m], views);
+          const double relative = p.distance_mm / distance_mm - 1.0;
+          row.signed_errors_pct.push_back(100.0 * relative);
+          row.errors_pct.push_back(100.0 * std::abs(relative));
+          if (repeat == 0) {
+            // sigma of d = |P - c| along the line of sight.
+            const Eigen::Vector3d centre =
+                calibrations[c]
+                    .calibration.unit.eye(eye)
+                    .eye_from_rig.InverseTranslation();
+            const Eigen::Vector3d u = (p.in_rig - centre).normalized();
+            row.predicted_error_pct =
+                100.0 * std::sqrt(u.dot(p.covariance * u)) / distance_mm;
+            row.predicted_pixel_error_pct =
+                100.0 * std::sqrt(u.dot(p.covariance_pixels * u)) / distance_mm;
+          }
+        } catch (const std::exception& e) {
+          row.failure = e.what();
+        }
+      }
+    }
+  }
+  for (size_t c = 0; c < calibrations.size(); ++c) {
+    for (int m = 0; m < 3; ++m) {
+      DistanceRow& row = here[c][m];
+      row.repeats = static_cast<int>(row.errors_pct.size());
+      row.mean_error_pct = Mean(row.errors_pct);
+      row.mean_signed_error_pct = Mean(row.signed_errors_pct);
+      row.limit_error_pct = 3.0 * StandardDeviation(row.signed_errors_pct);
+      if (row.repeats > 0) row.failure.clear();
+      rows.push_back(row);
+    }
+  }
+  return rows;
+}
+
+}  // namespace
+
 std::vector<DistanceRow> RunDistanceExperiment(
     const CameraUnit& truth, const std::vector<NamedCalibration>& calibrations,
     const DistanceExperimentConfig& config, const DistanceProgress& progress) {
@@ -113,98 +209,28 @@ std::vector<DistanceRow> RunDistanceExperiment(
   for (const NamedCalibration& c : calibrations) {
     triangulators.emplace_back(c.calibration);
   }
-  std::vector<DistanceRow> rows;
   const int steps = static_cast<int>(config.DistanceCount());
-  for (int eye : config.eyes) {
-    for (int step = 0; step < steps; ++step) {
-      const double distance_m = config.first_m + step * config.step_m;
-      const double distance_mm = 1000.0 * distance_m;
-      const Eigen::Vector3d point =
-          ExperimentSpotPoint(truth, eye, distance_mm, config.offset_deg);
-      // rows_here[calibration][method]
-      std::vector<std::vector<DistanceRow>> here(calibrations.size(),
-                                                 std::vector<DistanceRow>(3));
-      for (size_t c = 0; c < calibrations.size(); ++c) {
-        for (int m = 0; m < 3; ++m) {
-          DistanceRow& row = here[c][m];
-          row.eye = eye;
-          row.distance_m = distance_m;
-          row.method = MethodName(kMethods[m]);
-          row.calibration = calibrations[c].label;
-        }
-      }
-      for (int repeat = 0; repeat < config.repeats; ++repeat) {
-        const uint64_t seed = config.seed + 1000003ull * eye + 1009ull * step +
-                              static_cast<uint64_t>(repeat);
-        const RenderedSpot spot =
-            RenderSpots(truth, {point}, config.render, seed);
-        const std::vector<SubImageSpot> spots =
-            FindSpots(spot.raw, truth, config.detection);
-        const SpotImageSummary summary = SummariseSpots(spots);
-        const SubImageSpot* reference = nullptr;
-        for (const SubImageSpot& s : spots) {
-          if (s.eye == eye && s.status == SpotStatus::kFound) reference = &s;
-        }
-        std::string failure =
-            !summary.ok ? summary.message
-            : reference == nullptr
-                ? "the spot is not found in eye " + std::to_string(eye)
-                : "";
-        for (size_t c = 0; c < calibrations.size(); ++c) {
-          for (int m = 0; m < 3; ++m) {
-            DistanceRow& row = here[c][m];
-            if (!failure.empty()) {
-              row.failure = failure;
-              continue;
-            }
-            try {
-              const AddressedUnit address = AddressMeasurementUnitInEye(
-                  calibrations[c].calibration.unit, eye, reference->raw_px);
-              const std::vector<PointView> views =
-                  ViewsForMethod(spots, address, kMethods[m]);
-              const Point3D p =
-                  repeat == 0 ? triangulators[c].Triangulate(kMethods[m], views)
-                              : triangulators[c].Estimate(kMethods[m], views);
-              const double relative = p.distance_mm / distance_mm - 1.0;
-              row.signed_errors_pct.push_back(100.0 * relative);
-              row.errors_pct.push_back(100.0 * std::abs(relative));
-              if (repeat == 0) {
-                // sigma of d = |P - c| along the line of sight.
-                const Eigen::Vector3d centre =
-                    calibrations[c]
-                        .calibration.unit.eye(eye)
-                        .eye_from_rig.InverseTranslation();
-                const Eigen::Vector3d u = (p.in_rig - centre).normalized();
-                row.predicted_error_pct =
-                    100.0 * std::sqrt(u.dot(p.covariance * u)) / distance_mm;
-                row.predicted_pixel_error_pct =
-                    100.0 * std::sqrt(u.dot(p.covariance_pixels * u)) /
-                    distance_mm;
-              }
-            } catch (const std::exception& e) {
-              row.failure = e.what();
-            }
-          }
-        }
-      }
-      for (size_t c = 0; c < calibrations.size(); ++c) {
-        for (int m = 0; m < 3; ++m) {
-          DistanceRow& row = here[c][m];
-          row.repeats = static_cast<int>(row.errors_pct.size());
-          row.mean_error_pct = Mean(row.errors_pct);
-          row.mean_signed_error_pct = Mean(row.signed_errors_pct);
-          row.limit_error_pct = 3.0 * StandardDeviation(row.signed_errors_pct);
-          if (row.repeats > 0) row.failure.clear();
-          rows.push_back(row);
-        }
-      }
-      if (progress) {
-        char text[96];
-        std::snprintf(text, sizeof(text), "distance: eye %d at %.1f m done",
-                      eye, distance_m);
-        progress(text);
-      }
+  // One work item per (eye, distance): its spot images are seeded by the
+  // item alone, so the rows do not depend on the thread count.
+  const size_t items = config.eyes.size() * static_cast<size_t>(steps);
+  std::vector<std::vector<DistanceRow>> item_rows(items);
+  std::mutex progress_mutex;
+  ParallelFor(items, config.threads, [&](size_t item) {
+    const int eye = config.eyes[item / steps];
+    const int step = static_cast<int>(item % steps);
+    item_rows[item] = MeasureAtDistance(truth, calibrations, triangulators,
+                                        config, eye, step);
+    if (progress) {
+      char text[96];
+      std::snprintf(text, sizeof(text), "distance: eye %d at %.1f m done", eye,
+                    config.first_m + step * config.step_m);
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      progress(text);
     }
+  });
+  std::vector<DistanceRow> rows;
+  for (std::vector<DistanceRow>& r : item_rows) {
+    rows.insert(rows.end(), r.begin(), r.end());
   }
   return rows;
 }

@@ -58,6 +58,8 @@ struct DistanceExperimentConfig {
   double step_m = 0.4;
   int repeats = 5;
   uint64_t seed = 1;
+  // Workers over the (eye, distance) items; the rows do not depend on it.
+  int threads = 1;
   SpotRenderConfig render;
   SpotDetectionOptions detection;
   // Throws std::invalid_argument naming the field or the limit.

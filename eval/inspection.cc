@@ -18,7 +18,9 @@
 #include "measure/measurement_unit.h"
 #include "measure/spot_views.h"
 #include "measure/triangulation.h"
+#include "model/file_io.h"
 #include "model/parallel.h"
+#include "model/statistics.h"
 
 namespace omma {
 namespace {
@@ -26,17 +28,6 @@ namespace {
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // Boards at this distance when the calibration gives no board poses.
 constexpr double kDefaultBoardDistanceMm = 2200.0;
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + mid, v.end());
-  double m = v[mid];
-  if (v.size() % 2 == 0) {
-    m = 0.5 * (m + *std::max_element(v.begin(), v.begin() + mid));
-  }
-  return m;
-}
 
 // eye_from_board of one view: from the calibration's board pose of the
 // exposure, or fitted by PnP through the eye's intrinsics (methods with a
@@ -516,10 +507,6 @@ void RunCrossValidation(Inspection& inspection, const Dataset& dataset,
   }
 }
 
-nlohmann::json Optional(const std::optional<double>& v) {
-  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
-}
-
 nlohmann::json FiniteOrNull(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
 }
@@ -721,8 +708,8 @@ nlohmann::json InspectionToJson(const Inspection& inspection,
       for (double v : c.error_pct) values.push_back(FiniteOrNull(v));
       curves[c.method] = {
           {"error_pct", values},
-          {"distance_at_1pct_m", Optional(c.distance_at_1pct_m)},
-          {"distance_at_5pct_m", Optional(c.distance_at_5pct_m)}};
+          {"distance_at_1pct_m", NumberOrNull(c.distance_at_1pct_m)},
+          {"distance_at_5pct_m", NumberOrNull(c.distance_at_5pct_m)}};
     }
     nlohmann::json row = {
         {"eye", e.eye},
@@ -762,9 +749,10 @@ nlohmann::json InspectionToJson(const Inspection& inspection,
   for (const PooledErrorCurve& p : inspection.pooled_error) {
     nlohmann::json values = nlohmann::json::array();
     for (double v : p.median_error_pct) values.push_back(FiniteOrNull(v));
-    pooled[p.method] = {{"median_error_pct", values},
-                        {"distance_at_1pct_m", Optional(p.distance_at_1pct_m)},
-                        {"distance_at_5pct_m", Optional(p.distance_at_5pct_m)}};
+    pooled[p.method] = {
+        {"median_error_pct", values},
+        {"distance_at_1pct_m", NumberOrNull(p.distance_at_1pct_m)},
+        {"distance_at_5pct_m", NumberOrNull(p.distance_at_5pct_m)}};
   }
   const CrossValidation& cv = inspection.cross_validation;
   nlohmann::json cv_json = {{"run", cv.run}, {"note", cv.note}};

@@ -14,6 +14,7 @@ add_library(omma_model
   observations.cc
   pose.cc
   shell_layout.cc
+  statistics.cc
   unit_design.cc
 )
 omma_expose_folder(omma_model model)

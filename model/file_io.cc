@@ -624,4 +624,12 @@ void JsonNode::CheckNoUnknownKeys() const {
   }
 }
 
+nlohmann::json NumberOrNull(const std::optional<double>& value) {
+  return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
+}
+
+std::string FileStem(const std::string& path) {
+  return fs::path(path).stem().string();
+}
+
 }  // namespace omma

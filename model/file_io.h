@@ -8,6 +8,7 @@
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -58,6 +59,12 @@ std::string FormatNumber(double x);
 
 // ---------------------------------------------------------------------------
 // Outputs.
+
+// A JSON number, or null where there is no value.
+nlohmann::json NumberOrNull(const std::optional<double>& value);
+
+// The file's name without its folder and extension: "a/b.json" -> "b".
+std::string FileStem(const std::string& path);
 
 // The marker file AtomicDirectory writes into every folder: a folder
 // without it was not written by omma and is never replaced.

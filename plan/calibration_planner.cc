@@ -12,7 +12,9 @@
 
 #include "eval/distance_experiment.h"
 #include "eval/predicted_error.h"
+#include "model/file_io.h"
 #include "model/parallel.h"
+#include "model/statistics.h"
 #include "plan/information.h"
 
 namespace omma {
@@ -108,14 +110,12 @@ double Overlap(const std::vector<int>& a, const std::vector<int>& b) {
          static_cast<double>(std::min(a.size(), b.size()));
 }
 
-double Median(std::vector<double> v) {
+// The median of the finite values; NaN when there is none.
+double MedianOfFinite(std::vector<double> v) {
   v.erase(std::remove_if(v.begin(), v.end(),
                          [](double x) { return !std::isfinite(x); }),
           v.end());
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  return v.empty() ? std::nan("") : Median(std::move(v));
 }
 
 // The predicted range of an information matrix.
@@ -170,7 +170,7 @@ PredictedRange RangeOf(
       }
     }
     out.rms_pct.push_back(count ? std::sqrt(sum / count) : std::nan(""));
-    out.median_pct.push_back(Median(errors));
+    out.median_pct.push_back(MedianOfFinite(errors));
     out.eye_error_pct.push_back(std::move(errors));
   }
   out.rms_at_1pct_m = Crossing(distances_m, out.rms_pct, 1.0);
@@ -182,10 +182,6 @@ std::vector<double> CurveDistancesMm(const PlannerOptions& o) {
   std::vector<double> mm;
   for (double d : o.curve_distances_m) mm.push_back(1000.0 * d);
   return mm;
-}
-
-nlohmann::json Optional(const std::optional<double>& v) {
-  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
 }
 
 }  // namespace
@@ -248,8 +244,8 @@ nlohmann::json PredictedRange::ToJson() const {
           {"distances_m", distances_m},
           {"rms_pct", finite(rms_pct)},
           {"median_pct", finite(median_pct)},
-          {"working_distance_1pct_m", Optional(rms_at_1pct_m)},
-          {"working_distance_5pct_m", Optional(rms_at_5pct_m)},
+          {"working_distance_1pct_m", NumberOrNull(rms_at_1pct_m)},
+          {"working_distance_5pct_m", NumberOrNull(rms_at_5pct_m)},
           {"eyes", per_eye}};
 }
 

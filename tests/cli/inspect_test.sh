@@ -58,4 +58,15 @@ if "$omma" inspect --dataset "$work/ds" --calib "$work/missing.json" \
 fi
 grep -q "missing.json" "$work/err.txt"
 test ! -e "$work/r2"
+# A second run into the same report folder needs --force, and keeps the
+# first report when it is not given.
+if "$omma" inspect --dataset "$work/ds" --calib "$work/g.json" --out "$report" \
+     --cross_validation=false 2> "$work/err.txt"; then
+  echo "inspect replaced its report without --force"; exit 1
+fi
+grep -q -- "--force" "$work/err.txt"
+test -s "$report/inspect.json"
+"$omma" inspect --dataset "$work/ds" --calib "$work/g.json" --out "$report" \
+  --cross_validation=false --force >/dev/null
+test -s "$report/index.html"
 echo "cli.inspect passed"

@@ -142,5 +142,29 @@ TEST(DistanceExperimentTest, EyesWithCompleteUnitsHaveTheirRhombus) {
   }
 }
 
+// The (eye, distance) items are seeded by themselves: the rows, their order
+// and every figure are the same on one worker and on three.
+TEST(DistanceExperimentTest, RowsDoNotDependOnTheThreadCount) {
+  const CameraUnit truth = SmallTrueUnit();
+  const std::vector<NamedCalibration> calibrations = {
+      {"truth", CalibrationFromUnit(truth, "truth")}};
+  DistanceExperimentConfig config = ShortConfig();
+  config.repeats = 2;
+  config.threads = 1;
+  const std::vector<DistanceRow> one =
+      RunDistanceExperiment(truth, calibrations, config);
+  config.threads = 3;
+  const std::vector<DistanceRow> three =
+      RunDistanceExperiment(truth, calibrations, config);
+  ASSERT_EQ(one.size(), three.size());
+  for (size_t i = 0; i < one.size(); ++i) {
+    EXPECT_EQ(one[i].eye, three[i].eye) << i;
+    EXPECT_EQ(one[i].distance_m, three[i].distance_m) << i;
+    EXPECT_EQ(one[i].method, three[i].method) << i;
+    EXPECT_EQ(one[i].signed_errors_pct, three[i].signed_errors_pct) << i;
+    EXPECT_EQ(one[i].predicted_error_pct, three[i].predicted_error_pct) << i;
+  }
+}
+
 }  // namespace
 }  // namespace omma

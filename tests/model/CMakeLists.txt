@@ -15,6 +15,7 @@ add_executable(omma_model_tests
   opencv_lens_test.cc
   pose_test.cc
   shell_layout_test.cc
+  statistics_test.cc
 )
 target_link_libraries(omma_model_tests PRIVATE
   omma_test_support

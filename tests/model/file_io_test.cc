@@ -450,5 +450,12 @@ TEST(CheckAllFiniteTest, NamesTheKeyOfANonFiniteNumber) {
                        "x.json: a[1]: a non-finite number"));
 }
 
+TEST(FileIoTest, NumberOrNullAndFileStem) {
+  EXPECT_EQ(NumberOrNull(2.5), nlohmann::json(2.5));
+  EXPECT_TRUE(NumberOrNull(std::nullopt).is_null());
+  EXPECT_EQ(FileStem("a/b/calib-global.json"), "calib-global");
+  EXPECT_EQ(FileStem("plain"), "plain");
+}
+
 }  // namespace
 }  // namespace omma
