@@ -8,6 +8,7 @@ add_executable(omma
   eval.cc
   eval_depth.cc
   eval_distance.cc
+  eval_inputs.cc
   export.cc
   flags.cc
   info.cc

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cli/command.h"
+#include "cli/eval_inputs.h"
 #include "cli/flags.h"
 #include "datasets-synthetic/synthetic_dataset.h"
 #include "eval/calibration_errors.h"
@@ -24,37 +25,8 @@ DEFINE_string(scenes, "",
 namespace omma::cli {
 
 int RunEvalDepth(const std::vector<std::string>& files) {
-  RequireFlag("dataset", FLAGS_dataset);
-  RequireFlag("out", FLAGS_out);
-  if (files.empty()) {
-    throw std::invalid_argument(
-        "expected calibration files: --calib A.json,B.json or A.json B.json "
-        "after the flags");
-  }
-  const std::string truth_path = FLAGS_dataset + "/truth.json";
-  std::vector<std::string> inputs = {FLAGS_dataset, truth_path};
-  inputs.insert(inputs.end(), files.begin(), files.end());
   const std::vector<std::string> scene_flags = SplitCommas(FLAGS_scenes);
-  inputs.insert(inputs.end(), scene_flags.begin(), scene_flags.end());
-  CheckOutputAgainstInputs(FLAGS_out, inputs);
-  const CameraUnit truth = ReadTrueUnit(truth_path);
-  std::vector<NamedCalibration> calibrations;
-  for (const std::string& file : files) {
-    Calibration c = ReadCalibration(file);
-    try {
-      CheckSameLayout(truth, c);
-    } catch (const std::invalid_argument& e) {
-      throw FormatError(file + ": " + e.what() + " (" + truth_path + ")");
-    }
-    std::string label = c.method;
-    for (const NamedCalibration& other : calibrations) {
-      if (other.label == label) {
-        label = std::filesystem::path(file).stem().string();
-      }
-    }
-    calibrations.push_back({label, std::move(c)});
-  }
-  calibrations.push_back({"truth", CalibrationFromUnit(truth, "truth")});
+  const TruthStudyInputs in = ReadTruthStudyInputs(files, scene_flags);
   DepthEvaluationConfig config;
   config.scene_files = scene_flags;
   if (config.scene_files.empty()) {
@@ -73,8 +45,8 @@ int RunEvalDepth(const std::vector<std::string>& files) {
   AtomicDirectory out(FLAGS_out, FLAGS_force);
   const std::string figure_dir =
       std::filesystem::path(out.FilePath("depth.json")).parent_path().string();
-  const std::vector<DepthRow> rows =
-      RunDepthEvaluation(truth, calibrations, config, figure_dir, Progress);
+  const std::vector<DepthRow> rows = RunDepthEvaluation(
+      in.truth, in.calibrations, config, figure_dir, Progress);
   WriteJsonFile(out.FilePath("depth.json"), DepthRowsToJson(rows, config));
   out.Commit();
   std::fputs(FormatDepthTable(rows).c_str(), stdout);

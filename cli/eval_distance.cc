@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cli/command.h"
+#include "cli/eval_inputs.h"
 #include "cli/flags.h"
 #include "datasets-synthetic/synthetic_dataset.h"
 #include "eval/calibration_errors.h"
@@ -39,41 +40,10 @@ OMMA_FLAG_RANGE(repeats, omma::NumberRange::In(
 namespace omma::cli {
 
 int RunEvalDistance(const std::vector<std::string>& files) {
-  RequireFlag("dataset", FLAGS_dataset);
-  RequireFlag("out", FLAGS_out);
-  if (files.empty()) {
-    throw std::invalid_argument(
-        "expected calibration files: --calib A.json,B.json or A.json B.json "
-        "after the flags");
-  }
-  const std::string truth_path = FLAGS_dataset + "/truth.json";
-  std::vector<std::string> inputs = {FLAGS_dataset, truth_path};
-  inputs.insert(inputs.end(), files.begin(), files.end());
-  CheckOutputAgainstInputs(FLAGS_out, inputs);
-  const CameraUnit truth = ReadTrueUnit(truth_path);
-  std::vector<Calibration> read;
-  std::vector<std::string> methods;
-  for (const std::string& file : files) {
-    read.push_back(ReadCalibration(file));
-    try {
-      CheckSameLayout(truth, read.back());
-    } catch (const std::invalid_argument& e) {
-      throw FormatError(file + ": " + e.what() + " (" + truth_path + ")");
-    }
-    methods.push_back(read.back().method);
-  }
-  const std::vector<std::string> labels =
-      DefaultComparisonLabels(methods, files);
-  std::vector<NamedCalibration> calibrations;
-  for (size_t i = 0; i < read.size(); ++i) {
-    if (labels[i] == "truth") {
-      throw FormatError(files[i] +
-                        ": a calibration labelled \"truth\" "
-                        "would be confused with the true unit's row");
-    }
-    calibrations.push_back({labels[i], std::move(read[i])});
-  }
-  calibrations.push_back({"truth", CalibrationFromUnit(truth, "truth")});
+  const TruthStudyInputs in = ReadTruthStudyInputs(files);
+  const CameraUnit& truth = in.truth;
+  const std::string& truth_path = in.truth_path;
+  const std::vector<NamedCalibration>& calibrations = in.calibrations;
   DistanceExperimentConfig config;
   config.eyes.clear();
   if (FLAGS_eyes.empty()) {

@@ -11,6 +11,7 @@
 
 #include "datasets-synthetic/raw_renderer.h"
 #include "datasets-synthetic/scene_renderer.h"
+#include "eval/calibration_errors.h"
 #include "image/png_codec.h"
 #include "measure/depth_outputs.h"
 #include "model/file_io.h"
@@ -29,22 +30,25 @@ constexpr double kOcclusionSlackMm = 0.5;
 constexpr int kPanelWidthPx = 800;
 constexpr double kErrorLimitPct = 5.0;
 
+// CheckSameLayout, and the shell and pixel pitch the panorama is laid out
+// by.
 void CheckSameUnit(const CameraUnit& truth, const NamedCalibration& c) {
+  try {
+    CheckSameLayout(truth, c.calibration);
+  } catch (const std::invalid_argument& e) {
+    throw FormatError("calibration \"" + c.label + "\": " + e.what());
+  }
   const CameraUnit& u = c.calibration.unit;
   const auto describe = [](const CameraUnit& unit) {
     char text[160];
     std::snprintf(text, sizeof(text),
-                  "%d eyes, %d rings, shell %.1f mm, sensor %d x %d px",
-                  unit.EyeCount(), unit.shell().rings, unit.shell().radius_mm,
-                  unit.sensor().width_px, unit.sensor().height_px);
+                  "shell %.1f mm at a %.2f deg pitch, %.1f px per pitch",
+                  unit.shell().radius_mm, unit.shell().pitch_deg,
+                  unit.sensor().pixels_per_pitch);
     return std::string(text);
   };
-  if (u.EyeCount() != truth.EyeCount() ||
-      u.shell().rings != truth.shell().rings ||
-      std::abs(u.shell().radius_mm - truth.shell().radius_mm) > 1e-9 ||
+  if (std::abs(u.shell().radius_mm - truth.shell().radius_mm) > 1e-9 ||
       std::abs(u.shell().pitch_deg - truth.shell().pitch_deg) > 1e-9 ||
-      u.sensor().width_px != truth.sensor().width_px ||
-      u.sensor().height_px != truth.sensor().height_px ||
       std::abs(u.sensor().pixels_per_pitch - truth.sensor().pixels_per_pitch) >
           1e-9) {
     throw FormatError("calibration \"" + c.label + "\": a unit of " +
