@@ -611,16 +611,27 @@ GlobalProblem::NormalInverse GlobalProblem::InvertNormalMatrix() {
   const Eigen::VectorXd scale = info_ee.diagonal().cwiseSqrt();
   const Eigen::MatrixXd scaled = scale.cwiseInverse().asDiagonal() * info_ee *
                                  scale.cwiseInverse().asDiagonal();
-  const Eigen::LDLT<Eigen::MatrixXd> ldlt(scaled);
-  if (ldlt.info() != Eigen::Success || ldlt.vectorD().minCoeff() <= 0) {
+  // Cholesky, then the inverse column block by column block, the blocks
+  // solved side by side: the triangular solves against the identity are
+  // 2 n^3 of the n^3 / 3 + 2 n^3 flops.
+  const Eigen::LLT<Eigen::MatrixXd> llt(scaled);
+  if (llt.info() != Eigen::Success) {
     out.failure = "not available: the normal matrix is singular";
     return out;
   }
-  out.covariance =
-      scale.cwiseInverse().asDiagonal() *
-      ldlt.solve(Eigen::MatrixXd::Identity(eye_columns, eye_columns)) *
-      scale.cwiseInverse().asDiagonal();
-
+  Eigen::MatrixXd inverse_scaled(eye_columns, eye_columns);
+  const int workers = std::max(1, std::min(options_.threads, eye_columns));
+  const int block_columns = (eye_columns + workers - 1) / workers;
+  ParallelFor(workers, workers, [&](size_t worker) {
+    const int first = static_cast<int>(worker) * block_columns;
+    const int count = std::min(block_columns, eye_columns - first);
+    if (count <= 0) return;
+    inverse_scaled.middleCols(first, count) =
+        llt.solve(Eigen::MatrixXd::Identity(eye_columns, eye_columns)
+                      .middleCols(first, count));
+  });
+  out.covariance = scale.cwiseInverse().asDiagonal() * inverse_scaled *
+                   scale.cwiseInverse().asDiagonal();
   return out;
 }
 
