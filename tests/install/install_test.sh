@@ -3,13 +3,15 @@
 # small consumer against it with find_package(omma) alone, and run it on a
 # calibration omma wrote (it triangulates a point back to 1e-6).
 # Arguments: cmake, the build folder, the consumer's source folder, the
-# omma binary and the configs folder.
+# omma binary, the configs folder and the consumer's extra link flags
+# (the sanitizers', for a sanitized build; may be empty).
 set -euo pipefail
 cmake_bin="$1"
 build="$2"
 consumer="$3"
 omma="$4"
 configs="$5"
+link_flags="${6:-}"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
@@ -20,7 +22,8 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 [ -f "$work/prefix/include/omma/model/calibration.h" ] || fail "no headers"
 [ -x "$work/prefix/bin/omma" ] || fail "no omma program"
 "$cmake_bin" -S "$consumer" -B "$work/consumer" -DCMAKE_BUILD_TYPE=Release \
-  -DCMAKE_PREFIX_PATH="$work/prefix" >"$work/configure.log" 2>&1 \
+  -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_EXE_LINKER_FLAGS="$link_flags" \
+  >"$work/configure.log" 2>&1 \
   || fail "configure the consumer: $(tail -20 "$work/configure.log")"
 "$cmake_bin" --build "$work/consumer" -j2 >"$work/build.log" 2>&1 \
   || fail "build the consumer: $(tail -20 "$work/build.log")"

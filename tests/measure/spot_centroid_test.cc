@@ -266,7 +266,8 @@ TEST(SpotCentroidTest, UncertaintyMatchesTheScatter) {
     const SubImageSpot s =
         FindSpotInEye(spot.raw, unit, centre, SpotDetectionOptions());
     ASSERT_EQ(s.status, SpotStatus::kFound) << s.message;
-    const SpotTruth& truth = ViewsByEye(spot).at(centre);
+    // A copy: the map is a temporary.
+    const SpotTruth truth = ViewsByEye(spot).at(centre);
     error2 += (s.raw_px - truth.raw_px).squaredNorm();
     sigma += s.sigma_px.x() + s.sigma_px.y();
   }
