@@ -6,6 +6,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "eval/pair_disparity.h"
 #include "model/shell_layout.h"
 
 namespace omma {
@@ -114,6 +115,23 @@ void DisparityErrors(const FirstEyeRays& rays, const Eye& true_second,
   }
 }
 
+// PairError::disparity_predicted_px from the estimate's covariances.
+void PredictDisparityErrors(const Calibration& estimate, int first, int second,
+                            PairError* error) {
+  if (!estimate.eye(first).uncertainty || !estimate.eye(second).uncertainty) {
+    return;
+  }
+  const std::vector<Eigen::Vector2d> grid =
+      DiscGrid(estimate.unit.eye(first), PairDisparityOptions{}.grid_step_px);
+  for (int k = 0; k < kDisparityDistanceCount; ++k) {
+    const double sigma = PredictedDisparitySigma(
+        estimate, first, second, kDisparityDistancesMm[k], grid);
+    if (sigma > 0.0 && std::isfinite(error->disparity_error_px[k])) {
+      error->disparity_predicted_px[k] = std::sqrt(2.0) * sigma;
+    }
+  }
+}
+
 EyeError EvaluateEye(const Eye& truth, const Eye& estimate,
                      const EyeCalibration& calibration, bool has_pose,
                      double grid_step) {
@@ -151,6 +169,7 @@ PairError EvaluatePair(const CameraUnit& truth, const Calibration& estimate,
   p.first = first;
   p.second = second;
   p.disparity_error_px.fill(std::numeric_limits<double>::quiet_NaN());
+  p.disparity_predicted_px.fill(std::numeric_limits<double>::quiet_NaN());
   const std::optional<Pose> estimated = estimate.PairPose(first, second);
   p.calibrated = estimated.has_value();
   if (!p.calibrated) return p;
@@ -161,6 +180,7 @@ PairError EvaluatePair(const CameraUnit& truth, const Calibration& estimate,
   if (estimate.eye(first).calibrated && estimate.eye(second).calibrated) {
     DisparityErrors(first_rays, truth.eye(second), true_pose,
                     estimate.unit.eye(second), *estimated, &p);
+    PredictDisparityErrors(estimate, first, second, &p);
   }
   return p;
 }
@@ -313,7 +333,9 @@ void SummarizeRows(CalibrationErrors* errors) {
   r.position_error_mm = Summarize(position);
 
   std::vector<double> rotation, translation;
-  std::array<std::vector<double>, kDisparityDistanceCount> disparity;
+  std::array<std::vector<double>, kDisparityDistanceCount> disparity, predicted;
+  std::array<double, kDisparityDistanceCount> z_sum{};
+  std::array<int, kDisparityDistanceCount> z_count{};
   r.pairs_calibrated = 0;
   for (const PairError& p : r.pairs) {
     if (!p.calibrated) continue;
@@ -322,8 +344,22 @@ void SummarizeRows(CalibrationErrors* errors) {
     translation.push_back(p.translation_error_mm);
     for (int k = 0; k < kDisparityDistanceCount; ++k) {
       disparity[k].push_back(p.disparity_error_px[k]);
+      predicted[k].push_back(p.disparity_predicted_px[k]);
+      const double z = p.disparity_error_px[k] / p.disparity_predicted_px[k];
+      if (std::isfinite(z)) {
+        z_sum[k] += z * z;
+        ++z_count[k];
+      }
     }
   }
+  for (int k = 0; k < kDisparityDistanceCount; ++k) {
+    r.pair_disparity_z_rms[k] = z_count[k] > 0
+                                    ? std::sqrt(z_sum[k] / z_count[k])
+                                    : std::numeric_limits<double>::quiet_NaN();
+  }
+  r.pair_disparity_predicted_2m_px = Summarize(predicted[0]);
+  r.pair_disparity_predicted_5m_px = Summarize(predicted[1]);
+  r.pair_disparity_predicted_10m_px = Summarize(predicted[2]);
   r.pair_rotation_error_deg = Summarize(rotation);
   r.pair_translation_error_mm = Summarize(translation);
   r.pair_disparity_error_2m_px = Summarize(disparity[0]);

@@ -93,6 +93,13 @@ struct PairError {
   // that a rotation of the eye compensates costs next to nothing.
   std::array<double, kDisparityDistanceCount> disparity_error_px{};
   std::array<int, kDisparityDistanceCount> disparity_points{};  // counted
+  // What the estimate's own covariance predicts for that error: the RMS
+  // over its first eye's disc (the 38 px grid of eval/pair_disparity.h) of
+  // the first-order 1-sigma length of q' - q, sqrt(2) times
+  // PredictedDisparitySigma (each eye's joint covariance and their
+  // cross-covariance). NaN when the estimate has no covariances (zhang-
+  // pairs) or the error is NaN.
+  std::array<double, kDisparityDistanceCount> disparity_predicted_px{};
 };
 
 // A triangle of mutually adjacent eyes a < b < c whose three pairs are
@@ -145,6 +152,13 @@ struct CalibrationErrors {
   SummaryStats pair_disparity_error_2m_px;
   SummaryStats pair_disparity_error_5m_px;
   SummaryStats pair_disparity_error_10m_px;
+  // The predicted disparity errors over the pairs that have one, and
+  // z_rms = sqrt(mean (error / predicted)^2) over them per distance: 1 when
+  // the covariance is honest (NaN without predictions).
+  SummaryStats pair_disparity_predicted_2m_px;
+  SummaryStats pair_disparity_predicted_5m_px;
+  SummaryStats pair_disparity_predicted_10m_px;
+  std::array<double, kDisparityDistanceCount> pair_disparity_z_rms{};
   SummaryStats loop_rotation_closure_deg;
   SummaryStats loop_translation_closure_mm;
   std::vector<RingRms> rings;  // ring 0 (centre eye) .. K

@@ -14,11 +14,6 @@ namespace {
 constexpr char kReportFormat[] = "omma.calibration_report";
 constexpr int kReportVersion = 1;
 
-// A number, or null when it does not exist (non-finite).
-nlohmann::json NumberOrNull(double x) {
-  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
-}
-
 double NumberOrNaN(const JsonNode& node, const std::string& key) {
   const JsonNode child = node[key];
   if (child.Raw().is_null()) return std::numeric_limits<double>::quiet_NaN();
@@ -31,9 +26,9 @@ nlohmann::json StatsToJson(const SummaryStats& s) {
         {"count", 0}, {"median", nullptr}, {"p95", nullptr}, {"max", nullptr}};
   }
   return {{"count", s.count},
-          {"median", NumberOrNull(s.median)},
-          {"p95", NumberOrNull(s.p95)},
-          {"max", NumberOrNull(s.max)}};
+          {"median", FiniteOrNull(s.median)},
+          {"p95", FiniteOrNull(s.p95)},
+          {"max", FiniteOrNull(s.max)}};
 }
 
 nlohmann::json EyeRowToJson(const EyeError& e) {
@@ -43,7 +38,7 @@ nlohmann::json EyeRowToJson(const EyeError& e) {
                         {"rms_px", e.rms_px},
                         {"corners_used", e.corners_used}};
   const auto value = [&](double x) {
-    return e.calibrated ? NumberOrNull(x) : nlohmann::json(nullptr);
+    return e.calibrated ? FiniteOrNull(x) : nlohmann::json(nullptr);
   };
   row["projection_error_px"] = value(e.projection_error_px);
   row["projection_max_px"] = value(e.projection_max_px);
@@ -56,9 +51,9 @@ nlohmann::json EyeRowToJson(const EyeError& e) {
   row["principal_point_error_px"] = value(e.principal_point_error_px);
   row["position_error_mm"] = value(e.position_error_mm);
   if (e.calibrated && std::isfinite(e.position_error_mm)) {
-    row["position_delta_mm"] = {NumberOrNull(e.position_delta_mm[0]),
-                                NumberOrNull(e.position_delta_mm[1]),
-                                NumberOrNull(e.position_delta_mm[2])};
+    row["position_delta_mm"] = {FiniteOrNull(e.position_delta_mm[0]),
+                                FiniteOrNull(e.position_delta_mm[1]),
+                                FiniteOrNull(e.position_delta_mm[2])};
   } else {
     row["position_delta_mm"] = nullptr;
   }
@@ -106,16 +101,23 @@ std::string DisparityKey(int k) {
   return "disparity_error_" + DisparityDistanceName(k) + "_px";
 }
 
+// "disparity_predicted_5m_px" for k = 1.
+std::string PredictedDisparityKey(int k) {
+  return "disparity_predicted_" + DisparityDistanceName(k) + "_px";
+}
+
 nlohmann::json PairRowToJson(const PairError& p) {
   nlohmann::json row = {
       {"first", p.first}, {"second", p.second}, {"calibrated", p.calibrated}};
   row["rotation_error_deg"] =
-      p.calibrated ? NumberOrNull(p.rotation_error_deg) : nullptr;
+      p.calibrated ? FiniteOrNull(p.rotation_error_deg) : nullptr;
   row["translation_error_mm"] =
-      p.calibrated ? NumberOrNull(p.translation_error_mm) : nullptr;
+      p.calibrated ? FiniteOrNull(p.translation_error_mm) : nullptr;
   for (int k = 0; k < kDisparityDistanceCount; ++k) {
     row[DisparityKey(k)] =
-        p.calibrated ? NumberOrNull(p.disparity_error_px[k]) : nullptr;
+        p.calibrated ? FiniteOrNull(p.disparity_error_px[k]) : nullptr;
+    row[PredictedDisparityKey(k)] =
+        p.calibrated ? FiniteOrNull(p.disparity_predicted_px[k]) : nullptr;
   }
   row["disparity_points"] = p.disparity_points;
   return row;
@@ -128,8 +130,9 @@ PairError PairRowFromJson(const JsonNode& node) {
   if (p.first >= p.second) node["second"].Fail("expected first < second");
   p.calibrated = node["calibrated"].Bool();
   p.disparity_error_px.fill(std::numeric_limits<double>::quiet_NaN());
-  // The disparity errors came after the first reports: absent reads as
-  // unknown (NaN), like null.
+  p.disparity_predicted_px.fill(std::numeric_limits<double>::quiet_NaN());
+  // The disparity errors and their predictions came after the first
+  // reports: absent reads as unknown (NaN), like null.
   if (node.Has("disparity_points")) {
     const JsonNode points = node["disparity_points"];
     if (points.Size() != kDisparityDistanceCount) {
@@ -151,13 +154,21 @@ PairError PairRowFromJson(const JsonNode& node) {
       node[DisparityKey(k)].Fail("expected a number >= 0 or null");
     }
   }
+  for (int k = 0; k < kDisparityDistanceCount; ++k) {
+    if (!node.Has(PredictedDisparityKey(k))) continue;
+    p.disparity_predicted_px[k] = NumberOrNaN(node, PredictedDisparityKey(k));
+    if (!(p.disparity_predicted_px[k] > 0.0) &&
+        !std::isnan(p.disparity_predicted_px[k])) {
+      node[PredictedDisparityKey(k)].Fail("expected a number > 0 or null");
+    }
+  }
   return p;
 }
 
 nlohmann::json LoopRowToJson(const LoopError& l) {
   return {{"eyes", {l.a, l.b, l.c}},
-          {"rotation_closure_deg", NumberOrNull(l.rotation_closure_deg)},
-          {"translation_closure_mm", NumberOrNull(l.translation_closure_mm)}};
+          {"rotation_closure_deg", FiniteOrNull(l.rotation_closure_deg)},
+          {"translation_closure_mm", FiniteOrNull(l.translation_closure_mm)}};
 }
 
 LoopError LoopRowFromJson(const JsonNode& node) {
@@ -207,6 +218,12 @@ const Metric kMetrics[] = {
      &CalibrationErrors::pair_disparity_error_5m_px, Style::kFixed},
     {"pair disparity at 10 m (px) [2]",
      &CalibrationErrors::pair_disparity_error_10m_px, Style::kFixed},
+    {"  predicted at 2 m (px) [3]",
+     &CalibrationErrors::pair_disparity_predicted_2m_px, Style::kFixed},
+    {"  predicted at 5 m (px) [3]",
+     &CalibrationErrors::pair_disparity_predicted_5m_px, Style::kFixed},
+    {"  predicted at 10 m (px) [3]",
+     &CalibrationErrors::pair_disparity_predicted_10m_px, Style::kFixed},
     {"loop rotation closure (deg)",
      &CalibrationErrors::loop_rotation_closure_deg, Style::kFixed},
     {"loop translation closure (mm)",
@@ -243,7 +260,11 @@ constexpr char kNotes[] =
     "  [2] per pair, RMS over the first eye's disc of |q_est - q_true| in "
     "the second eye,\n"
     "      q the projection of the first eye's pixel at that depth along "
-    "its axis.\n";
+    "its axis.\n"
+    "  [3] per pair, the same error's 1-sigma RMS by the calibration's own "
+    "covariance\n"
+    "      (none without covariances); z_rms = RMS of error / predicted over "
+    "the pairs.\n";
 
 std::string Count(int part, int whole) {
   return std::to_string(part) + " of " + std::to_string(whole);
@@ -269,6 +290,16 @@ std::string OverallRms(const CalibrationErrors& r) {
                           : "-";
 }
 
+// "1.01/1.04/1.04" at 2, 5 and 10 m; "-" without predictions.
+std::string DisparityZRms(const CalibrationErrors& r) {
+  if (!std::isfinite(r.pair_disparity_z_rms[0])) return "-";
+  std::string out;
+  for (int k = 0; k < kDisparityDistanceCount; ++k) {
+    out += (k > 0 ? "/" : "") + Printf("%.2f", r.pair_disparity_z_rms[k]);
+  }
+  return out;
+}
+
 }  // namespace
 
 nlohmann::json ReportToJson(const CalibrationErrors& r) {
@@ -282,7 +313,7 @@ nlohmann::json ReportToJson(const CalibrationErrors& r) {
   nlohmann::json rings = nlohmann::json::array();
   for (const RingRms& ring : r.rings) {
     const nlohmann::json rms =
-        ring.corners > 0 ? NumberOrNull(ring.rms_px) : nullptr;
+        ring.corners > 0 ? FiniteOrNull(ring.rms_px) : nullptr;
     per_ring.push_back(rms);
     rings.push_back({{"ring", ring.ring},
                      {"eyes_calibrated", ring.eyes_calibrated},
@@ -304,7 +335,7 @@ nlohmann::json ReportToJson(const CalibrationErrors& r) {
       {"loops_total", r.loops_total},
       {"loops_closed", r.loops_closed},
       {"reprojection_rms_px",
-       HasOverallRms(r) ? NumberOrNull(r.reprojection_rms_px) : nullptr},
+       HasOverallRms(r) ? FiniteOrNull(r.reprojection_rms_px) : nullptr},
       {"reprojection_rms_px_per_ring", per_ring},
       {"eyes",
        {{"projection_error_px", StatsToJson(r.projection_error_px)},
@@ -317,7 +348,17 @@ nlohmann::json ReportToJson(const CalibrationErrors& r) {
         {"translation_error_mm", StatsToJson(r.pair_translation_error_mm)},
         {DisparityKey(0), StatsToJson(r.pair_disparity_error_2m_px)},
         {DisparityKey(1), StatsToJson(r.pair_disparity_error_5m_px)},
-        {DisparityKey(2), StatsToJson(r.pair_disparity_error_10m_px)}}},
+        {DisparityKey(2), StatsToJson(r.pair_disparity_error_10m_px)},
+        {PredictedDisparityKey(0),
+         StatsToJson(r.pair_disparity_predicted_2m_px)},
+        {PredictedDisparityKey(1),
+         StatsToJson(r.pair_disparity_predicted_5m_px)},
+        {PredictedDisparityKey(2),
+         StatsToJson(r.pair_disparity_predicted_10m_px)},
+        {"disparity_z_rms",
+         {FiniteOrNull(r.pair_disparity_z_rms[0]),
+          FiniteOrNull(r.pair_disparity_z_rms[1]),
+          FiniteOrNull(r.pair_disparity_z_rms[2])}}}},
       {"loops",
        {{"rotation_closure_deg", StatsToJson(r.loop_rotation_closure_deg)},
         {"translation_closure_mm",
@@ -398,6 +439,8 @@ std::string FormatReportTable(const CalibrationErrors& r) {
                   cell(s.median).c_str(), cell(s.p95).c_str(),
                   cell(s.max).c_str());
   }
+  out += Printf("  %-32s %s\n", "pair disparity z_rms [3]",
+                DisparityZRms(r).c_str());
   out += Printf("\n  %-22s %9s", "reprojection RMS (px)", "all");
   for (size_t k = 0; k < r.rings.size(); ++k) {
     out += Printf(" %9s", ("ring " + std::to_string(k)).c_str());
@@ -468,6 +511,7 @@ std::string FormatComparisonTable(const std::vector<CalibrationErrors>& reports,
     stat_line("", "p95", &SummaryStats::p95);
     stat_line("", "max", &SummaryStats::max);
   }
+  line("pair disparity z_rms [3]", "2/5/10m", DisparityZRms);
   line("reprojection RMS (px)", "all", OverallRms);
   for (size_t k = 0; k < rings; ++k) {
     line("", "ring " + std::to_string(k), [k](const CalibrationErrors& r) {

@@ -507,10 +507,6 @@ void RunCrossValidation(Inspection& inspection, const Dataset& dataset,
   }
 }
 
-nlohmann::json FiniteOrNull(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
-
 nlohmann::json DistanceLabel(double mm) {
   return std::isinf(mm) ? nlohmann::json("infinity")
                         : nlohmann::json(mm / 1000.0);

@@ -27,25 +27,48 @@ std::optional<Eigen::Vector2d> Map(const Eye& eye_a, const Eye& eye_b,
   return ProjectInDisc(eye_b, in_b);
 }
 
-// The mapped pixel's 2 x 2 covariance under c's covariances of a and b.
-std::optional<Eigen::Matrix2d> MappedCovariance(const Calibration& c, int a,
-                                                int b,
-                                                const Eigen::Vector2d& pixel,
-                                                double distance_mm) {
+// The joint covariance of eyes a and b, [theta_a, theta_b] in each eye's
+// layout; empty unless c holds both eyes' and their cross-covariance.
+std::optional<Eigen::MatrixXd> PairCovariance(const Calibration& c, int a,
+                                              int b) {
   const std::optional<EyeUncertainty>& ua = c.eye(a).uncertainty;
   const std::optional<EyeUncertainty>& ub = c.eye(b).uncertainty;
   if (!ua || !ub || !c.ParameterCovariance(a, 0, b, 0)) return std::nullopt;
+  const int dimension_a = ua->Layout().dimension();
+  const int total = dimension_a + ub->Layout().dimension();
+  Eigen::MatrixXd cov(total, total);
+  for (int i = 0; i < total; ++i) {
+    const int eye_i = i < dimension_a ? a : b;
+    const int k_i = i < dimension_a ? i : i - dimension_a;
+    for (int j = 0; j < total; ++j) {
+      const int eye_j = j < dimension_a ? a : b;
+      const int k_j = j < dimension_a ? j : j - dimension_a;
+      cov(i, j) = c.ParameterCovariance(eye_i, k_i, eye_j, k_j).value_or(0.0);
+    }
+  }
+  return cov;
+}
+
+// The mapped pixel's 2 x 2 covariance under the pair's joint covariance
+// `cov` (PairCovariance).
+std::optional<Eigen::Matrix2d> MappedCovariance(const Calibration& c, int a,
+                                                int b,
+                                                const Eigen::Vector2d& pixel,
+                                                double distance_mm,
+                                                const Eigen::MatrixXd& cov) {
+  const EyeUncertainty& ua = *c.eye(a).uncertainty;
+  const EyeUncertainty& ub = *c.eye(b).uncertainty;
   const Eye& eye_a = c.unit.eye(a);
   const Eye& eye_b = c.unit.eye(b);
   // d u_b / d theta for the parameters [theta_a, theta_b] (each eye's
   // layout, model/eye_parameters.h), by central differences of 1e-3 sigma
   // (see measure/triangulation.h for why local).
-  const int dimension[2] = {ua->Layout().dimension(), ub->Layout().dimension()};
+  const int dimension[2] = {ua.Layout().dimension(), ub.Layout().dimension()};
   const int offset[2] = {0, dimension[0]};
   const int total = dimension[0] + dimension[1];
   Eigen::Matrix2Xd jacobian = Eigen::Matrix2Xd::Zero(2, total);
   for (int side = 0; side < 2; ++side) {
-    const EyeUncertainty& u = side == 0 ? *ua : *ub;
+    const EyeUncertainty& u = side == 0 ? ua : ub;
     for (int k = 0; k < dimension[side]; ++k) {
       const double step = 1e-3 * u.Sigma(k);
       if (!(step > 0)) continue;
@@ -62,16 +85,6 @@ std::optional<Eigen::Matrix2d> MappedCovariance(const Calibration& c, int a,
         ends[sign] = *mapped;
       }
       jacobian.col(offset[side] + k) = (ends[0] - ends[1]) / (2 * step);
-    }
-  }
-  Eigen::MatrixXd cov(total, total);
-  for (int i = 0; i < total; ++i) {
-    const int eye_i = i < dimension[0] ? a : b;
-    const int k_i = i < dimension[0] ? i : i - dimension[0];
-    for (int j = 0; j < total; ++j) {
-      const int eye_j = j < dimension[0] ? a : b;
-      const int k_j = j < dimension[0] ? j : j - dimension[0];
-      cov(i, j) = c.ParameterCovariance(eye_i, k_i, eye_j, k_j).value_or(0.0);
     }
   }
   return jacobian * cov * jacobian.transpose();
@@ -119,11 +132,13 @@ std::optional<Eigen::Vector2d> MapIntoPartner(const Calibration& c, int a,
 double PredictedDisparitySigma(const Calibration& c, int first, int second,
                                double distance_mm,
                                const std::vector<Eigen::Vector2d>& grid) {
+  const std::optional<Eigen::MatrixXd> joint = PairCovariance(c, first, second);
+  if (!joint) return 0.0;
   double sum = 0.0;
   int n = 0;
   for (const Eigen::Vector2d& p : grid) {
     const std::optional<Eigen::Matrix2d> cov =
-        MappedCovariance(c, first, second, p, distance_mm);
+        MappedCovariance(c, first, second, p, distance_mm, *joint);
     if (!cov) continue;
     sum += cov->trace();
     ++n;

@@ -62,6 +62,8 @@ std::string FormatNumber(double x);
 
 // A JSON number, or null where there is no value.
 nlohmann::json NumberOrNull(const std::optional<double>& value);
+// A JSON number, or null for a non-finite value (NaN: "does not exist").
+nlohmann::json FiniteOrNull(double value);
 
 // The file's name without its folder and extension: "a/b.json" -> "b".
 std::string FileStem(const std::string& path);

@@ -218,6 +218,17 @@ TEST(CalibrationReportTest, DisparityErrorsRoundTripAndMayBeAbsent) {
   EXPECT_EQ(legacy.pair_rotation_error_deg.count,
             report.pair_rotation_error_deg.count);
 
+  // Predicted disparity errors round-trip too, and must be positive.
+  nlohmann::json predicted = json;
+  predicted.at("pair_rows").at(0).at("disparity_predicted_5m_px") = 0.05;
+  const CalibrationErrors with_prediction =
+      CalibrationErrorsFromJson(JsonNode::Root(predicted, "p.json"));
+  EXPECT_EQ(with_prediction.pairs[0].disparity_predicted_px[1], 0.05);
+  EXPECT_EQ(with_prediction.pair_disparity_predicted_5m_px.count, 1);
+  predicted.at("pair_rows").at(0).at("disparity_predicted_5m_px") = 0.0;
+  EXPECT_THROW(CalibrationErrorsFromJson(JsonNode::Root(predicted, "p.json")),
+               FormatError);
+
   nlohmann::json negative = json;
   negative.at("pair_rows").at(0).at("disparity_error_5m_px") = -1.0;
   try {

@@ -10,6 +10,7 @@
 
 #include "calib/global_ba.h"
 #include "calib/zhang_pairs.h"
+#include "eval/calibration_errors.h"
 #include "eval/inspection_page.h"
 #include "eval/pair_disparity.h"
 #include "tests/calib/simulated_case.h"
@@ -252,6 +253,32 @@ TEST(PairDisparityTest, MeasuresTheDifferenceOfTwoCalibrations) {
   ASSERT_TRUE(shifted.has_value());
   EXPECT_NEAR(shifted->rms_px, std::sqrt(0.5), 1e-6);
   EXPECT_EQ(shifted->predicted_px, 0.0);  // no covariances
+}
+
+// The pair disparity error against the truth beside what the global
+// calibration's own covariance predicts for it: over the small unit's 42
+// pairs z_rms = RMS(error / predicted) is 1 within its spread (one draw of
+// the calibration error, a few modes per pair); zhang-pairs gives no
+// prediction.
+constexpr double kDisparityZRmsLow = 0.6;
+constexpr double kDisparityZRmsHigh = 1.6;
+TEST(PairDisparityTest, TheGlobalCovariancePredictsTheDisparityError) {
+  const Calibration global = Calibrate(Healthy().dataset);
+  const CalibrationErrors errors =
+      EvaluateCalibration(Healthy().truth(), global);
+  EXPECT_EQ(errors.pair_disparity_predicted_5m_px.count,
+            errors.pair_disparity_error_5m_px.count);
+  for (int k = 0; k < kDisparityDistanceCount; ++k) {
+    SCOPED_TRACE(kDisparityDistancesMm[k]);
+    EXPECT_GT(errors.pair_disparity_z_rms[k], kDisparityZRmsLow);
+    EXPECT_LT(errors.pair_disparity_z_rms[k], kDisparityZRmsHigh);
+  }
+  ZhangPairsOptions options;
+  const CalibrationErrors zhang = EvaluateCalibration(
+      Healthy().truth(), CalibrateZhangPairs(Healthy().dataset, options));
+  EXPECT_GT(zhang.pair_disparity_error_5m_px.count, 0);
+  EXPECT_EQ(zhang.pair_disparity_predicted_5m_px.count, 0);
+  EXPECT_TRUE(std::isnan(zhang.pair_disparity_z_rms[1]));
 }
 
 TEST(InspectionTest, DatasetHalvesSplitTheExposures) {
