@@ -11,7 +11,11 @@
 # every source file against it at build time, so an include that points up
 # also fails the build when both targets happen to be linked together.
 
-include(GNUInstallDirs)
+# The install folders matter to a configure only: cmake/CheckLayers.cmake
+# includes this file in script mode, where GNUInstallDirs would warn.
+if(NOT CMAKE_SCRIPT_MODE_FILE)
+  include(GNUInstallDirs)
+endif()
 
 set(OMMA_LAYER_DEPENDENCIES
   "model:"
