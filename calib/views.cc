@@ -50,9 +50,11 @@ ViewIndex::ViewIndex(const Board& board,
     // Sort corners (observations are usually sorted already).
     std::vector<size_t> order(view.corner_ids.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-      return view.corner_ids[a] < view.corner_ids[b];
-    });
+    // (A named reference: C++17 lambdas cannot capture structured bindings,
+    // which clang enforces.)
+    const std::vector<int>& ids = view.corner_ids;
+    std::sort(order.begin(), order.end(),
+              [&ids](size_t a, size_t b) { return ids[a] < ids[b]; });
     View sorted;
     sorted.eye = view.eye;
     sorted.exposure = view.exposure;

@@ -135,7 +135,7 @@ void CheckFlagsApply(const Command& command, const Mode* mode) {
 }
 
 // One line: library messages (OpenCV's among them) may hold newlines.
-std::string OneLine(std::string text) {
+std::string FlattenMessage(std::string text) {
   for (char& c : text) {
     if (c == '\n' || c == '\r') c = ' ';
   }
@@ -217,7 +217,7 @@ int Main(int argc, char** argv) {
     message = e.what();
   }
   std::fprintf(stderr, "omma %s: error: %s\n", command->name.c_str(),
-               OneLine(message).c_str());
+               FlattenMessage(message).c_str());
   return 1;
 }
 

@@ -16,11 +16,17 @@
 namespace omma {
 
 // Every user-facing input or output problem. what() is one line:
-// "<file>: <key>: <what was expected>".
+// "<file>: <key>: <what was expected>". Keys and text quoted from an input
+// may hold control characters (a key with a newline in it): they are
+// written escaped ("\n", "\x01"), so the message stays one line.
 class FormatError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit FormatError(const std::string& message);
 };
+
+// `text` with its control characters escaped: "\n", "\r", "\t", else
+// "\xNN".
+std::string OneLine(const std::string& text);
 
 // ---------------------------------------------------------------------------
 // Numbers: the one validation layer of every loader and every flag. A value

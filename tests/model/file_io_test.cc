@@ -457,5 +457,19 @@ TEST(FileIoTest, NumberOrNullAndFileStem) {
   EXPECT_EQ(FileStem("plain"), "plain");
 }
 
+// A key or text quoted from an input may hold control characters; the
+// message stays one line (found by scripts/fuzz: a key with a newline).
+TEST(FileIoTest, FormatErrorsStayOneLine) {
+  const FormatError e("a.json: x\ny\t\x01: unknown key");
+  EXPECT_STREQ(e.what(), "a.json: x\\ny\\t\\x01: unknown key");
+  try {
+    ParseJson("{\"a\\nb\": nul}", "k.json");
+    ADD_FAILURE() << "expected a FormatError";
+  } catch (const FormatError& error) {
+    EXPECT_EQ(std::string(error.what()).find('\n'), std::string::npos)
+        << error.what();
+  }
+}
+
 }  // namespace
 }  // namespace omma
