@@ -11,6 +11,7 @@
 #include <opencv2/calib3d.hpp>
 #include <optional>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "calib/cost_functions.h"
 #include "calib/opencv_conversions.h"
@@ -125,10 +126,24 @@ class GlobalProblem {
     std::vector<int> eye_column;  // first intrinsics column, -1: none
     std::vector<int> eye_pose_column;
     int board_columns = 0;
-    Eigen::MatrixXd covariance;  // eye columns only (from board_columns)
+    // The covariance of the eye columns (numbered from board_columns) is
+    // C = X^T X with X lower triangular (X = L^-1 D^-1, see
+    // InvertNormalMatrix), so that one entry costs a dot product and no
+    // dense n x n inverse is formed.
+    Eigen::MatrixXd inverse_factor;
+    double Covariance(int i, int j) const {
+      const int first = std::max(i, j);
+      const int rows = static_cast<int>(inverse_factor.rows()) - first;
+      return inverse_factor.col(i).tail(rows).dot(
+          inverse_factor.col(j).tail(rows));
+    }
     std::string failure;
   };
   NormalInverse InvertNormalMatrix();
+  void SetNormalColumns(NormalInverse& out);
+  // Empty when a residual cannot be evaluated at the solution.
+  std::optional<Eigen::MatrixXd> ReducedNormalMatrix(
+      const NormalInverse& columns) const;
   // Every eye's uncertainty and the cross-covariances from the inverse, in
   // named steps (EyeCovarianceMaps, JointCovariance,
   // UncertaintyFromCovariance). Returns how the covariance was obtained, or
@@ -504,28 +519,17 @@ void GlobalProblem::CollectResults(Calibration& calibration) {
   }
 }
 
-// Marginal covariance of every eye's parameters: the inverse of the Gauss-
-// Newton normal matrix H = J^T J at the solution (whitened residuals, loss
-// applied), with the board poses eliminated by their Schur complement:
-//   S = H_ee - H_eb H_bb^-1 H_be,   Cov(eyes) = S^-1,
-// computed after Jacobi scaling (D^-1 S D^-1, D = sqrt(diag S)) because the
-// distortion columns differ from the focal columns by seven orders of
-// magnitude. (ceres::Covariance's SPARSE_QR declares exactly those k3
-// columns rank deficient, hence this direct computation.) Scaled by the a
-// posteriori variance factor.
-GlobalProblem::NormalInverse GlobalProblem::InvertNormalMatrix() {
-  NormalInverse out;
-  // Free parameter blocks: boards first (eliminated), then eyes and warp.
+// The free parameter blocks in the normal matrix's column order (boards
+// first, then every eye's intrinsics, rotation and position, the warp and
+// the radius), their tangent offsets and where each eye's columns start.
+void GlobalProblem::SetNormalColumns(NormalInverse& out) {
   std::vector<double*>& blocks = out.blocks;
   for (BoardParameters& b : boards_) {
     if (b.used && problem_->HasParameterBlock(b.pose)) blocks.push_back(b.pose);
   }
-  const size_t board_blocks = blocks.size();
-  out.board_blocks = board_blocks;
-  std::vector<int>& eye_column = out.eye_column;  // first tangent column
-  std::vector<int>& eye_pose_column = out.eye_pose_column;
-  eye_column.assign(layout_.EyeCount(), -1);
-  eye_pose_column.assign(layout_.EyeCount(), -1);
+  out.board_blocks = blocks.size();
+  out.eye_column.assign(layout_.EyeCount(), -1);
+  out.eye_pose_column.assign(layout_.EyeCount(), -1);
   for (int id = 1; id <= layout_.EyeCount(); ++id) {
     if (!eye_observed_[id - 1]) continue;
     EyeParameters& eye = eyes_[id - 1];
@@ -539,99 +543,208 @@ GlobalProblem::NormalInverse GlobalProblem::InvertNormalMatrix() {
       blocks.push_back(block);
     }
   }
-  std::vector<int>& offset = out.offset;
-  offset.assign(blocks.size() + 1, 0);
+  out.offset.assign(blocks.size() + 1, 0);
   for (size_t k = 0; k < blocks.size(); ++k) {
-    offset[k + 1] = offset[k] + problem_->ParameterBlockTangentSize(blocks[k]);
+    out.offset[k + 1] =
+        out.offset[k] + problem_->ParameterBlockTangentSize(blocks[k]);
   }
   for (int id = 1; id <= layout_.EyeCount(); ++id) {
     if (!eye_observed_[id - 1]) continue;
     EyeParameters& eye = eyes_[id - 1];
-    for (size_t k = board_blocks; k < blocks.size(); ++k) {
-      if (blocks[k] == eye.intrinsics.data()) eye_column[id - 1] = offset[k];
-      if (blocks[k] == eye.q) eye_pose_column[id - 1] = offset[k];
+    for (size_t k = out.board_blocks; k < blocks.size(); ++k) {
+      if (blocks[k] == eye.intrinsics.data()) {
+        out.eye_column[id - 1] = out.offset[k];
+      }
+      if (blocks[k] == eye.q) out.eye_pose_column[id - 1] = out.offset[k];
     }
   }
-  const int board_columns = offset[board_blocks];
-  out.board_columns = board_columns;
-  const int columns = offset.back();
-  const int eye_columns = columns - board_columns;
-  ceres::Problem::EvaluateOptions evaluate;
-  evaluate.parameter_blocks = blocks;
-  evaluate.num_threads = options_.threads;
-  ceres::CRSMatrix jacobian;
-  problem_->Evaluate(evaluate, nullptr, nullptr, nullptr, &jacobian);
+  out.board_columns = out.offset[out.board_blocks];
+}
 
-  // H_bb (6x6 per board), H_be (board rows x eye columns), H_ee.
+// The Schur complement over the board poses of the Gauss-Newton matrix
+// H = J^T J of every residual block (corners and priors, whitened, loss
+// applied, tangent coordinates):
+//   S = H_ee - sum over boards b of H_eb H_bb^-1 H_be,
+// accumulated block by block from each residual block's own Jacobian: a
+// board couples only the eyes that see it, so its correction is a small
+// dense product over their columns.
+std::optional<Eigen::MatrixXd> GlobalProblem::ReducedNormalMatrix(
+    const NormalInverse& columns) const {
+  constexpr int kBoardTangent = 6;  // every board pose: quaternion, t
+  const int eye_columns = columns.offset.back() - columns.board_columns;
+  std::unordered_map<const double*, size_t> block_index;
+  for (size_t k = 0; k < columns.blocks.size(); ++k) {
+    block_index[columns.blocks[k]] = k;
+  }
+  const size_t boards = columns.board_blocks;
   std::vector<Eigen::Matrix<double, 6, 6>> board_info(
-      board_blocks, Eigen::Matrix<double, 6, 6>::Zero());
-  std::vector<std::map<int, Eigen::Matrix<double, 6, 1>>> board_eye(
-      board_blocks);  // per board: eye column -> 6-vector of H_be
-  Eigen::MatrixXd info_ee = Eigen::MatrixXd::Zero(eye_columns, eye_columns);
-  for (int row = 0; row < jacobian.num_rows; ++row) {
-    int board = -1;
-    Eigen::Matrix<double, 6, 1> board_row = Eigen::Matrix<double, 6, 1>::Zero();
-    std::vector<std::pair<int, double>> eye_entries;
-    for (int k = jacobian.rows[row]; k < jacobian.rows[row + 1]; ++k) {
-      const int col = jacobian.cols[k];
-      if (col < board_columns) {
-        board = col / 6;  // every board block has a 6-dimensional tangent
-        board_row[col % 6] = jacobian.values[k];
-      } else {
-        eye_entries.emplace_back(col - board_columns, jacobian.values[k]);
+      boards, Eigen::Matrix<double, 6, 6>::Zero());
+  // H_be per board over all eye columns, and the columns each board touches.
+  std::vector<Eigen::Matrix<double, 6, Eigen::Dynamic>> board_eye(
+      boards, Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, eye_columns));
+  std::vector<std::vector<char>> touched(boards,
+                                         std::vector<char>(eye_columns, 0));
+  Eigen::MatrixXd info = Eigen::MatrixXd::Zero(eye_columns, eye_columns);
+
+  std::vector<ceres::ResidualBlockId> residual_blocks;
+  residual_blocks.reserve(residuals_.size() + prior_blocks_.size());
+  for (const CornerResidual& c : residuals_) residual_blocks.push_back(c.id);
+  residual_blocks.insert(residual_blocks.end(), prior_blocks_.begin(),
+                         prior_blocks_.end());
+  std::vector<double*> parameters;
+  std::vector<double> jacobian_storage;
+  std::vector<double*> jacobians;
+  std::vector<double> residual;
+  std::vector<int> eye_cols;  // the row's eye columns, gathered
+  // Fixed capacities keep the per-row work off the heap: a corner has 2
+  // rows and at most 16 + 6 + 2 eye columns, a prior 5 rows and 7.
+  constexpr int kMaxRows = 8, kMaxColumns = 64;
+  using Rows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
+                             Eigen::RowMajor, kMaxRows, kMaxColumns>;
+  Rows eye_rows, board_rows;
+  for (ceres::ResidualBlockId id : residual_blocks) {
+    problem_->GetParameterBlocksForResidualBlock(id, &parameters);
+    const int rows =
+        problem_->GetCostFunctionForResidualBlock(id)->num_residuals();
+    // Jacobians of the free blocks only (Ceres rejects constant ones).
+    int storage = 0;
+    for (double* block : parameters) {
+      if (block_index.count(block)) {
+        storage += rows * problem_->ParameterBlockTangentSize(block);
       }
     }
-    for (const auto& [i, vi] : eye_entries) {
-      for (const auto& [j, vj] : eye_entries) info_ee(i, j) += vi * vj;
+    jacobian_storage.assign(storage, 0.0);
+    jacobians.assign(parameters.size(), nullptr);
+    eye_cols.clear();
+    int board = -1, used = 0;
+    for (size_t k = 0; k < parameters.size(); ++k) {
+      const auto found = block_index.find(parameters[k]);
+      if (found == block_index.end()) continue;
+      jacobians[k] = jacobian_storage.data() + used;
+      const size_t index = found->second;
+      const int size = columns.offset[index + 1] - columns.offset[index];
+      used += rows * size;
+      if (index < boards) {
+        board = static_cast<int>(index);
+      } else {
+        for (int c = 0; c < size; ++c) {
+          eye_cols.push_back(columns.offset[index] - columns.board_columns + c);
+        }
+      }
+    }
+    residual.resize(rows);
+    if (!problem_->EvaluateResidualBlock(id, /*apply_loss_function=*/true,
+                                         nullptr, residual.data(),
+                                         jacobians.data())) {
+      return std::nullopt;
+    }
+    // The row's Jacobian split into its eye part and its board part.
+    const int m = static_cast<int>(eye_cols.size());
+    if (rows > kMaxRows || m > kMaxColumns) {
+      throw std::logic_error("global: a residual block of " +
+                             std::to_string(rows) + " rows and " +
+                             std::to_string(m) +
+                             " eye columns exceeds the normal matrix's "
+                             "row capacity");
+    }
+    eye_rows.setZero(rows, m);
+    board_rows.setZero(rows, kBoardTangent);
+    int eye_col = 0;
+    for (size_t k = 0; k < parameters.size(); ++k) {
+      if (jacobians[k] == nullptr) continue;
+      const size_t index = block_index.at(parameters[k]);
+      const int size = columns.offset[index + 1] - columns.offset[index];
+      const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic,
+                                           Eigen::Dynamic, Eigen::RowMajor>>
+          j(jacobians[k], rows, size);
+      if (index < boards) {
+        board_rows = j;  // rows x kBoardTangent
+      } else {
+        eye_rows.middleCols(eye_col, size) = j;
+        eye_col += size;
+      }
+    }
+    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxColumns,
+                        kMaxColumns>
+        eye_info = eye_rows.transpose() * eye_rows;
+    for (int a = 0; a < m; ++a) {
+      for (int b = 0; b < m; ++b) {
+        info(eye_cols[a], eye_cols[b]) += eye_info(a, b);
+      }
     }
     if (board < 0) continue;
-    board_info[board] += board_row * board_row.transpose();
-    for (const auto& [i, vi] : eye_entries) {
-      auto [it, inserted] =
-          board_eye[board].try_emplace(i, Eigen::Matrix<double, 6, 1>::Zero());
-      it->second += vi * board_row;
+    board_info[board] += board_rows.transpose() * board_rows;
+    const Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxColumns> coupling =
+        board_rows.transpose() * eye_rows;
+    for (int a = 0; a < m; ++a) {
+      board_eye[board].col(eye_cols[a]) += coupling.col(a);
+      touched[board][eye_cols[a]] = 1;
     }
   }
-  // Schur complement over the boards.
-  for (size_t b = 0; b < board_blocks; ++b) {
-    const Eigen::Matrix<double, 6, 6> inverse = board_info[b].inverse();
+  for (size_t b = 0; b < boards; ++b) {
     std::vector<int> cols;
-    Eigen::Matrix<double, 6, Eigen::Dynamic> coupling(6, board_eye[b].size());
-    int n = 0;
-    for (const auto& [col, v] : board_eye[b]) {
-      cols.push_back(col);
-      coupling.col(n++) = v;
+    for (int c = 0; c < eye_columns; ++c) {
+      if (touched[b][c]) cols.push_back(c);
     }
+    const int n = static_cast<int>(cols.size());
+    Eigen::Matrix<double, 6, Eigen::Dynamic> coupling(6, n);
+    for (int i = 0; i < n; ++i) coupling.col(i) = board_eye[b].col(cols[i]);
     const Eigen::MatrixXd correction =
-        coupling.transpose() * inverse * coupling;
+        coupling.transpose() * board_info[b].inverse() * coupling;
     for (int i = 0; i < n; ++i) {
-      for (int j = 0; j < n; ++j) info_ee(cols[i], cols[j]) -= correction(i, j);
+      for (int j = 0; j < n; ++j) info(cols[i], cols[j]) -= correction(i, j);
     }
   }
-  const Eigen::VectorXd scale = info_ee.diagonal().cwiseSqrt();
-  const Eigen::MatrixXd scaled = scale.cwiseInverse().asDiagonal() * info_ee *
-                                 scale.cwiseInverse().asDiagonal();
-  // Cholesky, then the inverse column block by column block, the blocks
-  // solved side by side: the triangular solves against the identity are
-  // 2 n^3 of the n^3 / 3 + 2 n^3 flops.
-  const Eigen::LLT<Eigen::MatrixXd> llt(scaled);
+  return info;
+}
+
+// Marginal covariance of every eye's parameters, Cov(eyes) = S^-1 with S
+// the reduced normal matrix (ReducedNormalMatrix), computed after Jacobi
+// scaling (D^-1 S D^-1 = L L^T, D = sqrt(diag S)) because the distortion
+// columns differ from the focal columns by seven orders of magnitude.
+// (ceres::Covariance's SPARSE_QR declares exactly those k3 columns rank
+// deficient, hence this direct computation.) Then
+//   Cov = D^-1 L^-T L^-1 D^-1 = X^T X,   X = L^-1 D^-1,
+// with L^-1 by triangular solves over the trailing rows only (n^3 / 3
+// flops beside the n^3 / 3 of the Cholesky factor, against 2 n^3 for the
+// dense inverse), its column blocks solved side by side. The a posteriori
+// variance factor is applied by the callers.
+GlobalProblem::NormalInverse GlobalProblem::InvertNormalMatrix() {
+  NormalInverse out;
+  SetNormalColumns(out);
+  const std::optional<Eigen::MatrixXd> reduced = ReducedNormalMatrix(out);
+  if (!reduced) {
+    out.failure =
+        "not available: a residual cannot be evaluated at the solution";
+    return out;
+  }
+  const Eigen::MatrixXd& info = *reduced;
+  const int n = static_cast<int>(info.rows());
+  const Eigen::VectorXd scale = info.diagonal().cwiseSqrt();
+  const Eigen::LLT<Eigen::MatrixXd> llt(scale.cwiseInverse().asDiagonal() *
+                                        info *
+                                        scale.cwiseInverse().asDiagonal());
   if (llt.info() != Eigen::Success) {
     out.failure = "not available: the normal matrix is singular";
     return out;
   }
-  Eigen::MatrixXd inverse_scaled(eye_columns, eye_columns);
-  const int workers = std::max(1, std::min(options_.threads, eye_columns));
-  const int block_columns = (eye_columns + workers - 1) / workers;
-  ParallelFor(workers, workers, [&](size_t worker) {
-    const int first = static_cast<int>(worker) * block_columns;
-    const int count = std::min(block_columns, eye_columns - first);
-    if (count <= 0) return;
-    inverse_scaled.middleCols(first, count) =
-        llt.solve(Eigen::MatrixXd::Identity(eye_columns, eye_columns)
-                      .middleCols(first, count));
+  const Eigen::MatrixXd lower = llt.matrixL();
+  Eigen::MatrixXd& x = out.inverse_factor;
+  x = Eigen::MatrixXd::Zero(n, n);
+  constexpr int kBlockColumns = 32;
+  const int column_blocks = (n + kBlockColumns - 1) / kBlockColumns;
+  // ParallelFor hands out the blocks in turn, which balances their
+  // shrinking trailing solves between the workers.
+  ParallelFor(column_blocks, options_.threads, [&](size_t block) {
+    const int first = static_cast<int>(block) * kBlockColumns;
+    const int count = std::min(kBlockColumns, n - first);
+    auto columns = x.block(first, first, n - first, count);
+    columns.topRows(count).setIdentity();
+    lower.bottomRightCorner(n - first, n - first)
+        .triangularView<Eigen::Lower>()
+        .solveInPlace(columns);
   });
-  out.covariance = scale.cwiseInverse().asDiagonal() * inverse_scaled *
-                   scale.cwiseInverse().asDiagonal();
+  x = x * scale.cwiseInverse().asDiagonal();
   return out;
 }
 
@@ -688,7 +801,7 @@ std::vector<double> GlobalProblem::JointCovariance(const NormalInverse& inverse,
   for (int i = 0; i < dimension; ++i) {
     for (int j = 0; j < dimension; ++j) {
       if (a.columns[i] >= 0 && b.columns[j] >= 0) {
-        tangent(i, j) = inverse.covariance(a.columns[i], b.columns[j]);
+        tangent(i, j) = inverse.Covariance(a.columns[i], b.columns[j]);
       }
     }
   }
@@ -773,7 +886,6 @@ bool GlobalProblem::EstimatePriorScale(const NormalInverse& inverse,
   problem_->Evaluate(evaluate, nullptr, &residuals, nullptr, &jacobian);
   double omega[2] = {0.0, 0.0}, trace[2] = {0.0, 0.0};
   int count[2] = {0, 0};
-  const Eigen::MatrixXd& c = inverse.covariance;
   for (int row = 0; row < jacobian.num_rows; ++row) {
     const int group = row % 5 < 3 ? 0 : 1;  // ShellPriorError's layout
     omega[group] += residuals[row] * residuals[row];
@@ -784,7 +896,8 @@ bool GlobalProblem::EstimatePriorScale(const NormalInverse& inverse,
       for (int j = jacobian.rows[row]; j < jacobian.rows[row + 1]; ++j) {
         const int cj = jacobian.cols[j] - inverse.board_columns;
         if (ci >= 0 && cj >= 0) {
-          t += jacobian.values[i] * jacobian.values[j] * c(ci, cj);
+          t += jacobian.values[i] * jacobian.values[j] *
+               inverse.Covariance(ci, cj);
         }
       }
     }

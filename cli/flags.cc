@@ -1,8 +1,12 @@
 #include "cli/flags.h"
 
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
 #include <charconv>
+#include <cstdint>
 #include <cstdlib>
+#include <limits>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -105,6 +109,89 @@ void CheckFlagValues(const std::vector<std::string>& names) {
           "--" + name + ": expected " +
           range.Describe(real ? "a number" : "an integer") + ", got " +
           (real ? FormatNumber(value) : info.current_value));
+    }
+  }
+}
+
+namespace {
+
+// Whether `text` is a value gflags accepts for a flag of type `type`.
+bool ParsesAsFlagType(const std::string& type, const std::string& text) {
+  if (type == "string") return true;
+  if (type == "bool") {
+    std::string lower = text;
+    std::transform(lower.begin(), lower.end(), lower.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
+    for (const char* word :
+         {"true", "false", "yes", "no", "t", "f", "y", "n", "1", "0"}) {
+      if (lower == word) return true;
+    }
+    return false;
+  }
+  if (text.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  if (type == "double") {
+    std::strtod(text.c_str(), &end);  // inf and nan: the range checks
+    return errno == 0 && *end == '\0';
+  }
+  if (type == "uint32" || type == "uint64") {
+    if (text.find('-') != std::string::npos) return false;
+    const unsigned long long value = std::strtoull(text.c_str(), &end, 0);
+    return errno == 0 && *end == '\0' &&
+           (type == "uint64" || value <= 0xffffffffULL);
+  }
+  const long long value = std::strtoll(text.c_str(), &end, 0);
+  if (errno != 0 || *end != '\0') return false;
+  return type == "int64" || (value >= std::numeric_limits<int32_t>::min() &&
+                             value <= std::numeric_limits<int32_t>::max());
+}
+
+std::string ExpectedForFlagType(const std::string& type) {
+  if (type == "bool") return "true or false";
+  if (type == "double") return "a number (magnitude 1e-308 to 1e308 or 0)";
+  if (type == "int32") return "an integer from -2147483648 to 2147483647";
+  if (type == "uint32") return "an integer from 0 to 4294967295";
+  if (type == "uint64") return "a non-negative integer";
+  return "an integer";
+}
+
+}  // namespace
+
+void CheckFlagSyntax(const std::vector<std::string>& args) {
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& arg = args[i];
+    if (arg == "--") return;  // gflags: the rest is positional
+    if (arg.size() < 2 || arg[0] != '-') continue;
+    const size_t dashes = arg[1] == '-' ? 2 : 1;
+    const size_t equals = arg.find('=');
+    const std::string name =
+        arg.substr(dashes, equals == std::string::npos ? std::string::npos
+                                                       : equals - dashes);
+    gflags::CommandLineFlagInfo info;
+    if (!gflags::GetCommandLineFlagInfo(name.c_str(), &info)) {
+      gflags::CommandLineFlagInfo negated;  // --noNAME: a bool set false
+      if (equals == std::string::npos && name.rfind("no", 0) == 0 &&
+          gflags::GetCommandLineFlagInfo(name.substr(2).c_str(), &negated) &&
+          negated.type == "bool") {
+        continue;
+      }
+      throw std::invalid_argument("unknown flag --" + name + " (see --help)");
+    }
+    std::string value;
+    if (equals != std::string::npos) {
+      value = arg.substr(equals + 1);
+    } else if (info.type == "bool") {
+      continue;
+    } else if (i + 1 < args.size()) {
+      value = args[++i];
+    } else {
+      throw std::invalid_argument("--" + name + " needs a value");
+    }
+    if (!ParsesAsFlagType(info.type, value)) {
+      throw std::invalid_argument("--" + name + ": expected " +
+                                  ExpectedForFlagType(info.type) + ", got \"" +
+                                  value + "\"");
     }
   }
 }

@@ -41,6 +41,14 @@ bool RegisterFlagRange(const char* name, const NumberRange& range);
 // Throws std::invalid_argument for the first flag of `names` whose value is
 // not admissible.
 void CheckFlagValues(const std::vector<std::string>& names);
+// Checks a command line (flag names already spelled with underscores)
+// before gflags parses it, which would otherwise answer a malformed flag
+// with a line of its own form and exit: every flag exists, has a value
+// when its type needs one, and the value parses as that type (gflags'
+// rules: integers in C's base-0 notation within the type's range, doubles
+// in range, bools as true/false/yes/no/t/f/y/n/1/0). Throws
+// std::invalid_argument naming the flag.
+void CheckFlagSyntax(const std::vector<std::string>& args);
 
 // Throws std::invalid_argument "--NAME is required" when `value` is empty.
 void RequireFlag(const char* name, const std::string& value);

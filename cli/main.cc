@@ -186,10 +186,11 @@ int Main(int argc, char** argv) {
   int count = static_cast<int>(args.size());
   char** flag_argv = args.data();
   gflags::SetUsageMessage(command->usage);
-  gflags::ParseCommandLineNonHelpFlags(&count, &flag_argv, true);
 
   std::string message;
   try {
+    CheckFlagSyntax(spelled);
+    gflags::ParseCommandLineNonHelpFlags(&count, &flag_argv, true);
     std::vector<std::string> positional(flag_argv + 1, flag_argv + count);
     if (help) {
       PrintCommandHelp(*command, SelectedMode(*command, positional, true));

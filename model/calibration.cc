@@ -373,7 +373,7 @@ Calibration CalibrationFromJson(const JsonNode& node) {
   const JsonNode pairs = node["pairs"];
   for (size_t i = 0; i < pairs.Size(); ++i) {
     PairCalibration p = PairFromJson(pairs[i]);
-    if (p.second > layout.EyeCount() ||
+    if (p.first < 1 || p.second > layout.EyeCount() ||
         !layout.AreAdjacent(p.first, p.second)) {
       pairs[i].Fail("eyes " + std::to_string(p.first) + " and " +
                     std::to_string(p.second) + " are not an adjacent pair");

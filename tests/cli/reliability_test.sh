@@ -286,4 +286,14 @@ run 0 "eval distance default eyes on a small unit" eval distance --dataset "$d" 
 grep -q "^19 " "$work/stdout" || fail "default eyes: $(head -5 "$work/stdout")"
 expect_error "--function_tolerance out of range" "--function_tolerance" \
   calibrate --dataset "$d" --function_tolerance 0.5 --out "$out/c.json"
+# Malformed flags reach the user in omma's form, not gflags' own lines.
+expect_error "a flag value that is not a number" '--function_tolerance: expected a number' \
+  calibrate --dataset "$d" --function_tolerance x --out "$out/c.json"
+expect_error "an int32 flag out of range" '--max_iterations: expected an integer from' \
+  calibrate --dataset "$d" --max_iterations 99999999999 --out "$out/c.json"
+expect_error "a bool flag with a bad value" '--covariance: expected true or false, got "maybe"' \
+  calibrate --dataset "$d" --covariance=maybe --out "$out/c.json"
+expect_error "an unknown flag" "unknown flag --ringz" simulate --config "$in/small.json" --ringz 3 --out "$out/s"
+expect_error "a flag without its value" "--out needs a value" calibrate --dataset "$d" --out
+run 0 "--noNAME sets a bool flag" calibrate --dataset "$d" --nocovariance --out "$out/nocov.json"
 echo "reliability: all checks passed"
