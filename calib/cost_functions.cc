@@ -1,5 +1,7 @@
 #include "calib/cost_functions.h"
 
+#include <cmath>
+
 namespace omma {
 namespace {
 
@@ -20,6 +22,15 @@ Eigen::Matrix<double, 3, 4> QuaternionRotatePointJacobian(
   j.rightCols<3>() =
       -2.0 * q[0] * Cross(p) - 2.0 * Cross(g) - 2.0 * Cross(v) * Cross(p);
   return j;
+}
+
+CornerHuber CornerHuberTerms(double b, double s) {
+  CornerHuber huber;
+  if (s <= b * b) return huber;
+  const double root = std::sqrt(s);
+  huber.scale = std::sqrt(b / root);
+  huber.slack = b * root - b * b;
+  return huber;
 }
 
 Eigen::Matrix3d QuaternionRotationMatrix(const double q[4]) {

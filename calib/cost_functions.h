@@ -10,7 +10,10 @@
 #include <ceres/sized_cost_function.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
+#include <cmath>
+#include <vector>
 
 #include "model/board.h"
 #include "model/lens_models.h"
@@ -86,14 +89,14 @@ Eigen::Matrix3d QuaternionRotationMatrix(const double q[4]);
 // parameter blocks and Jacobians (to rounding) as
 // ceres::AutoDiffCostFunction<CornerReprojectionError<Model>, ...>, which
 // tests/calib/cost_functions_test.cc checks.
+// SplitCorner holds the maths (a plain value, so that a view's block keeps
+// many); SplitCornerReprojectionCost is its one-corner cost function.
 template <typename Model>
-class SplitCornerReprojectionCost
-    : public ceres::SizedCostFunction<2, Model::kParameterCount, 4, 3, 7, 2> {
+class SplitCorner {
  public:
   static constexpr int kIntrinsics = Model::kParameterCount;
 
-  explicit SplitCornerReprojectionCost(
-      const CornerReprojectionError<Model>& corner)
+  explicit SplitCorner(const CornerReprojectionError<Model>& corner)
       : corner_(corner) {
     // dh / d(sag_x, sag_y): the height at unit sags (it is linear in them).
     const double unit_x[2] = {1.0, 0.0}, unit_y[2] = {0.0, 1.0};
@@ -104,8 +107,10 @@ class SplitCornerReprojectionCost
                         corner.board_point.x(), corner.board_point.y())};
   }
 
+  // As ceres::CostFunction::Evaluate with the blocks (intrinsics, eye_q,
+  // eye_t, board, warp).
   bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override {
+                double** jacobians) const {
     const double* intrinsics = parameters[0];
     const double* eye_q = parameters[1];
     const double* eye_t = parameters[2];
@@ -184,6 +189,23 @@ class SplitCornerReprojectionCost
   std::array<double, 2> height_by_sag_;
 };
 
+template <typename Model>
+class SplitCornerReprojectionCost
+    : public ceres::SizedCostFunction<2, Model::kParameterCount, 4, 3, 7, 2> {
+ public:
+  explicit SplitCornerReprojectionCost(
+      const CornerReprojectionError<Model>& corner)
+      : corner_(corner) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    return corner_.Evaluate(parameters, residuals, jacobians);
+  }
+
+ private:
+  SplitCorner<Model> corner_;
+};
+
 // The cost function of one corner for the model `lens`: the one run-time
 // dispatch to the compile-time block sizes. `split` (the default) takes
 // SplitCornerReprojectionCost, otherwise autodiff of the whole
@@ -199,6 +221,133 @@ inline ceres::CostFunction* CreateCornerReprojectionError(
     if (split) return new SplitCornerReprojectionCost<Model>(corner);
     return new ceres::AutoDiffCostFunction<Functor, 2, Model::kParameterCount,
                                            4, 3, 7, 2>(new Functor(corner));
+  });
+}
+
+// Huber's loss per corner inside a residual block of many corners, as
+// Ceres applies a loss to a block of its own: for the corner's whitened
+// residual r, s = |r|^2 and scale b, rho(s) = s (s <= b^2) or
+// 2 b sqrt(s) - b^2, rho'(s) = b / sqrt(s). Ceres' corrector for
+// rho'' <= 0 (Huber's everywhere) scales the residual and the Jacobian rows
+// by sqrt(rho') and counts the cost as rho(s) / 2. The scaled residual
+// carries rho' s of it; the rest, rho(s) - rho' s = b sqrt(s) - b^2 >= 0,
+// is `slack`, which the block sums into one last residual sqrt(sum slack)
+// with a zero Jacobian row. So the block's cost, gradient and Gauss-Newton
+// matrix are those of per-corner Ceres loss functions.
+struct CornerHuber {
+  double scale = 1.0;  // sqrt(rho'(s))
+  double slack = 0.0;  // rho(s) - rho'(s) s
+};
+CornerHuber CornerHuberTerms(double b, double s);
+
+// The residual blocks of the global solve: every corner of one view (an
+// eye in an exposure) in one block, so that Ceres' per-block work (the
+// Schur eliminator's cells and locks, the program's bookkeeping) is paid
+// once per view instead of once per corner. Rows 2i, 2i + 1 are corner i
+// (whitened, with CornerHuberTerms' scale); the last row is the loss's
+// slack.
+class ViewCost : public ceres::CostFunction {
+ public:
+  int corner_count() const { return (num_residuals() - 1) / 2; }
+  // The corners' whitened residuals without the loss, 2 per corner.
+  virtual bool Residuals(double const* const* parameters,
+                         double* residuals) const = 0;
+};
+
+// SplitCorner for each corner of a view, stacked (the same parameter
+// blocks as SplitCornerReprojectionCost), with Huber's loss per corner
+// when huber_scale > 0 (whitened units).
+template <typename Model>
+class ViewReprojectionCost : public ViewCost {
+ public:
+  static constexpr int kSizes[5] = {Model::kParameterCount, 4, 3, 7, 2};
+
+  ViewReprojectionCost(
+      const std::vector<CornerReprojectionError<Model>>& corners,
+      double huber_scale)
+      : huber_scale_(huber_scale) {
+    set_num_residuals(2 * static_cast<int>(corners.size()) + 1);
+    mutable_parameter_block_sizes()->assign(kSizes, kSizes + 5);
+    corners_.reserve(corners.size());
+    for (const CornerReprojectionError<Model>& c : corners) {
+      corners_.emplace_back(c);
+    }
+  }
+
+  bool Residuals(double const* const* parameters,
+                 double* residuals) const override {
+    for (size_t i = 0; i < corners_.size(); ++i) {
+      if (!corners_[i].Evaluate(parameters, residuals + 2 * i, nullptr)) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    double* corner_jacobians[5] = {nullptr, nullptr, nullptr, nullptr, nullptr};
+    double slack = 0.0;
+    for (size_t i = 0; i < corners_.size(); ++i) {
+      double* r = residuals + 2 * i;
+      for (int k = 0; jacobians != nullptr && k < 5; ++k) {
+        corner_jacobians[k] = jacobians[k] == nullptr
+                                  ? nullptr
+                                  : jacobians[k] + 2 * i * kSizes[k];
+      }
+      if (!corners_[i].Evaluate(
+              parameters, r,
+              jacobians == nullptr ? nullptr : corner_jacobians)) {
+        return false;
+      }
+      if (huber_scale_ <= 0) continue;
+      const CornerHuber huber =
+          CornerHuberTerms(huber_scale_, r[0] * r[0] + r[1] * r[1]);
+      if (huber.scale == 1.0) continue;
+      slack += huber.slack;
+      r[0] *= huber.scale;
+      r[1] *= huber.scale;
+      for (int k = 0; jacobians != nullptr && k < 5; ++k) {
+        if (corner_jacobians[k] == nullptr) continue;
+        for (int c = 0; c < 2 * kSizes[k]; ++c) {
+          corner_jacobians[k][c] *= huber.scale;
+        }
+      }
+    }
+    const size_t last = 2 * corners_.size();
+    residuals[last] = std::sqrt(slack);
+    for (int k = 0; jacobians != nullptr && k < 5; ++k) {
+      if (jacobians[k] == nullptr) continue;
+      std::fill_n(jacobians[k] + last * kSizes[k], kSizes[k], 0.0);
+    }
+    return true;
+  }
+
+ private:
+  std::vector<SplitCorner<Model>> corners_;
+  double huber_scale_;
+};
+
+// One corner of a view for CreateViewReprojectionCost.
+struct ViewCorner {
+  Eigen::Vector2d observed;
+  Eigen::Vector3d board_point;
+};
+
+// The view cost of `corners` for the model `lens` (the run-time dispatch to
+// the compile-time block sizes, as CreateCornerReprojectionError).
+inline ViewCost* CreateViewReprojectionCost(
+    LensModelId lens, const std::vector<ViewCorner>& corners, double width_mm,
+    double height_mm, double sigma_px, double huber_scale) {
+  return VisitLensModel(lens, [&](auto model) -> ViewCost* {
+    using Model = decltype(model);
+    std::vector<CornerReprojectionError<Model>> errors;
+    errors.reserve(corners.size());
+    for (const ViewCorner& c : corners) {
+      errors.emplace_back(c.observed, c.board_point, width_mm, height_mm,
+                          sigma_px);
+    }
+    return new ViewReprojectionCost<Model>(errors, huber_scale);
   });
 }
 

@@ -35,11 +35,13 @@ struct BoardParameters {
   double pose[7];  // rig_from_board: quaternion (w, x, y, z), translation
 };
 
-// One corner's residual block.
-struct CornerResidual {
+// One view's residual block: the corners of an eye in an exposure.
+struct ViewBlock {
   int eye = 0;
   int exposure = 0;
+  std::vector<size_t> observations;  // indices into the dataset's rows
   ceres::ResidualBlockId id = nullptr;
+  const ViewCost* cost = nullptr;  // owned by the problem
 };
 
 // rig_from_board by PnP in the eye that sees the most corners, composed
@@ -113,6 +115,10 @@ class GlobalProblem {
   // steps from the first iteration. `coarse`: stop at a 1e3 times looser
   // function tolerance (a final warm solve follows).
   void Solve(const std::string& stage, bool warm, bool coarse);
+  // Adds the residual block of `observations` (one view) to the problem.
+  void AddView(int eye, int exposure, std::vector<size_t> observations);
+  // The whitened corner residuals of a view without the loss (2 per corner).
+  std::vector<double> ViewResiduals(const ViewBlock& view) const;
   int RejectOutliers();
   void CollectResults(Calibration& calibration);
   // The inverse of the Schur complement over the board poses of the
@@ -184,8 +190,8 @@ class GlobalProblem {
   double radius_ = 0.0;
   int skipped_exposures_ = 0;
   std::unique_ptr<ceres::Problem> problem_;
-  std::unique_ptr<ceres::LossFunction> loss_;
-  std::vector<CornerResidual> residuals_;
+  std::vector<ViewBlock> views_;
+  int corner_count_ = 0;  // corners in views_
   std::vector<ceres::ResidualBlockId> prior_blocks_;
   // The shell prior's sigmas as the solve uses them (the stated ones,
   // rescaled by the variance components), and the estimated spread.
@@ -245,13 +251,7 @@ void GlobalProblem::Initialise(Calibration& calibration) {
 }
 
 void GlobalProblem::BuildProblem() {
-  ceres::Problem::Options problem_options;
-  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  problem_ = std::make_unique<ceres::Problem>(problem_options);
-  if (options_.huber_sigmas > 0) {
-    loss_ = std::make_unique<ceres::HuberLoss>(options_.huber_sigmas);
-  }
-  const Board& board = dataset_.board;
+  problem_ = std::make_unique<ceres::Problem>();
   const int eye_count = layout_.EyeCount();
   std::vector<int> corners_per_eye(eye_count, 0);
   for (const Observation& o : dataset_.observations) {
@@ -275,18 +275,17 @@ void GlobalProblem::BuildProblem() {
         std::to_string(layout_.CentreEyeId()) +
         ", which has too few corners to be solved");
   }
-  residuals_.clear();
-  for (const Observation& o : dataset_.observations) {
+  // The rows of each view, in the dataset's order within the view.
+  std::map<std::pair<int, int>, std::vector<size_t>> rows_by_view;
+  for (size_t i = 0; i < dataset_.observations.size(); ++i) {
+    const Observation& o = dataset_.observations[i];
     if (!boards_[o.exposure].used || !eye_observed_[o.eye - 1]) continue;
-    EyeParameters& eye = eyes_[o.eye - 1];
-    BoardParameters& b = boards_[o.exposure];
-    ceres::CostFunction* cost = CreateCornerReprojectionError(
-        config_.lens_model, o.pixel,
-        board.CornerPoint(board.CornerId(o.grid_row, o.grid_col)),
-        board.width_mm(), board.height_mm(), options_.noise_sigma_px);
-    const ceres::ResidualBlockId id = problem_->AddResidualBlock(
-        cost, loss_.get(), eye.intrinsics.data(), eye.q, eye.t, b.pose, warp_);
-    residuals_.push_back({o.eye, o.exposure, id});
+    rows_by_view[{o.exposure, o.eye}].push_back(i);
+  }
+  views_.clear();
+  corner_count_ = 0;
+  for (auto& [key, rows] : rows_by_view) {
+    AddView(key.second, key.first, std::move(rows));
   }
   for (int id = 1; id <= eye_count; ++id) {
     if (!eye_observed_[id - 1]) continue;
@@ -386,8 +385,8 @@ void GlobalProblem::Solve(const std::string& stage, bool warm, bool coarse) {
   solver.linear_solver_ordering = ordering;
   std::string why;
   if (!solver.IsValid(&why)) throw std::runtime_error("global: " + why);
-  Report("global: solving (" + stage + ", " +
-         std::to_string(residuals_.size()) + " corners)");
+  Report("global: solving (" + stage + ", " + std::to_string(corner_count_) +
+         " corners)");
   ceres::Solve(solver, problem_.get(), &summary_);
   char timing[160];
   std::snprintf(timing, sizeof(timing),
@@ -409,15 +408,48 @@ void GlobalProblem::Solve(const std::string& stage, bool warm, bool coarse) {
   }
 }
 
+void GlobalProblem::AddView(int eye_id, int exposure,
+                            std::vector<size_t> observations) {
+  const Board& board = dataset_.board;
+  std::vector<ViewCorner> corners;
+  corners.reserve(observations.size());
+  for (size_t row : observations) {
+    const Observation& o = dataset_.observations[row];
+    corners.push_back(
+        {o.pixel, board.CornerPoint(board.CornerId(o.grid_row, o.grid_col))});
+  }
+  ViewCost* cost = CreateViewReprojectionCost(
+      config_.lens_model, corners, board.width_mm(), board.height_mm(),
+      options_.noise_sigma_px, options_.huber_sigmas);
+  EyeParameters& eye = eyes_[eye_id - 1];
+  const ceres::ResidualBlockId id =
+      problem_->AddResidualBlock(cost, nullptr, eye.intrinsics.data(), eye.q,
+                                 eye.t, boards_[exposure].pose, warp_);
+  corner_count_ += static_cast<int>(observations.size());
+  views_.push_back({eye_id, exposure, std::move(observations), id, cost});
+}
+
+std::vector<double> GlobalProblem::ViewResiduals(const ViewBlock& view) const {
+  const EyeParameters& eye = eyes_[view.eye - 1];
+  const double* parameters[5] = {eye.intrinsics.data(), eye.q, eye.t,
+                                 boards_[view.exposure].pose, warp_};
+  std::vector<double> r(2 * view.observations.size(), 0.0);
+  // Called after a solve only, whose accepted steps evaluate every block.
+  if (!view.cost->Residuals(parameters, r.data())) {
+    throw std::logic_error("global: a corner of eye " +
+                           std::to_string(view.eye) + " in exposure " +
+                           std::to_string(view.exposure) +
+                           " does not project at the solution");
+  }
+  return r;
+}
+
 // 1.4826 * median |residual component|, whitened units.
 double GlobalProblem::RobustSigmaWhitened() const {
   std::vector<double> magnitudes;
-  magnitudes.reserve(residuals_.size() * 2);
-  double r[2];
-  for (const CornerResidual& c : residuals_) {
-    problem_->EvaluateResidualBlock(c.id, false, nullptr, r, nullptr);
-    magnitudes.push_back(std::abs(r[0]));
-    magnitudes.push_back(std::abs(r[1]));
+  magnitudes.reserve(2 * corner_count_);
+  for (const ViewBlock& view : views_) {
+    for (double r : ViewResiduals(view)) magnitudes.push_back(std::abs(r));
   }
   if (magnitudes.empty()) return 1.0;
   std::nth_element(magnitudes.begin(),
@@ -426,23 +458,34 @@ double GlobalProblem::RobustSigmaWhitened() const {
   return 1.4826 * magnitudes[magnitudes.size() / 2];
 }
 
+// Corners beyond the threshold leave their view's block, which is rebuilt
+// from the corners kept (or removed with none left).
 int GlobalProblem::RejectOutliers() {
   const double threshold = options_.outlier_sigmas * RobustSigmaWhitened();
-  std::vector<CornerResidual> kept;
-  kept.reserve(residuals_.size());
+  std::vector<ViewBlock> views = std::move(views_);
+  views_.clear();
+  corner_count_ = 0;
   int rejected = 0;
-  double r[2];
-  for (const CornerResidual& c : residuals_) {
-    problem_->EvaluateResidualBlock(c.id, false, nullptr, r, nullptr);
-    if (std::hypot(r[0], r[1]) > threshold) {
-      problem_->RemoveResidualBlock(c.id);
-      ++rejected_per_eye_[c.eye - 1];
-      ++rejected;
-    } else {
-      kept.push_back(c);
+  for (ViewBlock& view : views) {
+    const std::vector<double> r = ViewResiduals(view);
+    std::vector<size_t> kept;
+    for (size_t i = 0; i < view.observations.size(); ++i) {
+      if (std::hypot(r[2 * i], r[2 * i + 1]) <= threshold) {
+        kept.push_back(view.observations[i]);
+      }
     }
+    const int dropped =
+        static_cast<int>(view.observations.size() - kept.size());
+    if (dropped == 0) {
+      corner_count_ += static_cast<int>(kept.size());
+      views_.push_back(std::move(view));
+      continue;
+    }
+    rejected += dropped;
+    rejected_per_eye_[view.eye - 1] += dropped;
+    problem_->RemoveResidualBlock(view.id);
+    if (!kept.empty()) AddView(view.eye, view.exposure, std::move(kept));
   }
-  residuals_ = std::move(kept);
   return rejected;
 }
 
@@ -450,13 +493,13 @@ void GlobalProblem::CollectResults(Calibration& calibration) {
   const int eye_count = layout_.EyeCount();
   // Per eye and exposure: sum of squared pixel residuals and corners.
   std::vector<std::map<int, ReprojectionSum>> per_view(eye_count);
-  double r[2];
   const double sigma = options_.noise_sigma_px;
-  for (const CornerResidual& c : residuals_) {
-    problem_->EvaluateResidualBlock(c.id, false, nullptr, r, nullptr);
-    ReprojectionSum& sum = per_view[c.eye - 1][c.exposure];
-    sum.sum_squared += sigma * sigma * (r[0] * r[0] + r[1] * r[1]);
-    ++sum.corners;
+  for (const ViewBlock& view : views_) {
+    ReprojectionSum& sum = per_view[view.eye - 1][view.exposure];
+    for (double r : ViewResiduals(view)) {
+      sum.sum_squared += sigma * sigma * r * r;
+    }
+    sum.corners += static_cast<int>(view.observations.size());
   }
   calibration.eyes.clear();
   for (int id = 1; id <= eye_count; ++id) {
@@ -562,8 +605,8 @@ void GlobalProblem::SetNormalColumns(NormalInverse& out) {
 }
 
 // The Schur complement over the board poses of the Gauss-Newton matrix
-// H = J^T J of every residual block (corners and priors, whitened, loss
-// applied, tangent coordinates):
+// H = J^T J of every residual block (views and priors, whitened, the
+// per-corner loss applied as the solve sees it, tangent coordinates):
 //   S = H_ee - sum over boards b of H_eb H_bb^-1 H_be,
 // accumulated block by block from each residual block's own Jacobian: a
 // board couples only the eyes that see it, so its correction is a small
@@ -587,8 +630,8 @@ std::optional<Eigen::MatrixXd> GlobalProblem::ReducedNormalMatrix(
   Eigen::MatrixXd info = Eigen::MatrixXd::Zero(eye_columns, eye_columns);
 
   std::vector<ceres::ResidualBlockId> residual_blocks;
-  residual_blocks.reserve(residuals_.size() + prior_blocks_.size());
-  for (const CornerResidual& c : residuals_) residual_blocks.push_back(c.id);
+  residual_blocks.reserve(views_.size() + prior_blocks_.size());
+  for (const ViewBlock& view : views_) residual_blocks.push_back(view.id);
   residual_blocks.insert(residual_blocks.end(), prior_blocks_.begin(),
                          prior_blocks_.end());
   std::vector<double*> parameters;
@@ -596,12 +639,8 @@ std::optional<Eigen::MatrixXd> GlobalProblem::ReducedNormalMatrix(
   std::vector<double*> jacobians;
   std::vector<double> residual;
   std::vector<int> eye_cols;  // the row's eye columns, gathered
-  // Fixed capacities keep the per-row work off the heap: a corner has 2
-  // rows and at most 16 + 6 + 2 eye columns, a prior 5 rows and 7.
-  constexpr int kMaxRows = 8, kMaxColumns = 64;
-  using Rows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
-                             Eigen::RowMajor, kMaxRows, kMaxColumns>;
-  Rows eye_rows, board_rows;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>
+      eye_rows, board_rows;
   for (ceres::ResidualBlockId id : residual_blocks) {
     problem_->GetParameterBlocksForResidualBlock(id, &parameters);
     const int rows =
@@ -640,13 +679,6 @@ std::optional<Eigen::MatrixXd> GlobalProblem::ReducedNormalMatrix(
     }
     // The row's Jacobian split into its eye part and its board part.
     const int m = static_cast<int>(eye_cols.size());
-    if (rows > kMaxRows || m > kMaxColumns) {
-      throw std::logic_error("global: a residual block of " +
-                             std::to_string(rows) + " rows and " +
-                             std::to_string(m) +
-                             " eye columns exceeds the normal matrix's "
-                             "row capacity");
-    }
     eye_rows.setZero(rows, m);
     board_rows.setZero(rows, kBoardTangent);
     int eye_col = 0;
@@ -664,9 +696,7 @@ std::optional<Eigen::MatrixXd> GlobalProblem::ReducedNormalMatrix(
         eye_col += size;
       }
     }
-    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxColumns,
-                        kMaxColumns>
-        eye_info = eye_rows.transpose() * eye_rows;
+    const Eigen::MatrixXd eye_info = eye_rows.transpose() * eye_rows;
     for (int a = 0; a < m; ++a) {
       for (int b = 0; b < m; ++b) {
         info(eye_cols[a], eye_cols[b]) += eye_info(a, b);
@@ -674,7 +704,7 @@ std::optional<Eigen::MatrixXd> GlobalProblem::ReducedNormalMatrix(
     }
     if (board < 0) continue;
     board_info[board] += board_rows.transpose() * board_rows;
-    const Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxColumns> coupling =
+    const Eigen::Matrix<double, 6, Eigen::Dynamic> coupling =
         board_rows.transpose() * eye_rows;
     for (int a = 0; a < m; ++a) {
       board_eye[board].col(eye_cols[a]) += coupling.col(a);
@@ -904,14 +934,12 @@ bool GlobalProblem::EstimatePriorScale(const NormalInverse& inverse,
     trace[group] += t;
   }
   double omega_corners = 0.0;
-  double r[2];
-  for (const CornerResidual& corner : residuals_) {
-    problem_->EvaluateResidualBlock(corner.id, false, nullptr, r, nullptr);
-    omega_corners += r[0] * r[0] + r[1] * r[1];
+  for (const ViewBlock& view : views_) {
+    for (double r : ViewResiduals(view)) omega_corners += r * r;
   }
   const double parameters = inverse.offset.back();
   const double redundancy_corners =
-      2.0 * residuals_.size() - (parameters - trace[0] - trace[1]);
+      2.0 * corner_count_ - (parameters - trace[0] - trace[1]);
   const double redundancy_position = count[0] - trace[0];
   const double redundancy_axis = count[1] - trace[1];
   if (redundancy_corners <= 0 || redundancy_position <= 1 ||
@@ -1069,7 +1097,9 @@ Calibration GlobalProblem::Run() {
   nlohmann::json log = solve_log_;
   calibration.solver = {
       {"library", "Ceres " CERES_VERSION_STRING},
-      {"linear_solver", "SPARSE_SCHUR, SuiteSparse, board poses eliminated"},
+      {"linear_solver",
+       "SPARSE_SCHUR, SuiteSparse, board poses eliminated, "
+       "one residual block per view"},
       {"lens_model", config_.lens_model.name()},
       {"fixed_distortion", config_.fixed_distortion},
       {"shell_prior", config_.shell_prior},
@@ -1085,9 +1115,10 @@ Calibration GlobalProblem::Run() {
       {"outlier_threshold_sigmas", options_.outlier_sigmas},
       {"corners_rejected", rejected},
       {"exposures_skipped", skipped_exposures_},
-      {"corner_residuals", 2 * residuals_.size()},
+      {"corner_residuals", 2 * corner_count_},
       {"parameters", summary_.num_effective_parameters},
-      {"residuals", summary_.num_residuals},
+      // Ceres' count less each view block's slack row (ViewCost).
+      {"residuals", summary_.num_residuals - static_cast<int>(views_.size())},
       {"iterations", summary_.iterations.size()},
       {"solve_seconds", summary_.total_time_in_seconds},
       {"termination", summary_.message},

@@ -19,6 +19,7 @@
 #include "calib/zhang_pairs.h"
 #include "model/calibration.h"
 #include "model/dataset.h"
+#include "model/unit_design.h"
 
 namespace omma {
 
@@ -40,9 +41,10 @@ struct GlobalConfig {
   // the solve converges from it to the same optimum, 37 s sooner on
   // paper-default). fix_intrinsics needs Zhang's.
   bool init_intrinsics_from_zhang = false;
-  // Manufacturing spread that weighs the shell prior (docs/simulator.md).
-  double position_sigma_mm = 0.2;
-  double axis_sigma_deg = 0.3;
+  // Manufacturing spread that weighs the shell prior (docs/simulator.md):
+  // by default a design's default tolerances.
+  double position_sigma_mm = ShellTolerances{}.position_sigma_mm;
+  double axis_sigma_deg = ShellTolerances{}.axis_sigma_deg;
   // Estimate the prior's true spread from its residuals (variance
   // components, docs/calibration.md) and reweight it, at most
   // prior_scale_iterations re-solves; off: trust the stated spread.

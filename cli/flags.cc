@@ -12,6 +12,7 @@
 #include <string>
 
 #include "model/parallel.h"
+#include "model/unit_design.h"
 
 DEFINE_string(config, "", "Configuration file (JSON).");
 DEFINE_string(out, "",
@@ -57,16 +58,16 @@ DEFINE_string(triangulation, "nview",
               "binocular (n2 with n3; measure only), avg-binocular (the "
               "paper: n2 with n1, n3, n4, averaged) or nview (every eye that "
               "sees the point).");
-DEFINE_double(position_sigma_mm, 0.2,
+DEFINE_double(position_sigma_mm, omma::ShellTolerances{}.position_sigma_mm,
               "Manufacturing spread of eye positions about the shell (mm, 1 "
               "sigma per axis). design: the tolerance written; calibrate "
               "(global): the shell prior's, by default the dataset design's "
-              "tolerance (0.2 without a design).");
-DEFINE_double(axis_sigma_deg, 0.3,
+              "tolerance (this default without a design).");
+DEFINE_double(axis_sigma_deg, omma::ShellTolerances{}.axis_sigma_deg,
               "Manufacturing spread of eye axes (deg, 1 sigma per tilt "
               "axis). design: the tolerance written; calibrate (global): the "
-              "shell prior's, by default the dataset design's tolerance (0.3 "
-              "without a design).");
+              "shell prior's, by default the dataset design's tolerance "
+              "(this default without a design).");
 
 DEFINE_double(offset_deg, 2.5,
               "Laser spot: its angle off the eye's axis towards n3, so that "
