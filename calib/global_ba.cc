@@ -459,9 +459,14 @@ double GlobalProblem::RobustSigmaWhitened() const {
 }
 
 // Corners beyond the threshold leave their view's block, which is rebuilt
-// from the corners kept (or removed with none left).
+// from the corners kept (or removed with none left). The spread is the larger
+// of the measured one (1.4826 MAD) and the stated corner noise (1 in whitened
+// units): residuals far below the stated noise (noise-free data, or a detector
+// better than stated) would otherwise put the threshold among good corners that
+// the coarse solve has not yet converged everywhere.
 int GlobalProblem::RejectOutliers() {
-  const double threshold = options_.outlier_sigmas * RobustSigmaWhitened();
+  const double threshold =
+      options_.outlier_sigmas * std::max(1.0, RobustSigmaWhitened());
   std::vector<ViewBlock> views = std::move(views_);
   views_.clear();
   corner_count_ = 0;

@@ -145,6 +145,33 @@ EyeZhangResult CalibrateEyeZhang(const ViewIndex& index, const Eye& nominal,
 
 namespace {
 
+// cv::fisheye::stereoCalibrate (OpenCV 4.6) sizes its Jacobian by the
+// first view's point count and fails on a view of another size, so each
+// view keeps as many common corners as the smallest, spread evenly over
+// its own (every k-th). Returns the corners kept.
+int EqualiseViewSizes(std::vector<std::vector<cv::Point3f>>& object_points,
+                      std::vector<std::vector<cv::Point2f>>& first_points,
+                      std::vector<std::vector<cv::Point2f>>& second_points) {
+  if (object_points.empty()) return 0;
+  size_t smallest = object_points.front().size();
+  for (const auto& view : object_points) {
+    smallest = std::min(smallest, view.size());
+  }
+  for (size_t v = 0; v < object_points.size(); ++v) {
+    const size_t size = object_points[v].size();
+    for (size_t i = 0; i < smallest; ++i) {
+      const size_t from = i * size / smallest;  // ascending, from >= i
+      object_points[v][i] = object_points[v][from];
+      first_points[v][i] = first_points[v][from];
+      second_points[v][i] = second_points[v][from];
+    }
+    object_points[v].resize(smallest);
+    first_points[v].resize(smallest);
+    second_points[v].resize(smallest);
+  }
+  return static_cast<int>(smallest * object_points.size());
+}
+
 // Stereo calibration of (first, second) on their common corners.
 PairCalibration CalibratePair(const ViewIndex& index, int first, int second,
                               const EyeIntrinsics& first_intrinsics,
@@ -171,6 +198,10 @@ PairCalibration CalibratePair(const ViewIndex& index, int first, int second,
       second_points.back().push_back(ImagePoint(b->pixels[b->Find(corner)]));
     }
     pair.common_corners += static_cast<int>(common.size());
+  }
+  if (IsFisheye(options.lens_model)) {
+    pair.common_corners = EqualiseViewSizes(object_points, first_points,
+                                            second_points);
   }
   pair.views_used = static_cast<int>(object_points.size());
   if (pair.views_used < options.min_views_per_pair) {

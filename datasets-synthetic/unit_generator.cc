@@ -52,6 +52,16 @@ GeneratedUnit GenerateTrueUnit(const SyntheticConfig& config) {
     for (int i = kS1; i <= kS4; ++i) {
       p[i] = realism.thin_prism_sigma * normal(rng);
     }
+    // A fisheye true model has no decentring or thin-prism terms: its eyes
+    // are fitted to the drawn eye's radially symmetric part (fitting those
+    // terms too would trade their misfit, about 0.05 px, for huge
+    // cancelling radial coefficients: kb4's k3, k4 in the thousands).
+    if (realism.true_lens_model &&
+        realism.true_lens_model->opencv().family ==
+            OpenCvCounterpart::kFisheye) {
+      p[kP1] = p[kP2] = 0.0;
+      for (int i = kS1; i <= kS4; ++i) p[i] = 0.0;
+    }
     const LensModelId model =
         realism.thin_prism_sigma > 0 ? LensModelId::Of<OpenCv12Lens>()
         : realism.rational_sigma > 0 ? LensModelId::Of<OpenCv8Lens>()

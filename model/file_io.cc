@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <sstream>
 #include <unordered_set>
@@ -294,7 +295,40 @@ void CheckOutputFile(const std::string& path) {
   }
 }
 
+std::string FileKind(const std::string& content) {
+  const size_t first = content.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos) return "nothing";
+  const auto starts = [&](const char* magic, size_t size) {
+    return content.compare(0, size, magic, size) == 0;
+  };
+  if (starts("\x89PNG", 4)) return "a PNG image";
+  if (starts("%PDF", 4)) return "a PDF document";
+  if (starts("II*\0", 4) || starts("MM\0*", 4)) return "a TIFF image";
+  if (starts("ply\n", 4)) return "a PLY point cloud";
+  if (content[first] == '<') return "markup";
+  if (content[first] != '{' && content[first] != '[') return "text";
+  const nlohmann::json json = nlohmann::json::parse(content, nullptr, false);
+  if (json.is_object() && json.contains("format") &&
+      json["format"].is_string()) {
+    return "an " + json["format"].get<std::string>() + " file";
+  }
+  return "a JSON file";
+}
+
 void WriteFileAtomically(const std::string& path, const std::string& content) {
+  std::error_code error;
+  if (fs::is_regular_file(path, error)) {
+    std::ifstream in(path, std::ios::binary);
+    const std::string existing((std::istreambuf_iterator<char>(in)),
+                               std::istreambuf_iterator<char>());
+    const std::string kind = FileKind(existing);
+    const std::string written = FileKind(content);
+    if (kind != "nothing" && kind != written) {
+      throw FormatError(path + ": exists and holds " + kind +
+                        "; not replaced by " + written +
+                        " (remove it or choose another path)");
+    }
+  }
   const std::string temporary = path + ".tmp-" + ProcessSuffix();
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);

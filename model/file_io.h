@@ -91,9 +91,18 @@ void CheckOutputAgainstInputs(const std::string& out,
 void CheckOutputFile(const std::string& path);
 
 // Writes `content` to `path` via "<path>.tmp-<pid>" and rename(2), so a
-// failed run never leaves a half-written or clobbered file. Throws
-// FormatError naming the path when the folder is not writable.
+// failed run never leaves a half-written or clobbered file. An existing
+// file is replaced only by one of its own kind (FileKind: an omma JSON
+// file only by the same format, a PNG by a PNG, text by text), so that an
+// --out that names some other command's file (a dataset's truth.json, an
+// image) does not destroy it. Throws FormatError naming the path when the
+// folder is not writable or the file is of another kind.
 void WriteFileAtomically(const std::string& path, const std::string& content);
+// What a file's bytes hold, for WriteFileAtomically: "an omma.truth file"
+// (a JSON object with that "format"), "a JSON file", "a PNG image", "a PDF
+// document", "a TIFF image", "a PLY point cloud", "markup" (< first),
+// "text", or "nothing" (empty).
+std::string FileKind(const std::string& content);
 
 // A folder written as a whole: files go into "<path>.tmp-<pid>/", and
 // Commit() moves it to <path>, replacing an older folder of that name only

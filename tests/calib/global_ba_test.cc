@@ -59,9 +59,9 @@ class GlobalBaLensModelTest : public ::testing::TestWithParam<LensModelId> {};
 // the numerator's powers of r^2). Free, the solve wanders along their
 // valley past the iteration limit, so they are held at zero (their true
 // value here), as a user would with --fix_distortion. kb4's k3, k4 stay
-// free (the true kb4 eyes, fitted to drawn opencv5 eyes, have them), and
-// every model gets kLensModelIterations. A new model with undetermined
-// terms adds its line here.
+// free (the true kb4 eyes, fitted to the radial part of drawn opencv5
+// eyes, have them), and every model gets kLensModelIterations. A new model
+// with undetermined terms adds its line here.
 constexpr int kLensModelIterations = 500;
 
 GlobalSolverOptions LensModelOptions() {
@@ -81,14 +81,18 @@ GlobalConfig ConfigFor(LensModelId model) {
 }
 
 TEST_P(GlobalBaLensModelTest, NoiseFreeCornersGiveTheTruthAndTheWarp) {
-  // Not yet recovered, measured: opencv12 (thin prism free, no shell
-  // prior) does not converge within kLensModelIterations; kb4 converges to
-  // a wrong optimum (eye projections off by up to 50 px, a pair
-  // translation by 463 mm). Their noise-floor test below passes.
+  // Not recovered, measured: opencv12 with its thin prism free. Over the 7
+  // degree half field s1..s4 nearly repeat the decentring terms and the
+  // principal point (x: p2 (r^2 + 2 x^2) + s1 r^2 + s2 r^4, y alike), a
+  // direction below the 1e-8 relative regularisation of Ceres' dogleg:
+  // noise-free, the cost creeps (2.6e-4 after 500 iterations, each step
+  // lowering it by 1e-7) and never meets the relative function tolerance.
+  // With noise the solve converges and reaches the floor (the noise-floor
+  // test below; GlobalBaTest.ThinPrismDistortionNeedsOpenCv12).
   const std::string name = GetParam().name();
-  if (name == "opencv12" || name == "kb4") {
-    GTEST_SKIP() << name << ": noise-free truth not yet recovered (see "
-                 << "the comment above)";
+  if (name == "opencv12") {
+    GTEST_SKIP() << name << ": noise-free truth not recovered (see the "
+                 << "comment above)";
   }
   SyntheticConfig config = testing::SmallConfigWithTrueLens(GetParam());
   config.observations.noise_px = 0.0;

@@ -66,12 +66,38 @@ TEST_P(ZhangPairsLensModelTest, NoiseFreeCornersGiveTheTruth) {
 // Only opencv5: OpenCV's own calibrations of the richer models do not
 // recover noise-free truth over the 7 degree half field (measured on this
 // unit: opencv8 pair translations off by up to 578 mm, opencv12 eye
-// projections by up to 5 px, cv::fisheye::calibrate failing on 7 of 19
-// eyes), because they have no way to hold the undetermined terms; the
-// global method (GlobalBaLensModelTest) covers every model.
+// projections by up to 5 px, cv::fisheye::calibrate's eyes by up to 3 px),
+// because they have no way to hold the undetermined terms; the global
+// method (GlobalBaLensModelTest) covers every model.
 INSTANTIATE_TEST_SUITE_P(OpenCv5, ZhangPairsLensModelTest,
                          ::testing::Values(LensModelId::Of<OpenCv5Lens>()),
                          testing::LensModelTestName());
+
+// cv::fisheye::stereoCalibrate needs the same number of points in every
+// view; the pairs' common corners differ from view to view, and before the
+// views were equalised every pair of a kb4 calibration failed. Noise-free,
+// every pair now calibrates, its rotation within kFisheyePairRotationDeg
+// (measured: median 0.038, max 0.069 deg; the eyes' own fisheye fits limit
+// it, see above).
+constexpr double kFisheyePairRotationDeg = 0.15;
+
+TEST(ZhangPairsTest, FisheyePairsCalibrateOnViewsOfDifferentSizes) {
+  const LensModelId kb4 = LensModelId::Of<Kb4Lens>();
+  SyntheticConfig config = testing::SmallConfigWithTrueLens(kb4);
+  config.observations.noise_px = 0.0;
+  const SimulatedCase c = Simulate(config);
+  ZhangPairsOptions options = TestOptions();
+  options.lens_model = kb4;
+  const Calibration calibration = CalibrateZhangPairs(c.dataset, options);
+  ASSERT_EQ(calibration.CalibratedEyeCount(), 19);
+  ASSERT_EQ(calibration.CalibratedPairCount(), 42);
+  const CalibrationErrors errors =
+      EvaluateCalibration(c.simulated.truth.unit, calibration);
+  for (const PairError& pair : errors.pairs) {
+    EXPECT_LT(pair.rotation_error_deg, kFisheyePairRotationDeg)
+        << pair.first << "-" << pair.second;
+  }
+}
 
 // Tolerances from the Monte Carlo of docs/validation.md
 // (scripts/monte-carlo-calibrate datasets-synthetic/configs/small.json

@@ -170,6 +170,8 @@ expect_error "eval compare --out = a calibration" "is an input" \
   eval compare --truth "$d/truth.json" --calib "$in/g.json" --out "$in/g.json"
 expect_error "render-spot --out = --truth" "is an input" render-spot --truth "$d/truth.json" --out "$d/truth.json"
 expect_error "measure --out = --image" "is an input" measure --calib "$in/g.json" --image "$in/spot.png" --out "$in/spot.png"
+expect_error "measure --out = another command's file" "exists and holds an omma.truth file" \
+  measure --calib "$in/g.json" --image "$in/spot.png" --out "$d/truth.json"
 expect_error "detect --out = --image" "is an input" \
   detect --image "$d/images/exposure_0000.png" --board-rows 4 --board-cols 6 --out "$d/images/exposure_0000.png"
 expect_error "eval distance --out holding an input" "holds the input" \

@@ -141,6 +141,9 @@ TEST(CalibrationReportTest, WriteAndReadAFile) {
   const CalibrationErrors report = MixedReport();
   WriteReport(path, report);
   EXPECT_EQ(ReportToJson(ReadReport(path)), ReportToJson(report));
+  // Another format at that path (omma's writer would refuse to replace the
+  // report by it).
+  std::filesystem::remove(path);
   WriteJsonFile(path, {{"format", "omma.calibration"}, {"version", 1}});
   try {
     ReadReport(path);

@@ -41,6 +41,37 @@ TEST(FileIoTest, WriteFileAtomicallyWritesAndReplaces) {
   EXPECT_EQ(dir.Entries(), std::vector<std::string>{"out.txt"});
 }
 
+// An --out naming another command's file does not destroy it: a file is
+// replaced only by one of its own kind.
+TEST(FileIoTest, AFileIsReplacedOnlyByOneOfItsKind) {
+  const ScopedTestDir dir;
+  const std::string path = dir.File("truth.json");
+  const std::string truth = R"({"format": "omma.truth", "version": 1})";
+  WriteFileAtomically(path, truth);
+  const std::string rerun = R"({"format": "omma.truth", "version": 1, "x": 2})";
+  WriteFileAtomically(path, rerun);  // the same format: a rerun replaces it
+  EXPECT_EQ(ReadFileToString(path), rerun);
+  EXPECT_EQ(FormatErrorOf([&] {
+              WriteFileAtomically(path, R"({"format": "omma.measurement"})");
+            }),
+            path +
+                ": exists and holds an omma.truth file; not replaced by an "
+                "omma.measurement file (remove it or choose another path)");
+  EXPECT_NE(FormatErrorOf([&] {
+              WriteFileAtomically(path, "\x89PNG\r\n");
+            }).find("not replaced by a PNG image"),
+            std::string::npos);
+  EXPECT_EQ(ReadFileToString(path), rerun);
+  EXPECT_EQ(dir.Entries(), std::vector<std::string>{"truth.json"});
+  const std::string empty = dir.File("empty.json");
+  WriteFileAtomically(empty, "");
+  WriteFileAtomically(empty, truth);  // nothing to lose
+  EXPECT_EQ(ReadFileToString(empty), truth);
+  EXPECT_EQ(FileKind("ply\nformat ascii 1.0\n"), "a PLY point cloud");
+  EXPECT_EQ(FileKind("[1, 2]"), "a JSON file");
+  EXPECT_EQ(FileKind("eye,exposure\n"), "text");
+}
+
 TEST(FileIoTest, WriteIntoMissingFolderThrowsNamingThePath) {
   const ScopedTestDir dir;
   const std::string path = dir.File("no-such-folder/out.json");
