@@ -323,7 +323,7 @@ int RunCalibrate(const std::vector<std::string>&) {
   const Dataset dataset = ReadDataset(FLAGS_dataset);
   // Everything that can fail without solving fails now.
   CheckOutputAgainstInputs(FLAGS_out, dataset.InputFiles());
-  CheckOutputFile(FLAGS_out);
+  CheckOutputFile(FLAGS_out, "omma.calibration");
   Calibration calibration;
   CalibrationCoverage coverage;
   if (FLAGS_method == "zhang-pairs") {

@@ -122,7 +122,7 @@ int RunMeasure(const std::vector<std::string>&) {
   if (!FLAGS_out.empty()) {
     CheckOutputAgainstInputs(FLAGS_out,
                              {FLAGS_calib, FLAGS_image, FLAGS_correspondences});
-    CheckOutputFile(FLAGS_out);
+    CheckOutputFile(FLAGS_out, "omma.measurement");
   }
   const Calibration calibration = ReadCalibration(FLAGS_calib);
   return FLAGS_image.empty() ? MeasureCorrespondences(calibration, method)

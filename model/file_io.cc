@@ -254,6 +254,25 @@ std::string FormatNumber(double x) {
 
 // --- Outputs ---------------------------------------------------------------
 
+namespace {
+
+// Throws unless `path` is absent, empty, or holds a file of kind `written`.
+void CheckReplaceable(const std::string& path, const std::string& written) {
+  std::error_code error;
+  if (!fs::is_regular_file(path, error)) return;
+  std::ifstream in(path, std::ios::binary);
+  const std::string existing((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
+  const std::string kind = FileKind(existing);
+  if (kind != "nothing" && kind != written) {
+    throw FormatError(path + ": exists and holds " + kind +
+                      "; not replaced by " + written +
+                      " (remove it or choose another path)");
+  }
+}
+
+}  // namespace
+
 void CheckOutputAgainstInputs(const std::string& out,
                               const std::vector<std::string>& inputs) {
   const fs::path target = Resolved(WithoutTrailingSlashes(out));
@@ -273,7 +292,7 @@ void CheckOutputAgainstInputs(const std::string& out,
   }
 }
 
-void CheckOutputFile(const std::string& path) {
+void CheckOutputFile(const std::string& path, const std::string& format) {
   if (path.empty()) throw FormatError("(empty path): expected an output file");
   std::error_code error;
   if (fs::is_directory(path, error)) {
@@ -292,6 +311,9 @@ void CheckOutputFile(const std::string& path) {
   if (::access(folder.c_str(), W_OK) != 0) {
     throw FormatError(path + ": cannot write into " + folder.string() + " (" +
                       std::strerror(errno) + ")");
+  }
+  if (!format.empty()) {
+    CheckReplaceable(path, "an " + format + " file");
   }
 }
 
@@ -316,19 +338,7 @@ std::string FileKind(const std::string& content) {
 }
 
 void WriteFileAtomically(const std::string& path, const std::string& content) {
-  std::error_code error;
-  if (fs::is_regular_file(path, error)) {
-    std::ifstream in(path, std::ios::binary);
-    const std::string existing((std::istreambuf_iterator<char>(in)),
-                               std::istreambuf_iterator<char>());
-    const std::string kind = FileKind(existing);
-    const std::string written = FileKind(content);
-    if (kind != "nothing" && kind != written) {
-      throw FormatError(path + ": exists and holds " + kind +
-                        "; not replaced by " + written +
-                        " (remove it or choose another path)");
-    }
-  }
+  CheckReplaceable(path, FileKind(content));
   const std::string temporary = path + ".tmp-" + ProcessSuffix();
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);

@@ -86,9 +86,11 @@ void CheckOutputAgainstInputs(const std::string& out,
                               const std::vector<std::string>& inputs);
 
 // Throws FormatError naming the path unless a file can be written there:
-// its folder exists and `path` is not itself a folder. Call it before any
-// long work, so that a bad --out fails at once.
-void CheckOutputFile(const std::string& path);
+// its folder exists and `path` is not itself a folder; with `format` (an
+// omma JSON output, "omma.calibration"), an existing file there must be one
+// of that format (WriteFileAtomically's rule, checked early). Call it
+// before any long work, so that a bad --out fails at once.
+void CheckOutputFile(const std::string& path, const std::string& format = "");
 
 // Writes `content` to `path` via "<path>.tmp-<pid>" and rename(2), so a
 // failed run never leaves a half-written or clobbered file. An existing

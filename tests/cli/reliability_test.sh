@@ -172,6 +172,10 @@ expect_error "render-spot --out = --truth" "is an input" render-spot --truth "$d
 expect_error "measure --out = --image" "is an input" measure --calib "$in/g.json" --image "$in/spot.png" --out "$in/spot.png"
 expect_error "measure --out = another command's file" "exists and holds an omma.truth file" \
   measure --calib "$in/g.json" --image "$in/spot.png" --out "$d/truth.json"
+cp "$d/truth.json" "$out/a-truth.json"
+expect_error "calibrate --out = another command's file" "exists and holds an omma.truth file" \
+  calibrate --dataset "$d" --out "$out/a-truth.json"
+! grep -q "solving" "$work/stderr" || fail "the output's kind is checked only after the solve"
 expect_error "detect --out = --image" "is an input" \
   detect --image "$d/images/exposure_0000.png" --board-rows 4 --board-cols 6 --out "$d/images/exposure_0000.png"
 expect_error "eval distance --out holding an input" "holds the input" \
