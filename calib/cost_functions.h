@@ -206,10 +206,12 @@ class SplitCornerReprojectionCost
   SplitCorner<Model> corner_;
 };
 
-// The cost function of one corner for the model `lens`: the one run-time
+// The cost function of one corner for the model `lens`: the run-time
 // dispatch to the compile-time block sizes. `split` (the default) takes
 // SplitCornerReprojectionCost, otherwise autodiff of the whole
 // CornerReprojectionError (the reference the split is tested against).
+// The global solve puts its corners in view blocks (ViewReprojectionCost
+// below); the one-corner costs are the units its tests check.
 inline ceres::CostFunction* CreateCornerReprojectionError(
     LensModelId lens, const Eigen::Vector2d& observed,
     const Eigen::Vector3d& board_point, double width_mm, double height_mm,
