@@ -172,7 +172,9 @@ class GlobalProblem {
   // One variance-component step (docs/calibration.md); returns false when
   // the prior's weights did not change.
   bool EstimatePriorScale(const NormalInverse& inverse, int iteration);
-  double RobustSigmaWhitened() const;
+  // 1.4826 * median |component| of the views' residuals (whitened).
+  static double RobustSigmaWhitened(
+      const std::vector<std::vector<double>>& residuals);
 
   const Dataset& dataset_;
   const GlobalConfig& config_;
@@ -444,12 +446,11 @@ std::vector<double> GlobalProblem::ViewResiduals(const ViewBlock& view) const {
   return r;
 }
 
-// 1.4826 * median |residual component|, whitened units.
-double GlobalProblem::RobustSigmaWhitened() const {
+double GlobalProblem::RobustSigmaWhitened(
+    const std::vector<std::vector<double>>& residuals) {
   std::vector<double> magnitudes;
-  magnitudes.reserve(2 * corner_count_);
-  for (const ViewBlock& view : views_) {
-    for (double r : ViewResiduals(view)) magnitudes.push_back(std::abs(r));
+  for (const std::vector<double>& view : residuals) {
+    for (double r : view) magnitudes.push_back(std::abs(r));
   }
   if (magnitudes.empty()) return 1.0;
   std::nth_element(magnitudes.begin(),
@@ -465,14 +466,18 @@ double GlobalProblem::RobustSigmaWhitened() const {
 // better than stated) would otherwise put the threshold among good corners that
 // the coarse solve has not yet converged everywhere.
 int GlobalProblem::RejectOutliers() {
+  std::vector<std::vector<double>> residuals;
+  residuals.reserve(views_.size());
+  for (const ViewBlock& view : views_) residuals.push_back(ViewResiduals(view));
   const double threshold =
-      options_.outlier_sigmas * std::max(1.0, RobustSigmaWhitened());
+      options_.outlier_sigmas * std::max(1.0, RobustSigmaWhitened(residuals));
   std::vector<ViewBlock> views = std::move(views_);
   views_.clear();
   corner_count_ = 0;
   int rejected = 0;
-  for (ViewBlock& view : views) {
-    const std::vector<double> r = ViewResiduals(view);
+  for (size_t v = 0; v < views.size(); ++v) {
+    ViewBlock& view = views[v];
+    const std::vector<double>& r = residuals[v];
     std::vector<size_t> kept;
     for (size_t i = 0; i < view.observations.size(); ++i) {
       if (std::hypot(r[2 * i], r[2 * i + 1]) <= threshold) {

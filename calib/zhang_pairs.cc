@@ -200,8 +200,8 @@ PairCalibration CalibratePair(const ViewIndex& index, int first, int second,
     pair.common_corners += static_cast<int>(common.size());
   }
   if (IsFisheye(options.lens_model)) {
-    pair.common_corners = EqualiseViewSizes(object_points, first_points,
-                                            second_points);
+    pair.common_corners =
+        EqualiseViewSizes(object_points, first_points, second_points);
   }
   pair.views_used = static_cast<int>(object_points.size());
   if (pair.views_used < options.min_views_per_pair) {

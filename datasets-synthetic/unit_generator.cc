@@ -56,9 +56,8 @@ GeneratedUnit GenerateTrueUnit(const SyntheticConfig& config) {
     // are fitted to the drawn eye's radially symmetric part (fitting those
     // terms too would trade their misfit, about 0.05 px, for huge
     // cancelling radial coefficients: kb4's k3, k4 in the thousands).
-    if (realism.true_lens_model &&
-        realism.true_lens_model->opencv().family ==
-            OpenCvCounterpart::kFisheye) {
+    if (realism.true_lens_model && realism.true_lens_model->opencv().family ==
+                                       OpenCvCounterpart::kFisheye) {
       p[kP1] = p[kP2] = 0.0;
       for (int i = kS1; i <= kS4; ++i) p[i] = 0.0;
     }

@@ -260,9 +260,18 @@ namespace {
 void CheckReplaceable(const std::string& path, const std::string& written) {
   std::error_code error;
   if (!fs::is_regular_file(path, error)) return;
+  // The first bytes tell every kind but JSON's format: a large image or
+  // point cloud is not read whole.
   std::ifstream in(path, std::ios::binary);
-  const std::string existing((std::istreambuf_iterator<char>(in)),
-                             std::istreambuf_iterator<char>());
+  std::string existing(4096, '\0');
+  in.read(existing.data(), static_cast<std::streamsize>(existing.size()));
+  existing.resize(static_cast<size_t>(in.gcount()));
+  const size_t first = existing.find_first_not_of(" \t\r\n");
+  if (first != std::string::npos &&
+      (existing[first] == '{' || existing[first] == '[')) {
+    existing.append(std::istreambuf_iterator<char>(in),
+                    std::istreambuf_iterator<char>());
+  }
   const std::string kind = FileKind(existing);
   if (kind != "nothing" && kind != written) {
     throw FormatError(path + ": exists and holds " + kind +
