@@ -300,6 +300,7 @@ DepthMetrics EvaluateDepth(const cv::Mat& range_mm, const DepthMap& map,
       const float e = rel.at<float>(v, u);
       if (std::isnan(e)) {
         ++m.wrong_pixels;  // a depth where the truth has no surface
+        ++m.pixels_without_surface;
         continue;
       }
       const double pct = 100.0 * std::abs(e);
@@ -478,6 +479,7 @@ nlohmann::json DepthRowsToJson(const std::vector<DepthRow>& rows,
          {"wrong_fraction", m.wrong_fraction},
          {"pixels_with_depth", m.pixels_with_depth},
          {"wrong_pixels", m.wrong_pixels},
+         {"pixels_without_surface", m.pixels_without_surface},
          {"blockiness", NumberOrNull(m.blockiness_pct)},
          {"jump_across_pct", NumberOrNull(m.jump_across_pct)},
          {"jump_inside_pct", NumberOrNull(m.jump_inside_pct)},

@@ -100,6 +100,7 @@ struct DepthMetrics {
   double wrong_fraction = 0.0;
   int pixels_with_depth = 0;
   int wrong_pixels = 0;
+  int pixels_without_surface = 0;  // of wrong_pixels: no true surface
   std::optional<double> blockiness_pct;
   std::optional<double> jump_across_pct;
   std::optional<double> jump_inside_pct;

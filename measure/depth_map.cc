@@ -44,6 +44,13 @@ constexpr int kMaxPartners = 3;
 // outlier is tested against the pixels this far around it.
 constexpr float kMaxWindowJump = 0.2f;
 constexpr int kOutlierRingPx = 2;
+// A pixel's own 3 x 3 neighbourhood needs at least this share of the
+// window's mean 3 x 3 variance: a window whose texture lies on one side (a
+// surface's border against a flat background) matches that surface, and
+// without this test its depth would spread h px into the background.
+// (0.05 on paper-default: the depths given where no surface is fall from
+// 1.6 % of the pixels with a depth to 0.7 %, at 0.5 % of completeness.)
+constexpr float kMinCentreTextureShare = 0.05f;
 // Flat-field pixels at or below this level (8-bit DN) are outside the
 // discs.
 constexpr double kMinFlatDn = 8.0;
@@ -278,6 +285,9 @@ class EyeMatcher {
   std::vector<int16_t> unit_n3_;
   std::vector<float> sum_i_, var_i_;          // per core pixel, (2h+1)^2
   std::vector<float> sum_i_big_, var_i_big_;  // (2 big_ + 1)^2
+  // Per core pixel: the variance of its 3 x 3 neighbourhood, and the mean
+  // of that over its window.
+  std::vector<float> centre_variance_, window_local_variance_;
   std::vector<Partner> partners_;
   double w_min_ = 0.0, w_step_ = 0.0;
   int hypotheses_ = 0;
@@ -496,6 +506,24 @@ void EyeMatcher::ReferenceSums() {
       var[c] = sum_squares[i] - sums[i] * sums[i] / n;
     }
   }
+  // The local variance v(q) over each 3 x 3 neighbourhood, and its mean
+  // over the window's inner (2h - 1)^2 pixels (the 3 x 3 sums reach the
+  // window's edge).
+  BoxSums(reference_, roi_.width, roi_.height, 1, &scratch, &sums);
+  BoxSums(squares, roi_.width, roi_.height, 1, &scratch, &sum_squares);
+  std::vector<float> local(reference_.size(), 0.0f);
+  for (size_t i = 0; i < local.size(); ++i) {
+    local[i] = std::max(0.0f, sum_squares[i] - sums[i] * sums[i] / 9.0f) / 9.0f;
+  }
+  BoxSums(local, roi_.width, roi_.height, h_ - 1, &scratch, &sums);
+  const float inner = static_cast<float>((2 * h_ - 1) * (2 * h_ - 1));
+  centre_variance_.resize(core_.size());
+  window_local_variance_.resize(core_.size());
+  for (size_t c = 0; c < core_.size(); ++c) {
+    const size_t i = static_cast<size_t>(core_[c]);
+    centre_variance_[c] = local[i];
+    window_local_variance_[c] = sums[i] / inner;
+  }
 }
 
 // Pixels of the points a + w t, w per point (kField: w[i]) or one w[0].
@@ -670,7 +698,11 @@ bool EyeMatcher::Run(EyeResult* result,
   std::vector<int> kept_count(cores, 0);
   std::vector<double> combined(static_cast<size_t>(hypotheses_));
   for (size_t c = 0; c < cores; ++c) {
-    if (var_i_[c] < min_variance_ * n) continue;
+    if (var_i_[c] < min_variance_ * n ||
+        centre_variance_[c] <
+            kMinCentreTextureShare * window_local_variance_[c]) {
+      continue;
+    }
     // The partners' curves, and each one's own peak.
     std::array<const float*, kMaxPartners> curve{};
     std::array<int, kMaxPartners> own{};

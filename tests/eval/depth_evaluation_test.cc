@@ -1,6 +1,7 @@
 // The depth map against the true depth on the small unit (19 eyes): a
-// textured plane slanted from about 1.6 to 2.6 m, rendered through the true
-// unit and reconstructed with the true calibration (the floor) and with a
+// textured plane slanted from about 1.6 to 2.6 m, and a bounded board at
+// 1.5 m before the dark background, rendered through the true unit and
+// reconstructed with the true calibration (the floor) and with a
 // calibration whose per-pair extrinsics each carry their own small
 // rotation error (what a pairwise calibration leaves: every measurement
 // unit its own systematic error, the paper's "blocky feel").
@@ -43,6 +44,20 @@ constexpr char kSceneJson[] = R"({
               "mean": 0.5, "contrast": 1.0},
   "objects": [{"type": "plane", "centre_mm": [0, 0, 2000],
                "normal": [0.5, 0, -0.8660254]}]})";
+// A 600 x 500 mm board, about half of the unit's field, before a dark
+// background. Its depth spreads into the background where a window holds
+// its texture on one side: without the matcher's centre-texture test
+// 3.2 % of the pixels with a depth have no surface (about 4 px, the
+// window's half-width, along the border), with it 1.45 % (about 2 px: the
+// PSF carries the board's texture a pixel beyond its edge).
+constexpr char kBoardSceneJson[] = R"({
+  "format": "omma.scene", "version": 1, "name": "board-small",
+  "background_reflectance": 0.03,
+  "texture": {"seed": 6, "finest_mm": 1.0, "coarsest_mm": 32.0,
+              "mean": 0.5, "contrast": 1.0},
+  "objects": [{"type": "plane", "centre_mm": [0, 0, 1500],
+               "normal": [0, 0, -1], "size_mm": [600, 500]}]})";
+constexpr double kMaxDepthWithoutSurface = 0.02;
 
 Calibration PairsWithRotationErrors(const CameraUnit& truth) {
   Calibration c = testing::PerfectCalibration(truth);
@@ -61,11 +76,16 @@ Calibration PairsWithRotationErrors(const CameraUnit& truth) {
 }
 
 const DepthRow& Row(const std::vector<DepthRow>& rows,
-                    const std::string& calibration, const std::string& method) {
+                    const std::string& calibration, const std::string& method,
+                    const std::string& scene = "slanted-small") {
   for (const DepthRow& r : rows) {
-    if (r.calibration == calibration && r.method == method) return r;
+    if (r.scene == scene && r.calibration == calibration &&
+        r.method == method) {
+      return r;
+    }
   }
-  throw std::runtime_error("no row " + calibration + "/" + method);
+  throw std::runtime_error("no row " + scene + "/" + calibration + "/" +
+                           method);
 }
 
 class DepthEvaluationTest : public ::testing::Test {
@@ -73,11 +93,14 @@ class DepthEvaluationTest : public ::testing::Test {
   static void SetUpTestSuite() {
     const CameraUnit truth = testing::SmallTrueUnit();
     // No test is running yet: a file named after the process.
-    const std::string scene_file = ::testing::TempDir() + "omma_depth_scene_" +
-                                   std::to_string(::getpid()) + ".json";
+    const std::string stem =
+        ::testing::TempDir() + "omma_depth_scene_" + std::to_string(::getpid());
+    const std::string scene_file = stem + ".json";
+    const std::string board_file = stem + "_board.json";
     WriteFileAtomically(scene_file, kSceneJson);
+    WriteFileAtomically(board_file, kBoardSceneJson);
     DepthEvaluationConfig config;
-    config.scene_files = {scene_file};
+    config.scene_files = {scene_file, board_file};
     config.matching.threads = 2;
     rows_ = new std::vector<DepthRow>(
         RunDepthEvaluation(truth,
@@ -85,6 +108,7 @@ class DepthEvaluationTest : public ::testing::Test {
                             {"pairs", PairsWithRotationErrors(truth)}},
                            config, ""));
     std::filesystem::remove(scene_file);
+    std::filesystem::remove(board_file);
     std::fputs(FormatDepthTable(*rows_).c_str(), stdout);  // for the log
   }
   static void TearDownTestSuite() { delete rows_; }
@@ -93,7 +117,7 @@ class DepthEvaluationTest : public ::testing::Test {
 std::vector<DepthRow>* DepthEvaluationTest::rows_ = nullptr;
 
 TEST_F(DepthEvaluationTest, TheTrueCalibrationMeetsTheTrueDepth) {
-  ASSERT_EQ(rows_->size(), 4u);  // 2 calibrations x 2 methods
+  ASSERT_EQ(rows_->size(), 8u);  // 2 scenes x 2 calibrations x 2 methods
   const DepthMetrics& m = Row(*rows_, "truth", "nview").metrics;
   ASSERT_TRUE(m.median_rel_error_pct);
   EXPECT_LT(*m.median_rel_error_pct, kTruthMedianErrorPct);
@@ -101,6 +125,19 @@ TEST_F(DepthEvaluationTest, TheTrueCalibrationMeetsTheTrueDepth) {
       << m.eligible_with_depth << " of " << m.eligible_pixels;
   EXPECT_LE(m.wrong_fraction, kMaxWrongFraction);
   EXPECT_GT(m.pixels_with_depth, 100000);  // most of 19 discs
+}
+
+TEST_F(DepthEvaluationTest, ABoardsDepthDoesNotSpreadIntoTheBackground) {
+  for (const char* method : {"avg-binocular", "nview"}) {
+    const DepthMetrics& m = Row(*rows_, "truth", method, "board-small").metrics;
+    ASSERT_GT(m.pixels_with_depth, 50000) << method;
+    EXPECT_LT(
+        static_cast<double>(m.pixels_without_surface) / m.pixels_with_depth,
+        kMaxDepthWithoutSurface)
+        << method << ": " << m.pixels_without_surface << " of "
+        << m.pixels_with_depth;
+    EXPECT_GE(m.completeness, kMinCompleteness) << method;
+  }
 }
 
 TEST_F(DepthEvaluationTest, PerPairErrorsMakeItBlockyAndTheFloorIsNot) {
