@@ -212,10 +212,12 @@ void GlobalProblem::Initialise(Calibration& calibration) {
   zhang_failed_.assign(eye_count, 0);
   ZhangPairsOptions zhang;
   zhang.lens_model = config_.lens_model;
+  zhang.fixed_distortion = config_.fixed_distortion;
   zhang.min_markers_per_view = config_.min_markers_per_view;
   zhang.threads = options_.threads;
   std::vector<EyeZhangResult> initial(eye_count);
   if (config_.init_intrinsics_from_zhang) {
+    zhang.Check();  // e.g. terms held that OpenCV cannot hold
     Report("global: initial intrinsics by Zhang's method per eye");
     ParallelFor(initial.size(), options_.threads, [&](size_t i) {
       initial[i] =
@@ -1016,23 +1018,11 @@ void GlobalConfig::Check() const {
 }
 
 std::vector<int> GlobalConfig::FixedDistortionIndices() const {
-  std::vector<int> indices;
-  for (const std::string& name : fixed_distortion) {
-    int found = -1;
-    for (int k = kCoreParameterCount; k < lens_model.parameter_count(); ++k) {
-      if (name == lens_model.parameter_name(k)) found = k;
-    }
-    if (found < 0) {
-      throw std::invalid_argument(
-          "fixed_distortion: \"" + name + "\" is not a distortion term of " +
-          lens_model.name() + " (" + lens_model.DistortionNames() + ")");
-    }
-    if (std::find(indices.begin(), indices.end(), found) == indices.end()) {
-      indices.push_back(found);
-    }
+  try {
+    return lens_model.DistortionIndices(fixed_distortion);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("fixed_distortion: ") + e.what());
   }
-  std::sort(indices.begin(), indices.end());
-  return indices;
 }
 
 std::string GlobalConfig::MethodName() const {

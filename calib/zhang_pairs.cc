@@ -40,22 +40,22 @@ void OpenCvCalibrate(LensModelId model,
                      const std::vector<std::vector<cv::Point3f>>& objects,
                      const std::vector<std::vector<cv::Point2f>>& images,
                      const cv::Size& size, const cv::TermCriteria& criteria,
-                     cv::Matx33d& k, cv::Mat& distortion,
+                     int fixed_flags, cv::Matx33d& k, cv::Mat& distortion,
                      std::vector<cv::Mat>& rvecs, std::vector<cv::Mat>& tvecs) {
   const int coefficients = model.opencv().coefficients;
   distortion = cv::Mat::zeros(1, coefficients, CV_64F);
   if (!IsFisheye(model)) {
-    cv::calibrateCamera(
-        objects, images, size, k, distortion, rvecs, tvecs,
-        cv::CALIB_USE_INTRINSIC_GUESS | PinholeDistortionFlags(coefficients),
-        criteria);
+    cv::calibrateCamera(objects, images, size, k, distortion, rvecs, tvecs,
+                        cv::CALIB_USE_INTRINSIC_GUESS |
+                            PinholeDistortionFlags(coefficients) | fixed_flags,
+                        criteria);
     return;
   }
   std::vector<cv::Vec3d> r, t;
   cv::fisheye::calibrate(objects, images, size, k, distortion, r, t,
                          cv::fisheye::CALIB_USE_INTRINSIC_GUESS |
                              cv::fisheye::CALIB_RECOMPUTE_EXTRINSIC |
-                             cv::fisheye::CALIB_FIX_SKEW,
+                             cv::fisheye::CALIB_FIX_SKEW | fixed_flags,
                          criteria);
   rvecs.clear();
   tvecs.clear();
@@ -63,6 +63,52 @@ void OpenCvCalibrate(LensModelId model,
     rvecs.push_back(cv::Mat(r[v]).clone());
     tvecs.push_back(cv::Mat(t[v]).clone());
   }
+}
+
+// The flags that hold the distortion terms `fixed` (parameter indices of
+// `model`) at their start, zero: cv::CALIB_FIX_K1 ... for a pinhole model,
+// cv::fisheye::CALIB_FIX_K1 ... for a fisheye one. OpenCV holds p1 and p2
+// only together (CALIB_FIX_TANGENT_DIST), and s1..s4 only together
+// (CALIB_FIX_S1_S2_S3_S4); any other subset of them throws
+// std::invalid_argument.
+int FixedDistortionFlags(LensModelId model, const std::vector<int>& fixed) {
+  const auto holds = [&](int coefficient) {
+    return std::find(fixed.begin(), fixed.end(),
+                     kCoreParameterCount + coefficient) != fixed.end();
+  };
+  const auto together = [&](int first, int last, const char* names,
+                            const char* flag) {
+    int held = 0;
+    for (int c = first; c <= last; ++c) held += holds(c);
+    if (held != 0 && held != last - first + 1) {
+      throw std::invalid_argument(std::string("OpenCV holds ") + names +
+                                  " only together (" + flag + ")");
+    }
+    return held != 0;
+  };
+  if (IsFisheye(model)) {
+    constexpr int kFisheyeFix[] = {
+        cv::fisheye::CALIB_FIX_K1, cv::fisheye::CALIB_FIX_K2,
+        cv::fisheye::CALIB_FIX_K3, cv::fisheye::CALIB_FIX_K4};
+    int flags = 0;
+    for (int c = 0; c < 4; ++c) flags |= holds(c) ? kFisheyeFix[c] : 0;
+    return flags;
+  }
+  // OpenCV's order: k1 k2 p1 p2 k3 k4 k5 k6 s1 s2 s3 s4.
+  constexpr std::pair<int, int> kRadialFix[] = {
+      {0, cv::CALIB_FIX_K1}, {1, cv::CALIB_FIX_K2}, {4, cv::CALIB_FIX_K3},
+      {5, cv::CALIB_FIX_K4}, {6, cv::CALIB_FIX_K5}, {7, cv::CALIB_FIX_K6}};
+  int flags = 0;
+  for (const auto& [coefficient, flag] : kRadialFix) {
+    if (holds(coefficient)) flags |= flag;
+  }
+  if (together(2, 3, "p1 and p2", "CALIB_FIX_TANGENT_DIST")) {
+    flags |= cv::CALIB_FIX_TANGENT_DIST;
+  }
+  if (together(8, 11, "s1..s4", "CALIB_FIX_S1_S2_S3_S4")) {
+    flags |= cv::CALIB_FIX_S1_S2_S3_S4;
+  }
+  return flags;
 }
 
 const char* OpenCvCalibrateName(LensModelId model) {
@@ -108,7 +154,10 @@ EyeZhangResult CalibrateEyeZhang(const ViewIndex& index, const Eye& nominal,
   const int size = nominal.sub_image.window_size;
   try {
     OpenCvCalibrate(model, object_points, image_points, cv::Size(size, size),
-                    Criteria(options), k, dist, rvecs, tvecs);
+                    Criteria(options),
+                    FixedDistortionFlags(model, model.DistortionIndices(
+                                                    options.fixed_distortion)),
+                    k, dist, rvecs, tvecs);
   } catch (const cv::Exception& e) {
     result.stats.failure =
         std::string(OpenCvCalibrateName(model)) + " failed: " + e.what();
@@ -220,13 +269,15 @@ PairCalibration CalibratePair(const ViewIndex& index, int first, int second,
   cv::Mat d2 = DistortionVector(second_intrinsics);
   cv::Mat r, t, e, f, per_view;
   const LensModelId model = options.lens_model;
+  const int fixed_flags = FixedDistortionFlags(
+      model, model.DistortionIndices(options.fixed_distortion));
   const cv::Size size(window_size, window_size);
   double rms = 0.0;
   try {
     if (IsFisheye(model)) {
       const int flags = options.refine_pair_intrinsics
                             ? cv::fisheye::CALIB_USE_INTRINSIC_GUESS |
-                                  cv::fisheye::CALIB_FIX_SKEW
+                                  cv::fisheye::CALIB_FIX_SKEW | fixed_flags
                             : cv::fisheye::CALIB_FIX_INTRINSIC;
       rms = cv::fisheye::stereoCalibrate(object_points, first_points,
                                          second_points, k1, d1, k2, d2, size, r,
@@ -235,7 +286,8 @@ PairCalibration CalibratePair(const ViewIndex& index, int first, int second,
       const int flags =
           options.refine_pair_intrinsics
               ? cv::CALIB_USE_INTRINSIC_GUESS |
-                    PinholeDistortionFlags(model.opencv().coefficients)
+                    PinholeDistortionFlags(model.opencv().coefficients) |
+                    fixed_flags
               : cv::CALIB_FIX_INTRINSIC;
       rms = cv::stereoCalibrate(object_points, first_points, second_points, k1,
                                 d1, k2, d2, size, r, t, e, f, per_view, flags,
@@ -348,6 +400,16 @@ void ZhangPairsOptions::Check() const {
                     "has no counterpart of ") +
         lens_model.name());
   }
+  try {
+    CheckOpenCvCanHold(lens_model, fixed_distortion);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("fixed_distortion: ") + e.what());
+  }
+}
+
+void CheckOpenCvCanHold(LensModelId model,
+                        const std::vector<std::string>& names) {
+  FixedDistortionFlags(model, model.DistortionIndices(names));
 }
 
 Calibration CalibrateZhangPairs(const Dataset& dataset,
@@ -420,6 +482,7 @@ Calibration CalibrateZhangPairs(const Dataset& dataset,
       {"lens_model", options.lens_model.name()},
       {"per_eye", std::string(OpenCvCalibrateName(options.lens_model)) + ", " +
                       options.lens_model.DistortionNames() + ", nominal start"},
+      {"fixed_distortion", options.fixed_distortion},
       {"per_pair",
        std::string(IsFisheye(options.lens_model)
                        ? "cv::fisheye::stereoCalibrate"

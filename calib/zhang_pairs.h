@@ -15,6 +15,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "model/calibration.h"
 #include "model/dataset.h"
@@ -26,6 +27,9 @@ struct ZhangPairsOptions {
   // pinhole models through cv::calibrateCamera with the flags of their
   // terms.
   LensModelId lens_model;
+  // Distortion terms of lens_model held at zero (names, as "k4"), through
+  // OpenCV's CALIB_FIX_* flags: p1, p2 only together, s1..s4 only together.
+  std::vector<std::string> fixed_distortion;
   int min_markers_per_view = 50;  // the paper's rule for an eye's views
   int min_views_per_eye = 3;      // Zhang needs three planes at least
   int min_common_corners = 20;    // per view of a pair
@@ -49,6 +53,12 @@ using ProgressFunction = std::function<void(const std::string&)>;
 Calibration CalibrateZhangPairs(const Dataset& dataset,
                                 const ZhangPairsOptions& options,
                                 const ProgressFunction& progress = nullptr);
+
+// Throws std::invalid_argument unless OpenCV's CALIB_FIX_* flags can hold
+// the distortion terms `names` of `model` at zero: each a term of the
+// model, p1 and p2 only together, s1..s4 only together.
+void CheckOpenCvCanHold(LensModelId model,
+                        const std::vector<std::string>& names);
 
 class ViewIndex;
 

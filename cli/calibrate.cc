@@ -34,11 +34,12 @@ DEFINE_string(lens_model, "opencv5",
               "are listed under omma calibrate --help; zhang-pairs needs one "
               "that OpenCV calibrates).");
 DEFINE_string(fix_distortion, "",
-              "global: comma-separated distortion terms of --lens_model held "
-              "at zero, as OpenCV's CALIB_FIX_K3 ... flags (e.g. "
-              "k3,k4,k5,k6 for opencv12 on a narrow field, where the "
-              "higher radial and rational terms are not determined; "
-              "docs/calibration.md).");
+              "Comma-separated distortion terms of --lens_model held at "
+              "zero, both methods and the global method's Zhang start, as "
+              "OpenCV's CALIB_FIX_K3 ... flags (e.g. k3,k4,k5,k6 for "
+              "opencv12 on a narrow field, where the higher radial and "
+              "rational terms are not determined; docs/calibration.md). "
+              "zhang-pairs holds p1, p2 only together, s1..s4 likewise.");
 DEFINE_string(variant, "",
               "global: \"\" (full), no-shell-prior (gauge fixed by the "
               "centre eye instead) or fixed-intrinsics (intrinsics held at "
@@ -210,9 +211,24 @@ void CheckCoverage(const CalibrationCoverage& coverage) {
   }
 }
 
+// --fix_distortion's terms of --lens_model; `through_opencv`: also held by
+// OpenCV's flags (zhang-pairs, or the global method's Zhang start).
+std::vector<std::string> FixedDistortionFromFlag(bool through_opencv) {
+  const std::vector<std::string> names = SplitCommas(FLAGS_fix_distortion);
+  try {
+    const LensModelId model = LensModelFromFlag();
+    model.DistortionIndices(names);
+    if (through_opencv) CheckOpenCvCanHold(model, names);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--fix_distortion: ") + e.what());
+  }
+  return names;
+}
+
 ZhangPairsOptions ZhangOptionsFromFlags() {
   ZhangPairsOptions options;
   options.lens_model = LensModelFromFlag();
+  options.fixed_distortion = FixedDistortionFromFlag(/*through_opencv=*/true);
   options.min_markers_per_view = FLAGS_min_markers;
   options.min_common_corners = FLAGS_min_common_corners;
   options.refine_pair_intrinsics = FLAGS_refine_pair_intrinsics;
@@ -223,20 +239,6 @@ ZhangPairsOptions ZhangOptionsFromFlags() {
 GlobalConfig GlobalConfigFromFlags() {
   GlobalConfig config;
   config.lens_model = LensModelFromFlag();
-  for (size_t start = 0; start < FLAGS_fix_distortion.size();) {
-    size_t end = FLAGS_fix_distortion.find(',', start);
-    if (end == std::string::npos) end = FLAGS_fix_distortion.size();
-    if (end > start) {
-      config.fixed_distortion.push_back(
-          FLAGS_fix_distortion.substr(start, end - start));
-    }
-    start = end + 1;
-  }
-  try {
-    config.FixedDistortionIndices();
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("--fix_distortion: ") + e.what());
-  }
   if (FLAGS_variant == "no-shell-prior") {
     config.shell_prior = false;
   } else if (FLAGS_variant == "fixed-intrinsics") {
@@ -251,6 +253,8 @@ GlobalConfig GlobalConfigFromFlags() {
   }
   config.init_intrinsics_from_zhang =
       FLAGS_init_intrinsics == "zhang" || config.fix_intrinsics;
+  config.fixed_distortion =
+      FixedDistortionFromFlag(config.init_intrinsics_from_zhang);
   if (!config.init_intrinsics_from_zhang &&
       !gflags::GetCommandLineFlagInfoOrDie("min_markers").is_default) {
     throw std::invalid_argument(
@@ -418,18 +422,18 @@ Command CalibrateCommand() {
       "global|zhang-pairs]\n"
       "               [--lens_model opencv5]\n\n" +
       common + global + zhang + missing;
-  command.flags = {"dataset",     "out",           "method", "lens_model",
-                   "min_markers", "allow_missing", "threads"};
+  command.flags = {
+      "dataset",        "out",         "method",        "lens_model",
+      "fix_distortion", "min_markers", "allow_missing", "threads"};
   command.modes = {
       {"global",
        "--method global",
        "omma calibrate --dataset DIR --out calib.json [--method global]\n\n" +
            common + global + missing,
-       {"variant", "fix_distortion", "board_warp", "estimate_shell_radius",
-        "init_intrinsics", "position_sigma_mm", "axis_sigma_deg",
-        "estimate_prior_scale", "noise_sigma_px", "huber_sigmas",
-        "outlier_sigmas", "max_iterations", "function_tolerance",
-        "solver_progress", "trust_region", "covariance"}},
+       {"variant", "board_warp", "estimate_shell_radius", "init_intrinsics",
+        "position_sigma_mm", "axis_sigma_deg", "estimate_prior_scale",
+        "noise_sigma_px", "huber_sigmas", "outlier_sigmas", "max_iterations",
+        "function_tolerance", "solver_progress", "trust_region", "covariance"}},
       {"zhang-pairs",
        "--method zhang-pairs",
        "omma calibrate --dataset DIR --out calib.json --method zhang-pairs"

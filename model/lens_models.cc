@@ -1,5 +1,8 @@
 #include "model/lens_models.h"
 
+#include <algorithm>
+#include <stdexcept>
+
 namespace omma {
 
 std::vector<LensModelId> LensModelId::All() {
@@ -64,6 +67,26 @@ std::string LensModelId::DistortionNames() const {
     names += parameter_name(k);
   }
   return names;
+}
+
+std::vector<int> LensModelId::DistortionIndices(
+    const std::vector<std::string>& names) const {
+  std::vector<int> indices;
+  for (const std::string& name : names) {
+    int found = -1;
+    for (int k = kCoreParameterCount; k < parameter_count(); ++k) {
+      if (name == parameter_name(k)) found = k;
+    }
+    if (found < 0) {
+      throw std::invalid_argument(
+          "\"" + name + "\" is not a distortion term of " + this->name() +
+          " (" + DistortionNames() + ")");
+    }
+    indices.push_back(found);
+  }
+  std::sort(indices.begin(), indices.end());
+  indices.erase(std::unique(indices.begin(), indices.end()), indices.end());
+  return indices;
 }
 
 OpenCvCounterpart LensModelId::opencv() const {

@@ -97,6 +97,10 @@ class LensModelId {
   const char* parameter_name(int k) const;
   // The names after the core, space separated ("k1 k2 p1 p2 k3").
   std::string DistortionNames() const;
+  // The parameter indices of the distortion terms `names`, sorted, each
+  // once; throws std::invalid_argument naming a term the model lacks.
+  std::vector<int> DistortionIndices(
+      const std::vector<std::string>& names) const;
   OpenCvCounterpart opencv() const;
 
   int index() const { return index_; }

@@ -396,6 +396,23 @@ TEST(GlobalBaTest, FixedIntrinsicsKeepZhangsValues) {
             eye7.intrinsics.parameters());
 }
 
+// Terms held at zero are zero from Zhang's start too (before, Zhang fitted
+// them and the solve held them at Zhang's values).
+TEST(GlobalBaTest, HeldDistortionTermsStayZeroFromZhangsStart) {
+  const SimulatedCase c = Simulate(SmallConfig());
+  GlobalConfig global;
+  global.lens_model = LensModelId::Of<OpenCv8Lens>();
+  global.fixed_distortion = {"k4", "k5", "k6"};
+  global.init_intrinsics_from_zhang = true;
+  const Calibration calibration =
+      CalibrateGlobal(c.dataset, global, FastOptions());
+  ASSERT_EQ(calibration.CalibratedEyeCount(), 19);
+  for (int id = 1; id <= 19; ++id) {
+    const EyeIntrinsics& eye = calibration.unit.eye(id).intrinsics;
+    for (int k = kK4; k <= kK6; ++k) EXPECT_EQ(eye.parameters()[k], 0.0) << id;
+  }
+}
+
 TEST(GlobalBaTest, AnUnconvergedSolveIsAnErrorThatSaysWhy) {
   const SimulatedCase c = Simulate(SmallConfig());
   GlobalSolverOptions options = FastOptions();

@@ -9,6 +9,7 @@
 #include "eval/calibration_errors.h"
 #include "model/file_io.h"
 #include "tests/calib/simulated_case.h"
+#include "tests/model/test_dir.h"
 
 namespace omma {
 namespace {
@@ -193,10 +194,46 @@ TEST(ZhangPairsTest, APairWithoutCommonViewsIsNamed) {
   }
 }
 
+// Held terms are OpenCV's CALIB_FIX_* flags from a zero start: exactly
+// zero in every eye.
+TEST(ZhangPairsTest, HeldDistortionTermsStayZero) {
+  const SimulatedCase c = Simulate(SmallConfig());
+  ZhangPairsOptions options = TestOptions();
+  options.lens_model = LensModelId::Of<OpenCv8Lens>();
+  options.fixed_distortion = {"k4", "k6", "k5"};
+  const Calibration calibration = CalibrateZhangPairs(c.dataset, options);
+  ASSERT_EQ(calibration.CalibratedEyeCount(), 19);
+  for (int id = 1; id <= 19; ++id) {
+    const EyeIntrinsics& eye = calibration.unit.eye(id).intrinsics;
+    for (int k = kK4; k <= kK6; ++k) EXPECT_EQ(eye.parameters()[k], 0.0) << id;
+    EXPECT_NE(eye.parameters()[kK1], 0.0) << id;
+  }
+  EXPECT_EQ(calibration.CalibratedPairCount(), 42);
+  EXPECT_EQ(calibration.solver["fixed_distortion"].size(), 3u);
+}
+
 TEST(ZhangPairsTest, BadOptionsAreRejected) {
   ZhangPairsOptions options;
   options.min_views_per_eye = 2;
   EXPECT_THROW(options.Check(), std::invalid_argument);
+  // Held terms: the model's, and subsets OpenCV can hold.
+  const auto message = [](ZhangPairsOptions o) -> std::string {
+    try {
+      o.Check();
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  ZhangPairsOptions held;
+  held.fixed_distortion = {"k4"};  // opencv5 has no k4
+  EXPECT_TRUE(Contains(message(held), "fixed_distortion")) << message(held);
+  EXPECT_TRUE(Contains(message(held), "k1 k2 p1 p2 k3")) << message(held);
+  held.fixed_distortion = {"p1"};
+  EXPECT_TRUE(Contains(message(held), "CALIB_FIX_TANGENT_DIST"))
+      << message(held);
+  held.fixed_distortion = {"p2", "p1", "k3"};
+  EXPECT_EQ(message(held), "");
 }
 
 }  // namespace
