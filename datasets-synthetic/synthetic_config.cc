@@ -77,6 +77,11 @@ RealismConfig RealismFromJson(const JsonNode& node) {
   r.board_warp = BoardWarpFromJson(node["board_warp"]);
   r.thin_prism_sigma = node.NumberAtLeast("thin_prism_sigma", 0.0);
   r.rational_sigma = node.NumberAtLeast("rational_sigma", 0.0);
+  if (node.Has("rational_k4_mean")) {
+    // Below -1 / r^2 at the disc's edge (about -66 for the paper's eyes)
+    // the denominator reaches zero; the unit generator's fit says so.
+    r.rational_k4_mean = node.NumberIn("rational_k4_mean", -1e3, 1e3);
+  }
   if (node.Has("true_lens_model")) {
     const std::string name = node.String("true_lens_model");
     r.true_lens_model = LensModelId::FromName(name);

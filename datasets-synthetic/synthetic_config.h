@@ -87,6 +87,10 @@ struct RealismConfig {
   BoardWarp board_warp{0.0, 0.0};  // printed board sag (mm)
   double thin_prism_sigma = 0.0;   // s1..s4 of every true eye, 1 sigma
   double rational_sigma = 0.0;     // k4..k6 of every true eye, 1 sigma
+  // The mean of k4 (k5, k6 have mean 0): over a narrow field a rational
+  // term matters only when k4 r^2 is a sizeable fraction of 1, which a
+  // zero-mean spread cannot reach without folding some eyes. May be absent.
+  double rational_k4_mean = 0.0;
   // When set, every true eye is the least-squares fit in this lens model
   // of the eye drawn above (model/lens_fit.h), so that a unit of any
   // registered model can be simulated.

@@ -49,6 +49,7 @@ GeneratedUnit GenerateTrueUnit(const SyntheticConfig& config) {
     p[kK3] = draw(is.k3);
     for (int i = kK4; i <= kK6; ++i)
       p[i] = realism.rational_sigma * normal(rng);
+    p[kK4] += realism.rational_k4_mean;
     for (int i = kS1; i <= kS4; ++i) {
       p[i] = realism.thin_prism_sigma * normal(rng);
     }
@@ -63,8 +64,9 @@ GeneratedUnit GenerateTrueUnit(const SyntheticConfig& config) {
     }
     const LensModelId model =
         realism.thin_prism_sigma > 0 ? LensModelId::Of<OpenCv12Lens>()
-        : realism.rational_sigma > 0 ? LensModelId::Of<OpenCv8Lens>()
-                                     : LensModelId::Of<OpenCv5Lens>();
+        : realism.rational_sigma > 0 || realism.rational_k4_mean != 0
+            ? LensModelId::Of<OpenCv8Lens>()
+            : LensModelId::Of<OpenCv5Lens>();
     p.resize(model.parameter_count());
     eye.intrinsics = EyeIntrinsics(model, p);
     if (realism.true_lens_model) {

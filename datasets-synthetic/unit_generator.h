@@ -25,7 +25,8 @@ struct GeneratedUnit {
 //   fx = f (1 + N(0, focal_sigma_rel)), fy = fx (1 + N(0, aspect_sigma_rel));
 //   (cx, cy) = sub-image disc centre + N(0, principal_point_sigma) each;
 //   k1 k2 p1 p2 k3 from their spreads; OpenCV's rational k4..k6 and thin
-//   prism s1..s4 from N(0, rational_sigma) and N(0, thin_prism_sigma).
+//   prism s1..s4 from N(0, rational_sigma) and N(0, thin_prism_sigma),
+//   k4 about rational_k4_mean.
 // The true eyes' lens model is the smallest that carries those terms:
 // opencv12 with thin prism, else opencv8 with rational terms, else
 // opencv5 (the draws are made either way, so the other draws do not

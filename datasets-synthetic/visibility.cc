@@ -28,6 +28,25 @@ bool EyeView::Detectable(const Board& board, int corner_id) const {
   return false;
 }
 
+namespace {
+
+// A lens model whose image turns back beyond some field angle (a strong
+// rational denominator 1 + k4 r^2 + ... through zero) gives a point far
+// outside the field a pixel inside the disc, a ghost that no real lens
+// shows there: a pixel is an image of the point only when the model's
+// unprojection of it returns the point's own ray.
+constexpr double kMaxRoundTripRad = 1e-6;
+
+bool ImageOfItsRay(const EyeIntrinsics& intrinsics,
+                   const Eigen::Vector3d& point_in_eye,
+                   const Eigen::Vector2d& pixel) {
+  const std::optional<Eigen::Vector3d> ray = intrinsics.Unproject(pixel);
+  return ray && ray->normalized().dot(point_in_eye.normalized()) >=
+                    std::cos(kMaxRoundTripRad);
+}
+
+}  // namespace
+
 EyeView ViewFromEye(const Eye& eye, const PlacedBoard& placed,
                     double max_obliquity_rad) {
   const Board& board = *placed.board;
@@ -44,9 +63,10 @@ EyeView ViewFromEye(const Eye& eye, const PlacedBoard& placed,
     const Eigen::Vector3d to_eye = eye_centre - x;
     const double cos_view = to_eye.dot(placed.normal_in_rig) / to_eye.norm();
     if (cos_view < min_cos) continue;  // back face or too oblique
-    const std::optional<Eigen::Vector2d> pixel =
-        eye.intrinsics.Project(eye.eye_from_rig * x);
+    const Eigen::Vector3d in_eye = eye.eye_from_rig * x;
+    const std::optional<Eigen::Vector2d> pixel = eye.intrinsics.Project(in_eye);
     if (!pixel || (*pixel - disc_centre).squaredNorm() > radius2) continue;
+    if (!ImageOfItsRay(eye.intrinsics, in_eye, *pixel)) continue;
     view.visible[id] = 1;
     view.pixel[id] = *pixel;
     ++view.visible_count;

@@ -37,9 +37,11 @@ struct EyeView {
 };
 
 // A corner is visible when it is in front of the eye, its projection lies
-// inside the sub-image disc, the printed face is towards the eye, and the
-// angle between the board normal and the ray to the eye is at most
-// max_obliquity_rad.
+// inside the sub-image disc and is the image of its own ray (the model's
+// unprojection returns it: a lens model whose image turns back beyond some
+// field angle would otherwise show points far outside the field as
+// ghosts), the printed face is towards the eye, and the angle between the
+// board normal and the ray to the eye is at most max_obliquity_rad.
 EyeView ViewFromEye(const Eye& eye, const PlacedBoard& placed,
                     double max_obliquity_rad);
 

@@ -88,6 +88,39 @@ TEST(CornerSimulatorTest, EveryCornerBelongsToAWholeVisibleMarker) {
   }
 }
 
+// k4 = -30 (k5 = k6 = 0): the denominator 1 + k4 r^2 passes zero at
+// r^2 = 1/30 (10.5 degrees off the axis), and points beyond it come back
+// into the disc on the other side. None of them may be seen.
+TEST(CornerSimulatorTest, AFoldedLensShowsNoGhostCorners) {
+  SyntheticConfig config = testing::SmallConfig();
+  config.realism.rational_k4_mean = -30.0;
+  config.exposures.min_markers_per_view = 25;  // magnified markers
+  const GeneratedUnit generated = GenerateTrueUnit(config);
+  const Board board = config.MakeBoard();
+  const double obliquity = DegToRad(config.observations.max_obliquity_deg);
+  const ExposurePlan plan =
+      PlanExposures(generated.unit, board, config.realism.board_warp,
+                    config.exposures, obliquity);
+  int seen = 0;
+  for (const PlannedExposure& exposure : plan.exposures) {
+    const PlacedBoard placed(board, config.realism.board_warp,
+                             exposure.rig_from_board);
+    for (const Eye& eye : generated.unit.eyes()) {
+      const double k4 = eye.intrinsics.parameters()[kK4];
+      ASSERT_EQ(k4, -30.0);
+      const EyeView view = ViewFromEye(eye, placed, obliquity);
+      for (int id = 0; id < board.CornerCount(); ++id) {
+        if (!view.visible[id]) continue;
+        const Eigen::Vector3d x = eye.eye_from_rig * placed.corners_in_rig[id];
+        const double r2 = (x.x() * x.x() + x.y() * x.y()) / (x.z() * x.z());
+        EXPECT_GT(1.0 + k4 * r2, 0.0) << "eye " << eye.id << " corner " << id;
+        ++seen;
+      }
+    }
+  }
+  EXPECT_GT(seen, 10000);
+}
+
 TEST(CornerSimulatorTest, OutliersAndDropoutsHaveTheirFractions) {
   Fixture f;
   const size_t clean = f.Simulate().observations.size();
