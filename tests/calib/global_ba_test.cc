@@ -80,28 +80,24 @@ GlobalConfig ConfigFor(LensModelId model) {
   return config;
 }
 
+// Noise-free corners are solved by Levenberg-Marquardt. Over the 7 degree
+// half field opencv12's s1..s4 nearly repeat the decentring terms and the
+// principal point (x: p2 (r^2 + 2 x^2) + s1 r^2 + s2 r^4, y alike), a
+// direction below the 1e-8 relative regularisation of Ceres' dogleg: with
+// it the noise-free cost creeps (2.6e-4 after 500 iterations, each step
+// lowering it by 1e-7) and never meets the relative function tolerance,
+// while LM's damping shrinks away (opencv12 converges in about 6 s). With
+// noise the dogleg converges too (the noise-floor test below).
 TEST_P(GlobalBaLensModelTest, NoiseFreeCornersGiveTheTruthAndTheWarp) {
-  // Not recovered, measured: opencv12 with its thin prism free. Over the 7
-  // degree half field s1..s4 nearly repeat the decentring terms and the
-  // principal point (x: p2 (r^2 + 2 x^2) + s1 r^2 + s2 r^4, y alike), a
-  // direction below the 1e-8 relative regularisation of Ceres' dogleg:
-  // noise-free, the cost creeps (2.6e-4 after 500 iterations, each step
-  // lowering it by 1e-7) and never meets the relative function tolerance.
-  // With noise the solve converges and reaches the floor (the noise-floor
-  // test below; GlobalBaTest.ThinPrismDistortionNeedsOpenCv12).
-  const std::string name = GetParam().name();
-  if (name == "opencv12") {
-    GTEST_SKIP() << name << ": noise-free truth not recovered (see the "
-                 << "comment above)";
-  }
   SyntheticConfig config = testing::SmallConfigWithTrueLens(GetParam());
   config.observations.noise_px = 0.0;
   config.realism.board_warp = {1.5, -0.8};
   const SimulatedCase c = Simulate(config);
   GlobalConfig global = ConfigFor(GetParam());
   global.shell_prior = false;
-  const Calibration calibration =
-      CalibrateGlobal(c.dataset, global, LensModelOptions());
+  GlobalSolverOptions options = LensModelOptions();
+  options.dogleg = false;
+  const Calibration calibration = CalibrateGlobal(c.dataset, global, options);
   EXPECT_EQ(calibration.solver["lens_model"], GetParam().name());
   EXPECT_EQ(calibration.unit.eye(1).intrinsics.model(), GetParam());
   const CalibrationErrors errors =
