@@ -178,6 +178,13 @@ cv::Mat Tile(const std::vector<std::vector<cv::Mat>>& rows) {
   return canvas;
 }
 
+// A figure column's label shows a calibration whose label it is, or whose
+// label it begins (DefaultComparisonLabels makes a repeated method's labels
+// unique: "global (planned)", "global #2").
+bool ColumnShows(const std::string& column, const std::string& label) {
+  return label == column || label.rfind(column + " ", 0) == 0;
+}
+
 }  // namespace
 
 void DepthEvaluationConfig::Check() const {
@@ -432,22 +439,23 @@ std::vector<DepthRow> RunDepthEvaluation(
     bool first_column = true;
     for (const auto& [label, method] : config.figure_columns) {
       for (size_t c = 0; c < calibrations.size(); ++c) {
-        if (calibrations[c].label != label) continue;
+        if (!ColumnShows(label, calibrations[c].label)) continue;
         for (size_t k = 0; k < config.methods.size(); ++k) {
           if (MethodName(config.methods[k]) != method) continue;
           const cv::Mat& range = results[c].map.range_mm[k];
+          const std::string& shown = calibrations[c].label;
           depth_row.push_back(
-              Panel(DepthPicture(range, label + ", " + method, near, far)));
+              Panel(DepthPicture(range, shown + ", " + method, near, far)));
           if (first_column) {
             // Under the truth: where the first column misses (red).
             error_row.push_back(Panel(CompletenessPicture(
                 range, results[c].truth,
-                label + ", " + method + ": eligible without depth red")));
+                shown + ", " + method + ": eligible without depth red")));
             first_column = false;
           }
           error_row.push_back(Panel(
               ErrorPicture(RelativeError(range, results[c].truth),
-                           label + ", " + method + ": error", kErrorLimitPct)));
+                           shown + ", " + method + ": error", kErrorLimitPct)));
         }
       }
     }

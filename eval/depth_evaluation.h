@@ -65,7 +65,9 @@ struct DepthEvaluationConfig {
   double wrong_threshold = 0.10;
   double accuracy_near_mm = 1000.0;
   double accuracy_far_mm = 10000.0;
-  // Figures: "calibration label:method" columns beside the truth.
+  // Figures: "calibration label:method" columns beside the truth; a label
+  // shows every calibration labelled by it or beginning with it and a space
+  // ("global" shows "global (planned)" too).
   std::vector<std::pair<std::string, std::string>> figure_columns = {
       {"zhang-pairs", "avg-binocular"},
       {"global", "nview"},
