@@ -1,6 +1,8 @@
 #include "datasets-synthetic/visibility.h"
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace omma {
 
@@ -34,16 +36,54 @@ namespace {
 // rational denominator 1 + k4 r^2 + ... through zero) gives a point far
 // outside the field a pixel inside the disc, a ghost that no real lens
 // shows there: a pixel is an image of the point only when the model's
-// unprojection of it returns the point's own ray.
-constexpr double kMaxRoundTripRad = 1e-6;
+// unprojection of it returns the point's own ray. The unprojection (a
+// Newton solve) is needed only beyond the disc's edge as the eye sees it:
+// a point nearer the axis than the edge's smallest angle (sampled at
+// kEdgeSamples azimuths, less kEdgeMargin for the angles between them) is
+// on the model's own branch, as a ghost lies beyond the fold and so beyond
+// the edge.
+class ImageTest {
+ public:
+  explicit ImageTest(const Eye& eye) : eye_(eye) {}
 
-bool ImageOfItsRay(const EyeIntrinsics& intrinsics,
-                   const Eigen::Vector3d& point_in_eye,
-                   const Eigen::Vector2d& pixel) {
-  const std::optional<Eigen::Vector3d> ray = intrinsics.Unproject(pixel);
-  return ray && ray->normalized().dot(point_in_eye.normalized()) >=
-                    std::cos(kMaxRoundTripRad);
-}
+  bool IsImage(const Eigen::Vector3d& point_in_eye,
+               const Eigen::Vector2d& pixel) {
+    const Eigen::Vector3d direction = point_in_eye.normalized();
+    if (direction.z() > InsideCos()) return true;
+    const std::optional<Eigen::Vector3d> ray = eye_.intrinsics.Unproject(pixel);
+    return ray &&
+           ray->normalized().dot(direction) >= std::cos(kMaxRoundTripRad);
+  }
+
+ private:
+  static constexpr double kMaxRoundTripRad = 1e-6;
+  static constexpr int kEdgeSamples = 6;
+  static constexpr double kEdgeMargin = 0.98;
+
+  // cos of kEdgeMargin times the edge's smallest angle from the axis; 1
+  // (no point is inside) when an edge pixel has no unprojection.
+  double InsideCos() {
+    if (inside_cos_ <= 1.0) return inside_cos_;
+    const Eigen::Vector2d centre = eye_.sub_image.UprightCentre();
+    double largest_cos = -1.0;
+    for (int k = 0; k < kEdgeSamples; ++k) {
+      const double phi = 2.0 * M_PI * k / kEdgeSamples;
+      const std::optional<Eigen::Vector3d> ray = eye_.intrinsics.Unproject(
+          centre + eye_.sub_image.radius_px *
+                       Eigen::Vector2d(std::cos(phi), std::sin(phi)));
+      if (!ray) {
+        inside_cos_ = 1.0;
+        return inside_cos_;
+      }
+      largest_cos = std::max(largest_cos, ray->normalized().z());
+    }
+    inside_cos_ = std::cos(kEdgeMargin * std::acos(std::min(1.0, largest_cos)));
+    return inside_cos_;
+  }
+
+  const Eye& eye_;
+  double inside_cos_ = 2.0;  // not yet computed
+};
 
 }  // namespace
 
@@ -58,6 +98,7 @@ EyeView ViewFromEye(const Eye& eye, const PlacedBoard& placed,
   const double min_cos = std::cos(max_obliquity_rad);
   const Eigen::Vector2d disc_centre = eye.sub_image.UprightCentre();
   const double radius2 = eye.sub_image.radius_px * eye.sub_image.radius_px;
+  ImageTest image_test(eye);
   for (int id = 0; id < corner_count; ++id) {
     const Eigen::Vector3d& x = placed.corners_in_rig[id];
     const Eigen::Vector3d to_eye = eye_centre - x;
@@ -66,7 +107,7 @@ EyeView ViewFromEye(const Eye& eye, const PlacedBoard& placed,
     const Eigen::Vector3d in_eye = eye.eye_from_rig * x;
     const std::optional<Eigen::Vector2d> pixel = eye.intrinsics.Project(in_eye);
     if (!pixel || (*pixel - disc_centre).squaredNorm() > radius2) continue;
-    if (!ImageOfItsRay(eye.intrinsics, in_eye, *pixel)) continue;
+    if (!image_test.IsImage(in_eye, *pixel)) continue;
     view.visible[id] = 1;
     view.pixel[id] = *pixel;
     ++view.visible_count;
