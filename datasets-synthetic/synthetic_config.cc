@@ -78,8 +78,9 @@ RealismConfig RealismFromJson(const JsonNode& node) {
   r.thin_prism_sigma = node.NumberAtLeast("thin_prism_sigma", 0.0);
   r.rational_sigma = node.NumberAtLeast("rational_sigma", 0.0);
   if (node.Has("rational_k4_mean")) {
-    // Below -1 / r^2 at the disc's edge (about -66 for the paper's eyes)
-    // the denominator reaches zero; the unit generator's fit says so.
+    // A pincushion k4 < 0 narrows the field the disc sees; a barrel
+    // k4 > 0 folds the image back inside the disc from about 16.6 on the
+    // paper's eyes (docs/calibration.md, "Rational terms").
     r.rational_k4_mean = node.NumberIn("rational_k4_mean", -1e3, 1e3);
   }
   if (node.Has("true_lens_model")) {
