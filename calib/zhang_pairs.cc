@@ -65,13 +65,15 @@ void OpenCvCalibrate(LensModelId model,
   }
 }
 
-// The flags that hold the distortion terms `fixed` (parameter indices of
-// `model`) at their start, zero: cv::CALIB_FIX_K1 ... for a pinhole model,
-// cv::fisheye::CALIB_FIX_K1 ... for a fisheye one. OpenCV holds p1 and p2
-// only together (CALIB_FIX_TANGENT_DIST), and s1..s4 only together
-// (CALIB_FIX_S1_S2_S3_S4); any other subset of them throws
-// std::invalid_argument.
-int FixedDistortionFlags(LensModelId model, const std::vector<int>& fixed) {
+// The flags that hold the distortion terms `names` of `model` at their
+// start, zero: cv::CALIB_FIX_K1 ... for a pinhole model,
+// cv::fisheye::CALIB_FIX_K1 ... for a fisheye one. Throws
+// std::invalid_argument for a name the model lacks, and for a subset OpenCV
+// cannot hold: p1 and p2 only together (CALIB_FIX_TANGENT_DIST), s1..s4
+// only together (CALIB_FIX_S1_S2_S3_S4).
+int FixedDistortionFlags(LensModelId model,
+                         const std::vector<std::string>& names) {
+  const std::vector<int> fixed = model.DistortionIndices(names);
   const auto holds = [&](int coefficient) {
     return std::find(fixed.begin(), fixed.end(),
                      kCoreParameterCount + coefficient) != fixed.end();
@@ -155,9 +157,8 @@ EyeZhangResult CalibrateEyeZhang(const ViewIndex& index, const Eye& nominal,
   try {
     OpenCvCalibrate(model, object_points, image_points, cv::Size(size, size),
                     Criteria(options),
-                    FixedDistortionFlags(model, model.DistortionIndices(
-                                                    options.fixed_distortion)),
-                    k, dist, rvecs, tvecs);
+                    FixedDistortionFlags(model, options.fixed_distortion), k,
+                    dist, rvecs, tvecs);
   } catch (const cv::Exception& e) {
     result.stats.failure =
         std::string(OpenCvCalibrateName(model)) + " failed: " + e.what();
@@ -269,8 +270,7 @@ PairCalibration CalibratePair(const ViewIndex& index, int first, int second,
   cv::Mat d2 = DistortionVector(second_intrinsics);
   cv::Mat r, t, e, f, per_view;
   const LensModelId model = options.lens_model;
-  const int fixed_flags = FixedDistortionFlags(
-      model, model.DistortionIndices(options.fixed_distortion));
+  const int fixed_flags = FixedDistortionFlags(model, options.fixed_distortion);
   const cv::Size size(window_size, window_size);
   double rms = 0.0;
   try {
@@ -409,7 +409,7 @@ void ZhangPairsOptions::Check() const {
 
 void CheckOpenCvCanHold(LensModelId model,
                         const std::vector<std::string>& names) {
-  FixedDistortionFlags(model, model.DistortionIndices(names));
+  FixedDistortionFlags(model, names);
 }
 
 Calibration CalibrateZhangPairs(const Dataset& dataset,

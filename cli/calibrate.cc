@@ -217,8 +217,11 @@ std::vector<std::string> FixedDistortionFromFlag(bool through_opencv) {
   const std::vector<std::string> names = SplitCommas(FLAGS_fix_distortion);
   try {
     const LensModelId model = LensModelFromFlag();
-    model.DistortionIndices(names);
-    if (through_opencv) CheckOpenCvCanHold(model, names);
+    if (through_opencv) {
+      CheckOpenCvCanHold(model, names);
+    } else {
+      model.DistortionIndices(names);
+    }
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("--fix_distortion: ") + e.what());
   }
