@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <future>
 #include <stdexcept>
 #include <string>
 
@@ -34,16 +35,20 @@ int RunReconstruct(const std::vector<std::string>&) {
   if (!FLAGS_flat.empty()) inputs.push_back(FLAGS_flat);
   CheckOutputAgainstInputs(FLAGS_out, inputs);
   AtomicDirectory out(FLAGS_out, FLAGS_force);
+  const int threads = FLAGS_threads > 0 ? FLAGS_threads : HardwareThreads();
+  // The flat field is decoded on a second thread, beside the raw image.
+  std::future<cv::Mat> flat_read = std::async(
+      threads > 1 ? std::launch::async : std::launch::deferred,
+      [] { return FLAGS_flat.empty() ? cv::Mat() : ReadRawImage(FLAGS_flat); });
   const Calibration calibration = ReadCalibration(FLAGS_calib);
   const cv::Mat raw = ReadRawImage(FLAGS_image);
-  const cv::Mat flat =
-      FLAGS_flat.empty() ? cv::Mat() : ReadRawImage(FLAGS_flat);
+  const cv::Mat flat = flat_read.get();
   if (flat.empty()) {
     Progress("no --flat: the vignetting is not divided out (less accurate)");
   }
   DepthMapOptions options;
   options.methods = {method};
-  options.threads = FLAGS_threads > 0 ? FLAGS_threads : HardwareThreads();
+  options.threads = threads;
   const DepthMap map = ComputeDepthMap(calibration, raw, FLAGS_image, flat,
                                        FLAGS_flat, options, Progress);
   const double seconds =

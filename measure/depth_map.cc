@@ -527,8 +527,9 @@ void EyeMatcher::ReferenceSums() {
 }
 
 // Pixels of the points a + w t, w per point (kField: w[i]) or one w[0].
-// flatten: the lens model is inlined, so the loop vectorises. The points
-// lie in front of the eye; a pixel the model cannot give stays NaN.
+// flatten: the lens model is inlined, so the loop vectorises (for the
+// branch-free models; a failed projection adds NaN, as GCC 12 would not
+// vectorise a select). A pixel the model cannot give is NaN.
 template <typename Model, bool kField>
 __attribute__((flatten)) void ProjectRow(
     const float* intrinsics, const float* __restrict ax,
@@ -538,11 +539,11 @@ __attribute__((flatten)) void ProjectRow(
   for (int i = 0; i < n; ++i) {
     const float wq = kField ? w[i] : w[0];
     const float point[3] = {ax[i] + wq * tx, ay[i] + wq * ty, az[i] + wq * tz};
-    float pixel[2] = {std::numeric_limits<float>::quiet_NaN(),
-                      std::numeric_limits<float>::quiet_NaN()};
-    Model::Project(intrinsics, point, pixel);
-    px[i] = pixel[0];
-    py[i] = pixel[1];
+    float pixel[2] = {0.0f, 0.0f};
+    const float invalid =
+        Model::Project(intrinsics, point, pixel) ? 0.0f : kNaN;
+    px[i] = pixel[0] + invalid;
+    py[i] = pixel[1] + invalid;
   }
 }
 
@@ -567,7 +568,8 @@ void EyeMatcher::Sweep(const Partner& partner, const std::vector<float>* field,
   const float cy = static_cast<float>(g.disc_centre.y());
   const float tx = partner.translation.x(), ty = partner.translation.y(),
               tz = partner.translation.z();
-  const cv::Mat& image = *partner.image;
+  const float* image = partner.image->ptr<float>(0);
+  const size_t stride = partner.image->step1();
   float* px = ws.px.data();
   float* py = ws.py.data();
   for (int ry = 0; ry < region.height; ++ry) {
@@ -605,7 +607,7 @@ void EyeMatcher::Sweep(const Partner& partner, const std::vector<float>* field,
       }
       const float dx = x - cx, dy = y - cy;
       distance2[i] = dx * dx + dy * dy;
-      const float value = SampleBilinear(image, x, y);
+      const float value = SampleBilinear(image, stride, x, y);
       j[i] = value;
       jj[i] = value * value;
       ij[i] = value * reference[i];

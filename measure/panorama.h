@@ -133,17 +133,21 @@ bool InsideDisc(const EyeGeometry& eye, const Eigen::Vector2d& upright,
 // (window_x + S - 1 - x, window_y + S - 1 - y)), as float DN.
 cv::Mat UprightWindow(const cv::Mat& raw, const SubImage& sub);
 
-// Bilinear sample of a CV_32FC1 image at (x, y); the caller keeps (x, y)
-// within [0, cols - 1) x [0, rows - 1).
-inline float SampleBilinear(const cv::Mat& image, float x, float y) {
+// Bilinear sample at (x, y) of float pixels, `stride` floats per row; the
+// caller keeps (x, y) within [0, cols - 1) x [0, rows - 1).
+inline float SampleBilinear(const float* pixels, size_t stride, float x,
+                            float y) {
   const int x0 = static_cast<int>(x);
   const int y0 = static_cast<int>(y);
   const float fx = x - x0, fy = y - y0;
-  const float* r0 = image.ptr<float>(y0) + x0;
-  const float* r1 = r0 + image.step1();
+  const float* r0 = pixels + static_cast<size_t>(y0) * stride + x0;
+  const float* r1 = r0 + stride;
   const float top = r0[0] + fx * (r0[1] - r0[0]);
   const float bottom = r1[0] + fx * (r1[1] - r1[0]);
   return top + fy * (bottom - top);
+}
+inline float SampleBilinear(const cv::Mat& image, float x, float y) {
+  return SampleBilinear(image.ptr<float>(0), image.step1(), x, y);
 }
 
 // The reconstructed image (8-bit, the panorama's size): every panorama

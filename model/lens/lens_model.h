@@ -16,11 +16,12 @@
 //   static bool Unproject(const double* parameters, const double pixel[2],
 //                         double ray[3]);      // |ray| = 1
 //
-// Project returns false, leaving `pixel` untouched, for a point the model
-// cannot image (behind a pinhole eye); Unproject returns false when no ray
-// reaches the pixel or its iteration does not converge. Every model is
-// written once, in templated form, so that Ceres' automatic
-// differentiation, the simulator and every measurement use the same maths.
+// Project returns false for a point the model cannot image (behind a
+// pinhole eye), and `pixel` then means nothing (a model may write it, to
+// stay free of branches); Unproject returns false when no ray reaches the
+// pixel or its iteration does not converge. Every model is written once,
+// in templated form, so that Ceres' automatic differentiation, the
+// simulator and every measurement use the same maths.
 //
 // Every model starts with the same four "core" parameters, fx fy cx cy
 // (pixels): the focal lengths and the principal point, so that code that

@@ -75,14 +75,14 @@ struct OpenCvPinholeLens {
 
   template <typename T>
   static bool Project(const T* p, const T point[3], T pixel[2]) {
-    if (!(point[2] > T(0))) return false;
+    // Without a branch, so that a loop of projections vectorises.
     const T x = point[0] / point[2];
     const T y = point[1] / point[2];
     T xd, yd;
     Distort(p, x, y, &xd, &yd);
     pixel[0] = p[kFx] * xd + p[kCx];
     pixel[1] = p[kFy] * yd + p[kCy];
-    return true;
+    return point[2] > T(0);
   }
 
   // Newton iteration on Distort() from the distorted point, with a

@@ -149,13 +149,15 @@ TEST(OpenCvLensTest, PointsNotInFrontOfTheEyeAreRejected) {
   EXPECT_FALSE(eye.Project({10.0, -5.0, 0.0}).has_value());
   EXPECT_FALSE(eye.Project({0.0, 0.0, -1e-9}).has_value());
   EXPECT_TRUE(eye.Project({10.0, -5.0, 1e-3}).has_value());
-  // The templated form says no and leaves its output untouched.
-  const double point[3] = {1.0, 2.0, -3.0};
-  double pixel[2] = {7.0, 8.0};
-  EXPECT_FALSE(OpenCv5Lens::Project<double>(
-      Example<OpenCv5Lens>().parameters().data(), point, pixel));
-  EXPECT_EQ(pixel[0], 7.0);
-  EXPECT_EQ(pixel[1], 8.0);
+  // The templated form says no too (it has no branch: its output then
+  // means nothing).
+  for (const double z : {-3.0, 0.0, -0.0}) {
+    const double point[3] = {1.0, 2.0, z};
+    double pixel[2] = {7.0, 8.0};
+    EXPECT_FALSE(OpenCv5Lens::Project<double>(
+        Example<OpenCv5Lens>().parameters().data(), point, pixel))
+        << z;
+  }
 }
 
 TEST(OpenCvLensTest, PinholeProjectsWithoutDistortion) {
