@@ -479,9 +479,12 @@ void EyeMatcher::PreparePartners() {
                                     p.pose.translation().norm());
     partners_.push_back(std::move(p));
   }
-  w_min_ = 1.0 / options_.max_range_mm;
-  const double w_max = 1.0 / options_.min_range_mm;
   w_step_ = fastest > 0.0 ? options_.sweep_step_px / fastest : 1.0;
+  // One step beyond each end of the range, so that a peak at an end is
+  // bracketed by its neighbours for the parabola (on paper-default a
+  // 10-30 m scene lies within one step of 1 / max_range).
+  w_min_ = 1.0 / options_.max_range_mm - w_step_;
+  const double w_max = 1.0 / options_.min_range_mm + w_step_;
   hypotheses_ = static_cast<int>(std::ceil((w_max - w_min_) / w_step_)) + 1;
 }
 

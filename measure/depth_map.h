@@ -13,7 +13,9 @@
 //     the partners n1, n3, n4.
 //  2. Coarse sweep. Depth hypotheses along r, uniform in inverse range
 //     w = 1 / rho between 1 / max_range and 1 / min_range, spaced so the
-//     fastest-moving partner's image moves sweep_step_px per step. A
+//     fastest-moving partner's image moves sweep_step_px per step, and one
+//     step beyond each end (w < 0 is "beyond infinity" along the epipolar
+//     curve), so that a peak at an end is bracketed for step 4. A
 //     partner j sees the hypothesis at the pixel
 //       p_j(w) = project_j(R r + w t),   (R, t) = j_from_n2
 //     (j_from_n2 from Triangulator::EyeFromReference: the pair extrinsics

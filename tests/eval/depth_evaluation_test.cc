@@ -153,6 +153,45 @@ TEST_F(DepthEvaluationTest, PerPairErrorsMakeItBlockyAndTheFloorIsNot) {
   EXPECT_GT(*pairs.median_rel_error_pct, *floor.median_rel_error_pct);
 }
 
+// A plane at 12 m, within one sweep step of 1 / max_range (30 m): every
+// true peak lies next to the sweep's far end. Before the sweep reached one
+// step beyond it, a peak there had no neighbour for its parabola, and its
+// refinement kept the far end's range, 30 m: 98 % of the pixels with a
+// depth were wrong, the median error 144 %, completeness 51 % (measured).
+// Now 0.17 %, 0.82 % and 90 %.
+constexpr char kFarSceneJson[] = R"({
+  "format": "omma.scene", "version": 1, "name": "far-small",
+  "texture": {"seed": 7, "finest_mm": 16.0, "coarsest_mm": 512.0,
+              "mean": 0.5, "contrast": 1.0},
+  "objects": [{"type": "plane", "centre_mm": [0, 0, 12000],
+               "normal": [0, 0, -1]}]})";
+constexpr double kFarMaxWrongFraction = 0.02;
+constexpr double kFarMaxMedianErrorPct = 2.0;
+constexpr double kFarMinCompleteness = 0.8;
+
+TEST(FarDepthTest, APlaneNextToTheSweepsFarEndGetsItsDepth) {
+  const CameraUnit truth = testing::SmallTrueUnit();
+  const std::string scene_file = ::testing::TempDir() + "omma_far_scene_" +
+                                 std::to_string(::getpid()) + ".json";
+  WriteFileAtomically(scene_file, kFarSceneJson);
+  DepthEvaluationConfig config;
+  config.scene_files = {scene_file};
+  config.methods = {TriangulationMethod::kNView};
+  config.matching.threads = 2;
+  const std::vector<DepthRow> rows = RunDepthEvaluation(
+      truth, {{"truth", CalibrationFromUnit(truth, "truth")}}, config, "");
+  std::filesystem::remove(scene_file);
+  std::fputs(FormatDepthTable(rows).c_str(), stdout);
+  const DepthMetrics& m = Row(rows, "truth", "nview", "far-small").metrics;
+  ASSERT_GT(m.pixels_with_depth, 50000);
+  ASSERT_TRUE(m.median_rel_error_pct);
+  EXPECT_LT(*m.median_rel_error_pct, kFarMaxMedianErrorPct);
+  EXPECT_LE(m.wrong_fraction, kFarMaxWrongFraction)
+      << m.wrong_pixels << " of " << m.pixels_with_depth;
+  EXPECT_GE(m.completeness, kFarMinCompleteness)
+      << m.eligible_with_depth << " of " << m.eligible_pixels;
+}
+
 TEST(DepthMapInputTest, AnImageOfAnotherSizeOrUnitIsOneClearError) {
   const CameraUnit truth = testing::SmallTrueUnit();
   const Calibration calibration = CalibrationFromUnit(truth, "truth");
