@@ -40,9 +40,14 @@ constexpr int kConsistencySteps = 1;
 // 1 - ZNCC is floored here in the n-view weights.
 constexpr double kMinMismatch = 0.005;
 constexpr int kMaxPartners = 3;
-// Inverse ranges within one window may differ by this fraction; an
-// outlier is tested against the pixels this far around it.
+// Inverse ranges within one window may differ by this fraction.
 constexpr float kMaxWindowJump = 0.2f;
+// An outlier differs by more than this fraction from the median of the
+// pixels kOutlierRingPx around it. It is removed before the window test,
+// which would otherwise drop every window holding it: on paper-default's
+// far scene (truth calibration) 0.2 here left 84.7 % completeness at
+// 0.86 % wrong, 0.08 gives 91.9 % at 0.91 %.
+constexpr float kMaxOutlierJump = 0.08f;
 constexpr int kOutlierRingPx = 2;
 // A pixel's own 3 x 3 neighbourhood needs at least this share of the
 // window's mean 3 x 3 variance: a window whose texture lies on one side (a
@@ -928,7 +933,7 @@ bool EyeMatcher::Run(EyeResult* result,
 
   // Outliers and depth edges. An isolated wrong match differs from the
   // median of the eight pixels kOutlierRingPx around it by more than
-  // kMaxWindowJump: it has no depth. Then a window that straddles a depth
+  // kMaxOutlierJump: it has no depth. Then a window that straddles a depth
   // edge holds two surfaces and its match takes the more textured one's
   // depth (the edge "fattens"), so a pixel whose window holds inverse
   // ranges more than kMaxWindowJump apart has no depth either.
@@ -968,7 +973,7 @@ bool EyeMatcher::Run(EyeResult* result,
       if (n_ring >= 3) {
         std::nth_element(ring.begin(), ring.begin() + n_ring / 2,
                          ring.begin() + n_ring);
-        if (std::abs(w - ring[n_ring / 2]) > kMaxWindowJump * w) {
+        if (std::abs(w - ring[n_ring / 2]) > kMaxOutlierJump * w) {
           kept_count[c] = 0;
           continue;
         }

@@ -158,7 +158,8 @@ TEST_F(DepthEvaluationTest, PerPairErrorsMakeItBlockyAndTheFloorIsNot) {
 // step beyond it, a peak there had no neighbour for its parabola, and its
 // refinement kept the far end's range, 30 m: 98 % of the pixels with a
 // depth were wrong, the median error 144 %, completeness 51 % (measured).
-// Now 0.17 %, 0.82 % and 90 %.
+// Now 0.20 %, 0.84 % and 93.8 %; the completeness was 90.0 % before the
+// outlier test ran before the window test at its own, tighter bound.
 constexpr char kFarSceneJson[] = R"({
   "format": "omma.scene", "version": 1, "name": "far-small",
   "texture": {"seed": 7, "finest_mm": 16.0, "coarsest_mm": 512.0,
@@ -167,7 +168,7 @@ constexpr char kFarSceneJson[] = R"({
                "normal": [0, 0, -1]}]})";
 constexpr double kFarMaxWrongFraction = 0.02;
 constexpr double kFarMaxMedianErrorPct = 2.0;
-constexpr double kFarMinCompleteness = 0.8;
+constexpr double kFarMinCompleteness = 0.92;
 
 TEST(FarDepthTest, APlaneNextToTheSweepsFarEndGetsItsDepth) {
   const CameraUnit truth = testing::SmallTrueUnit();
