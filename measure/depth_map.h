@@ -43,7 +43,10 @@
 //     the best f and its neighbours gives f*, and w_j = w(b~ + f*). (A
 //     parabola on the 1-step samples alone is biased by up to ~0.05 px,
 //     "pixel locking"; on quarter steps the bias is below 0.005 px.) When
-//     the best f is an end of the range the start b is kept.
+//     the best f is an end of the range the start b is kept. Then an
+//     outlier (more than 8 % off the median inverse range 2 px around it)
+//     has no depth, and after it a pixel whose window holds inverse ranges
+//     more than 20 % apart (a depth edge) has none either.
 //  5. Triangulation. Each partner's correspondence (n2's pixel, p_j(w_j))
 //     lies on its epipolar curve, so its binocular point (the optimal
 //     two-view triangulation, Triangulator) is r / w_j on n2's ray:
