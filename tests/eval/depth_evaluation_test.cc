@@ -158,8 +158,8 @@ TEST_F(DepthEvaluationTest, PerPairErrorsMakeItBlockyAndTheFloorIsNot) {
 // step beyond it, a peak there had no neighbour for its parabola, and its
 // refinement kept the far end's range, 30 m: 98 % of the pixels with a
 // depth were wrong, the median error 144 %, completeness 51 % (measured).
-// Now 0.20 %, 0.84 % and 93.8 %; the completeness was 90.0 % before the
-// outlier test ran before the window test at its own, tighter bound.
+// Now 0.20 %, 0.84 % and 93.8 % (90.0 % with the outlier bound at the
+// window test's 20 %).
 constexpr char kFarSceneJson[] = R"({
   "format": "omma.scene", "version": 1, "name": "far-small",
   "texture": {"seed": 7, "finest_mm": 16.0, "coarsest_mm": 512.0,
