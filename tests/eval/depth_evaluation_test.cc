@@ -88,28 +88,38 @@ const DepthRow& Row(const std::vector<DepthRow>& rows,
                            method);
 }
 
+// RunDepthEvaluation of the scenes (JSON texts) on 2 threads, their files
+// named after the process (a test suite's set-up runs before any test) and
+// removed after; the table goes to the log.
+std::vector<DepthRow> EvaluateScenes(
+    const CameraUnit& truth, const std::vector<NamedCalibration>& calibrations,
+    const std::vector<std::string>& scene_jsons, DepthEvaluationConfig config) {
+  config.scene_files.clear();
+  for (size_t i = 0; i < scene_jsons.size(); ++i) {
+    config.scene_files.push_back(::testing::TempDir() + "omma_depth_scene_" +
+                                 std::to_string(::getpid()) + "_" +
+                                 std::to_string(i) + ".json");
+    WriteFileAtomically(config.scene_files.back(), scene_jsons[i]);
+  }
+  config.matching.threads = 2;
+  const std::vector<DepthRow> rows =
+      RunDepthEvaluation(truth, calibrations, config, "");
+  for (const std::string& file : config.scene_files) {
+    std::filesystem::remove(file);
+  }
+  std::fputs(FormatDepthTable(rows).c_str(), stdout);
+  return rows;
+}
+
 class DepthEvaluationTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     const CameraUnit truth = testing::SmallTrueUnit();
-    // No test is running yet: a file named after the process.
-    const std::string stem =
-        ::testing::TempDir() + "omma_depth_scene_" + std::to_string(::getpid());
-    const std::string scene_file = stem + ".json";
-    const std::string board_file = stem + "_board.json";
-    WriteFileAtomically(scene_file, kSceneJson);
-    WriteFileAtomically(board_file, kBoardSceneJson);
-    DepthEvaluationConfig config;
-    config.scene_files = {scene_file, board_file};
-    config.matching.threads = 2;
     rows_ = new std::vector<DepthRow>(
-        RunDepthEvaluation(truth,
-                           {{"truth", CalibrationFromUnit(truth, "truth")},
-                            {"pairs", PairsWithRotationErrors(truth)}},
-                           config, ""));
-    std::filesystem::remove(scene_file);
-    std::filesystem::remove(board_file);
-    std::fputs(FormatDepthTable(*rows_).c_str(), stdout);  // for the log
+        EvaluateScenes(truth,
+                       {{"truth", CalibrationFromUnit(truth, "truth")},
+                        {"pairs", PairsWithRotationErrors(truth)}},
+                       {kSceneJson, kBoardSceneJson}, DepthEvaluationConfig()));
   }
   static void TearDownTestSuite() { delete rows_; }
   static std::vector<DepthRow>* rows_;
@@ -172,17 +182,11 @@ constexpr double kFarMinCompleteness = 0.92;
 
 TEST(FarDepthTest, APlaneNextToTheSweepsFarEndGetsItsDepth) {
   const CameraUnit truth = testing::SmallTrueUnit();
-  const std::string scene_file = ::testing::TempDir() + "omma_far_scene_" +
-                                 std::to_string(::getpid()) + ".json";
-  WriteFileAtomically(scene_file, kFarSceneJson);
   DepthEvaluationConfig config;
-  config.scene_files = {scene_file};
   config.methods = {TriangulationMethod::kNView};
-  config.matching.threads = 2;
-  const std::vector<DepthRow> rows = RunDepthEvaluation(
-      truth, {{"truth", CalibrationFromUnit(truth, "truth")}}, config, "");
-  std::filesystem::remove(scene_file);
-  std::fputs(FormatDepthTable(rows).c_str(), stdout);
+  const std::vector<DepthRow> rows =
+      EvaluateScenes(truth, {{"truth", CalibrationFromUnit(truth, "truth")}},
+                     {kFarSceneJson}, config);
   const DepthMetrics& m = Row(rows, "truth", "nview", "far-small").metrics;
   ASSERT_GT(m.pixels_with_depth, 50000);
   ASSERT_TRUE(m.median_rel_error_pct);
