@@ -3,6 +3,7 @@
 #include <gflags/gflags.h>
 
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 
 #include "cli/command.h"
@@ -23,6 +24,19 @@ DECLARE_double(predicted_centroid_sigma_px);
 DEFINE_double(target_m, 10.0,
               "plan: the distance (m) whose pooled n-view error the plan "
               "minimises.");
+DEFINE_string(objective, "distance",
+              "plan: what the plan minimises at --target_m: distance (the "
+              "pooled n-view error of the laser experiment) or disparity "
+              "(the adjacent pairs' disparity error over their discs, the "
+              "worst pairs weighed most: for depth maps, omma reconstruct).");
+DEFINE_double(disparity_power, 2.0,
+              "plan: with --objective disparity, the mean of v^P over the "
+              "pairs is minimised (v a pair's predicted disparity "
+              "variance): 1 the pooled variance, larger P the worst pairs "
+              "first.");
+DEFINE_double(disparity_near_m, 0.0,
+              "plan: with --objective disparity, also score the pairs' "
+              "disparity at this distance (m; 0: at --target_m only).");
 DEFINE_int32(max_exposures, 250, "plan: at most this many exposures.");
 DEFINE_double(min_distance_m, 0.5,
               "plan: nearest board (m, rig origin to board centre).");
@@ -44,6 +58,8 @@ DEFINE_string(sheet, "",
               "for .json.");
 
 OMMA_FLAG_RANGE(target_m, omma::NumberRange::AboveAtMost(0.0, 10000.0));
+OMMA_FLAG_RANGE(disparity_power, omma::NumberRange::In(1.0, 8.0));
+OMMA_FLAG_RANGE(disparity_near_m, omma::NumberRange::In(0.0, 10000.0));
 OMMA_FLAG_RANGE(max_exposures, omma::NumberRange::In(1, 100000));
 OMMA_FLAG_RANGE(min_distance_m, omma::NumberRange::AboveAtMost(0.0, 100.0));
 OMMA_FLAG_RANGE(max_distance_m, omma::NumberRange::AboveAtMost(0.0, 100.0));
@@ -82,6 +98,13 @@ int RunPlan(const std::vector<std::string>&) {
   const Board board = ReadBoard(FLAGS_board);
   PlannerOptions options;
   options.target_m = FLAGS_target_m;
+  try {
+    options.objective = ParsePlanObjective(FLAGS_objective);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--") + e.what());
+  }
+  options.disparity_power = FLAGS_disparity_power;
+  options.disparity_near_m = FLAGS_disparity_near_m;
   options.max_exposures = FLAGS_max_exposures;
   options.min_distance_m = FLAGS_min_distance_m;
   options.max_distance_m = FLAGS_max_distance_m;
@@ -128,6 +151,18 @@ int RunPlan(const std::vector<std::string>&) {
                 Distance(result.compared->rms_at_5pct_m).c_str());
   }
   std::printf("\n");
+  const auto disparity = [](const PredictedDisparity& d) {
+    std::printf("%.4f / %.4f / %.4f px", d.median_px, d.p90_px, d.max_px);
+  };
+  std::printf(
+      "  predicted pair disparity at %g m (median / p90 / worst): plan ",
+      result.planned_disparity.distance_m);
+  disparity(result.planned_disparity);
+  if (result.compared_disparity) {
+    std::printf(", %s ", result.compared->label.c_str());
+    disparity(*result.compared_disparity);
+  }
+  std::printf("\n");
   return 0;
 }
 
@@ -142,6 +177,7 @@ Command PlanCommand() {
       "omma plan --design unit.json --board board.json --target_m D\n"
       "          --out plan.json [--sheet plan.html] [--max_exposures N]\n"
       "          [--min_distance_m A] [--max_distance_m B] [--max_tilt_deg T]\n"
+      "          [--objective distance|disparity] [--disparity_power P]\n"
       "          [--compare_config CONFIG] [--corner_noise_px S]\n"
       "          [--predicted_centroid_sigma_px S] [--threads N]\n\n"
       "Chooses board poses (distance, tilts, the direction the board\n"
@@ -153,17 +189,30 @@ Command PlanCommand() {
       "tolerances); no solve, no truth. The search: a covering (every eye\n"
       "6 views of 20 corners), then rounds of the exposures with the\n"
       "largest first-order gain, re-solved after each round\n"
-      "(docs/plan.md). Writes plan.json (omma.capture_plan, docs/\n"
+      "(docs/plan.md). --objective disparity minimises instead the\n"
+      "adjacent pairs' predicted disparity error at D over their whole\n"
+      "discs, the worst pairs first: a plan for depth maps (omma\n"
+      "reconstruct) at long range; about 5 times slower. Writes plan.json "
+      "(omma.capture_plan, docs/\n"
       "formats.md: the poses in the rig frame, in the order to shoot them,\n"
       "and the predicted error from 0.5 to 20 m) and the capture sheet\n"
       "(HTML: per pose its distance, angles and where the board goes).\n"
       "`omma simulate --config C --plan plan.json` simulates the plan.";
-  command.flags = {"design",          "board",
-                   "target_m",        "out",
-                   "sheet",           "max_exposures",
-                   "min_distance_m",  "max_distance_m",
-                   "max_tilt_deg",    "compare_config",
-                   "corner_noise_px", "predicted_centroid_sigma_px",
+  command.flags = {"design",
+                   "board",
+                   "target_m",
+                   "out",
+                   "sheet",
+                   "max_exposures",
+                   "min_distance_m",
+                   "max_distance_m",
+                   "max_tilt_deg",
+                   "compare_config",
+                   "corner_noise_px",
+                   "predicted_centroid_sigma_px",
+                   "objective",
+                   "disparity_power",
+                   "disparity_near_m",
                    "threads"};
   command.run = RunPlan;
   return command;

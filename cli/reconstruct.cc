@@ -60,7 +60,8 @@ int RunReconstruct(const std::vector<std::string>&) {
                        {"calibration", FLAGS_calib},
                        {"calibration_method", calibration.method},
                        {"threads", options.threads},
-                       {"seconds_total_before_writing", seconds}});
+                       {"seconds_total_before_writing", seconds}},
+                      options.threads);
   out.Commit();
   const double total =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start)

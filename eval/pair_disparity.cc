@@ -50,44 +50,22 @@ std::optional<Eigen::MatrixXd> PairCovariance(const Calibration& c, int a,
 }
 
 // The mapped pixel's 2 x 2 covariance under the pair's joint covariance
-// `cov` (PairCovariance).
+// `cov` (PairCovariance), with derivatives by central differences of 1e-3
+// sigma (see measure/triangulation.h for why local).
 std::optional<Eigen::Matrix2d> MappedCovariance(const Calibration& c, int a,
                                                 int b,
                                                 const Eigen::Vector2d& pixel,
                                                 double distance_mm,
                                                 const Eigen::MatrixXd& cov) {
-  const EyeUncertainty& ua = *c.eye(a).uncertainty;
-  const EyeUncertainty& ub = *c.eye(b).uncertainty;
-  const Eye& eye_a = c.unit.eye(a);
-  const Eye& eye_b = c.unit.eye(b);
-  // d u_b / d theta for the parameters [theta_a, theta_b] (each eye's
-  // layout, model/eye_parameters.h), by central differences of 1e-3 sigma
-  // (see measure/triangulation.h for why local).
-  const int dimension[2] = {ua.Layout().dimension(), ub.Layout().dimension()};
-  const int offset[2] = {0, dimension[0]};
-  const int total = dimension[0] + dimension[1];
-  Eigen::Matrix2Xd jacobian = Eigen::Matrix2Xd::Zero(2, total);
-  for (int side = 0; side < 2; ++side) {
-    const EyeUncertainty& u = side == 0 ? ua : ub;
-    for (int k = 0; k < dimension[side]; ++k) {
-      const double step = 1e-3 * u.Sigma(k);
-      if (!(step > 0)) continue;
-      Eigen::Vector2d ends[2];
-      for (int sign = 0; sign < 2; ++sign) {
-        const double s = sign == 0 ? step : -step;
-        const Eye moved_a = side == 0 ? StepEyeParameter(eye_a, k, s) : eye_a;
-        const Eye moved_b = side == 1 ? StepEyeParameter(eye_b, k, s) : eye_b;
-        const Pose b_from_a =
-            moved_b.eye_from_rig * moved_a.eye_from_rig.Inverse();
-        const std::optional<Eigen::Vector2d> mapped =
-            Map(moved_a, moved_b, b_from_a, pixel, distance_mm);
-        if (!mapped) return std::nullopt;
-        ends[sign] = *mapped;
-      }
-      jacobian.col(offset[side] + k) = (ends[0] - ends[1]) / (2 * step);
-    }
-  }
-  return jacobian * cov * jacobian.transpose();
+  const EyeUncertainty* uncertainty[2] = {&*c.eye(a).uncertainty,
+                                          &*c.eye(b).uncertainty};
+  const std::optional<Eigen::Matrix2Xd> jacobian = MappedPixelJacobian(
+      c.unit.eye(a), c.unit.eye(b), pixel, distance_mm,
+      {uncertainty[0]->Layout().dimension(),
+       uncertainty[1]->Layout().dimension()},
+      [&](int side, int k) { return 1e-3 * uncertainty[side]->Sigma(k); });
+  if (!jacobian) return std::nullopt;
+  return *jacobian * cov * jacobian->transpose();
 }
 
 }  // namespace
@@ -127,6 +105,34 @@ std::optional<Eigen::Vector2d> MapIntoPartner(const Calibration& c, int a,
   const std::optional<Pose> b_from_a = PartnerFromEye(c, a, b);
   if (!b_from_a) return std::nullopt;
   return Map(c.unit.eye(a), c.unit.eye(b), *b_from_a, pixel, distance_mm);
+}
+
+std::optional<Eigen::Matrix2Xd> MappedPixelJacobian(
+    const Eye& a, const Eye& b, const Eigen::Vector2d& pixel,
+    double distance_mm, const std::array<int, 2>& dimensions,
+    const std::function<double(int side, int k)>& step) {
+  Eigen::Matrix2Xd jacobian =
+      Eigen::Matrix2Xd::Zero(2, dimensions[0] + dimensions[1]);
+  for (int side = 0; side < 2; ++side) {
+    for (int k = 0; k < dimensions[side]; ++k) {
+      const double h = step(side, k);
+      if (!(h > 0)) continue;
+      Eigen::Vector2d ends[2];
+      for (int sign = 0; sign < 2; ++sign) {
+        const double s = sign == 0 ? h : -h;
+        const Eye moved_a = side == 0 ? StepEyeParameter(a, k, s) : a;
+        const Eye moved_b = side == 1 ? StepEyeParameter(b, k, s) : b;
+        const Pose b_from_a =
+            moved_b.eye_from_rig * moved_a.eye_from_rig.Inverse();
+        const std::optional<Eigen::Vector2d> mapped =
+            Map(moved_a, moved_b, b_from_a, pixel, distance_mm);
+        if (!mapped) return std::nullopt;
+        ends[sign] = *mapped;
+      }
+      jacobian.col(side * dimensions[0] + k) = (ends[0] - ends[1]) / (2 * h);
+    }
+  }
+  return jacobian;
 }
 
 double PredictedDisparitySigma(const Calibration& c, int first, int second,

@@ -20,6 +20,8 @@
 #define OMMA_EVAL_PAIR_DISPARITY_H_
 
 #include <Eigen/Core>
+#include <array>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -49,6 +51,17 @@ std::optional<Eigen::Vector2d> MapIntoPartner(const Calibration& c, int a,
                                               int b,
                                               const Eigen::Vector2d& pixel,
                                               double distance_mm);
+
+// d u_b / d [theta_a, theta_b] (2 x (dimensions[0] + dimensions[1])) of
+// the map of pixel u of eye a at distance_mm along its ray into eye b, with
+// b_from_a from the two eyes' poses; theta in each eye's layout
+// (model/eye_parameters.h). Central differences of step(side, k) (side 0:
+// eye a); a column whose step is not positive stays zero. Empty when a
+// stepped map leaves b's disc.
+std::optional<Eigen::Matrix2Xd> MappedPixelJacobian(
+    const Eye& a, const Eye& b, const Eigen::Vector2d& pixel,
+    double distance_mm, const std::array<int, 2>& dimensions,
+    const std::function<double(int side, int k)>& step);
 
 struct PairDisparityDifference {
   int first = 0;

@@ -161,7 +161,8 @@ cv::Mat DepthPicture(const cv::Mat& range_mm, const std::string& title,
 }
 
 void WriteReconstruction(const AtomicDirectory& out, const DepthMap& map,
-                         size_t method_index, const nlohmann::json& summary) {
+                         size_t method_index, const nlohmann::json& summary,
+                         int threads) {
   const cv::Mat& range = map.range_mm.at(method_index);
   const std::string method = MethodName(map.methods.at(method_index));
   // The files are independent: encoded and written in parallel.
@@ -228,7 +229,7 @@ void WriteReconstruction(const AtomicDirectory& out, const DepthMap& map,
     }
     WriteFileAtomically(out.FilePath("points.ply"), file);
   });
-  ParallelFor(jobs.size(), HardwareThreads(), [&](size_t i) { jobs[i](); });
+  ParallelFor(jobs.size(), threads, [&](size_t i) { jobs[i](); });
 
   const auto [near, far] = DepthPictureRange(range);
   nlohmann::json info = {

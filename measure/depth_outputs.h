@@ -26,10 +26,11 @@ std::pair<double, double> DepthPictureRange(const cv::Mat& range_mm);
 
 // Writes reconstructed.png, depth.png, depth.tiff, confidence.png,
 // points.ply and reconstruction.json for method `method_index` of the
-// map into `out` (the caller commits it). `summary` is merged into
-// reconstruction.json.
+// map into `out` (the caller commits it), encoding them on `threads`
+// threads. `summary` is merged into reconstruction.json.
 void WriteReconstruction(const AtomicDirectory& out, const DepthMap& map,
-                         size_t method_index, const nlohmann::json& summary);
+                         size_t method_index, const nlohmann::json& summary,
+                         int threads);
 
 }  // namespace omma
 

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <numeric>
 #include <set>
@@ -100,6 +101,26 @@ Eigen::MatrixXd PriorInformation(const UnitDesign& design,
   return info;
 }
 
+// The prior's and the exposures' information at the nominal unit.
+Eigen::MatrixXd PoseSetInformation(const UnitDesign& design,
+                                   const CameraUnit& nominal,
+                                   const Board& board,
+                                   const std::vector<Pose>& rig_from_board,
+                                   const PlannerOptions& options) {
+  const ParameterLayout layout{nominal.EyeCount()};
+  Eigen::MatrixXd info = PriorInformation(design, nominal, layout);
+  std::vector<ExposureInformation> exposures(rig_from_board.size());
+  ParallelFor(exposures.size(), options.threads, [&](size_t e) {
+    exposures[e] = ComputeExposureInformation(
+        nominal, board, rig_from_board[e], options.noise_px,
+        DegToRad(options.max_obliquity_deg));
+  });
+  for (const ExposureInformation& e : exposures) {
+    AddExposureInformation(e, layout, info);
+  }
+  return info;
+}
+
 // The fraction of the smaller eye set shared with the other.
 double Overlap(const std::vector<int>& a, const std::vector<int>& b) {
   if (a.empty() || b.empty()) return 0.0;
@@ -110,6 +131,11 @@ double Overlap(const std::vector<int>& a, const std::vector<int>& b) {
          static_cast<double>(std::min(a.size(), b.size()));
 }
 
+double Mean(const std::vector<double>& v) {
+  return std::accumulate(v.begin(), v.end(), 0.0) /
+         static_cast<double>(v.size());
+}
+
 // The median of the finite values; NaN when there is none.
 double MedianOfFinite(std::vector<double> v) {
   v.erase(std::remove_if(v.begin(), v.end(),
@@ -118,18 +144,25 @@ double MedianOfFinite(std::vector<double> v) {
   return v.empty() ? std::nan("") : Median(std::move(v));
 }
 
+// info's Cholesky factor; throws, naming `what`, when info is singular.
+Eigen::LLT<Eigen::MatrixXd> Factor(const Eigen::MatrixXd& info,
+                                   const std::string& what) {
+  Eigen::LLT<Eigen::MatrixXd> llt(info);
+  if (llt.info() != Eigen::Success) {
+    throw std::runtime_error("plan: the information of " + what +
+                             " is singular (an eye or a parameter is not "
+                             "determined by its exposures)");
+  }
+  return llt;
+}
+
 // The predicted range of an information matrix.
 PredictedRange RangeOf(
     const Eigen::MatrixXd& info,
     const std::vector<std::vector<RangeSensitivity>>& sensitivities,
     const std::vector<double>& distances_m, const std::vector<int>& eyes,
     const std::string& label, int exposures) {
-  const Eigen::LLT<Eigen::MatrixXd> llt(info);
-  if (llt.info() != Eigen::Success) {
-    throw std::runtime_error("plan: the information of \"" + label +
-                             "\" is singular (an eye or a parameter is not "
-                             "determined by its exposures)");
-  }
+  const Eigen::LLT<Eigen::MatrixXd> llt = Factor(info, "\"" + label + "\"");
   // g^T info^-1 g = |L^-1 g|^2 for every sensitivity at once.
   const ParameterLayout layout{
       static_cast<int>((info.rows() - ParameterLayout::kWarpParameters) /
@@ -184,13 +217,125 @@ std::vector<double> CurveDistancesMm(const PlannerOptions& o) {
   return mm;
 }
 
+// The columns the greedy rounds score exposures against, in groups (a
+// spot: one column; a pair at one distance: its factor's columns), with
+// each group's variance that no exposure changes (a spot's pixel noise).
+struct TargetColumns {
+  Eigen::MatrixXd g;                   // layout.Size() x columns
+  std::vector<int> group_begin = {0};  // each group's first column, then end
+  std::vector<double> fixed_variance;  // per group
+  int Groups() const { return static_cast<int>(fixed_variance.size()); }
+  // Each group's variance under info = L L^T, given x = L^-1 g.
+  std::vector<double> Variances(const Eigen::MatrixXd& x) const {
+    std::vector<double> v(fixed_variance);
+    for (int k = 0; k < Groups(); ++k) {
+      v[k] += x.middleCols(group_begin[k], group_begin[k + 1] - group_begin[k])
+                  .squaredNorm();
+    }
+    return v;
+  }
+};
+
+// Groups side by side: each a layout.Size()-row block and its variance.
+TargetColumns Stack(const std::vector<Eigen::MatrixXd>& groups,
+                    const std::vector<double>& fixed_variance, int rows) {
+  TargetColumns out;
+  out.fixed_variance = fixed_variance;
+  for (const Eigen::MatrixXd& group : groups) {
+    out.group_begin.push_back(out.group_begin.back() +
+                              static_cast<int>(group.cols()));
+  }
+  out.g.resize(rows, out.group_begin.back());
+  for (size_t k = 0; k < groups.size(); ++k) {
+    out.g.middleCols(out.group_begin[k], groups[k].cols()) = groups[k];
+  }
+  return out;
+}
+
+TargetColumns SpotColumns(const std::vector<RangeSensitivity>& spots,
+                          const ParameterLayout& layout) {
+  std::vector<Eigen::MatrixXd> groups;
+  std::vector<double> fixed;
+  for (const RangeSensitivity& s : spots) {
+    if (!s.measurable) continue;
+    groups.push_back(s.Dense(layout));
+    fixed.push_back(s.pixel_variance_mm2);
+  }
+  return Stack(groups, fixed, layout.Size());
+}
+
+// The pairs' groups at each set of sensitivities in turn.
+TargetColumns PairColumns(
+    const std::vector<const std::vector<PairSensitivity>*>& distances,
+    const ParameterLayout& layout) {
+  std::vector<Eigen::MatrixXd> groups;
+  for (const std::vector<PairSensitivity>* pairs : distances) {
+    for (const PairSensitivity& p : *pairs) groups.push_back(p.Dense(layout));
+  }
+  return Stack(groups, std::vector<double>(groups.size(), 0.0), layout.Size());
+}
+
+PredictedDisparity DisparityOf(const std::vector<double>& variances,
+                               const std::vector<PairSensitivity>& pairs,
+                               double distance_m) {
+  PredictedDisparity out;
+  out.distance_m = distance_m;
+  double sum = 0.0;
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    out.pairs.emplace_back(pairs[k].first, pairs[k].second);
+    out.sigma_px.push_back(std::sqrt(variances[k]));
+    sum += variances[k];
+  }
+  if (pairs.empty()) return out;
+  out.rms_px = std::sqrt(sum / static_cast<double>(pairs.size()));
+  out.median_px = Median(out.sigma_px);
+  out.p90_px = Percentile(out.sigma_px, 0.9);
+  out.max_px = *std::max_element(out.sigma_px.begin(), out.sigma_px.end());
+  return out;
+}
+
+PredictedDisparity DisparityOf(const Eigen::MatrixXd& info,
+                               const TargetColumns& columns,
+                               const std::vector<PairSensitivity>& pairs,
+                               double distance_m, const std::string& what) {
+  const Eigen::LLT<Eigen::MatrixXd> llt = Factor(info, what);
+  return DisparityOf(columns.Variances(llt.matrixL().solve(columns.g)), pairs,
+                     distance_m);
+}
+
 }  // namespace
+
+const char* PlanObjectiveName(PlanObjective objective) {
+  return objective == PlanObjective::kDisparity ? "disparity" : "distance";
+}
+
+PlanObjective ParsePlanObjective(const std::string& name) {
+  if (name == "distance") return PlanObjective::kDistance;
+  if (name == "disparity") return PlanObjective::kDisparity;
+  throw std::invalid_argument("objective \"" + name +
+                              "\": expected distance or disparity");
+}
+
+nlohmann::json PredictedDisparity::ToJson() const {
+  nlohmann::json per_pair = nlohmann::json::array();
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    per_pair.push_back({{"first", pairs[k].first},
+                        {"second", pairs[k].second},
+                        {"sigma_px", sigma_px[k]}});
+  }
+  return {{"distance_m", distance_m}, {"rms_px", rms_px},
+          {"median_px", median_px},   {"p90_px", p90_px},
+          {"max_px", max_px},         {"pairs", per_pair}};
+}
 
 void PlannerOptions::Check() const {
   const auto require = [](bool ok, const char* what) {
     if (!ok) throw std::invalid_argument(what);
   };
   require(target_m > 0, "target_m must be > 0");
+  require(disparity_power >= 1, "disparity_power must be >= 1");
+  require(disparity_grid_px > 0, "disparity_grid_px must be > 0");
+  require(disparity_near_m >= 0, "disparity_near_m must be >= 0");
   require(max_exposures >= 1, "max_exposures must be >= 1");
   require(min_distance_m > 0, "min_distance_m must be > 0");
   require(max_distance_m >= min_distance_m,
@@ -255,22 +400,30 @@ PredictedRange PredictRange(const UnitDesign& design, const Board& board,
                             const std::string& label) {
   options.Check();
   const CameraUnit nominal = design.NominalUnit();
-  const ParameterLayout layout{nominal.EyeCount()};
-  Eigen::MatrixXd info = PriorInformation(design, nominal, layout);
-  std::vector<ExposureInformation> exposures(rig_from_board.size());
-  ParallelFor(exposures.size(), options.threads, [&](size_t e) {
-    exposures[e] = ComputeExposureInformation(
-        nominal, board, rig_from_board[e], options.noise_px,
-        DegToRad(options.max_obliquity_deg));
-  });
-  for (const ExposureInformation& e : exposures) {
-    AddExposureInformation(e, layout, info);
-  }
+  const Eigen::MatrixXd info =
+      PoseSetInformation(design, nominal, board, rig_from_board, options);
   const std::vector<int> eyes = EyesWithCompleteUnits(nominal);
   const auto sensitivities = ComputeRangeSensitivities(
       nominal, eyes, CurveDistancesMm(options), options.spot, options.threads);
   return RangeOf(info, sensitivities, options.curve_distances_m, eyes, label,
                  static_cast<int>(rig_from_board.size()));
+}
+
+PredictedDisparity PredictDisparity(const UnitDesign& design,
+                                    const Board& board,
+                                    const std::vector<Pose>& rig_from_board,
+                                    const PlannerOptions& options,
+                                    const std::string& label) {
+  options.Check();
+  const CameraUnit nominal = design.NominalUnit();
+  const Eigen::MatrixXd info =
+      PoseSetInformation(design, nominal, board, rig_from_board, options);
+  const std::vector<PairSensitivity> pairs =
+      ComputePairSensitivities(nominal, 1000.0 * options.target_m,
+                               options.disparity_grid_px, options.threads);
+  return DisparityOf(info,
+                     PairColumns({&pairs}, ParameterLayout{nominal.EyeCount()}),
+                     pairs, options.target_m, "\"" + label + "\"");
 }
 
 PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
@@ -300,25 +453,36 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
   distances_mm.push_back(1000.0 * options.target_m);
   auto sensitivities = ComputeRangeSensitivities(nominal, eyes, distances_mm,
                                                  options.spot, options.threads);
-  const std::vector<RangeSensitivity> target = sensitivities.back();
+  const TargetColumns spots = SpotColumns(sensitivities.back(), layout);
   sensitivities.pop_back();
-  // G: one column per measurable eye at the target distance.
-  std::vector<const RangeSensitivity*> columns;
-  double pixel_variance = 0.0;
-  for (const RangeSensitivity& s : target) {
-    if (s.measurable) {
-      columns.push_back(&s);
-      pixel_variance += s.pixel_variance_mm2;
-    }
-  }
-  if (columns.empty()) {
+  if (spots.Groups() == 0) {
     throw std::runtime_error(
         "plan: no eye's spot is measurable at the target distance");
   }
-  Eigen::MatrixXd g(layout.Size(), static_cast<int>(columns.size()));
-  for (size_t k = 0; k < columns.size(); ++k) {
-    g.col(k) = columns[k]->Dense(layout);
+  const double target_mm = 1000.0 * options.target_m;
+  const std::vector<PairSensitivity> pair_sensitivities =
+      ComputePairSensitivities(nominal, target_mm, options.disparity_grid_px,
+                               options.threads);
+  const TargetColumns pairs = PairColumns({&pair_sensitivities}, layout);
+  const bool for_disparity = options.objective == PlanObjective::kDisparity;
+  if (for_disparity && pairs.Groups() == 0) {
+    throw std::runtime_error(
+        "plan: no adjacent pair shares a point at the target distance");
   }
+  // The objective's pair groups: the target's first, then the near
+  // distance's.
+  std::vector<PairSensitivity> near_sensitivities;
+  if (for_disparity && options.disparity_near_m > 0) {
+    near_sensitivities =
+        ComputePairSensitivities(nominal, 1000.0 * options.disparity_near_m,
+                                 options.disparity_grid_px, options.threads);
+  }
+  const TargetColumns scored =
+      for_disparity
+          ? PairColumns({&pair_sensitivities, &near_sensitivities}, layout)
+          : TargetColumns{};
+  result.objective_columns =
+      static_cast<int>(for_disparity ? scored.g.cols() : spots.g.cols());
   result.timing["sensitivities_s"] = SecondsSince(step);
 
   Eigen::MatrixXd info = PriorInformation(design, nominal, layout);
@@ -374,31 +538,51 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
   result.timing["covering_s"] = SecondsSince(step);
   report("plan: covering with " + std::to_string(chosen.size()) + " exposures");
 
-  // 2. Greedy rounds on the first-order gain of trace(G^T info^-1 G).
+  // 2. Greedy rounds on the first-order decrease of the objective,
+  // sum_k f(v_k) over its groups (the spots, or the pairs at the target
+  // and the near distance): with x = L^-1 G and
+  // W = L^-T x diag(sqrt(f'(v_k)) per group's columns), the decrease by an
+  // exposure of information S is trace(W^T S W) (FirstOrderGain).
+  // f(v) = v for the spots (the pooled variance), v^disparity_power for
+  // the pairs.
   step = Clock::now();
-  const double target_mm = 1000.0 * options.target_m;
-  const auto target_rms = [&](const Eigen::MatrixXd& w) {
-    const double variance = (g.cwiseProduct(w).sum() + pixel_variance) /
-                            static_cast<double>(columns.size());
-    return 100.0 * std::sqrt(variance) / target_mm;
-  };
   std::vector<double> gains(candidates.size());
   while (true) {
-    const Eigen::LLT<Eigen::MatrixXd> llt(info);
-    if (llt.info() != Eigen::Success) {
-      throw std::runtime_error(
-          "plan: the information matrix is singular after the covering");
-    }
-    const Eigen::MatrixXd w = llt.solve(g);
-    result.target_rms_per_round.push_back(target_rms(w));
-    char text[160];
+    const Eigen::LLT<Eigen::MatrixXd> llt =
+        Factor(info, "the plan after the covering");
+    const Eigen::MatrixXd spot_x = llt.matrixL().solve(spots.g);
+    const std::vector<double> spot_v = spots.Variances(spot_x);
+    result.target_rms_per_round.push_back(100.0 * std::sqrt(Mean(spot_v)) /
+                                          target_mm);
+    char text[200];
     std::snprintf(text, sizeof(text),
                   "plan: %zu exposures, predicted pooled RMS at %.1f m %.3f %%",
                   chosen.size(), options.target_m,
                   result.target_rms_per_round.back());
+    Eigen::MatrixXd x;
+    if (for_disparity) {
+      x = llt.matrixL().solve(scored.g);
+      const std::vector<double> v = scored.Variances(x);
+      const std::vector<double> target_v(v.begin(), v.begin() + pairs.Groups());
+      result.disparity_rms_per_round.push_back(std::sqrt(Mean(target_v)));
+      std::snprintf(
+          text + std::strlen(text), sizeof(text) - std::strlen(text),
+          ", pair disparity RMS %.4f px, worst %.4f px",
+          result.disparity_rms_per_round.back(),
+          std::sqrt(*std::max_element(target_v.begin(), target_v.end())));
+      for (int k = 0; k < scored.Groups(); ++k) {
+        const int begin = scored.group_begin[k];
+        x.middleCols(begin, scored.group_begin[k + 1] - begin) *=
+            std::sqrt(options.disparity_power *
+                      std::pow(v[k], options.disparity_power - 1.0));
+      }
+    } else {
+      x = spot_x;
+    }
     report(text);
     const int room = options.max_exposures - static_cast<int>(chosen.size());
     if (room <= 0) break;
+    const Eigen::MatrixXd w = llt.matrixU().solve(x);
     const FirstOrderGain gain(layout, w);
     ParallelFor(candidates.size(), options.threads,
                 [&](size_t c) { gains[c] = gain(candidates[c].information); });
@@ -464,20 +648,19 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
   step = Clock::now();
   result.planned = RangeOf(info, sensitivities, options.curve_distances_m, eyes,
                            "plan", static_cast<int>(chosen.size()));
+  result.planned_disparity = DisparityOf(info, pairs, pair_sensitivities,
+                                         options.target_m, "the plan");
   if (compare != nullptr) {
-    Eigen::MatrixXd compare_info = PriorInformation(design, nominal, layout);
-    std::vector<ExposureInformation> infos(compare->size());
-    ParallelFor(infos.size(), options.threads, [&](size_t e) {
-      infos[e] = ComputeExposureInformation(
-          nominal, board, (*compare)[e].rig_from_board, options.noise_px,
-          DegToRad(options.max_obliquity_deg));
-    });
-    for (const ExposureInformation& e : infos) {
-      AddExposureInformation(e, layout, compare_info);
-    }
+    std::vector<Pose> poses;
+    for (const PlannedExposure& e : *compare) poses.push_back(e.rig_from_board);
+    const Eigen::MatrixXd compare_info =
+        PoseSetInformation(design, nominal, board, poses, options);
     result.compared =
         RangeOf(compare_info, sensitivities, options.curve_distances_m, eyes,
                 compare_label, static_cast<int>(compare->size()));
+    result.compared_disparity =
+        DisparityOf(compare_info, pairs, pair_sensitivities, options.target_m,
+                    "\"" + compare_label + "\"");
   }
   result.timing["prediction_s"] = SecondsSince(step);
   result.seconds = SecondsSince(start);
@@ -488,20 +671,29 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
                                {"corner_noise_px", options.noise_px},
                                {"plan", result.planned.ToJson()}};
   if (result.compared) prediction["compared"] = result.compared->ToJson();
-  plan.details = {{"target_m", options.target_m},
-                  {"limits",
-                   {{"max_exposures", options.max_exposures},
-                    {"min_distance_m", options.min_distance_m},
-                    {"max_distance_m", options.max_distance_m},
-                    {"max_tilt_deg", options.max_tilt_deg}}},
-                  {"prediction", prediction},
-                  {"search",
-                   {{"candidates", result.candidates},
-                    {"covering_exposures", result.covering_exposures},
-                    {"round_size", options.round_size},
-                    {"target_rms_pct_per_round", result.target_rms_per_round},
-                    {"seconds", result.seconds},
-                    {"timing", result.timing}}}};
+  prediction["disparity"] = {{"plan", result.planned_disparity.ToJson()}};
+  if (result.compared_disparity) {
+    prediction["disparity"]["compared"] = result.compared_disparity->ToJson();
+  }
+  plan.details = {
+      {"target_m", options.target_m},
+      {"objective", PlanObjectiveName(options.objective)},
+      {"disparity_power", options.disparity_power},
+      {"limits",
+       {{"max_exposures", options.max_exposures},
+        {"min_distance_m", options.min_distance_m},
+        {"max_distance_m", options.max_distance_m},
+        {"max_tilt_deg", options.max_tilt_deg}}},
+      {"prediction", prediction},
+      {"search",
+       {{"candidates", result.candidates},
+        {"covering_exposures", result.covering_exposures},
+        {"objective_columns", result.objective_columns},
+        {"round_size", options.round_size},
+        {"target_rms_pct_per_round", result.target_rms_per_round},
+        {"disparity_rms_px_per_round", result.disparity_rms_per_round},
+        {"seconds", result.seconds},
+        {"timing", result.timing}}}};
   return result;
 }
 

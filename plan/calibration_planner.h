@@ -22,8 +22,31 @@
 
 namespace omma {
 
+// What a plan minimises at its target distance (docs/plan.md).
+enum class PlanObjective {
+  // The pooled n-view error of the laser experiment's spots (the working
+  // distance of `omma inspect` and `eval distance`).
+  kDistance,
+  // The adjacent pairs' disparity error over their discs, the mean of
+  // v^disparity_power over the pairs (v a pair's mean per-coordinate
+  // variance, range_prediction.h): what a depth map's epipolar search
+  // needs everywhere in every disc, its weakest pairs weighed most.
+  kDisparity,
+};
+
+// "distance" / "disparity"; ParsePlanObjective throws std::invalid_argument
+// naming the accepted names.
+const char* PlanObjectiveName(PlanObjective objective);
+PlanObjective ParsePlanObjective(const std::string& name);
+
 struct PlannerOptions {
-  double target_m = 10.0;  // the distance whose pooled error is minimised
+  double target_m = 10.0;  // the distance whose predicted error is minimised
+  PlanObjective objective = PlanObjective::kDistance;
+  double disparity_power = 2.0;
+  // kDisparity also scores the pairs at this distance (m; 0: the target
+  // only), each pair a group of its own beside its group at the target.
+  double disparity_near_m = 0.0;
+  double disparity_grid_px = 38.0;  // eval/pair_disparity.h's grid
   // Lab limits.
   int max_exposures = 250;
   double min_distance_m = 0.5;  // rig origin to board centre
@@ -75,13 +98,30 @@ struct PredictedRange {
   nlohmann::json ToJson() const;
 };
 
+// The predicted pair disparity error (px, per coordinate, 1 sigma) of one
+// set of exposures at one distance, adjacent pair by pair.
+struct PredictedDisparity {
+  double distance_m = 0.0;
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<double> sigma_px;
+  double rms_px = 0.0;  // sqrt(mean of sigma^2)
+  double median_px = 0.0;
+  double p90_px = 0.0;
+  double max_px = 0.0;
+  nlohmann::json ToJson() const;  // the summary and the worst pairs
+};
+
 struct PlannerResult {
   CapturePlan plan;
   PredictedRange planned;
   std::optional<PredictedRange> compared;  // e.g. the paper's plan
+  PredictedDisparity planned_disparity;    // at target_m
+  std::optional<PredictedDisparity> compared_disparity;
   int candidates = 0;
   int covering_exposures = 0;
-  std::vector<double> target_rms_per_round;  // predicted, % at target_m
+  int objective_columns = 0;  // the columns of G the rounds score against
+  std::vector<double> target_rms_per_round;     // predicted, % at target_m
+  std::vector<double> disparity_rms_per_round;  // predicted, px at target_m
   double seconds = 0.0;
   nlohmann::json timing = nlohmann::json::object();
 };
@@ -103,6 +143,13 @@ PredictedRange PredictRange(const UnitDesign& design, const Board& board,
                             const std::vector<Pose>& rig_from_board,
                             const PlannerOptions& options,
                             const std::string& label);
+
+// Its predicted pair disparity at options.target_m (no search).
+PredictedDisparity PredictDisparity(const UnitDesign& design,
+                                    const Board& board,
+                                    const std::vector<Pose>& rig_from_board,
+                                    const PlannerOptions& options,
+                                    const std::string& label);
 
 }  // namespace omma
 

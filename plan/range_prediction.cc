@@ -1,9 +1,12 @@
 #include "plan/range_prediction.h"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "eval/distance_experiment.h"
+#include "eval/pair_disparity.h"
 #include "eval/predicted_error.h"
 #include "measure/measurement_unit.h"
 #include "measure/spot_views.h"
@@ -78,7 +81,77 @@ RangeSensitivity Sensitivity(const Triangulator& triangulator, int id,
   return out;
 }
 
+// The pair's factor F (range_prediction.h); points = 0 when no grid point
+// of a lands in b's disc.
+PairSensitivity PairFactor(const CameraUnit& nominal, int a, int b,
+                           double distance_mm, double grid_step_px) {
+  constexpr double kRankTolerance = 1e-6;
+  constexpr int kPair = 2 * kPlannedEyeParameters;
+  PairSensitivity out;
+  out.first = a;
+  out.second = b;
+  const Eye& eye_a = nominal.eye(a);
+  const Eye& eye_b = nominal.eye(b);
+  Eigen::Matrix<double, kPair, kPair> normal =
+      Eigen::Matrix<double, kPair, kPair>::Zero();
+  for (const Eigen::Vector2d& pixel : DiscGrid(eye_a, grid_step_px)) {
+    const std::optional<Eigen::Matrix2Xd> j =
+        MappedPixelJacobian(eye_a, eye_b, pixel, distance_mm,
+                            {kPlannedEyeParameters, kPlannedEyeParameters},
+                            [](int, int k) { return kSteps[k]; });
+    if (!j) continue;
+    normal += j->transpose() * *j;
+    ++out.points;
+  }
+  if (out.points == 0) return out;
+  normal /= 2.0 * out.points;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, kPair, kPair>>
+      eigen(normal);
+  const double largest = eigen.eigenvalues().maxCoeff();
+  std::vector<int> kept;
+  for (int k = 0; k < kPair; ++k) {
+    if (eigen.eigenvalues()[k] > kRankTolerance * largest) kept.push_back(k);
+  }
+  out.factor.resize(kPair, static_cast<int>(kept.size()));
+  for (size_t r = 0; r < kept.size(); ++r) {
+    out.factor.col(r) = eigen.eigenvectors().col(kept[r]) *
+                        std::sqrt(eigen.eigenvalues()[kept[r]]);
+  }
+  for (int side = 0; side < 2; ++side) {
+    const int id = side == 0 ? a : b;
+    for (int k = 0; k < kPlannedEyeParameters; ++k) {
+      out.columns.push_back(kPlannedEyeParameters * (id - 1) + k);
+    }
+  }
+  return out;
+}
+
 }  // namespace
+
+Eigen::MatrixXd PairSensitivity::Dense(const ParameterLayout& layout) const {
+  Eigen::MatrixXd f = Eigen::MatrixXd::Zero(layout.Size(), factor.cols());
+  for (size_t k = 0; k < columns.size(); ++k) {
+    f.row(columns[k]) = factor.row(k);
+  }
+  return f;
+}
+
+std::vector<PairSensitivity> ComputePairSensitivities(const CameraUnit& nominal,
+                                                      double distance_mm,
+                                                      double grid_step_px,
+                                                      int threads) {
+  const auto& pairs = nominal.Layout().AdjacentPairs();
+  std::vector<PairSensitivity> all(pairs.size());
+  ParallelFor(pairs.size(), threads, [&](size_t k) {
+    all[k] = PairFactor(nominal, pairs[k].first, pairs[k].second, distance_mm,
+                        grid_step_px);
+  });
+  std::vector<PairSensitivity> out;
+  for (PairSensitivity& p : all) {
+    if (p.points > 0) out.push_back(std::move(p));
+  }
+  return out;
+}
 
 Eigen::VectorXd RangeSensitivity::Dense(const ParameterLayout& layout) const {
   Eigen::VectorXd g = Eigen::VectorXd::Zero(layout.Size());

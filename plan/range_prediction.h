@@ -9,6 +9,17 @@
 //   sigma_d^2 = g_i^T C g_i + sigma_pixels^2,
 // the same propagation `omma inspect` does with a calibration's
 // covariances (docs/inspect.md), here with the plan's predicted covariance.
+//
+// The pair disparity (eval/pair_disparity.h), what a depth map's epipolar
+// search relies on, the same way: for an adjacent pair (a, b) at distance
+// d, the mapped pixels u_b of the n points of eye a's disc grid that land
+// in b's disc are a linear function J (2n x 30) of the pair's parameters
+// [theta_a, theta_b], so that a covariance C of them predicts the mean
+// per-coordinate variance
+//   v = trace(J C J^T) / 2n = trace(F^T C F),   F F^T = J^T J / 2n,
+// F the eigenvectors of J^T J / 2n scaled by the square roots of their
+// eigenvalues, those above 1e-6 of the largest (the rest change v by
+// less than that fraction).
 #ifndef OMMA_PLAN_RANGE_PREDICTION_H_
 #define OMMA_PLAN_RANGE_PREDICTION_H_
 
@@ -35,6 +46,24 @@ struct RangeSpot {
   double offset_deg = 2.5;       // the experiment's spot offset
   double spot_sigma_px = 0.003;  // centroid sigma (the spot detector's)
 };
+
+struct PairSensitivity {
+  int first = 0;
+  int second = 0;
+  int points = 0;            // grid points of a that land in b's disc
+  std::vector<int> columns;  // the pair's 30 parameter columns
+  Eigen::MatrixXd factor;    // F: 30 x rank, px per unit of each column
+  // F as rows of the layout's size (layout.Size() x rank).
+  Eigen::MatrixXd Dense(const ParameterLayout& layout) const;
+};
+
+// The pair disparity's factors of every adjacent pair of `nominal` with at
+// least one grid point (step grid_step_px) landing in the partner's disc
+// at distance_mm, on `threads` threads.
+std::vector<PairSensitivity> ComputePairSensitivities(const CameraUnit& nominal,
+                                                      double distance_mm,
+                                                      double grid_step_px,
+                                                      int threads);
 
 // Sensitivities of every eye in `eyes` at every distance (outer index:
 // distance), on `threads` threads.

@@ -1,7 +1,9 @@
 // omma plan on the small unit: the predicted information agrees with the
-// global calibration's own covariance, a planned set beats the default set
-// of the same size (predicted and measured against truth), and plan files
-// round-trip into the simulator.
+// global calibration's own covariance (the spots' distance error and the
+// pairs' disparity), a planned set beats the default set of the same size
+// (predicted and measured against truth), the disparity objective lowers
+// the worst pair's disparity error, and plan files round-trip into the
+// simulator.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,8 +11,11 @@
 
 #include "calib/global_ba.h"
 #include "datasets-synthetic/capture_plan.h"
+#include "eval/calibration_errors.h"
 #include "eval/distance_experiment.h"
 #include "eval/inspection.h"
+#include "eval/pair_disparity.h"
+#include "model/statistics.h"
 #include "plan/calibration_planner.h"
 #include "plan/capture_sheet.h"
 #include "tests/calib/simulated_case.h"
@@ -31,6 +36,14 @@ constexpr double kTargetM = 10.0;
 constexpr double kPredictionAgreement = 1.3;
 // A planned set must be clearly better than the default one.
 constexpr double kPredictedGain = 1.5;
+// The disparity objective against the distance objective, same size: the
+// worst pair's predicted disparity sigma at the target must fall by this
+// factor (measured: 1.11 with 48 exposures; 1.25 on paper-default's 250).
+constexpr double kWorstPairGain = 1.05;
+// The measured pair disparity error of a planned calibration against its
+// plan's prediction (RMS over the pairs at the target distance), as
+// kPredictionAgreement.
+constexpr double kDisparityAgreement = 1.5;
 
 const SimulatedCase& Default() {
   static const SimulatedCase c = Simulate(SmallConfig());
@@ -41,6 +54,26 @@ Calibration Calibrate(const Dataset& dataset) {
   GlobalSolverOptions options;
   options.threads = 2;
   return CalibrateGlobal(dataset, GlobalConfig{}, options);
+}
+
+const Calibration& DefaultCalibration() {
+  static const Calibration c = Calibrate(Default().dataset);
+  return c;
+}
+
+// The dataset of `plan` simulated on the small config's unit.
+SimulatedCase SimulatePlan(const CapturePlan& plan, const ScopedTestDir& dir) {
+  const std::string file = dir.File("plan.json");
+  WriteCapturePlan(file, plan);
+  const CapturePlan read = ReadCapturePlan(file);
+  EXPECT_EQ(read.poses.size(), plan.poses.size());
+  SimulatedCase planned_case;
+  planned_case.simulated = SimulateDataset(SmallConfig(), nullptr, &read, file);
+  planned_case.dataset = Default().dataset;
+  planned_case.dataset.manifest = planned_case.simulated.manifest;
+  planned_case.dataset.observations =
+      planned_case.simulated.simulated.observations;
+  return planned_case;
 }
 
 PlannerOptions SmallOptions(int exposures) {
@@ -96,7 +129,7 @@ TEST(PlanTest, PredictionAgreesWithTheCalibrationsCovariance) {
   inspect.cross_validation = false;
   inspect.error_distances_m = predicted.distances_m;
   const Inspection inspection =
-      InspectCalibration(c.dataset, Calibrate(c.dataset), inspect);
+      InspectCalibration(c.dataset, DefaultCalibration(), inspect);
   const PooledErrorCurve* nview = nullptr;
   for (const PooledErrorCurve& p : inspection.pooled_error) {
     if (p.method == "nview") nview = &p;
@@ -128,23 +161,14 @@ TEST(PlanTest, APlannedSetBeatsTheDefaultSetOfTheSameSize) {
 
   // Measured against truth: the same unit and noise, the planned poses.
   const ScopedTestDir folder;
-  const std::string file = folder.File("plan.json");
-  WriteCapturePlan(file, result.plan);
-  const CapturePlan read = ReadCapturePlan(file);
-  ASSERT_EQ(read.poses.size(), result.plan.poses.size());
-  SimulatedCase planned_case;
-  planned_case.simulated = SimulateDataset(SmallConfig(), nullptr, &read, file);
-  planned_case.dataset = Default().dataset;
-  planned_case.dataset.manifest = planned_case.simulated.manifest;
-  planned_case.dataset.observations =
-      planned_case.simulated.simulated.observations;
+  const SimulatedCase planned_case = SimulatePlan(result.plan, folder);
   ASSERT_EQ(planned_case.simulated.truth.exposures.size(),
             result.plan.poses.size());
   // Same config: the same true unit.
   EXPECT_EQ(planned_case.truth().eye(1).intrinsics.parameters(),
             c.truth().eye(1).intrinsics.parameters());
   const double measured_default =
-      MeasuredRms(c.truth(), Calibrate(c.dataset), kTargetM);
+      MeasuredRms(c.truth(), DefaultCalibration(), kTargetM);
   const double measured_planned =
       MeasuredRms(c.truth(), Calibrate(planned_case.dataset), kTargetM);
   std::printf(
@@ -157,6 +181,82 @@ TEST(PlanTest, APlannedSetBeatsTheDefaultSetOfTheSameSize) {
   const std::string sheet = CaptureSheetHtml(
       result, c.simulated.design, c.simulated.board, SmallOptions(exposures));
   EXPECT_NE(sheet.find("<svg"), std::string::npos);
+}
+
+TEST(PlanTest, PairDisparityPredictionAgreesWithTheCalibrationsCovariance) {
+  const SimulatedCase& c = Default();
+  const PredictedDisparity predicted = PredictDisparity(
+      c.simulated.design, c.simulated.board, Poses(c.simulated.truth.exposures),
+      SmallOptions(1), "default");
+  const Calibration& calibration = DefaultCalibration();
+  ASSERT_FALSE(predicted.pairs.empty());
+  std::vector<double> ratios;
+  for (size_t k = 0; k < predicted.pairs.size(); ++k) {
+    const auto [a, b] = predicted.pairs[k];
+    const double own = PredictedDisparitySigma(
+        calibration, a, b, 1000.0 * kTargetM,
+        DiscGrid(calibration.unit.eye(a), PairDisparityOptions{}.grid_step_px));
+    ASSERT_GT(own, 0.0) << a << "-" << b;
+    ratios.push_back(predicted.sigma_px[k] / own);
+  }
+  const double median = Median(ratios);
+  std::printf(
+      "pair disparity at %.0f m over %zu pairs: the plan's prediction / the "
+      "calibration's: median %.3f, from %.3f to %.3f\n",
+      kTargetM, ratios.size(), median,
+      *std::min_element(ratios.begin(), ratios.end()),
+      *std::max_element(ratios.begin(), ratios.end()));
+  EXPECT_LT(median, kPredictionAgreement);
+  EXPECT_GT(median, 1.0 / kPredictionAgreement);
+}
+
+TEST(PlanTest, TheDisparityObjectiveLowersTheWorstPair) {
+  const SimulatedCase& c = Default();
+  // Twice the default set: the default set's 24 leave two greedy rounds
+  // after the covering, too coarse a step to move the worst pair.
+  const int exposures =
+      2 * static_cast<int>(c.simulated.truth.exposures.size());
+  PlannerOptions options = SmallOptions(exposures);
+  const PlannerResult for_distance = PlanCalibration(
+      c.simulated.design, c.simulated.board, options, nullptr, "");
+  options.objective = PlanObjective::kDisparity;
+  const PlannerResult for_disparity = PlanCalibration(
+      c.simulated.design, c.simulated.board, options, nullptr, "");
+  ASSERT_EQ(static_cast<int>(for_disparity.plan.poses.size()), exposures);
+  const PredictedDisparity& worse = for_distance.planned_disparity;
+  const PredictedDisparity& better = for_disparity.planned_disparity;
+  std::printf(
+      "predicted pair disparity at %.0f m, %d exposures: worst pair %.4f px "
+      "(disparity objective) against %.4f px (distance objective); RMS "
+      "%.4f against %.4f px\n",
+      kTargetM, exposures, better.max_px, worse.max_px, better.rms_px,
+      worse.rms_px);
+  EXPECT_LT(kWorstPairGain * better.max_px, worse.max_px);
+
+  // Measured against truth: eval calib's disparity error is the length of
+  // the mapped pixel's error, sqrt(2) times the per-coordinate sigma.
+  const ScopedTestDir folder;
+  const SimulatedCase planned = SimulatePlan(for_disparity.plan, folder);
+  const CalibrationErrors errors =
+      EvaluateCalibration(planned.truth(), Calibrate(planned.dataset));
+  const int k10 = kDisparityDistanceCount - 1;
+  ASSERT_DOUBLE_EQ(kDisparityDistancesMm[k10], 1000.0 * kTargetM);
+  double sum = 0.0;
+  int count = 0;
+  for (const PairError& p : errors.pairs) {
+    if (!std::isfinite(p.disparity_error_px[k10])) continue;
+    sum += p.disparity_error_px[k10] * p.disparity_error_px[k10];
+    ++count;
+  }
+  ASSERT_GT(count, 0);
+  const double measured = std::sqrt(sum / count);
+  const double predicted = std::sqrt(2.0) * better.rms_px;
+  std::printf(
+      "measured pair disparity RMS at %.0f m %.4f px, predicted %.4f "
+      "px\n",
+      kTargetM, measured, predicted);
+  EXPECT_LT(measured, kDisparityAgreement * predicted);
+  EXPECT_GT(measured, predicted / kDisparityAgreement);
 }
 
 TEST(PlanTest, APlanForAnotherBoardIsRefusedByName) {
