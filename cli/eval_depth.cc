@@ -54,9 +54,11 @@ int RunEvalDepth(const std::vector<std::string>& files) {
       "med/p90: |range / true range - 1| over pixels with a depth; 1-10m: "
       "the median where the truth is 1-10 m; compl.: eligible pixels with a "
       "depth; wrong: > 10 %% off; blocky: median jump across units minus "
-      "inside (%%); s: seconds of the depth map\nwritten %s/depth.json and "
-      "depth-<scene>.png\n",
-      FLAGS_out.c_str());
+      "inside (%%); s: seconds of the depth map\n");
+  std::printf("wrong (%%) by true range (m):\n");
+  std::fputs(FormatWrongByRangeTable(rows).c_str(), stdout);
+  std::printf("written %s/depth.json and depth-<scene>.png\n",
+              FLAGS_out.c_str());
   return 0;
 }
 

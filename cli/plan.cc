@@ -34,7 +34,7 @@ DEFINE_double(disparity_power, 2.0,
               "pairs is minimised (v a pair's predicted disparity "
               "variance): 1 the pooled variance, larger P the worst pairs "
               "first.");
-DEFINE_double(disparity_near_m, 0.0,
+DEFINE_double(disparity_near_m, 1.0,
               "plan: with --objective disparity, also score the pairs' "
               "disparity at this distance (m; 0: at --target_m only).");
 DEFINE_int32(max_exposures, 250, "plan: at most this many exposures.");
@@ -178,6 +178,7 @@ Command PlanCommand() {
       "          --out plan.json [--sheet plan.html] [--max_exposures N]\n"
       "          [--min_distance_m A] [--max_distance_m B] [--max_tilt_deg T]\n"
       "          [--objective distance|disparity] [--disparity_power P]\n"
+      "          [--disparity_near_m M]\n"
       "          [--compare_config CONFIG] [--corner_noise_px S]\n"
       "          [--predicted_centroid_sigma_px S] [--threads N]\n\n"
       "Chooses board poses (distance, tilts, the direction the board\n"
@@ -190,9 +191,9 @@ Command PlanCommand() {
       "6 views of 20 corners), then rounds of the exposures with the\n"
       "largest first-order gain, re-solved after each round\n"
       "(docs/plan.md). --objective disparity minimises instead the\n"
-      "adjacent pairs' predicted disparity error at D over their whole\n"
-      "discs, the worst pairs first: a plan for depth maps (omma\n"
-      "reconstruct) at long range; about 5 times slower. Writes plan.json "
+      "adjacent pairs' predicted disparity error at D and at M (1 m) over\n"
+      "their whole discs, the worst pairs first: a plan for depth maps\n"
+      "(omma reconstruct); about 10 times slower. Writes plan.json "
       "(omma.capture_plan, docs/\n"
       "formats.md: the poses in the rig frame, in the order to shoot them,\n"
       "and the predicted error from 0.5 to 20 m) and the capture sheet\n"

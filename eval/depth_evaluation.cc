@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -185,6 +186,27 @@ bool ColumnShows(const std::string& column, const std::string& label) {
   return label == column || label.rfind(column + " ", 0) == 0;
 }
 
+// Metres of a bin edge in mm, as short as it reads: "0.5", "10".
+std::string MetresText(double mm) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%g", mm / 1000.0);
+  return text;
+}
+
+nlohmann::json RangeBinsJson(const std::vector<RangeBinMetrics>& bins) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const RangeBinMetrics& b : bins) {
+    out.push_back(
+        {{"from_m", b.from_mm / 1000.0},
+         {"to_m", std::isinf(b.to_mm) ? nlohmann::json(nullptr)
+                                      : nlohmann::json(b.to_mm / 1000.0)},
+         {"pixels_with_depth", b.pixels_with_depth},
+         {"wrong_fraction", b.WrongFraction()},
+         {"median_rel_error_pct", NumberOrNull(b.median_rel_error_pct)}});
+  }
+  return out;
+}
+
 }  // namespace
 
 void DepthEvaluationConfig::Check() const {
@@ -203,6 +225,12 @@ void DepthEvaluationConfig::Check() const {
   if (!(seen_margin_px >= 0.0)) {
     throw std::invalid_argument(
         "depth evaluation: seen_margin_px: expected >= 0");
+  }
+  if (range_bin_edges_mm.empty() ||
+      !std::is_sorted(range_bin_edges_mm.begin(), range_bin_edges_mm.end(),
+                      std::less_equal<double>())) {
+    throw std::invalid_argument(
+        "depth evaluation: range_bin_edges_mm: expected ascending edges");
   }
   matching.Check();
   render.Check();
@@ -292,6 +320,15 @@ DepthMetrics EvaluateDepth(const cv::Mat& range_mm, const DepthMap& map,
   const cv::Mat rel = RelativeError(range_mm, truth);
   const cv::Mat& owner = map.panorama.owner();
   std::vector<double> errors, errors_near;
+  const std::vector<double>& edges = config.range_bin_edges_mm;
+  std::vector<std::vector<double>> binned(edges.size());
+  for (size_t k = 0; k < edges.size(); ++k) {
+    RangeBinMetrics bin;
+    bin.from_mm = edges[k];
+    bin.to_mm = k + 1 < edges.size() ? edges[k + 1]
+                                     : std::numeric_limits<double>::infinity();
+    m.by_true_range.push_back(bin);
+  }
   for (int v = 0; v < rel.rows; ++v) {
     for (int u = 0; u < rel.cols; ++u) {
       if (owner.at<int16_t>(v, u) <= 0) continue;
@@ -314,6 +351,14 @@ DepthMetrics EvaluateDepth(const cv::Mat& range_mm, const DepthMap& map,
       m.wrong_pixels += std::abs(e) > config.wrong_threshold;
       errors.push_back(pct);
       const float truth_rho = truth.range_mm.at<float>(v, u);
+      const auto bin = std::upper_bound(edges.begin(), edges.end(),
+                                        static_cast<double>(truth_rho));
+      if (bin != edges.begin()) {
+        const size_t k = static_cast<size_t>(bin - edges.begin()) - 1;
+        ++m.by_true_range[k].pixels_with_depth;
+        m.by_true_range[k].wrong_pixels += std::abs(e) > config.wrong_threshold;
+        binned[k].push_back(pct);
+      }
       if (truth_rho >= config.accuracy_near_mm &&
           truth_rho <= config.accuracy_far_mm) {
         errors_near.push_back(pct);
@@ -323,6 +368,11 @@ DepthMetrics EvaluateDepth(const cv::Mat& range_mm, const DepthMap& map,
   if (!errors.empty()) {
     m.median_rel_error_pct = Median(errors);
     m.p90_rel_error_pct = Percentile(errors, 0.9);
+  }
+  for (size_t k = 0; k < binned.size(); ++k) {
+    if (!binned[k].empty()) {
+      m.by_true_range[k].median_rel_error_pct = Median(std::move(binned[k]));
+    }
   }
   m.pixels_1_10m = static_cast<int>(errors_near.size());
   if (!errors_near.empty()) m.median_rel_error_pct_1_10m = Median(errors_near);
@@ -493,6 +543,7 @@ nlohmann::json DepthRowsToJson(const std::vector<DepthRow>& rows,
          {"jump_inside_pct", NumberOrNull(m.jump_inside_pct)},
          {"pairs_across", m.pairs_across},
          {"pairs_inside", m.pairs_inside},
+         {"by_true_range", RangeBinsJson(m.by_true_range)},
          {"seconds", r.seconds}});
   }
   std::vector<std::string> methods;
@@ -511,13 +562,60 @@ nlohmann::json DepthRowsToJson(const std::vector<DepthRow>& rows,
       {"rows", list}};
 }
 
+namespace {
+
+// The first three columns of the tables, the calibration's as wide as its
+// longest label: "scene calibration method".
+std::string RowKey(const std::string& scene, const std::string& calibration,
+                   const std::string& method, int calibration_width) {
+  char text[256];
+  std::snprintf(text, sizeof(text), "%-13s %-*s %-13s", scene.c_str(),
+                calibration_width, calibration.c_str(), method.c_str());
+  return text;
+}
+
+int CalibrationWidth(const std::vector<DepthRow>& rows) {
+  size_t width = 12;
+  for (const DepthRow& r : rows) width = std::max(width, r.calibration.size());
+  return static_cast<int>(std::min<size_t>(width, 60));
+}
+
+}  // namespace
+
+std::string FormatWrongByRangeTable(const std::vector<DepthRow>& rows) {
+  if (rows.empty()) return "";
+  const int width = CalibrationWidth(rows);
+  std::string out = RowKey("scene", "calibration", "method", width);
+  char cell[64];
+  for (const RangeBinMetrics& b : rows.front().metrics.by_true_range) {
+    const std::string range =
+        MetresText(b.from_mm) + "-" +
+        (std::isinf(b.to_mm) ? std::string() : MetresText(b.to_mm));
+    std::snprintf(cell, sizeof(cell), " %7s", range.c_str());
+    out += cell;
+  }
+  out += "\n";
+  for (const DepthRow& r : rows) {
+    out += RowKey(r.scene, r.calibration, r.method, width);
+    for (const RangeBinMetrics& b : r.metrics.by_true_range) {
+      if (b.pixels_with_depth == 0) {
+        std::snprintf(cell, sizeof(cell), " %7s", "-");
+      } else {
+        std::snprintf(cell, sizeof(cell), " %7.2f", 100.0 * b.WrongFraction());
+      }
+      out += cell;
+    }
+    out += "\n";
+  }
+  return out;
+}
+
 std::string FormatDepthTable(const std::vector<DepthRow>& rows) {
-  std::string out;
+  const int width = CalibrationWidth(rows);
+  std::string out = RowKey("scene", "calibration", "method", width);
   char line[256];
-  std::snprintf(line, sizeof(line),
-                "%-13s %-12s %-13s %8s %8s %8s %7s %7s %8s %6s\n", "scene",
-                "calibration", "method", "med %", "p90 %", "1-10m %", "compl.",
-                "wrong", "blocky %", "s");
+  std::snprintf(line, sizeof(line), " %8s %8s %8s %7s %7s %8s %6s\n", "med %",
+                "p90 %", "1-10m %", "compl.", "wrong", "blocky %", "s");
   out += line;
   const auto value = [](const std::optional<double>& v) {
     char text[32];
@@ -527,9 +625,8 @@ std::string FormatDepthTable(const std::vector<DepthRow>& rows) {
   };
   for (const DepthRow& r : rows) {
     const DepthMetrics& m = r.metrics;
-    std::snprintf(line, sizeof(line),
-                  "%-13s %-12s %-13s %8s %8s %8s %7.3f %7.4f %8s %6.1f\n",
-                  r.scene.c_str(), r.calibration.c_str(), r.method.c_str(),
+    out += RowKey(r.scene, r.calibration, r.method, width);
+    std::snprintf(line, sizeof(line), " %8s %8s %8s %7.3f %7.4f %8s %6.1f\n",
                   value(m.median_rel_error_pct).c_str(),
                   value(m.p90_rel_error_pct).c_str(),
                   value(m.median_rel_error_pct_1_10m).c_str(), m.completeness,

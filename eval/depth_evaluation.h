@@ -65,6 +65,10 @@ struct DepthEvaluationConfig {
   double wrong_threshold = 0.10;
   double accuracy_near_mm = 1000.0;
   double accuracy_far_mm = 10000.0;
+  // The edges (mm, ascending) of the true-range bins of
+  // DepthMetrics::by_true_range; the last bin is open above.
+  std::vector<double> range_bin_edges_mm = {0.0,     1000.0,  2000.0,  5000.0,
+                                            10000.0, 15000.0, 20000.0, 25000.0};
   // Figures: "calibration label:method" columns beside the truth; a label
   // shows every calibration labelled by it or beginning with it and a space
   // ("global" shows "global (planned)" too).
@@ -87,6 +91,20 @@ PanoramaTruth ComputePanoramaTruth(const CameraUnit& truth, const Scene& scene,
                                    const Panorama& panorama,
                                    double seen_margin_px, int threads);
 
+// The pixels with a depth whose true range lies in [from_mm, to_mm).
+struct RangeBinMetrics {
+  double from_mm = 0.0;
+  double to_mm = 0.0;  // infinity for the last bin
+  int pixels_with_depth = 0;
+  int wrong_pixels = 0;
+  std::optional<double> median_rel_error_pct;
+  double WrongFraction() const {
+    return pixels_with_depth > 0
+               ? static_cast<double>(wrong_pixels) / pixels_with_depth
+               : 0.0;
+  }
+};
+
 struct DepthMetrics {
   std::optional<double> median_rel_error_pct;
   std::optional<double> p90_rel_error_pct;
@@ -108,6 +126,9 @@ struct DepthMetrics {
   std::optional<double> jump_inside_pct;
   int pairs_across = 0;
   int pairs_inside = 0;
+  // The errors by the true range (pixels with a depth and a true surface;
+  // range_bin_edges_mm).
+  std::vector<RangeBinMetrics> by_true_range;
 };
 // `range_mm` is one method's map of `map`.
 DepthMetrics EvaluateDepth(const cv::Mat& range_mm, const DepthMap& map,
@@ -139,6 +160,9 @@ std::vector<DepthRow> RunDepthEvaluation(
 nlohmann::json DepthRowsToJson(const std::vector<DepthRow>& rows,
                                const DepthEvaluationConfig& config);
 std::string FormatDepthTable(const std::vector<DepthRow>& rows);
+// The wrong fraction (%) of every row by true range (m), one column per
+// bin of by_true_range ("-": no pixel with a depth there).
+std::string FormatWrongByRangeTable(const std::vector<DepthRow>& rows);
 
 }  // namespace omma
 

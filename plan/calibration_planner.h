@@ -27,9 +27,10 @@ enum class PlanObjective {
   // The pooled n-view error of the laser experiment's spots (the working
   // distance of `omma inspect` and `eval distance`).
   kDistance,
-  // The adjacent pairs' disparity error over their discs, the mean of
-  // v^disparity_power over the pairs (v a pair's mean per-coordinate
-  // variance, range_prediction.h): what a depth map's epipolar search
+  // The adjacent pairs' disparity error over their discs, the sum of
+  // v^disparity_power over the pairs at the target and at
+  // disparity_near_m (v a pair's mean per-coordinate variance at one
+  // distance, range_prediction.h): what a depth map's epipolar search
   // needs everywhere in every disc, its weakest pairs weighed most.
   kDisparity,
 };
@@ -45,7 +46,7 @@ struct PlannerOptions {
   double disparity_power = 2.0;
   // kDisparity also scores the pairs at this distance (m; 0: the target
   // only), each pair a group of its own beside its group at the target.
-  double disparity_near_m = 0.0;
+  double disparity_near_m = 1.0;
   double disparity_grid_px = 38.0;  // eval/pair_disparity.h's grid
   // Lab limits.
   int max_exposures = 250;

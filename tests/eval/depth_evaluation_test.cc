@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <random>
@@ -195,6 +196,22 @@ TEST(FarDepthTest, APlaneNextToTheSweepsFarEndGetsItsDepth) {
       << m.wrong_pixels << " of " << m.pixels_with_depth;
   EXPECT_GE(m.completeness, kFarMinCompleteness)
       << m.eligible_with_depth << " of " << m.eligible_pixels;
+
+  // By true range: the plane lies at 12-14 m over the small unit's field,
+  // so the 10-15 m bin holds every pixel with a true surface.
+  int binned = 0;
+  for (const RangeBinMetrics& b : m.by_true_range)
+    binned += b.pixels_with_depth;
+  EXPECT_EQ(binned, m.pixels_with_depth - m.pixels_without_surface);
+  const auto bin = std::find_if(
+      m.by_true_range.begin(), m.by_true_range.end(),
+      [](const RangeBinMetrics& b) { return b.from_mm == 10000.0; });
+  ASSERT_NE(bin, m.by_true_range.end());
+  EXPECT_EQ(bin->to_mm, 15000.0);
+  EXPECT_EQ(bin->pixels_with_depth, binned);
+  EXPECT_EQ(bin->wrong_pixels, m.wrong_pixels - m.pixels_without_surface);
+  ASSERT_TRUE(bin->median_rel_error_pct);
+  EXPECT_DOUBLE_EQ(*bin->median_rel_error_pct, *m.median_rel_error_pct);
 }
 
 TEST(DepthMapInputTest, AnImageOfAnotherSizeOrUnitIsOneClearError) {

@@ -37,8 +37,10 @@ constexpr double kPredictionAgreement = 1.3;
 // A planned set must be clearly better than the default one.
 constexpr double kPredictedGain = 1.5;
 // The disparity objective against the distance objective, same size: the
-// worst pair's predicted disparity sigma at the target must fall by this
-// factor (measured: 1.11 with 48 exposures; 1.25 on paper-default's 250).
+// worst pair's predicted disparity sigma at the distances it scores must
+// fall by this factor (measured with 48 exposures: 1.76 over 1 and 10 m by
+// default, 1.11 at 10 m when it scores 10 m only; 1.25 there on
+// paper-default's 250).
 constexpr double kWorstPairGain = 1.05;
 // The measured pair disparity error of a planned calibration against its
 // plan's prediction (RMS over the pairs at the target distance), as
@@ -223,8 +225,34 @@ TEST(PlanTest, TheDisparityObjectiveLowersTheWorstPair) {
   const PlannerResult for_disparity = PlanCalibration(
       c.simulated.design, c.simulated.board, options, nullptr, "");
   ASSERT_EQ(static_cast<int>(for_disparity.plan.poses.size()), exposures);
+  // The worst pair's predicted sigma of a plan at distance m.
+  const auto worst_at = [&](const PlannerResult& r, double m) {
+    PlannerOptions at = options;
+    at.target_m = m;
+    std::vector<Pose> poses;
+    for (const CapturePose& p : r.plan.poses) poses.push_back(p.rig_from_board);
+    return PredictDisparity(c.simulated.design, c.simulated.board, poses, at,
+                            "plan")
+        .max_px;
+  };
+  // By default it scores the pairs at the target and at 1 m: the worst
+  // pair over both.
+  const double near_m = options.disparity_near_m;
+  const double scored_worst = std::max(worst_at(for_disparity, near_m),
+                                       worst_at(for_disparity, kTargetM));
+  const double distance_worst = std::max(worst_at(for_distance, near_m),
+                                         worst_at(for_distance, kTargetM));
+  std::printf(
+      "predicted worst pair disparity at %.0f and %.0f m, %d exposures: "
+      "%.4f px (disparity objective) against %.4f px (distance objective)\n",
+      near_m, kTargetM, exposures, scored_worst, distance_worst);
+  EXPECT_LT(kWorstPairGain * scored_worst, distance_worst);
+  // Scoring the target only: its worst pair.
+  options.disparity_near_m = 0.0;
+  const PlannerResult at_target = PlanCalibration(
+      c.simulated.design, c.simulated.board, options, nullptr, "");
   const PredictedDisparity& worse = for_distance.planned_disparity;
-  const PredictedDisparity& better = for_disparity.planned_disparity;
+  const PredictedDisparity& better = at_target.planned_disparity;
   std::printf(
       "predicted pair disparity at %.0f m, %d exposures: worst pair %.4f px "
       "(disparity objective) against %.4f px (distance objective); RMS "
@@ -250,7 +278,8 @@ TEST(PlanTest, TheDisparityObjectiveLowersTheWorstPair) {
   }
   ASSERT_GT(count, 0);
   const double measured = std::sqrt(sum / count);
-  const double predicted = std::sqrt(2.0) * better.rms_px;
+  const double predicted =
+      std::sqrt(2.0) * for_disparity.planned_disparity.rms_px;
   std::printf(
       "measured pair disparity RMS at %.0f m %.4f px, predicted %.4f "
       "px\n",
