@@ -192,7 +192,28 @@ std::string CaptureSheetHtml(const PlannerResult& result,
          << Distance(result.compared->rms_at_1pct_m) << " / "
          << Distance(result.compared->rms_at_5pct_m);
   }
-  html << ".</p><h2>Poses, in the order to shoot them</h2><table><tr><th>#"
+  html << ".</p>";
+  const auto disparity = [&](const PredictedDisparity& d) {
+    html << Format("%.4f", d.median_px) << " / " << Format("%.4f", d.p90_px)
+         << " / " << Format("%.4f", d.max_px) << " px";
+  };
+  html << "<p>Predicted pair disparity at "
+       << Format("%g", result.planned_disparity.distance_m)
+       << " m (per coordinate, 1 sigma, over the "
+       << result.planned_disparity.pairs.size()
+       << " adjacent pairs: median / p90 / worst; what a depth map's "
+          "matching relies on): plan ";
+  disparity(result.planned_disparity);
+  if (result.compared_disparity) {
+    html << "; " << result.compared->label << " ";
+    disparity(*result.compared_disparity);
+  }
+  html << ". Minimised: "
+       << (options.objective == PlanObjective::kDisparity
+               ? "the pairs' disparity error"
+               : "the laser experiment's n-view error")
+       << ".</p>";
+  html << "<h2>Poses, in the order to shoot them</h2><table><tr><th>#"
           "</th><th>distance (m)</th><th>tilt x (deg)</th><th>tilt y (deg)"
           "</th><th>roll (deg)</th><th>aim polar (deg)</th><th>aim azimuth "
           "(deg)</th><th>eyes</th><th>from the rig</th><th>from above</th>"
