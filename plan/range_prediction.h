@@ -13,13 +13,13 @@
 // The pair disparity (eval/pair_disparity.h), what a depth map's epipolar
 // search relies on, the same way: for an adjacent pair (a, b) at distance
 // d, the mapped pixels u_b of the n points of eye a's disc grid that land
-// in b's disc are a linear function J (2n x 30) of the pair's parameters
-// [theta_a, theta_b], so that a covariance C of them predicts the mean
-// per-coordinate variance
+// in b's disc are, to first order, J (2n x 30) times the pair's parameters
+// [theta_a, theta_b] (MappedPixelJacobian with the steps above), so that a
+// covariance C of them predicts the mean per-coordinate variance
 //   v = trace(J C J^T) / 2n = trace(F^T C F),   F F^T = J^T J / 2n,
 // F the eigenvectors of J^T J / 2n scaled by the square roots of their
-// eigenvalues, those above 1e-6 of the largest (the rest change v by
-// less than that fraction).
+// eigenvalues, those above 1e-6 of the largest (7 of the 30 on
+// paper-default: the parameter directions the mapped pixels see at all).
 #ifndef OMMA_PLAN_RANGE_PREDICTION_H_
 #define OMMA_PLAN_RANGE_PREDICTION_H_
 
