@@ -193,7 +193,7 @@ Command PlanCommand() {
       "(docs/plan.md). --objective disparity minimises instead the\n"
       "adjacent pairs' predicted disparity error at D and at M (1 m) over\n"
       "their whole discs, the worst pairs first: a plan for depth maps\n"
-      "(omma reconstruct); about 10 times slower. Writes plan.json "
+      "(omma reconstruct); about 6 times slower. Writes plan.json "
       "(omma.capture_plan, docs/\n"
       "formats.md: the poses in the rig frame, in the order to shoot them,\n"
       "and the predicted error from 0.5 to 20 m) and the capture sheet\n"

@@ -275,6 +275,27 @@ TargetColumns PairColumns(
   return Stack(groups, std::vector<double>(groups.size(), 0.0), layout.Size());
 }
 
+// L^-1 g, or L^-T g (upper), for info = L L^T: the columns of g solved in
+// blocks side by side on `threads` threads (each column is independent).
+Eigen::MatrixXd TriangularSolve(const Eigen::LLT<Eigen::MatrixXd>& llt,
+                                const Eigen::MatrixXd& g, bool upper,
+                                int threads) {
+  constexpr int kBlockColumns = 256;
+  Eigen::MatrixXd x = g;
+  const int columns = static_cast<int>(g.cols());
+  const int blocks = (columns + kBlockColumns - 1) / kBlockColumns;
+  ParallelFor(blocks, threads, [&](size_t b) {
+    const int first = static_cast<int>(b) * kBlockColumns;
+    auto block = x.middleCols(first, std::min(kBlockColumns, columns - first));
+    if (upper) {
+      llt.matrixU().solveInPlace(block);
+    } else {
+      llt.matrixL().solveInPlace(block);
+    }
+  });
+  return x;
+}
+
 PredictedDisparity DisparityOf(const std::vector<double>& variances,
                                const std::vector<PairSensitivity>& pairs,
                                double distance_m) {
@@ -561,7 +582,7 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
                   result.target_rms_per_round.back());
     Eigen::MatrixXd x;
     if (for_disparity) {
-      x = llt.matrixL().solve(scored.g);
+      x = TriangularSolve(llt, scored.g, false, options.threads);
       const std::vector<double> v = scored.Variances(x);
       const std::vector<double> target_v(v.begin(), v.begin() + pairs.Groups());
       result.disparity_rms_per_round.push_back(std::sqrt(Mean(target_v)));
@@ -582,7 +603,7 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
     report(text);
     const int room = options.max_exposures - static_cast<int>(chosen.size());
     if (room <= 0) break;
-    const Eigen::MatrixXd w = llt.matrixU().solve(x);
+    const Eigen::MatrixXd w = TriangularSolve(llt, x, true, options.threads);
     const FirstOrderGain gain(layout, w);
     ParallelFor(candidates.size(), options.threads,
                 [&](size_t c) { gains[c] = gain(candidates[c].information); });

@@ -218,22 +218,56 @@ FirstOrderGain::FirstOrderGain(const ParameterLayout& layout,
     q_ee_.push_back(w_eye * w_eye.transpose());
     q_ew_.push_back(w_eye * w_warp.transpose());
   }
+  if (w.cols() >= kGramColumns) {
+    gram_ = Eigen::MatrixXd::Zero(w.rows(), w.rows());
+    gram_.selfadjointView<Eigen::Lower>().rankUpdate(w);
+    gram_.triangularView<Eigen::StrictlyUpper>() = gram_.transpose();
+  }
 }
 
 double FirstOrderGain::operator()(const ExposureInformation& exposure) const {
-  // trace(W^T S W) = <S, Q> for the block-diagonal part, and for the
-  // board's Schur term trace(Z^T K Z) with Z = [eb; wb]^T W (6 x m).
+  // trace(W^T S W) = <S, Q> for the block-diagonal part, minus the
+  // board's Schur term.
   double gain = exposure.ww.cwiseProduct(q_ww_).sum();
-  Eigen::Matrix<double, 6, Eigen::Dynamic> z =
-      exposure.bw * w_.middleRows(layout_.WarpColumn(), 2);
   for (const EyeInformation& e : exposure.eyes) {
     gain += e.ee.cwiseProduct(q_ee_[e.eye - 1]).sum() +
             2.0 * e.ew.cwiseProduct(q_ew_[e.eye - 1]).sum();
+  }
+  return gain - (gram_.size() > 0 ? SchurTermFromGram(exposure)
+                                  : SchurTermFromW(exposure));
+}
+
+double FirstOrderGain::SchurTermFromW(
+    const ExposureInformation& exposure) const {
+  Eigen::Matrix<double, 6, Eigen::Dynamic> z =
+      exposure.bw * w_.middleRows(layout_.WarpColumn(), 2);
+  for (const EyeInformation& e : exposure.eyes) {
     z.noalias() += e.eb.transpose() * w_.middleRows(layout_.EyeColumn(e.eye),
                                                     kPlannedEyeParameters);
   }
-  gain -= z.cwiseProduct(exposure.bb_inverse * z).sum();
-  return gain;
+  return z.cwiseProduct(exposure.bb_inverse * z).sum();
+}
+
+double FirstOrderGain::SchurTermFromGram(
+    const ExposureInformation& exposure) const {
+  // The exposure's blocks: (first column, M_a).
+  std::vector<std::pair<int, Eigen::Matrix<double, 6, Eigen::Dynamic>>> blocks;
+  blocks.reserve(exposure.eyes.size() + 1);
+  blocks.emplace_back(layout_.WarpColumn(), exposure.bw);
+  for (const EyeInformation& e : exposure.eyes) {
+    blocks.emplace_back(layout_.EyeColumn(e.eye), e.eb.transpose());
+  }
+  Eigen::Matrix<double, 6, 6> zz = Eigen::Matrix<double, 6, 6>::Zero();
+  for (const auto& [column_b, m_b] : blocks) {
+    Eigen::Matrix<double, 6, Eigen::Dynamic> r =
+        Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, m_b.cols());
+    for (const auto& [column_a, m_a] : blocks) {
+      r.noalias() +=
+          m_a * gram_.block(column_a, column_b, m_a.cols(), m_b.cols());
+    }
+    zz.noalias() += r * m_b.transpose();
+  }
+  return exposure.bb_inverse.cwiseProduct(zz).sum();
 }
 
 void AddShellPriorInformation(const CameraUnit& nominal,

@@ -86,18 +86,28 @@ void AddExposureInformation(const ExposureInformation& exposure,
 // The first-order decrease of trace(G^T info^-1 G) when an exposure is
 // added, given W = info^-1 G: trace(W^T S W) (S as above). The diagonal
 // blocks of Q = W W^T (per eye, eye-warp and warp) are computed once per W
-// and shared by every exposure scored against it.
+// and shared by every exposure scored against it. The board's Schur term
+// is trace(Z^T K Z) = <K, Z Z^T> with Z = sum_a M_a W_a over the
+// exposure's blocks a (M_e = eb^T for its eyes, M_w = bw; K = bb^-1):
+// with few columns (m) as Z itself (6 x m per eye), with many as
+// Z Z^T = sum_ab M_a Q_ab M_b^T from the whole of Q (formed once per W
+// when m >= kGramColumns), whose cost does not grow with m.
 class FirstOrderGain {
  public:
+  static constexpr int kGramColumns = 512;
   FirstOrderGain(const ParameterLayout& layout, const Eigen::MatrixXd& w);
   double operator()(const ExposureInformation& exposure) const;
 
  private:
+  double SchurTermFromW(const ExposureInformation& exposure) const;
+  double SchurTermFromGram(const ExposureInformation& exposure) const;
+
   ParameterLayout layout_;
   const Eigen::MatrixXd& w_;
   std::vector<Matrix15> q_ee_;
   std::vector<Eigen::Matrix<double, kPlannedEyeParameters, 2>> q_ew_;
   Eigen::Matrix2d q_ww_;
+  Eigen::MatrixXd gram_;  // Q = W W^T when m >= kGramColumns, else empty
 };
 
 // The shell prior of the global method (calib/cost_functions.h,

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <random>
 
 #include "calib/global_ba.h"
 #include "datasets-synthetic/capture_plan.h"
@@ -18,6 +19,7 @@
 #include "model/statistics.h"
 #include "plan/calibration_planner.h"
 #include "plan/capture_sheet.h"
+#include "plan/information.h"
 #include "tests/calib/simulated_case.h"
 #include "tests/model/test_dir.h"
 
@@ -46,6 +48,9 @@ constexpr double kWorstPairGain = 1.05;
 // plan's prediction (RMS over the pairs at the target distance), as
 // kPredictionAgreement.
 constexpr double kDisparityAgreement = 1.5;
+// FirstOrderGain against the dense trace: both are sums of the same
+// products in another order.
+constexpr double kGainTolerance = 1e-9;
 
 const SimulatedCase& Default() {
   static const SimulatedCase c = Simulate(SmallConfig());
@@ -286,6 +291,30 @@ TEST(PlanTest, TheDisparityObjectiveLowersTheWorstPair) {
       kTargetM, measured, predicted);
   EXPECT_LT(measured, kDisparityAgreement * predicted);
   EXPECT_GT(measured, predicted / kDisparityAgreement);
+}
+
+// FirstOrderGain against trace(W^T S W) with S formed densely by
+// AddExposureInformation, with few columns (Z formed from W) and with
+// many (from the Gram matrix W W^T).
+TEST(PlanTest, TheFirstOrderGainIsTheTraceOfTheExposuresInformation) {
+  const SimulatedCase& c = Default();
+  const CameraUnit nominal = c.simulated.design.NominalUnit();
+  const ParameterLayout layout{nominal.EyeCount()};
+  const ExposureInformation exposure = ComputeExposureInformation(
+      nominal, c.simulated.board, c.simulated.truth.exposures[0].rig_from_board,
+      0.25, DegToRad(75.0));
+  ASSERT_GE(exposure.eyes.size(), 2u);
+  Eigen::MatrixXd s = Eigen::MatrixXd::Zero(layout.Size(), layout.Size());
+  AddExposureInformation(exposure, layout, s);
+  std::mt19937 random(3);
+  std::normal_distribution<double> normal;
+  for (int columns : {7, FirstOrderGain::kGramColumns + 5}) {
+    Eigen::MatrixXd w(layout.Size(), columns);
+    for (int i = 0; i < w.size(); ++i) w.data()[i] = 1e-3 * normal(random);
+    const double dense = (w.transpose() * s * w).trace();
+    const double gain = FirstOrderGain(layout, w)(exposure);
+    EXPECT_NEAR(gain, dense, kGainTolerance * std::abs(dense)) << columns;
+  }
 }
 
 TEST(PlanTest, APlanForAnotherBoardIsRefusedByName) {
