@@ -207,6 +207,22 @@ nlohmann::json RangeBinsJson(const std::vector<RangeBinMetrics>& bins) {
   return out;
 }
 
+// The first three columns of the tables, the calibration's as wide as its
+// longest label: "scene calibration method".
+std::string RowKey(const std::string& scene, const std::string& calibration,
+                   const std::string& method, int calibration_width) {
+  char text[256];
+  std::snprintf(text, sizeof(text), "%-13s %-*s %-13s", scene.c_str(),
+                calibration_width, calibration.c_str(), method.c_str());
+  return text;
+}
+
+int CalibrationWidth(const std::vector<DepthRow>& rows) {
+  size_t width = 12;
+  for (const DepthRow& r : rows) width = std::max(width, r.calibration.size());
+  return static_cast<int>(std::min<size_t>(width, 60));
+}
+
 }  // namespace
 
 void DepthEvaluationConfig::Check() const {
@@ -561,26 +577,6 @@ nlohmann::json DepthRowsToJson(const std::vector<DepthRow>& rows,
       {"render", RenderConfigToJson(config.render)},
       {"rows", list}};
 }
-
-namespace {
-
-// The first three columns of the tables, the calibration's as wide as its
-// longest label: "scene calibration method".
-std::string RowKey(const std::string& scene, const std::string& calibration,
-                   const std::string& method, int calibration_width) {
-  char text[256];
-  std::snprintf(text, sizeof(text), "%-13s %-*s %-13s", scene.c_str(),
-                calibration_width, calibration.c_str(), method.c_str());
-  return text;
-}
-
-int CalibrationWidth(const std::vector<DepthRow>& rows) {
-  size_t width = 12;
-  for (const DepthRow& r : rows) width = std::max(width, r.calibration.size());
-  return static_cast<int>(std::min<size_t>(width, 60));
-}
-
-}  // namespace
 
 std::string FormatWrongByRangeTable(const std::vector<DepthRow>& rows) {
   if (rows.empty()) return "";
