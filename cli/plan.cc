@@ -22,18 +22,18 @@ DECLARE_string(board);
 DECLARE_double(predicted_centroid_sigma_px);
 
 DEFINE_double(target_m, 10.0,
-              "plan: the distance (m) whose pooled n-view error the plan "
-              "minimises.");
+              "plan: the distance (m) whose predicted error the plan "
+              "minimises (--objective).");
 DEFINE_string(objective, "distance",
               "plan: what the plan minimises at --target_m: distance (the "
               "pooled n-view error of the laser experiment) or disparity "
               "(the adjacent pairs' disparity error over their discs, the "
               "worst pairs weighed most: for depth maps, omma reconstruct).");
 DEFINE_double(disparity_power, 2.0,
-              "plan: with --objective disparity, the mean of v^P over the "
-              "pairs is minimised (v a pair's predicted disparity "
-              "variance): 1 the pooled variance, larger P the worst pairs "
-              "first.");
+              "plan: with --objective disparity, the sum of v^P over the "
+              "pairs at both distances is minimised (v a pair's predicted "
+              "disparity variance): 1 the pooled variance, larger P the "
+              "worst pairs first.");
 DEFINE_double(disparity_near_m, 1.0,
               "plan: with --objective disparity, also score the pairs' "
               "disparity at this distance (m; 0: at --target_m only).");
@@ -193,11 +193,11 @@ Command PlanCommand() {
       "(docs/plan.md). --objective disparity minimises instead the\n"
       "adjacent pairs' predicted disparity error at D and at M (1 m) over\n"
       "their whole discs, the worst pairs first: a plan for depth maps\n"
-      "(omma reconstruct); about 6 times slower. Writes plan.json "
-      "(omma.capture_plan, docs/\n"
-      "formats.md: the poses in the rig frame, in the order to shoot them,\n"
-      "and the predicted error from 0.5 to 20 m) and the capture sheet\n"
-      "(HTML: per pose its distance, angles and where the board goes).\n"
+      "(omma reconstruct); about 6 times slower.\n"
+      "Writes plan.json (omma.capture_plan, docs/formats.md: the poses in\n"
+      "the rig frame, in the order to shoot them, and the predicted error\n"
+      "from 0.5 to 20 m) and the capture sheet (HTML: per pose its\n"
+      "distance, angles and where the board goes).\n"
       "`omma simulate --config C --plan plan.json` simulates the plan.";
   command.flags = {"design",
                    "board",
