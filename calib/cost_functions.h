@@ -226,6 +226,46 @@ inline ceres::CostFunction* CreateCornerReprojectionError(
   });
 }
 
+// Reprojection of a far-field track's direction in one eye
+// (model/far_field.h): at infinity the eye's translation drops out, so
+//   pixel = Model::Project(R(eye_q) d).
+// Parameter blocks:
+//   intrinsics[Model::kParameterCount]   the model's parameters
+//   eye_q[4]        eye_from_rig's quaternion (w, x, y, z)
+//   direction[3]    the track's unit direction in the rig frame (on
+//                   ceres::SphereManifold<3>, eliminated like the boards)
+// Residual[2]: (projected - observed pixel) / sigma.
+template <typename Model>
+struct FarFieldReprojectionError {
+  FarFieldReprojectionError(const Eigen::Vector2d& observed, double sigma_px)
+      : observed(observed), inverse_sigma(1.0 / sigma_px) {}
+
+  template <typename T>
+  bool operator()(const T* intrinsics, const T* eye_q, const T* direction,
+                  T* residual) const {
+    T in_eye[3], pixel[2];
+    QuaternionRotatePoint(eye_q, direction, in_eye);
+    if (!Model::Project(intrinsics, in_eye, pixel)) return false;
+    residual[0] = (pixel[0] - T(observed.x())) * inverse_sigma;
+    residual[1] = (pixel[1] - T(observed.y())) * inverse_sigma;
+    return true;
+  }
+
+  Eigen::Vector2d observed;
+  double inverse_sigma;
+};
+
+inline ceres::CostFunction* CreateFarFieldReprojectionError(
+    LensModelId lens, const Eigen::Vector2d& observed, double sigma_px) {
+  return VisitLensModel(lens, [&](auto model) -> ceres::CostFunction* {
+    using Model = decltype(model);
+    using Functor = FarFieldReprojectionError<Model>;
+    return new ceres::AutoDiffCostFunction<Functor, 2, Model::kParameterCount,
+                                           4, 3>(
+        new Functor(observed, sigma_px));
+  });
+}
+
 // Huber's loss per corner inside a residual block of many corners, as
 // Ceres applies a loss to a block of its own: for the corner's whitened
 // residual r, s = |r|^2 and scale b, rho(s) = s (s <= b^2) or

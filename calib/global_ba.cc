@@ -2,6 +2,7 @@
 
 #include <ceres/ceres.h>
 #include <ceres/product_manifold.h>
+#include <ceres/sphere_manifold.h>
 
 #include <algorithm>
 #include <cmath>
@@ -33,6 +34,14 @@ struct EyeParameters {
 struct BoardParameters {
   bool used = false;
   double pose[7];  // rig_from_board: quaternion (w, x, y, z), translation
+};
+
+// A far-field track in the problem: its direction and one residual block
+// per view kept.
+struct FarFieldBlock {
+  double direction[3] = {0.0, 0.0, 1.0};  // unit, rig frame
+  std::vector<int> eyes;
+  std::vector<ceres::ResidualBlockId> ids;
 };
 
 // One view's residual block: the corners of an eye in an exposure.
@@ -94,11 +103,13 @@ class GlobalProblem {
  public:
   GlobalProblem(const Dataset& dataset, const GlobalConfig& config,
                 const GlobalSolverOptions& options,
-                const ProgressFunction& progress)
+                const ProgressFunction& progress,
+                const std::vector<FarFieldTrack>& far_field)
       : dataset_(dataset),
         config_(config),
         options_(options),
         progress_(progress),
+        far_field_(far_field),
         layout_(dataset.manifest.shell, dataset.manifest.sensor),
         index_(dataset.board, dataset.observations, dataset.manifest.eyes) {}
 
@@ -120,6 +131,15 @@ class GlobalProblem {
   // The whitened corner residuals of a view without the loss (2 per corner).
   std::vector<double> ViewResiduals(const ViewBlock& view) const;
   int RejectOutliers();
+  // One direction block per far-field track with two or more views of
+  // solved eyes, started at the mean of the views' rays.
+  void AddFarFieldTracks();
+  // The whitened residuals (2 per view, no loss) of a track's blocks.
+  std::vector<double> FarFieldResiduals(const FarFieldBlock& track) const;
+  // As RejectOutliers, per far-field view; a track left with one view
+  // leaves the problem. Returns the views rejected.
+  int RejectFarFieldOutliers();
+  nlohmann::json FarFieldSummary() const;
   void CollectResults(Calibration& calibration);
   // The inverse of the Schur complement over the board poses of the
   // Gauss-Newton matrix J^T J (whitened residuals, loss applied) at the
@@ -150,6 +170,12 @@ class GlobalProblem {
   // Empty when a residual cannot be evaluated at the solution.
   std::optional<Eigen::MatrixXd> ReducedNormalMatrix(
       const NormalInverse& columns) const;
+  // Adds the far-field tracks' part of the reduced normal matrix, their
+  // directions eliminated: per track, J_e^T J_e - J_e^T J_d (J_d^T J_d)^-1
+  // J_d^T J_e over the eye columns it touches. False when a residual
+  // cannot be evaluated.
+  bool AddFarFieldInformation(const NormalInverse& columns,
+                              Eigen::MatrixXd& info) const;
   // Every eye's uncertainty and the cross-covariances from the inverse, in
   // named steps (EyeCovarianceMaps, JointCovariance,
   // UncertaintyFromCovariance). Returns how the covariance was obtained, or
@@ -180,6 +206,7 @@ class GlobalProblem {
   const GlobalConfig& config_;
   const GlobalSolverOptions& options_;
   const ProgressFunction& progress_;
+  const std::vector<FarFieldTrack>& far_field_;
   ShellLayout layout_;
   ViewIndex index_;
 
@@ -194,6 +221,9 @@ class GlobalProblem {
   std::unique_ptr<ceres::Problem> problem_;
   std::vector<ViewBlock> views_;
   int corner_count_ = 0;  // corners in views_
+  // Sized once (the directions' addresses are Ceres' parameter blocks).
+  std::vector<FarFieldBlock> far_blocks_;
+  int far_views_rejected_ = 0;
   std::vector<ceres::ResidualBlockId> prior_blocks_;
   // The shell prior's sigmas as the solve uses them (the stated ones,
   // rescaled by the variance components), and the estimated spread.
@@ -291,6 +321,7 @@ void GlobalProblem::BuildProblem() {
   for (auto& [key, rows] : rows_by_view) {
     AddView(key.second, key.first, std::move(rows));
   }
+  AddFarFieldTracks();
   for (int id = 1; id <= eye_count; ++id) {
     if (!eye_observed_[id - 1]) continue;
     EyeParameters& eye = eyes_[id - 1];
@@ -376,6 +407,11 @@ void GlobalProblem::Solve(const std::string& stage, bool warm, bool coarse) {
     if (!b.used || !problem_->HasParameterBlock(b.pose)) continue;
     ordering->AddElementToGroup(b.pose, 0);
   }
+  for (FarFieldBlock& track : far_blocks_) {
+    if (problem_->HasParameterBlock(track.direction)) {
+      ordering->AddElementToGroup(track.direction, 0);
+    }
+  }
   for (EyeParameters& eye : eyes_) {
     if (!problem_->HasParameterBlock(eye.q)) continue;
     ordering->AddElementToGroup(eye.intrinsics.data(), 1);
@@ -446,6 +482,197 @@ std::vector<double> GlobalProblem::ViewResiduals(const ViewBlock& view) const {
                            " does not project at the solution");
   }
   return r;
+}
+
+void GlobalProblem::AddFarFieldTracks() {
+  far_blocks_.clear();
+  far_blocks_.resize(far_field_.size());
+  for (size_t k = 0; k < far_field_.size(); ++k) {
+    std::vector<const FarFieldView*> views;
+    for (const FarFieldView& v : far_field_[k].views) {
+      if (v.eye >= 1 && v.eye <= layout_.EyeCount() &&
+          eye_observed_[v.eye - 1]) {
+        views.push_back(&v);
+      }
+    }
+    if (views.size() < 2) continue;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (const FarFieldView* v : views) {
+      const EyeParameters& eye = eyes_[v->eye - 1];
+      const std::optional<Eigen::Vector3d> ray =
+          EyeIntrinsics(config_.lens_model, eye.intrinsics).Unproject(v->pixel);
+      if (ray) sum += eye.EyeFromRig().RotationMatrix().transpose() * *ray;
+    }
+    if (!(sum.norm() > 0.0)) continue;
+    FarFieldBlock& track = far_blocks_[k];
+    Eigen::Map<Eigen::Vector3d>(track.direction) = sum.normalized();
+    for (const FarFieldView* v : views) {
+      EyeParameters& eye = eyes_[v->eye - 1];
+      ceres::LossFunction* loss =
+          options_.huber_sigmas > 0.0
+              ? new ceres::HuberLoss(options_.huber_sigmas)
+              : nullptr;
+      track.ids.push_back(problem_->AddResidualBlock(
+          CreateFarFieldReprojectionError(config_.lens_model, v->pixel,
+                                          v->sigma_px),
+          loss, eye.intrinsics.data(), eye.q, track.direction));
+      track.eyes.push_back(v->eye);
+    }
+    problem_->SetManifold(track.direction, new ceres::SphereManifold<3>);
+  }
+}
+
+std::vector<double> GlobalProblem::FarFieldResiduals(
+    const FarFieldBlock& track) const {
+  std::vector<double> r(2 * track.ids.size(), 0.0);
+  for (size_t i = 0; i < track.ids.size(); ++i) {
+    if (!problem_->EvaluateResidualBlock(track.ids[i],
+                                         /*apply_loss_function=*/false,
+                                         nullptr, r.data() + 2 * i, nullptr)) {
+      throw std::logic_error("global: a far-field view of eye " +
+                             std::to_string(track.eyes[i]) +
+                             " does not project at the solution");
+    }
+  }
+  return r;
+}
+
+int GlobalProblem::RejectFarFieldOutliers() {
+  std::vector<std::vector<double>> residuals;
+  for (const FarFieldBlock& track : far_blocks_) {
+    residuals.push_back(FarFieldResiduals(track));
+  }
+  if (residuals.empty()) return 0;
+  const double threshold =
+      options_.outlier_sigmas * std::max(1.0, RobustSigmaWhitened(residuals));
+  int rejected = 0;
+  for (size_t k = 0; k < far_blocks_.size(); ++k) {
+    FarFieldBlock& track = far_blocks_[k];
+    const std::vector<double>& r = residuals[k];
+    std::vector<ceres::ResidualBlockId> ids;
+    std::vector<int> eyes;
+    for (size_t i = 0; i < track.ids.size(); ++i) {
+      if (std::hypot(r[2 * i], r[2 * i + 1]) <= threshold) {
+        ids.push_back(track.ids[i]);
+        eyes.push_back(track.eyes[i]);
+      } else {
+        problem_->RemoveResidualBlock(track.ids[i]);
+        ++rejected;
+      }
+    }
+    if (ids.size() == 1) {  // a direction seen once constrains nothing
+      problem_->RemoveResidualBlock(ids[0]);
+      ids.clear();
+      eyes.clear();
+    }
+    if (ids.empty() && problem_->HasParameterBlock(track.direction)) {
+      problem_->RemoveParameterBlock(track.direction);
+    }
+    track.ids = std::move(ids);
+    track.eyes = std::move(eyes);
+  }
+  far_views_rejected_ += rejected;
+  return rejected;
+}
+
+bool GlobalProblem::AddFarFieldInformation(const NormalInverse& columns,
+                                           Eigen::MatrixXd& info) const {
+  constexpr int kDirectionTangent = 2;
+  std::unordered_map<const double*, int> first_column;
+  for (size_t k = columns.board_blocks; k < columns.blocks.size(); ++k) {
+    first_column[columns.blocks[k]] =
+        columns.offset[k] - columns.board_columns;
+  }
+  std::vector<double*> parameters;
+  for (const FarFieldBlock& track : far_blocks_) {
+    if (track.ids.empty()) continue;
+    // The track's rows: its eye columns (gathered) and its direction.
+    std::vector<int> cols;
+    std::vector<Eigen::MatrixXd> eye_rows;
+    std::vector<std::vector<int>> row_cols;
+    Eigen::MatrixXd direction_rows(2 * track.ids.size(), kDirectionTangent);
+    for (size_t i = 0; i < track.ids.size(); ++i) {
+      problem_->GetParameterBlocksForResidualBlock(track.ids[i], &parameters);
+      double* jacobians[3] = {nullptr, nullptr, nullptr};
+      std::vector<std::vector<double>> storage(3);
+      std::vector<int> view_cols;
+      for (int b = 0; b < 3; ++b) {
+        const int size = problem_->ParameterBlockTangentSize(parameters[b]);
+        const bool free = b == 2 || first_column.count(parameters[b]) > 0;
+        if (!free) continue;
+        storage[b].assign(2 * size, 0.0);
+        jacobians[b] = storage[b].data();
+        if (b < 2) {
+          for (int c = 0; c < size; ++c) {
+            view_cols.push_back(first_column.at(parameters[b]) + c);
+          }
+        }
+      }
+      double residual[2];
+      if (!problem_->EvaluateResidualBlock(track.ids[i],
+                                           /*apply_loss_function=*/true,
+                                           nullptr, residual, jacobians)) {
+        return false;
+      }
+      Eigen::MatrixXd rows(2, view_cols.size());
+      int col = 0;
+      for (int b = 0; b < 2; ++b) {
+        if (jacobians[b] == nullptr) continue;
+        const int size = static_cast<int>(storage[b].size() / 2);
+        rows.middleCols(col, size) =
+            Eigen::Map<const Eigen::Matrix<double, 2, Eigen::Dynamic,
+                                           Eigen::RowMajor>>(jacobians[b], 2,
+                                                             size);
+        col += size;
+      }
+      direction_rows.middleRows(2 * i, 2) =
+          Eigen::Map<const Eigen::Matrix<double, 2, kDirectionTangent,
+                                         Eigen::RowMajor>>(jacobians[2]);
+      eye_rows.push_back(std::move(rows));
+      row_cols.push_back(std::move(view_cols));
+    }
+    // Gather the columns the track touches, then its dense Schur term.
+    for (const std::vector<int>& v : row_cols) {
+      cols.insert(cols.end(), v.begin(), v.end());
+    }
+    std::sort(cols.begin(), cols.end());
+    cols.erase(std::unique(cols.begin(), cols.end()), cols.end());
+    const int n = static_cast<int>(cols.size());
+    Eigen::MatrixXd je = Eigen::MatrixXd::Zero(2 * track.ids.size(), n);
+    for (size_t i = 0; i < eye_rows.size(); ++i) {
+      for (size_t c = 0; c < row_cols[i].size(); ++c) {
+        const int at = static_cast<int>(
+            std::lower_bound(cols.begin(), cols.end(), row_cols[i][c]) -
+            cols.begin());
+        je.block(2 * i, at, 2, 1) = eye_rows[i].col(c);
+      }
+    }
+    const Eigen::Matrix2d hdd = direction_rows.transpose() * direction_rows;
+    const Eigen::MatrixXd hde = direction_rows.transpose() * je;
+    const Eigen::MatrixXd term =
+        je.transpose() * je - hde.transpose() * hdd.inverse() * hde;
+    for (int a = 0; a < n; ++a) {
+      for (int b = 0; b < n; ++b) info(cols[a], cols[b]) += term(a, b);
+    }
+  }
+  return true;
+}
+
+nlohmann::json GlobalProblem::FarFieldSummary() const {
+  int tracks = 0, views = 0;
+  double squares = 0.0;
+  for (const FarFieldBlock& track : far_blocks_) {
+    if (track.ids.empty()) continue;
+    ++tracks;
+    views += static_cast<int>(track.ids.size());
+    for (double r : FarFieldResiduals(track)) squares += r * r;
+  }
+  return {{"tracks_given", far_field_.size()},
+          {"tracks_used", tracks},
+          {"views_used", views},
+          {"views_rejected", far_views_rejected_},
+          {"rms_whitened",
+           views > 0 ? std::sqrt(squares / (2.0 * views)) : 0.0}};
 }
 
 double GlobalProblem::RobustSigmaWhitened(
@@ -723,6 +950,7 @@ std::optional<Eigen::MatrixXd> GlobalProblem::ReducedNormalMatrix(
       touched[board][eye_cols[a]] = 1;
     }
   }
+  if (!AddFarFieldInformation(columns, info)) return std::nullopt;
   for (size_t b = 0; b < boards; ++b) {
     std::vector<int> cols;
     for (int c = 0; c < eye_columns; ++c) {
@@ -1066,9 +1294,13 @@ Calibration GlobalProblem::Run() {
   bool polished = false;
   for (int pass = 0; pass < options_.outlier_passes; ++pass) {
     const int now = RejectOutliers();
+    const int far_now = RejectFarFieldOutliers();
     rejected += now;
-    Report("global: rejected " + std::to_string(now) + " outlier corners");
-    if (now == 0) break;
+    Report("global: rejected " + std::to_string(now) + " outlier corners" +
+           (far_field_.empty() ? std::string()
+                               : " and " + std::to_string(far_now) +
+                                     " far-field views"));
+    if (now + far_now == 0) break;
     Solve("after outlier pass " + std::to_string(pass + 1), /*warm=*/true,
           /*coarse=*/false);
     polished = true;
@@ -1124,6 +1356,7 @@ Calibration GlobalProblem::Run() {
       {"termination", summary_.message},
       {"covariance", covariance},
       {"log", log}};
+  if (!far_field_.empty()) calibration.solver["far_field"] = FarFieldSummary();
   if (scale_prior) {
     calibration.solver["shell_prior_scale"] = {
         {"stated_position_sigma_mm", config_.position_sigma_mm},
@@ -1139,10 +1372,11 @@ Calibration GlobalProblem::Run() {
 
 Calibration CalibrateGlobal(const Dataset& dataset, const GlobalConfig& config,
                             const GlobalSolverOptions& options,
-                            const ProgressFunction& progress) {
+                            const ProgressFunction& progress,
+                            const std::vector<FarFieldTrack>& far_field) {
   config.Check();
   options.Check();
-  GlobalProblem problem(dataset, config, options, progress);
+  GlobalProblem problem(dataset, config, options, progress, far_field);
   return problem.Run();
 }
 

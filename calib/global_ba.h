@@ -19,6 +19,7 @@
 #include "calib/zhang_pairs.h"
 #include "model/calibration.h"
 #include "model/dataset.h"
+#include "model/far_field.h"
 #include "model/unit_design.h"
 
 namespace omma {
@@ -87,10 +88,15 @@ struct GlobalSolverOptions {
 using ProgressFunction = std::function<void(const std::string&)>;
 
 // Throws std::runtime_error when the solve fails or does not converge, with
-// Ceres' reason.
+// Ceres' reason. `far_field`: far-field tracks (model/far_field.h, found by
+// measure/far_field.h) solved beside the corners, each direction a
+// parameter block eliminated like the board poses, in the solve and in the
+// covariance; views of eyes without enough corners are left out, and a
+// track needs two views left.
 Calibration CalibrateGlobal(const Dataset& dataset, const GlobalConfig& config,
                             const GlobalSolverOptions& options,
-                            const ProgressFunction& progress = nullptr);
+                            const ProgressFunction& progress = nullptr,
+                            const std::vector<FarFieldTrack>& far_field = {});
 
 }  // namespace omma
 

@@ -12,6 +12,8 @@
 #include "calib/zhang_pairs.h"
 #include "cli/command.h"
 #include "cli/flags.h"
+#include "image/raw_image.h"
+#include "measure/far_field.h"
 #include "model/calibration.h"
 #include "model/dataset.h"
 #include "model/file_io.h"
@@ -95,6 +97,16 @@ DEFINE_bool(refine_pair_intrinsics, kZhangOptions.refine_pair_intrinsics,
 DEFINE_bool(allow_missing, false,
             "Write the calibration even when eyes or pairs could not be "
             "calibrated (they are listed with the reason either way).");
+
+DEFINE_string(far_field, "",
+              "global: a raw image of a scene at infinity (a skyline "
+              "kilometres away, or a textured target through a collimator) "
+              "whose far-field tracks between adjacent eyes are solved "
+              "beside the corners (docs/calibration.md, \"Far-field "
+              "tracks\").");
+DEFINE_string(far_field_flat, "",
+              "global: the unit's flat field for --far_field (a uniformly "
+              "lit white target), so the vignetting is divided out.");
 
 OMMA_FLAG_RANGE(position_sigma_mm, omma::NumberRange::AboveAtMost(0.0, 100.0));
 OMMA_FLAG_RANGE(axis_sigma_deg, omma::NumberRange::AboveAtMost(0.0, 90.0));
@@ -306,6 +318,65 @@ GlobalSolverOptions GlobalOptionsFromFlags() {
   return options;
 }
 
+// The global solve with far-field tracks: a solve on the corners, whose
+// calibration predicts the tracks (measure/far_field.h), then the solve
+// with them. The images are read first, so that a bad one fails before
+// any solve.
+Calibration CalibrateGlobalWithFarField(const Dataset& dataset,
+                                        const GlobalConfig& config,
+                                        const GlobalSolverOptions& options) {
+  const cv::Mat raw = ReadRawImage(FLAGS_far_field);
+  const cv::Mat flat = FLAGS_far_field_flat.empty()
+                           ? cv::Mat()
+                           : ReadRawImage(FLAGS_far_field_flat);
+  if (flat.empty()) {
+    Progress(
+        "no --far_field_flat: the vignetting is not divided out (less "
+        "accurate)");
+  }
+  GlobalSolverOptions first_options = options;
+  first_options.covariance = false;
+  Progress("far field: a first solve on the corners predicts the tracks");
+  const Calibration first =
+      CalibrateGlobal(dataset, config, first_options, Progress);
+  FarFieldOptions matching;
+  matching.threads = options.threads;
+  FarFieldStats stats;
+  const std::vector<FarFieldTrack> tracks =
+      MatchFarField(first, raw, FLAGS_far_field, flat, FLAGS_far_field_flat,
+                    matching, &stats);
+  char line[200];
+  std::snprintf(line, sizeof(line),
+                "far field: %d tracks, %d views of %d candidates (median "
+                "sigma %.3f px) in %.1f s",
+                stats.tracks, stats.matched + stats.tracks, stats.candidates,
+                stats.median_sigma_px, stats.seconds);
+  Progress(line);
+  if (tracks.empty()) {
+    throw std::runtime_error(
+        FLAGS_far_field +
+        ": no far-field track between adjacent eyes (expected a textured "
+        "scene at infinity filling the discs)");
+  }
+  Calibration calibration =
+      CalibrateGlobal(dataset, config, options, Progress, tracks);
+  nlohmann::json& summary = calibration.solver["far_field"];
+  summary["image"] = FLAGS_far_field;
+  summary["flat"] = FLAGS_far_field_flat;
+  summary["matching"] = {{"grid_step_px", matching.grid_step_px},
+                         {"window_px", 2 * matching.window_half + 1},
+                         {"search_px", matching.search_px},
+                         {"min_zncc", matching.min_zncc},
+                         {"grid_points", stats.grid_points},
+                         {"candidates", stats.candidates},
+                         {"views_matched", stats.matched},
+                         {"rejected_border", stats.rejected_border},
+                         {"rejected_zncc", stats.rejected_zncc},
+                         {"median_sigma_px", stats.median_sigma_px},
+                         {"seconds", stats.seconds}};
+  return calibration;
+}
+
 // zhang-pairs: where the rig starts and which eyes it does not reach.
 std::string RigLine(const Calibration& calibration) {
   const nlohmann::json& solver = calibration.solver;
@@ -329,11 +400,22 @@ int RunCalibrate(const std::vector<std::string>&) {
   Progress("reading " + FLAGS_dataset);
   const Dataset dataset = ReadDataset(FLAGS_dataset);
   // Everything that can fail without solving fails now.
-  CheckOutputAgainstInputs(FLAGS_out, dataset.InputFiles());
+  std::vector<std::string> inputs = dataset.InputFiles();
+  for (const std::string& image : {FLAGS_far_field, FLAGS_far_field_flat}) {
+    if (!image.empty()) inputs.push_back(image);
+  }
+  CheckOutputAgainstInputs(FLAGS_out, inputs);
+  if (!FLAGS_far_field_flat.empty() && FLAGS_far_field.empty()) {
+    throw std::invalid_argument("--far_field_flat needs --far_field");
+  }
   CheckOutputFile(FLAGS_out, "omma.calibration");
   Calibration calibration;
   CalibrationCoverage coverage;
   if (FLAGS_method == "zhang-pairs") {
+    if (!FLAGS_far_field.empty()) {
+      throw std::invalid_argument(
+          "--far_field: only the global method solves far-field tracks");
+    }
     const ZhangPairsOptions options = ZhangOptionsFromFlags();
     coverage = ZhangPairsCoverage(dataset, options);
     CheckCoverage(coverage);
@@ -344,7 +426,9 @@ int RunCalibrate(const std::vector<std::string>&) {
     const GlobalSolverOptions options = GlobalOptionsFromFlags();
     coverage = GlobalCoverage(dataset, config);
     CheckCoverage(coverage);
-    calibration = CalibrateGlobal(dataset, config, options, Progress);
+    calibration = FLAGS_far_field.empty()
+                      ? CalibrateGlobal(dataset, config, options, Progress)
+                      : CalibrateGlobalWithFarField(dataset, config, options);
   }
 
   const int missing = ReportMissing(calibration, coverage);
@@ -436,7 +520,8 @@ Command CalibrateCommand() {
        {"variant", "board_warp", "estimate_shell_radius", "init_intrinsics",
         "position_sigma_mm", "axis_sigma_deg", "estimate_prior_scale",
         "noise_sigma_px", "huber_sigmas", "outlier_sigmas", "max_iterations",
-        "function_tolerance", "solver_progress", "trust_region", "covariance"}},
+        "function_tolerance", "solver_progress", "trust_region", "covariance",
+        "far_field", "far_field_flat"}},
       {"zhang-pairs",
        "--method zhang-pairs",
        "omma calibrate --dataset DIR --out calib.json --method zhang-pairs"

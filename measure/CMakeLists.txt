@@ -4,6 +4,7 @@ add_library(omma_measure
   correspondences.cc
   depth_map.cc
   depth_outputs.cc
+  far_field.cc
   measurement_output.cc
   measurement_unit.cc
   panorama.cc

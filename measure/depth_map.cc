@@ -1247,13 +1247,12 @@ cv::Mat DepthMap::PointsInRig(size_t method_index) const {
   return points;
 }
 
-DepthMap ComputeDepthMap(const Calibration& calibration, const cv::Mat& raw,
-                         const std::string& image_name, const cv::Mat& flat,
-                         const std::string& flat_name,
-                         const DepthMapOptions& options,
-                         const DepthProgress& progress) {
-  options.Check();
-  const CameraUnit& unit = calibration.unit;
+std::vector<cv::Mat> FlatCorrectedSubImages(const CameraUnit& unit,
+                                            const cv::Mat& raw,
+                                            const std::string& image_name,
+                                            const cv::Mat& flat,
+                                            const std::string& flat_name,
+                                            int threads) {
   CheckRawImage(raw, unit.sensor().width_px, unit.sensor().height_px,
                 image_name, "the calibration's sensor");
   if (!flat.empty()) {
@@ -1261,23 +1260,9 @@ DepthMap ComputeDepthMap(const Calibration& calibration, const cv::Mat& raw,
                   flat_name, "the calibration's sensor");
   }
   CheckSubImagesMatch(raw, unit, image_name);
-  const auto say = [&](const std::string& message) {
-    if (progress) progress(message);
-  };
-
-  DepthMap out;
-  out.methods = options.methods;
-  auto start = std::chrono::steady_clock::now();
-  out.panorama = Panorama(calibration, options.threads);
-  const int count = unit.EyeCount();
   const double dn_scale = raw.depth() == CV_16U ? 257.0 : 1.0;
-  // Every eye's upright window with the vignetting divided out (ZNCC is
-  // blind to a gain, not to a gain that changes across the window, and
-  // the eyes see a point at different places of their discs), eye by eye
-  // (the gain normalised to the eye's median flat level).
-  std::vector<cv::Mat> levels(static_cast<size_t>(count));
-  std::vector<cv::Mat> images(static_cast<size_t>(count));
-  ParallelFor(static_cast<size_t>(count), options.threads, [&](size_t i) {
+  std::vector<cv::Mat> levels(static_cast<size_t>(unit.EyeCount()));
+  ParallelFor(levels.size(), threads, [&](size_t i) {
     const SubImage& sub = unit.eyes()[i].sub_image;
     const cv::Mat window = UprightWindow(raw, sub);
     levels[i] = flat.empty() ? window
@@ -1286,9 +1271,34 @@ DepthMap ComputeDepthMap(const Calibration& calibration, const cv::Mat& raw,
                                                    kMinFlatDn * dn_scale),
                                    cv::Mat(), flat_name, "")
                                    .ApplyFloat(window, image_name);
-    // Centred on the eye's mean level: the ZNCC sums keep their precision.
-    images[i] = levels[i] - cv::mean(levels[i])[0];
   });
+  return levels;
+}
+
+DepthMap ComputeDepthMap(const Calibration& calibration, const cv::Mat& raw,
+                         const std::string& image_name, const cv::Mat& flat,
+                         const std::string& flat_name,
+                         const DepthMapOptions& options,
+                         const DepthProgress& progress) {
+  options.Check();
+  const CameraUnit& unit = calibration.unit;
+  const auto say = [&](const std::string& message) {
+    if (progress) progress(message);
+  };
+
+  DepthMap out;
+  out.methods = options.methods;
+  auto start = std::chrono::steady_clock::now();
+  const std::vector<cv::Mat> levels = FlatCorrectedSubImages(
+      unit, raw, image_name, flat, flat_name, options.threads);
+  out.panorama = Panorama(calibration, options.threads);
+  const int count = unit.EyeCount();
+  const double dn_scale = raw.depth() == CV_16U ? 257.0 : 1.0;
+  // Centred on each eye's mean level: the ZNCC sums keep their precision.
+  std::vector<cv::Mat> images(static_cast<size_t>(count));
+  for (size_t i = 0; i < images.size(); ++i) {
+    images[i] = levels[i] - cv::mean(levels[i])[0];
+  }
   out.stats.seconds_cells = Seconds(start);
   const int size = out.panorama.geometry().size;
   say("panorama " + std::to_string(size) + " x " + std::to_string(size) +

@@ -150,6 +150,19 @@ DepthMap ComputeDepthMap(const Calibration& calibration, const cv::Mat& raw,
                          const DepthMapOptions& options,
                          const DepthProgress& progress = nullptr);
 
+// Every eye's upright sub-image (UprightWindow) as float DN with the
+// vignetting divided out when `flat` is not empty (the flat smoothed
+// inside the discs, each eye's gain normalised to its median flat level):
+// ZNCC is blind to a gain, not to a gain that changes across the window,
+// and two eyes see a point at different places of their discs. Checks
+// both images' size and the discs' place (as ComputeDepthMap) first.
+std::vector<cv::Mat> FlatCorrectedSubImages(const CameraUnit& unit,
+                                            const cv::Mat& raw,
+                                            const std::string& image_name,
+                                            const cv::Mat& flat,
+                                            const std::string& flat_name,
+                                            int threads);
+
 // The disc check of ComputeDepthMap: per calibrated eye the mean level
 // 3 px inside its disc's edge against 4 px outside (the dark gap between
 // the discs); throws FormatError when fewer than half the eyes show their

@@ -1,0 +1,80 @@
+// Far-field tracks (model/far_field.h) from one raw image of a scene at
+// infinity, for the global solve (calib/global_ba.h, docs/calibration.md
+// "Far-field tracks").
+//
+// Per eye a, on a grid of its upright pixels u_a (grid_step_px apart,
+// (2h + 1)^2 windows inside its disc):
+//  1. The direction d = R_a^T unproject_a(u_a) (rig frame) is predicted in
+//     every layout neighbour b at p_b = project_b(R_b d), the calibration's
+//     infinity map, and the map's local Jacobian A (central differences,
+//     1 px) shapes the window: b is sampled at p_b + o + A x for the
+//     template pixel x of a's window.
+//  2. Integer search: the offset o in [-search_px, search_px]^2 of the
+//     best ZNCC; a best offset on the search's border is no match (the
+//     calibration is too far off there).
+//  3. Lucas-Kanade refinement of o with a gain and an offset of the grey
+//     level, Gauss-Newton on  sum_x (I_b(p_b + o + A x) - g T(x) - c)^2
+//     (bilinear samples; the gradient from half-pixel differences of the
+//     same interpolant) until the step is below 1e-4 px.
+//  4. Kept when the refined ZNCC is at least min_zncc, the window has
+//     texture (min_texture_dn) and the refinement stayed within 1 px of
+//     the integer offset. The view's sigma is the fit's: s^2 (J^T J)^-1
+//     (s^2 the residual variance), averaged over x and y, at least
+//     kMinFarFieldSigmaPx. It carries the noise of both windows, as the
+//     residual does; the solve gives each of the two views that sigma, so
+//     that their difference has twice the variance the fit states for one
+//     image.
+// A track is a's pixel (its sigma the median of its partners') with every
+// neighbour kept.
+#ifndef OMMA_MEASURE_FAR_FIELD_H_
+#define OMMA_MEASURE_FAR_FIELD_H_
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "model/calibration.h"
+#include "model/far_field.h"
+
+namespace omma {
+
+inline constexpr double kMinFarFieldSigmaPx = 0.005;
+
+struct FarFieldOptions {
+  double grid_step_px = 16.0;
+  int window_half = 10;  // h
+  int search_px = 3;
+  double min_zncc = 0.9;
+  // a's windows flatter than this (DN of an 8-bit image; scaled for
+  // 16-bit) have no texture to match.
+  double min_texture_dn = 2.0;
+  int max_iterations = 12;
+  int threads = 1;
+  void Check() const;  // throws std::invalid_argument
+};
+
+struct FarFieldStats {
+  int grid_points = 0;       // a's pixels with a textured window
+  int candidates = 0;        // (grid point, neighbour) inside b's disc
+  int matched = 0;           // views kept
+  int rejected_border = 0;   // best integer offset on the search's border
+  int rejected_zncc = 0;     // refined ZNCC below min_zncc, or diverged
+  int tracks = 0;
+  double median_sigma_px = 0.0;
+  double seconds = 0.0;
+};
+
+// `flat` (may be empty) as ComputeDepthMap's. Throws FormatError naming the
+// image (wrong size, a calibration of another unit) and
+// std::invalid_argument for bad options.
+std::vector<FarFieldTrack> MatchFarField(const Calibration& calibration,
+                                         const cv::Mat& raw,
+                                         const std::string& image_name,
+                                         const cv::Mat& flat,
+                                         const std::string& flat_name,
+                                         const FarFieldOptions& options,
+                                         FarFieldStats* stats = nullptr);
+
+}  // namespace omma
+
+#endif  // OMMA_MEASURE_FAR_FIELD_H_
