@@ -527,8 +527,8 @@ std::vector<double> GlobalProblem::FarFieldResiduals(
   std::vector<double> r(2 * track.ids.size(), 0.0);
   for (size_t i = 0; i < track.ids.size(); ++i) {
     if (!problem_->EvaluateResidualBlock(track.ids[i],
-                                         /*apply_loss_function=*/false,
-                                         nullptr, r.data() + 2 * i, nullptr)) {
+                                         /*apply_loss_function=*/false, nullptr,
+                                         r.data() + 2 * i, nullptr)) {
       throw std::logic_error("global: a far-field view of eye " +
                              std::to_string(track.eyes[i]) +
                              " does not project at the solution");
@@ -580,8 +580,7 @@ bool GlobalProblem::AddFarFieldInformation(const NormalInverse& columns,
   constexpr int kDirectionTangent = 2;
   std::unordered_map<const double*, int> first_column;
   for (size_t k = columns.board_blocks; k < columns.blocks.size(); ++k) {
-    first_column[columns.blocks[k]] =
-        columns.offset[k] - columns.board_columns;
+    first_column[columns.blocks[k]] = columns.offset[k] - columns.board_columns;
   }
   std::vector<double*> parameters;
   for (const FarFieldBlock& track : far_blocks_) {
@@ -619,15 +618,14 @@ bool GlobalProblem::AddFarFieldInformation(const NormalInverse& columns,
       for (int b = 0; b < 2; ++b) {
         if (jacobians[b] == nullptr) continue;
         const int size = static_cast<int>(storage[b].size() / 2);
-        rows.middleCols(col, size) =
-            Eigen::Map<const Eigen::Matrix<double, 2, Eigen::Dynamic,
-                                           Eigen::RowMajor>>(jacobians[b], 2,
-                                                             size);
+        rows.middleCols(col, size) = Eigen::Map<
+            const Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor>>(
+            jacobians[b], 2, size);
         col += size;
       }
-      direction_rows.middleRows(2 * i, 2) =
-          Eigen::Map<const Eigen::Matrix<double, 2, kDirectionTangent,
-                                         Eigen::RowMajor>>(jacobians[2]);
+      direction_rows.middleRows(2 * i, 2) = Eigen::Map<
+          const Eigen::Matrix<double, 2, kDirectionTangent, Eigen::RowMajor>>(
+          jacobians[2]);
       eye_rows.push_back(std::move(rows));
       row_cols.push_back(std::move(view_cols));
     }
@@ -667,12 +665,12 @@ nlohmann::json GlobalProblem::FarFieldSummary() const {
     views += static_cast<int>(track.ids.size());
     for (double r : FarFieldResiduals(track)) squares += r * r;
   }
-  return {{"tracks_given", far_field_.size()},
-          {"tracks_used", tracks},
-          {"views_used", views},
-          {"views_rejected", far_views_rejected_},
-          {"rms_whitened",
-           views > 0 ? std::sqrt(squares / (2.0 * views)) : 0.0}};
+  return {
+      {"tracks_given", far_field_.size()},
+      {"tracks_used", tracks},
+      {"views_used", views},
+      {"views_rejected", far_views_rejected_},
+      {"rms_whitened", views > 0 ? std::sqrt(squares / (2.0 * views)) : 0.0}};
 }
 
 double GlobalProblem::RobustSigmaWhitened(
@@ -1297,9 +1295,9 @@ Calibration GlobalProblem::Run() {
     const int far_now = RejectFarFieldOutliers();
     rejected += now;
     Report("global: rejected " + std::to_string(now) + " outlier corners" +
-           (far_field_.empty() ? std::string()
-                               : " and " + std::to_string(far_now) +
-                                     " far-field views"));
+           (far_field_.empty()
+                ? std::string()
+                : " and " + std::to_string(far_now) + " far-field views"));
     if (now + far_now == 0) break;
     Solve("after outlier pass " + std::to_string(pass + 1), /*warm=*/true,
           /*coarse=*/false);

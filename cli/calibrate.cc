@@ -329,6 +329,13 @@ Calibration CalibrateGlobalWithFarField(const Dataset& dataset,
   const cv::Mat flat = FLAGS_far_field_flat.empty()
                            ? cv::Mat()
                            : ReadRawImage(FLAGS_far_field_flat);
+  const SensorConfig& sensor = dataset.manifest.sensor;
+  CheckRawImage(raw, sensor.width_px, sensor.height_px, FLAGS_far_field,
+                "the dataset's sensor");
+  if (!flat.empty()) {
+    CheckRawImage(flat, sensor.width_px, sensor.height_px, FLAGS_far_field_flat,
+                  "the dataset's sensor");
+  }
   if (flat.empty()) {
     Progress(
         "no --far_field_flat: the vignetting is not divided out (less "
@@ -412,10 +419,6 @@ int RunCalibrate(const std::vector<std::string>&) {
   Calibration calibration;
   CalibrationCoverage coverage;
   if (FLAGS_method == "zhang-pairs") {
-    if (!FLAGS_far_field.empty()) {
-      throw std::invalid_argument(
-          "--far_field: only the global method solves far-field tracks");
-    }
     const ZhangPairsOptions options = ZhangOptionsFromFlags();
     coverage = ZhangPairsCoverage(dataset, options);
     CheckCoverage(coverage);
@@ -489,7 +492,12 @@ Command CalibrateCommand() {
       "every eye_from_rig and every exposure's rig_from_board, robust\n"
       "loss and an outlier pass, the board's warp, and a prior tying each\n"
       "eye to its nominal place on the shell (which fixes the gauge);\n"
-      "pair extrinsics are derived from the rig, so loops close.\n";
+      "pair extrinsics are derived from the rig, so loops close.\n"
+      "--far_field sky.png (with --far_field_flat flat.png) adds one\n"
+      "photograph of a scene at infinity: a first solve predicts where\n"
+      "adjacent eyes see each direction, the matches are refined, and\n"
+      "their directions are solved beside the corners, which pins the\n"
+      "pairs' disparity at long range (docs/calibration.md).\n";
   const std::string zhang =
       "zhang-pairs: cv::calibrateCamera per eye (opencv5: k1 k2 p1 p2 k3 as\n"
       "the paper; a richer model's terms by their flags; cv::fisheye for a\n"

@@ -1247,12 +1247,9 @@ cv::Mat DepthMap::PointsInRig(size_t method_index) const {
   return points;
 }
 
-std::vector<cv::Mat> FlatCorrectedSubImages(const CameraUnit& unit,
-                                            const cv::Mat& raw,
-                                            const std::string& image_name,
-                                            const cv::Mat& flat,
-                                            const std::string& flat_name,
-                                            int threads) {
+std::vector<cv::Mat> FlatCorrectedSubImages(
+    const CameraUnit& unit, const cv::Mat& raw, const std::string& image_name,
+    const cv::Mat& flat, const std::string& flat_name, int threads) {
   CheckRawImage(raw, unit.sensor().width_px, unit.sensor().height_px,
                 image_name, "the calibration's sensor");
   if (!flat.empty()) {

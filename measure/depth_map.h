@@ -156,12 +156,9 @@ DepthMap ComputeDepthMap(const Calibration& calibration, const cv::Mat& raw,
 // ZNCC is blind to a gain, not to a gain that changes across the window,
 // and two eyes see a point at different places of their discs. Checks
 // both images' size and the discs' place (as ComputeDepthMap) first.
-std::vector<cv::Mat> FlatCorrectedSubImages(const CameraUnit& unit,
-                                            const cv::Mat& raw,
-                                            const std::string& image_name,
-                                            const cv::Mat& flat,
-                                            const std::string& flat_name,
-                                            int threads);
+std::vector<cv::Mat> FlatCorrectedSubImages(
+    const CameraUnit& unit, const cv::Mat& raw, const std::string& image_name,
+    const cv::Mat& flat, const std::string& flat_name, int threads);
 
 // The disc check of ComputeDepthMap: per calibrated eye the mean level
 // 3 px inside its disc's edge against 4 px outside (the dark gap between

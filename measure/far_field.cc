@@ -92,8 +92,8 @@ double ZnccAt(const Template& t, const cv::Mat& b, const Eigen::Vector2d& p,
   const size_t n = t.values.size();
   for (size_t k = 0; k < n; ++k) {
     const Eigen::Vector2d q = p + o + a * t.offsets[k];
-    const double s = SampleBilinear(b, static_cast<float>(q.x()),
-                                    static_cast<float>(q.y()));
+    const double s =
+        SampleBilinear(b, static_cast<float>(q.x()), static_cast<float>(q.y()));
     sum += s;
     sum2 += s * s;
     cross += s * (t.values[k] - t.mean);
@@ -165,9 +165,9 @@ Refinement RefineOffset(const Template& t, const cv::Mat& b,
   const Eigen::Matrix4d covariance =
       squares / static_cast<double>(n - 4) * normal.inverse();
   out.offset = theta.head<2>();
-  out.sigma_px = std::max(
-      kMinFarFieldSigmaPx,
-      std::sqrt(0.5 * (covariance(0, 0) + covariance(1, 1))));
+  out.sigma_px =
+      std::max(kMinFarFieldSigmaPx,
+               std::sqrt(0.5 * (covariance(0, 0) + covariance(1, 1))));
   return out;
 }
 
@@ -306,9 +306,9 @@ std::vector<FarFieldTrack> MatchFarField(const Calibration& calibration,
   }
   total.tracks = static_cast<int>(tracks.size());
   total.median_sigma_px = sigmas.empty() ? 0.0 : Median(sigmas);
-  total.seconds = std::chrono::duration<double>(
-                      std::chrono::steady_clock::now() - start)
-                      .count();
+  total.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
   if (stats) *stats = total;
   return tracks;
 }

@@ -54,11 +54,11 @@ struct FarFieldOptions {
 };
 
 struct FarFieldStats {
-  int grid_points = 0;       // a's pixels with a textured window
-  int candidates = 0;        // (grid point, neighbour) inside b's disc
-  int matched = 0;           // views kept
-  int rejected_border = 0;   // best integer offset on the search's border
-  int rejected_zncc = 0;     // refined ZNCC below min_zncc, or diverged
+  int grid_points = 0;      // a's pixels with a textured window
+  int candidates = 0;       // (grid point, neighbour) inside b's disc
+  int matched = 0;          // views kept
+  int rejected_border = 0;  // best integer offset on the search's border
+  int rejected_zncc = 0;    // refined ZNCC below min_zncc, or diverged
   int tracks = 0;
   double median_sigma_px = 0.0;
   double seconds = 0.0;

@@ -5,10 +5,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <optional>
+#include <random>
 #include <string>
 
 #include "calib/views.h"
 #include "eval/calibration_errors.h"
+#include "eval/pair_disparity.h"
+#include "model/far_field.h"
 #include "tests/calib/simulated_case.h"
 
 namespace omma {
@@ -431,5 +436,91 @@ TEST(GlobalBaTest, BadConfigIsRejected) {
   EXPECT_THROW(options.Check(), std::invalid_argument);
 }
 
+// Far-field tracks (model/far_field.h) pin what the boards within a few
+// metres leave loose: where a pair maps a point at infinity. Tracks from
+// the true unit, every adjacent eye of a 16 px grid over each disc, with
+// kFarFieldNoisePx per coordinate, are solved beside the small dataset's
+// corners; the pairs' disparity error at infinity must fall by
+// kFarFieldGain (median over the pairs), and the covariance must follow
+// it (the predicted sigma within kFarFieldPredictionRatio of the error).
+constexpr double kFarFieldNoisePx = 0.02;
+constexpr double kFarFieldGain = 3.0;
+constexpr double kFarFieldPredictionRatio = 2.0;
+
+std::vector<FarFieldTrack> TrueFarFieldTracks(const CameraUnit& truth,
+                                              double noise_px) {
+  std::mt19937 random(7);
+  std::normal_distribution<double> noise(0.0, noise_px);
+  std::vector<FarFieldTrack> tracks;
+  for (const Eye& a : truth.eyes()) {
+    for (const Eigen::Vector2d& u : DiscGrid(a, 16.0)) {
+      const std::optional<Eigen::Vector3d> ray = a.intrinsics.Unproject(u);
+      if (!ray) continue;
+      const Eigen::Vector3d d =
+          a.eye_from_rig.RotationMatrix().transpose() * *ray;
+      FarFieldTrack track;
+      track.views.push_back({a.id, u, noise_px});
+      for (int b : truth.Layout().Eye(a.id).neighbours) {
+        const Eye& eye_b = truth.eye(b);
+        const std::optional<Eigen::Vector2d> p =
+            ProjectInDisc(eye_b, eye_b.eye_from_rig.RotationMatrix() * d);
+        if (p) track.views.push_back({b, *p, noise_px});
+      }
+      if (track.views.size() < 2) continue;
+      for (FarFieldView& v : track.views) {
+        v.pixel += Eigen::Vector2d(noise(random), noise(random));
+      }
+      tracks.push_back(std::move(track));
+    }
+  }
+  return tracks;
+}
+
+struct InfinityErrors {
+  double median_error_px = 0.0;
+  double median_predicted_px = 0.0;
+};
+
+InfinityErrors PairErrorsAtInfinity(const Calibration& c,
+                                    const CameraUnit& truth) {
+  const Calibration exact = CalibrationFromUnit(truth, "truth");
+  std::vector<double> errors, predicted;
+  for (const auto& [a, b] : truth.Layout().AdjacentPairs()) {
+    const std::optional<PairDisparityDifference> d = ComparePairDisparity(
+        c, exact, a, b, std::numeric_limits<double>::infinity());
+    if (!d) continue;
+    errors.push_back(d->rms_px);
+    predicted.push_back(d->predicted_px);
+  }
+  return {Median(errors), Median(predicted)};
+}
+
+TEST(GlobalBaTest, FarFieldTracksPinTheInfinityMap) {
+  const SimulatedCase c = Simulate(SmallConfig());
+  GlobalSolverOptions options = FastOptions();
+  options.covariance = true;
+  const Calibration boards =
+      CalibrateGlobal(c.dataset, GlobalConfig{}, options);
+  const std::vector<FarFieldTrack> tracks =
+      TrueFarFieldTracks(c.truth(), kFarFieldNoisePx);
+  const Calibration far =
+      CalibrateGlobal(c.dataset, GlobalConfig{}, options, nullptr, tracks);
+  const InfinityErrors before = PairErrorsAtInfinity(boards, c.truth());
+  const InfinityErrors after = PairErrorsAtInfinity(far, c.truth());
+  std::printf(
+      "%zu tracks; pairs' disparity error at infinity, median: %.4f px "
+      "(predicted %.4f) with boards only, %.4f px (predicted %.4f) with "
+      "the far field\n",
+      tracks.size(), before.median_error_px, before.median_predicted_px,
+      after.median_error_px, after.median_predicted_px);
+  ASSERT_TRUE(far.solver.contains("far_field"));
+  EXPECT_EQ(far.solver["far_field"]["tracks_used"].get<size_t>(),
+            tracks.size());
+  EXPECT_LT(after.median_error_px, before.median_error_px / kFarFieldGain);
+  EXPECT_LT(after.median_predicted_px,
+            kFarFieldPredictionRatio * after.median_error_px);
+  EXPECT_GT(after.median_predicted_px,
+            after.median_error_px / kFarFieldPredictionRatio);
+}
 }  // namespace
 }  // namespace omma

@@ -41,6 +41,32 @@ grep -Eq "pairs calibrated +42 / 42" "$work/zp.txt" || fail "zhang-pairs: $(cat 
 grep -Eq "eyes calibrated +19 / 19" "$work/g.txt" || fail "global: $(cat "$work/g.txt")"
 check_inputs calibrate
 
+# The far field: the shipped scene 5 km away through the true unit, its
+# tracks solved beside the corners.
+"$omma" render-scene --truth "$work/d/truth.json" \
+  --scene "$configs/../scenes/extra/far-field.json" --out "$work/sky.png" >/dev/null
+"$omma" calibrate --dataset "$work/d" --far_field "$work/sky.png" \
+  --far_field_flat "$work/sky.flat.png" --out "$work/gf.json" >"$work/gf.txt" 2>"$work/gf.err"
+grep -Eq "far field: [0-9]+ tracks" "$work/gf.err" || fail "far-field progress: $(cat "$work/gf.err")"
+/usr/bin/python3 - "$work/gf.json" <<'PY' || fail "far-field summary"
+import json, sys
+f = json.load(open(sys.argv[1]))["solver"]["far_field"]
+assert f["tracks_used"] > 1000 and f["image"].endswith("sky.png"), f
+PY
+for bad in "--method=zhang-pairs --far_field=$work/sky.png:--far_field does not apply" \
+           "--far_field_flat=$work/sky.flat.png:--far_field_flat needs --far_field" \
+           "--far_field=$work/board.png:board.png"; do
+  args="${bad%%:*}"
+  expected="${bad#*:}"
+  # shellcheck disable=SC2086
+  if "$omma" calibrate --dataset "$work/d" --out "$work/bad-far.json" $args 2>"$work/err.txt"; then
+    fail "calibrate $args was accepted"
+  fi
+  grep -q -- "$expected" "$work/err.txt" || fail "calibrate $args: $(cat "$work/err.txt")"
+  [ ! -e "$work/bad-far.json" ] || fail "a failed calibrate left output"
+done
+check_inputs "far field"
+
 "$omma" eval calib --truth "$work/d/truth.json" --calib "$work/g.json" \
   --out "$work/report.json" >/dev/null
 "$omma" eval compare --truth "$work/d/truth.json" \

@@ -133,6 +133,12 @@ TEST(SceneTest, TheStandardScenesLoad) {
     ++scenes;
   }
   EXPECT_EQ(scenes, 4);
+  // The others (extra/): the distant scene and the far field.
+  for (const char* name : {"distant", "far-field"}) {
+    EXPECT_NO_THROW(
+        ReadScene(std::string(OMMA_SCENES_DIR) + "/extra/" + name + ".json"))
+        << name;
+  }
 }
 
 }  // namespace
