@@ -1,6 +1,6 @@
 // Far-field tracks from the shipped far-field scene (a textured sphere
 // 5 km away) rendered through the small true unit: every matched view
-// must land where the true unit sees its track's direction, whatever the
+// must land where the true unit sees its track's scene point, whatever the
 // calibration that predicted it.
 #include "measure/far_field.h"
 
@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,6 +31,10 @@ constexpr double kMaxP99ViewErrorPx = 0.12;
 // per coordinate (1 when they are honest).
 constexpr double kMinSigmaRatio = 0.5;
 constexpr double kMaxSigmaRatio = 2.0;
+// What a pair's tracks share: measured 0.0037 px per pair where their
+// noise alone would leave 0.0021 px (the solve treats it as noise;
+// docs/calibration.md).
+constexpr double kMaxPairBiasPx = 0.006;
 // Most neighbours inside the disc find their match.
 constexpr double kMinMatchedShare = 0.9;
 // The perturbed calibration: rotations of this size (deg) about random
@@ -61,41 +66,66 @@ const Rendered& FarFieldImage() {
   return *rendered;
 }
 
-// Where the true unit sees, in view v's eye, the direction of the
-// track's first view.
+// The shipped scene's sphere: 5 km about the rig origin.
+constexpr double kSkyRadiusMm = 5e6;
+
+// Where the true unit sees, in view v's eye, the scene point that the
+// track's first view sees (its ray met with the sphere).
 std::optional<Eigen::Vector2d> TruePixel(const CameraUnit& truth,
                                          const FarFieldTrack& track,
                                          const FarFieldView& v) {
   const Eye& a = truth.eye(track.views[0].eye);
-  const Eye& b = truth.eye(v.eye);
   const std::optional<Eigen::Vector3d> ray =
       a.intrinsics.Unproject(track.views[0].pixel);
   if (!ray) return std::nullopt;
-  return b.intrinsics.Project(b.eye_from_rig.RotationMatrix() *
-                              a.eye_from_rig.RotationMatrix().transpose() *
-                              *ray);
+  const Pose rig_from_a = a.eye_from_rig.Inverse();
+  const Eigen::Vector3d c = rig_from_a.translation();
+  const Eigen::Vector3d d = rig_from_a.RotationMatrix() * *ray;
+  const double b = c.dot(d);
+  const double t =
+      -b + std::sqrt(b * b - (c.squaredNorm() - kSkyRadiusMm * kSkyRadiusMm));
+  const Eye& eye = truth.eye(v.eye);
+  return eye.intrinsics.Project(eye.eye_from_rig * (c + t * d));
 }
 
 struct ViewErrors {
   std::vector<double> norms;
   double sigma_ratio = 0.0;
+  // RMS over the pairs (a, b) of the mean error of b's views: what does
+  // not average out over a pair's tracks, beside what would.
+  double pair_bias_px = 0.0;
+  double pair_bias_from_noise_px = 0.0;
 };
 
 ViewErrors ErrorsAgainstTruth(const CameraUnit& truth,
                               const std::vector<FarFieldTrack>& tracks) {
   ViewErrors out;
   double squares = 0.0;
+  std::map<std::pair<int, int>, std::vector<Eigen::Vector2d>> per_pair;
   for (const FarFieldTrack& t : tracks) {
     for (size_t i = 1; i < t.views.size(); ++i) {
       const std::optional<Eigen::Vector2d> p = TruePixel(truth, t, t.views[i]);
       if (!p) continue;
       const Eigen::Vector2d e = t.views[i].pixel - *p;
       out.norms.push_back(e.norm());
+      per_pair[{t.views[0].eye, t.views[i].eye}].push_back(e);
       const double sigma = std::hypot(t.views[0].sigma_px, t.views[i].sigma_px);
       squares += e.squaredNorm() / (sigma * sigma);
     }
   }
   out.sigma_ratio = std::sqrt(squares / (2.0 * out.norms.size()));
+  double bias = 0.0, noise = 0.0;
+  for (const auto& [pair, errors] : per_pair) {
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const Eigen::Vector2d& e : errors) mean += e;
+    mean /= static_cast<double>(errors.size());
+    double scatter = 0.0;
+    for (const Eigen::Vector2d& e : errors) scatter += (e - mean).squaredNorm();
+    bias += mean.squaredNorm();
+    noise += scatter / (errors.size() - 1.0) / errors.size();
+  }
+  out.pair_bias_px = std::sqrt(bias / per_pair.size());
+  out.pair_bias_from_noise_px = std::sqrt(noise / per_pair.size());
   return out;
 }
 
@@ -117,17 +147,19 @@ void ExpectTrueMatches(const Calibration& calibration, const char* what) {
   const double p99 = Percentile(e.norms, 0.99);
   std::printf(
       "%s: %d tracks, %d of %d candidates matched; error median %.4f px, "
-      "p99 %.4f px; error / stated sigma %.2f\n",
+      "p99 %.4f px; error / stated sigma %.2f; pairs' mean error %.4f px "
+      "(%.4f px from the noise)\n",
       what, stats.tracks, stats.matched, stats.candidates, median, p99,
-      e.sigma_ratio);
+      e.sigma_ratio, e.pair_bias_px, e.pair_bias_from_noise_px);
   EXPECT_GE(stats.matched, kMinMatchedShare * stats.candidates);
   EXPECT_LT(median, kMaxMedianViewErrorPx);
   EXPECT_LT(p99, kMaxP99ViewErrorPx);
   EXPECT_GT(e.sigma_ratio, kMinSigmaRatio);
   EXPECT_LT(e.sigma_ratio, kMaxSigmaRatio);
+  EXPECT_LT(e.pair_bias_px, kMaxPairBiasPx);
 }
 
-TEST(FarFieldTest, MatchesLandWhereTheTrueUnitSeesTheirDirection) {
+TEST(FarFieldTest, MatchesLandWhereTheTrueUnitSeesTheirPoint) {
   ExpectTrueMatches(CalibrationFromUnit(FarFieldImage().truth, "truth"),
                     "true calibration");
 }
