@@ -490,10 +490,7 @@ void GlobalProblem::AddFarFieldTracks() {
   for (size_t k = 0; k < far_field_.size(); ++k) {
     std::vector<const FarFieldView*> views;
     for (const FarFieldView& v : far_field_[k].views) {
-      if (v.eye >= 1 && v.eye <= layout_.EyeCount() &&
-          eye_observed_[v.eye - 1]) {
-        views.push_back(&v);
-      }
+      if (eye_observed_[v.eye - 1]) views.push_back(&v);
     }
     if (views.size() < 2) continue;
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -1220,6 +1217,28 @@ bool GlobalProblem::EstimatePriorScale(const NormalInverse& inverse,
   return true;
 }
 
+// Far-field tracks from outside measure/far_field.h are checked as input.
+void CheckFarFieldTracks(const std::vector<FarFieldTrack>& tracks,
+                         int eye_count) {
+  for (size_t k = 0; k < tracks.size(); ++k) {
+    for (size_t i = 0; i < tracks[k].views.size(); ++i) {
+      const FarFieldView& v = tracks[k].views[i];
+      const std::string where = "far-field track " + std::to_string(k) +
+                                ", view " + std::to_string(i) + ": ";
+      if (v.eye < 1 || v.eye > eye_count) {
+        throw std::invalid_argument(where + "eye " + std::to_string(v.eye) +
+                                    " is not an eye of the unit (1.." +
+                                    std::to_string(eye_count) + ")");
+      }
+      if (!v.pixel.allFinite() || !std::isfinite(v.sigma_px) ||
+          !(v.sigma_px > 0.0)) {
+        throw std::invalid_argument(
+            where + "expected a finite pixel and a sigma_px > 0");
+      }
+    }
+  }
+}
+
 }  // namespace
 
 void GlobalConfig::Check() const {
@@ -1374,6 +1393,7 @@ Calibration CalibrateGlobal(const Dataset& dataset, const GlobalConfig& config,
                             const std::vector<FarFieldTrack>& far_field) {
   config.Check();
   options.Check();
+  CheckFarFieldTracks(far_field, dataset.manifest.shell.EyeCount());
   GlobalProblem problem(dataset, config, options, progress, far_field);
   return problem.Run();
 }

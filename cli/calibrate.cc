@@ -104,6 +104,11 @@ DEFINE_string(far_field, "",
               "whose far-field tracks between adjacent eyes are solved "
               "beside the corners (docs/calibration.md, \"Far-field "
               "tracks\").");
+DEFINE_string(far_field_start, "",
+              "global: a calibration of this unit (omma.calibration) that "
+              "predicts the far-field tracks, instead of a first solve on "
+              "the corners (the result is the same up to the matches' "
+              "start; it saves that solve).");
 DEFINE_string(far_field_flat, "",
               "global: the unit's flat field for --far_field (a uniformly "
               "lit white target), so the vignetting is divided out.");
@@ -343,12 +348,25 @@ Calibration CalibrateGlobalWithFarField(const Dataset& dataset,
   }
   GlobalSolverOptions first_options = options;
   first_options.covariance = false;
-  Progress("far field: a first solve on the corners predicts the tracks");
-  const Calibration first =
-      CalibrateGlobal(dataset, config, first_options, Progress);
+  const Calibration first = [&] {
+    if (!FLAGS_far_field_start.empty()) {
+      Progress("far field: " + FLAGS_far_field_start + " predicts the tracks");
+      Calibration start = ReadCalibration(FLAGS_far_field_start);
+      if (start.unit.EyeCount() != dataset.manifest.shell.EyeCount()) {
+        throw FormatError(FLAGS_far_field_start + ": a calibration of " +
+                          std::to_string(start.unit.EyeCount()) +
+                          " eyes, expected the dataset's " +
+                          std::to_string(dataset.manifest.shell.EyeCount()));
+      }
+      return start;
+    }
+    Progress("far field: a first solve on the corners predicts the tracks");
+    return CalibrateGlobal(dataset, config, first_options, Progress);
+  }();
   FarFieldOptions matching;
   matching.threads = options.threads;
   FarFieldStats stats;
+  Progress("far field: matching adjacent eyes in " + FLAGS_far_field);
   const std::vector<FarFieldTrack> tracks =
       MatchFarField(first, raw, FLAGS_far_field, flat, FLAGS_far_field_flat,
                     matching, &stats);
@@ -370,6 +388,7 @@ Calibration CalibrateGlobalWithFarField(const Dataset& dataset,
   nlohmann::json& summary = calibration.solver["far_field"];
   summary["image"] = FLAGS_far_field;
   summary["flat"] = FLAGS_far_field_flat;
+  summary["start"] = FLAGS_far_field_start;
   summary["matching"] = {{"grid_step_px", matching.grid_step_px},
                          {"window_px", 2 * matching.window_half + 1},
                          {"search_px", matching.search_px},
@@ -408,12 +427,18 @@ int RunCalibrate(const std::vector<std::string>&) {
   const Dataset dataset = ReadDataset(FLAGS_dataset);
   // Everything that can fail without solving fails now.
   std::vector<std::string> inputs = dataset.InputFiles();
-  for (const std::string& image : {FLAGS_far_field, FLAGS_far_field_flat}) {
-    if (!image.empty()) inputs.push_back(image);
+  for (const std::string& file :
+       {FLAGS_far_field, FLAGS_far_field_flat, FLAGS_far_field_start}) {
+    if (!file.empty()) inputs.push_back(file);
   }
   CheckOutputAgainstInputs(FLAGS_out, inputs);
-  if (!FLAGS_far_field_flat.empty() && FLAGS_far_field.empty()) {
-    throw std::invalid_argument("--far_field_flat needs --far_field");
+  for (const auto& [flag, value] :
+       {std::pair<const char*, const std::string&>{"--far_field_flat",
+                                                   FLAGS_far_field_flat},
+        {"--far_field_start", FLAGS_far_field_start}}) {
+    if (!value.empty() && FLAGS_far_field.empty()) {
+      throw std::invalid_argument(std::string(flag) + " needs --far_field");
+    }
   }
   CheckOutputFile(FLAGS_out, "omma.calibration");
   Calibration calibration;
@@ -529,7 +554,7 @@ Command CalibrateCommand() {
         "position_sigma_mm", "axis_sigma_deg", "estimate_prior_scale",
         "noise_sigma_px", "huber_sigmas", "outlier_sigmas", "max_iterations",
         "function_tolerance", "solver_progress", "trust_region", "covariance",
-        "far_field", "far_field_flat"}},
+        "far_field", "far_field_flat", "far_field_start"}},
       {"zhang-pairs",
        "--method zhang-pairs",
        "omma calibrate --dataset DIR --out calib.json --method zhang-pairs"

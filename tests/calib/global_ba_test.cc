@@ -522,5 +522,28 @@ TEST(GlobalBaTest, FarFieldTracksPinTheInfinityMap) {
   EXPECT_GT(after.median_predicted_px,
             after.median_error_px / kFarFieldPredictionRatio);
 }
+
+TEST(GlobalBaTest, BadFarFieldTracksAreRejectedBeforeSolving) {
+  const SimulatedCase c = Simulate(SmallConfig());
+  const auto error_of = [&](const FarFieldView& bad) {
+    FarFieldTrack track;
+    track.views = {{1, Eigen::Vector2d(190, 190), 0.02}, bad};
+    try {
+      CalibrateGlobal(c.dataset, GlobalConfig{}, FastOptions(), nullptr,
+                      {track});
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error_of({0, Eigen::Vector2d(190, 190), 0.02})
+                .find("track 0, view 1: eye 0 is not an eye of the unit"),
+            std::string::npos);
+  EXPECT_NE(error_of({2, Eigen::Vector2d(190, 190), 0.0}).find("sigma_px > 0"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of({2, Eigen::Vector2d(std::nan(""), 190), 0.02}).find("finite"),
+      std::string::npos);
+}
 }  // namespace
 }  // namespace omma

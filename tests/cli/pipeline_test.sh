@@ -46,7 +46,8 @@ check_inputs calibrate
 "$omma" render-scene --truth "$work/d/truth.json" \
   --scene "$configs/../scenes/extra/far-field.json" --out "$work/sky.png" >/dev/null
 "$omma" calibrate --dataset "$work/d" --far_field "$work/sky.png" \
-  --far_field_flat "$work/sky.flat.png" --out "$work/gf.json" >"$work/gf.txt" 2>"$work/gf.err"
+  --far_field_flat "$work/sky.flat.png" --far_field_start "$work/g.json" \
+  --out "$work/gf.json" >"$work/gf.txt" 2>"$work/gf.err"
 grep -Eq "far field: [0-9]+ tracks" "$work/gf.err" || fail "far-field progress: $(cat "$work/gf.err")"
 /usr/bin/python3 - "$work/gf.json" <<'PY' || fail "far-field summary"
 import json, sys
@@ -55,6 +56,7 @@ assert f["tracks_used"] > 1000 and f["image"].endswith("sky.png"), f
 PY
 for bad in "--method=zhang-pairs --far_field=$work/sky.png:--far_field does not apply" \
            "--far_field_flat=$work/sky.flat.png:--far_field_flat needs --far_field" \
+           "--far_field_start=$work/g.json:--far_field_start needs --far_field" \
            "--far_field=$work/board.png:board.png"; do
   args="${bad%%:*}"
   expected="${bad#*:}"
