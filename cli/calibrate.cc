@@ -323,10 +323,10 @@ GlobalSolverOptions GlobalOptionsFromFlags() {
   return options;
 }
 
-// The global solve with far-field tracks: a solve on the corners, whose
-// calibration predicts the tracks (measure/far_field.h), then the solve
-// with them. The images are read first, so that a bad one fails before
-// any solve.
+// The global solve with far-field tracks: a solve on the corners (or the
+// --far_field_start calibration) predicts the tracks (measure/far_field.h),
+// then the solve with them. The images are read and checked first, so that
+// a bad one fails before any solve.
 Calibration CalibrateGlobalWithFarField(const Dataset& dataset,
                                         const GlobalConfig& config,
                                         const GlobalSolverOptions& options) {
@@ -432,12 +432,12 @@ int RunCalibrate(const std::vector<std::string>&) {
     if (!file.empty()) inputs.push_back(file);
   }
   CheckOutputAgainstInputs(FLAGS_out, inputs);
-  for (const auto& [flag, value] :
-       {std::pair<const char*, const std::string&>{"--far_field_flat",
-                                                   FLAGS_far_field_flat},
-        {"--far_field_start", FLAGS_far_field_start}}) {
-    if (!value.empty() && FLAGS_far_field.empty()) {
-      throw std::invalid_argument(std::string(flag) + " needs --far_field");
+  if (FLAGS_far_field.empty()) {
+    if (!FLAGS_far_field_flat.empty()) {
+      throw std::invalid_argument("--far_field_flat needs --far_field");
+    }
+    if (!FLAGS_far_field_start.empty()) {
+      throw std::invalid_argument("--far_field_start needs --far_field");
     }
   }
   CheckOutputFile(FLAGS_out, "omma.calibration");
@@ -519,8 +519,9 @@ Command CalibrateCommand() {
       "eye to its nominal place on the shell (which fixes the gauge);\n"
       "pair extrinsics are derived from the rig, so loops close.\n"
       "--far_field sky.png (with --far_field_flat flat.png) adds one\n"
-      "photograph of a scene at infinity: a first solve predicts where\n"
-      "adjacent eyes see each direction, the matches are refined, and\n"
+      "photograph of a scene at infinity: a first solve (or the calibration\n"
+      "--far_field_start names) predicts where adjacent eyes see each\n"
+      "direction, the matches are refined, and\n"
       "their directions are solved beside the corners, which pins the\n"
       "pairs' disparity at long range (docs/calibration.md).\n";
   const std::string zhang =
