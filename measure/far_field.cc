@@ -110,13 +110,20 @@ struct Refinement {
   bool converged = false;
 };
 
-// Gauss-Newton on (o, g, c) of sum_x (I_b(p + o + A x) - g T(x) - c)^2.
+// Gauss-Newton on theta = (o, g, c, g_x, g_y) of
+//   sum_x (I_b(p + o + A x) - (g + g_x x_1 / h + g_y x_2 / h) T(x) - c)^2:
+// the gain may change linearly across the window, as what the flat field
+// leaves of the vignetting does.
 Refinement RefineOffset(const Template& t, const cv::Mat& b,
                         const Eigen::Vector2d& p, const Eigen::Matrix2d& a,
                         const Eigen::Vector2d& start, int max_iterations) {
+  using Vector6d = Eigen::Matrix<double, 6, 1>;
+  using Matrix6d = Eigen::Matrix<double, 6, 6>;
   Refinement out;
-  Eigen::Vector4d theta(start.x(), start.y(), 1.0, 0.0);
+  Vector6d theta = Vector6d::Zero();
+  theta.head<2>() = start;
   const size_t n = t.values.size();
+  const double half = std::max(1.0, t.offsets.back().x());
   const auto sample = [&](const Eigen::Vector2d& q) {
     return static_cast<double>(SampleBilinear(b, static_cast<float>(q.x()),
                                               static_cast<float>(q.y())));
@@ -133,11 +140,11 @@ Refinement RefineOffset(const Template& t, const cv::Mat& b,
     theta[2] = var_t > 0.0 ? cross / var_t : 1.0;
     theta[3] = sum / n - theta[2] * t.mean;
   }
-  Eigen::Matrix4d normal;
+  Matrix6d normal;
   double squares = 0.0;
   for (int iteration = 0; iteration < max_iterations; ++iteration) {
     normal.setZero();
-    Eigen::Vector4d gradient = Eigen::Vector4d::Zero();
+    Vector6d gradient = Vector6d::Zero();
     squares = 0.0;
     const Eigen::Vector2d o = theta.head<2>();
     for (size_t k = 0; k < n; ++k) {
@@ -147,13 +154,17 @@ Refinement RefineOffset(const Template& t, const cv::Mat& b,
                         sample(q - Eigen::Vector2d(0.5, 0.0));
       const double gy = sample(q + Eigen::Vector2d(0.0, 0.5)) -
                         sample(q - Eigen::Vector2d(0.0, 0.5));
-      const double r = s - theta[2] * t.values[k] - theta[3];
-      const Eigen::Vector4d j(gx, gy, -t.values[k], -1.0);
+      const double u = t.offsets[k].x() / half, v = t.offsets[k].y() / half;
+      const double value = t.values[k];
+      const double gain = theta[2] + theta[4] * u + theta[5] * v;
+      const double r = s - gain * value - theta[3];
+      Vector6d j;
+      j << gx, gy, -value, -1.0, -u * value, -v * value;
       normal += j * j.transpose();
       gradient += j * r;
       squares += r * r;
     }
-    const Eigen::Vector4d step = normal.ldlt().solve(-gradient);
+    const Vector6d step = normal.ldlt().solve(-gradient);
     if (!step.allFinite()) return out;
     theta += step;
     if (step.head<2>().norm() < kStepTolerancePx) {
@@ -162,8 +173,8 @@ Refinement RefineOffset(const Template& t, const cv::Mat& b,
     }
   }
   if (!out.converged) return out;
-  const Eigen::Matrix4d covariance =
-      squares / static_cast<double>(n - 4) * normal.inverse();
+  const Matrix6d covariance =
+      squares / static_cast<double>(n - 6) * normal.inverse();
   out.offset = theta.head<2>();
   out.sigma_px =
       std::max(kMinFarFieldSigmaPx,

@@ -12,10 +12,14 @@
 //  2. Integer search: the offset o in [-search_px, search_px]^2 of the
 //     best ZNCC; a best offset on the search's border is no match (the
 //     calibration is too far off there).
-//  3. Lucas-Kanade refinement of o with a gain and an offset of the grey
-//     level, Gauss-Newton on  sum_x (I_b(p_b + o + A x) - g T(x) - c)^2
+//  3. Lucas-Kanade refinement of o with a grey-level gain that may change
+//     linearly across the window, and an offset: Gauss-Newton on
+//       sum_x (I_b(p_b + o + A x) - (g + g_x x_1 / h + g_y x_2 / h) T(x)
+//              - c)^2
 //     (bilinear samples; the gradient from half-pixel differences of the
-//     same interpolant) until the step is below 1e-4 px.
+//     same interpolant) until the step is below 1e-4 px. The gain's slope
+//     takes up the vignetting's across the window (what the flat field
+//     leaves of it, or all of it without one).
 //  4. Kept when the refined ZNCC is at least min_zncc, the window has
 //     texture (min_texture_dn) and the refinement stayed within 1 px of
 //     the integer offset. The view's sigma is the fit's: s^2 (J^T J)^-1

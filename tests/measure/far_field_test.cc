@@ -31,9 +31,9 @@ constexpr double kMaxP99ViewErrorPx = 0.12;
 // per coordinate (1 when they are honest).
 constexpr double kMinSigmaRatio = 0.5;
 constexpr double kMaxSigmaRatio = 2.0;
-// What a pair's tracks share: measured 0.0037 px per pair where their
-// noise alone would leave 0.0021 px (the solve treats it as noise;
-// docs/calibration.md).
+// What a pair's tracks share: measured 0.0034 px per pair (0.0039 px without
+// the flat field) where their noise alone would leave 0.0021 px (the solve
+// treats it as noise; docs/calibration.md).
 constexpr double kMaxPairBiasPx = 0.006;
 // Most neighbours inside the disc find their match.
 constexpr double kMinMatchedShare = 0.9;
@@ -134,13 +134,15 @@ double Percentile(std::vector<double> values, double q) {
   return values[static_cast<size_t>(q * (values.size() - 1))];
 }
 
-void ExpectTrueMatches(const Calibration& calibration, const char* what) {
+void ExpectTrueMatches(const Calibration& calibration, const char* what,
+                       bool with_flat = true) {
   const Rendered& r = FarFieldImage();
   FarFieldOptions options;
   options.threads = 2;
   FarFieldStats stats;
   const std::vector<FarFieldTrack> tracks = MatchFarField(
-      calibration, r.raw, "far.png", r.flat, "far.flat.png", options, &stats);
+      calibration, r.raw, "far.png", with_flat ? r.flat : cv::Mat(),
+      with_flat ? "far.flat.png" : "", options, &stats);
   const ViewErrors e = ErrorsAgainstTruth(r.truth, tracks);
   ASSERT_GT(e.norms.size(), 1000u);
   const double median = Median(e.norms);
@@ -191,6 +193,13 @@ TEST(FarFieldTest, APerturbedCalibrationFindsTheSameMatches) {
   }
   ExpectTrueMatches(CalibrationFromUnit(unit, "perturbed"),
                     "perturbed calibration");
+}
+
+// Without the flat field the gain's slope across each window takes up the
+// vignetting (with a gain alone the median error was 0.086 px).
+TEST(FarFieldTest, WithoutTheFlatFieldTheMatchesHoldToo) {
+  ExpectTrueMatches(CalibrationFromUnit(FarFieldImage().truth, "truth"),
+                    "true calibration, no flat field", /*with_flat=*/false);
 }
 
 TEST(FarFieldTest, AnImageOfAnotherSizeIsAnErrorNamingIt) {
