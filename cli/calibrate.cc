@@ -346,8 +346,6 @@ Calibration CalibrateGlobalWithFarField(const Dataset& dataset,
         "no --far_field_flat: the vignetting is not divided out (less "
         "accurate)");
   }
-  GlobalSolverOptions first_options = options;
-  first_options.covariance = false;
   const Calibration first = [&] {
     if (!FLAGS_far_field_start.empty()) {
       Progress("far field: " + FLAGS_far_field_start + " predicts the tracks");
@@ -361,6 +359,8 @@ Calibration CalibrateGlobalWithFarField(const Dataset& dataset,
       return start;
     }
     Progress("far field: a first solve on the corners predicts the tracks");
+    GlobalSolverOptions first_options = options;
+    first_options.covariance = false;
     return CalibrateGlobal(dataset, config, first_options, Progress);
   }();
   FarFieldOptions matching;

@@ -6,7 +6,6 @@
 
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cmath>
 #include <map>
 #include <optional>
@@ -127,11 +126,6 @@ ViewErrors ErrorsAgainstTruth(const CameraUnit& truth,
   out.pair_bias_px = std::sqrt(bias / per_pair.size());
   out.pair_bias_from_noise_px = std::sqrt(noise / per_pair.size());
   return out;
-}
-
-double Percentile(std::vector<double> values, double q) {
-  std::sort(values.begin(), values.end());
-  return values[static_cast<size_t>(q * (values.size() - 1))];
 }
 
 void ExpectTrueMatches(const Calibration& calibration, const char* what,
