@@ -119,19 +119,11 @@ CalibrationCoverage GlobalCoverage(const Dataset& dataset,
     }
   }
   CalibrationCoverage coverage;
-  std::vector<int> corners(m.eyes + 1, 0);
   for (int eye = 1; eye <= m.eyes; ++eye) {
-    for (const View& view : index.ViewsOfEye(eye)) {
-      if (posed[view.exposure]) {
-        corners[eye] += static_cast<int>(view.corner_ids.size());
-      }
-    }
-    if (corners[eye] < config.min_corners_per_eye) {
-      coverage.eyes.push_back(
-          {eye, 0,
-           "only " + std::to_string(corners[eye]) +
-               " corners in exposures with a board pose (needs " +
-               std::to_string(config.min_corners_per_eye) + ")"});
+    const std::string problem = config.SupportProblem(
+        SupportOfEye(index, eye, posed, config.min_corners_per_exposure));
+    if (!problem.empty()) {
+      coverage.eyes.push_back({eye, 0, problem});
       continue;
     }
     if (config.fix_intrinsics) {
@@ -150,13 +142,14 @@ CalibrationCoverage GlobalCoverage(const Dataset& dataset,
     }
   }
   if (static_cast<int>(coverage.eyes.size()) == m.eyes) {
-    coverage.fatal = "no eye can be calibrated: none has " +
-                     std::to_string(config.min_corners_per_eye) +
-                     " corners in exposures where one eye sees >= " +
-                     std::to_string(config.min_corners_per_exposure) +
-                     " corners (" +
-                     std::to_string(dataset.observations.size()) +
-                     " observations" + DegenerateViewsNote(index) + ")";
+    coverage.fatal =
+        "no eye can be calibrated: none has " +
+        std::to_string(config.min_views_per_eye) +
+        " views of >= " + std::to_string(config.min_corners_per_exposure) +
+        " corners in exposures where one eye sees >= " +
+        std::to_string(config.min_corners_per_exposure) + " corners (" +
+        std::to_string(dataset.observations.size()) + " observations" +
+        DegenerateViewsNote(index) + ")";
   } else if (!config.shell_prior) {
     const int centre = layout.CentreEyeId();
     for (const CoverageGap& gap : coverage.eyes) {

@@ -40,7 +40,9 @@ CalibrationCoverage ZhangPairsCoverage(const Dataset& dataset,
 
 // global: an exposure has a board pose when one eye sees
 // min_corners_per_exposure corners in it; an eye needs min_corners_per_eye
-// corners in such exposures (and, with fixed intrinsics, Zhang's views);
+// corners and min_views_per_eye views of min_corners_per_exposure corners
+// in such exposures (GlobalConfig::SupportProblem; with fixed intrinsics,
+// also Zhang's views);
 // a pair needs both eyes. Without the shell prior the centre eye fixes the
 // gauge, so it must be determined.
 CalibrationCoverage GlobalCoverage(const Dataset& dataset,

@@ -214,6 +214,8 @@ class GlobalProblem {
   std::vector<BoardParameters> boards_;
   std::vector<char> eye_observed_;  // eye has residuals in the problem
   std::vector<char> zhang_failed_;  // fixed intrinsics unavailable
+  // Why an eye's views cannot determine it (GlobalConfig::SupportProblem).
+  std::vector<std::string> support_problem_;
   std::vector<int> rejected_per_eye_;
   double warp_[2] = {0.0, 0.0};
   double radius_ = 0.0;
@@ -287,20 +289,21 @@ void GlobalProblem::Initialise(Calibration& calibration) {
 void GlobalProblem::BuildProblem() {
   problem_ = std::make_unique<ceres::Problem>();
   const int eye_count = layout_.EyeCount();
-  std::vector<int> corners_per_eye(eye_count, 0);
-  for (const Observation& o : dataset_.observations) {
-    if (boards_[o.exposure].used) ++corners_per_eye[o.eye - 1];
-  }
+  std::vector<char> posed(boards_.size(), 0);
+  for (size_t e = 0; e < boards_.size(); ++e) posed[e] = boards_[e].used;
   eye_observed_.assign(eye_count, 0);
+  support_problem_.assign(eye_count, "");
   for (int id = 1; id <= eye_count; ++id) {
+    support_problem_[id - 1] = config_.SupportProblem(
+        SupportOfEye(index_, id, posed, config_.min_corners_per_exposure));
     eye_observed_[id - 1] =
-        corners_per_eye[id - 1] >= config_.min_corners_per_eye &&
-        !zhang_failed_[id - 1];
+        support_problem_[id - 1].empty() && !zhang_failed_[id - 1];
   }
   // An empty or gauge-free problem would reach Ceres undetermined.
   if (std::count(eye_observed_.begin(), eye_observed_.end(), 1) == 0) {
     throw std::runtime_error(
-        "global: no eye has " + std::to_string(config_.min_corners_per_eye) +
+        "global: no eye has " + std::to_string(config_.min_views_per_eye) +
+        " views of >= " + std::to_string(config_.min_corners_per_exposure) +
         " corners in exposures with a board pose; nothing to solve");
   }
   if (!config_.shell_prior && !eye_observed_[layout_.CentreEyeId() - 1]) {
@@ -439,12 +442,18 @@ void GlobalProblem::Solve(const std::string& stage, bool warm, bool coarse) {
   solve_log_.push_back(stage + ": " + summary_.BriefReport() + timing);
   if (!summary_.IsSolutionUsable() ||
       summary_.termination_type != ceres::CONVERGENCE) {
+    // summary_.iterations holds the start (iteration 0) and every step.
+    const int steps = static_cast<int>(summary_.iterations.size()) - 1;
+    const std::string reason =
+        summary_.termination_type == ceres::NO_CONVERGENCE
+            ? "the iteration limit (--max_iterations " +
+                  std::to_string(solver.max_num_iterations) + ") was reached"
+            : summary_.message;
     throw std::runtime_error(
         "global: the " + stage + " solve " +
         (summary_.IsSolutionUsable() ? "did not converge" : "failed") +
-        " after " + std::to_string(summary_.iterations.size()) +
-        " iterations: " + summary_.message +
-        " (try --max_iterations or check the data)");
+        " after " + std::to_string(std::max(steps, 0)) +
+        " iterations: " + reason + " (try --max_iterations or check the data)");
   }
 }
 
@@ -744,9 +753,7 @@ void GlobalProblem::CollectResults(Calibration& calibration) {
       stats.failure = zhang_failed_[id - 1]
                           ? "fixed intrinsics come from Zhang's method, "
                             "which failed for this eye"
-                          : "fewer than " +
-                                std::to_string(config_.min_corners_per_eye) +
-                                " corners in exposures with a board pose";
+                          : support_problem_[id - 1];
       calibration.eyes.push_back(stats);
       continue;
     }
@@ -1251,6 +1258,7 @@ void GlobalConfig::Check() const {
   require(min_corners_per_exposure >= 4,
           "min_corners_per_exposure must be >= 4");
   require(min_corners_per_eye >= 1, "min_corners_per_eye must be >= 1");
+  require(min_views_per_eye >= 1, "min_views_per_eye must be >= 1");
   require(!(estimate_shell_radius && !shell_prior),
           "estimate_shell_radius needs the shell prior");
   require(prior_scale_iterations >= 1, "prior_scale_iterations must be >= 1");
@@ -1260,6 +1268,22 @@ void GlobalConfig::Check() const {
   require(!fix_intrinsics || init_intrinsics_from_zhang,
           "fix_intrinsics holds Zhang's intrinsics: set "
           "init_intrinsics_from_zhang");
+}
+
+std::string GlobalConfig::SupportProblem(const EyeSupport& support) const {
+  if (support.corners < min_corners_per_eye) {
+    return "only " + std::to_string(support.corners) +
+           " corners in exposures with a board pose (needs " +
+           std::to_string(min_corners_per_eye) + ")";
+  }
+  if (support.views < min_views_per_eye) {
+    return "only " + std::to_string(support.views) +
+           " views of >= " + std::to_string(min_corners_per_exposure) +
+           " corners in exposures with a board pose (needs " +
+           std::to_string(min_views_per_eye) +
+           "; fewer do not separate its focal length from its pose)";
+  }
+  return "";
 }
 
 std::vector<int> GlobalConfig::FixedDistortionIndices() const {

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "calib/views.h"
 #include "calib/zhang_pairs.h"
 #include "model/calibration.h"
 #include "model/dataset.h"
@@ -55,9 +56,19 @@ struct GlobalConfig {
   int min_markers_per_view = ZhangPairsOptions().min_markers_per_view;
   int min_corners_per_exposure = 12;  // PnP of the exposure's board pose
   int min_corners_per_eye = 12;
+  // Views (of >= min_corners_per_exposure corners, in exposures with a
+  // board pose) an eye needs to be solved at all: from one or two views of
+  // a plane its focal length and pose trade against each other, and the
+  // shell prior alone does not tell them apart (one view gave fx 1877
+  // against the true 1551). Below it the eye is left out, and named, with
+  // or without --allow_missing.
+  int min_views_per_eye = 3;
 
   // Throws std::invalid_argument naming the field.
   void Check() const;
+  // Why an eye with this support cannot be solved ("only 2 views ..."), or
+  // "" when it can: the one rule of the solver and of calib/coverage.h.
+  std::string SupportProblem(const EyeSupport& support) const;
   // The parameter indices of fixed_distortion, sorted; throws
   // std::invalid_argument for a name that is not one of the model's
   // distortion terms.

@@ -109,6 +109,21 @@ ReprojectionSum ReprojectView(const EyeIntrinsics& intrinsics,
   return sum;
 }
 
+EyeSupport SupportOfEye(const ViewIndex& index, int eye,
+                        const std::vector<char>& posed, int min_view_corners) {
+  EyeSupport support;
+  for (const View& view : index.ViewsOfEye(eye)) {
+    if (view.exposure < 0 || view.exposure >= static_cast<int>(posed.size()) ||
+        !posed[view.exposure]) {
+      continue;
+    }
+    const int corners = static_cast<int>(view.corner_ids.size());
+    support.corners += corners;
+    support.views += corners >= min_view_corners;
+  }
+  return support;
+}
+
 std::vector<int> CommonCorners(const View& a, const View& b) {
   std::vector<int> common;
   std::set_intersection(a.corner_ids.begin(), a.corner_ids.end(),

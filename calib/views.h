@@ -62,6 +62,16 @@ ReprojectionSum ReprojectView(const EyeIntrinsics& intrinsics,
                               const Pose& eye_from_board, const View& view,
                               const Board& board);
 
+// What an eye's views hold in the exposures `posed` marks (posed[exposure]
+// != 0; those with a board pose): their corners, and how many of the views
+// have at least `min_view_corners` corners.
+struct EyeSupport {
+  int corners = 0;
+  int views = 0;
+};
+EyeSupport SupportOfEye(const ViewIndex& index, int eye,
+                        const std::vector<char>& posed, int min_view_corners);
+
 // Corner ids seen in both views, ascending.
 std::vector<int> CommonCorners(const View& a, const View& b);
 

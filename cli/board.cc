@@ -53,6 +53,7 @@ int RunBoard(const std::vector<std::string>&) {
           : FLAGS_board_json;
   CheckOutputAgainstInputs(json_path, {FLAGS_out});
   // Both outputs checked before either is written.
+  CheckOutputExtension(FLAGS_out, kSheetExtensions);
   CheckOutputFile(FLAGS_out);
   CheckOutputFile(json_path);
   WriteSheet(FLAGS_out, sheet, FLAGS_dpi);

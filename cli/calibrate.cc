@@ -440,7 +440,7 @@ int RunCalibrate(const std::vector<std::string>&) {
       throw std::invalid_argument("--far_field_start needs --far_field");
     }
   }
-  CheckOutputFile(FLAGS_out, "omma.calibration");
+  CheckOutputFile(FLAGS_out, OmmaFileKind("omma.calibration"));
   Calibration calibration;
   CalibrationCoverage coverage;
   if (FLAGS_method == "zhang-pairs") {

@@ -176,8 +176,7 @@ int RunDetectDataset() {
     images.push_back(
         {image.exposure, dataset.FilePath(image.file), image.file});
   }
-  CheckOutputAgainstInputs(FLAGS_out, dataset.InputFiles());
-  AtomicDirectory out(FLAGS_out, FLAGS_force);
+  AtomicDirectory out(FLAGS_out, "dataset", FLAGS_force, dataset.InputFiles());
   const ShellLayout layout(source.shell, source.sensor);
   const ImageSetDetection detection =
       DetectImageSet(images, layout, dataset.board, DetectionOptionsFromFlags(),
@@ -251,13 +250,12 @@ int RunDetectImages() {
   for (const std::string& frame : {FLAGS_flat, FLAGS_dark}) {
     if (!frame.empty()) inputs.push_back(frame);
   }
-  CheckOutputAgainstInputs(FLAGS_out, inputs);
+  AtomicDirectory out(FLAGS_out, "dataset", FLAGS_force, inputs);
   const UnitDesign design = ReadUnitDesign(FLAGS_design);
   const Board board = ReadBoard(FLAGS_board);
   const std::vector<ImageToDetect> images = ImagesOfFolder(FLAGS_images);
   const FlatDarkCorrection correction = CorrectionFromFlags();
   const ShellLayout layout = design.Layout();
-  AtomicDirectory out(FLAGS_out, FLAGS_force);
   std::printf("detect: %zu images in %s, unit \"%s\" (%d eyes)\n",
               images.size(), FLAGS_images.c_str(), design.name.c_str(),
               layout.EyeCount());

@@ -46,7 +46,7 @@ int RunEvalCalib() {
   RequireFlag("calib", FLAGS_calib);
   if (!FLAGS_out.empty()) {
     CheckOutputAgainstInputs(FLAGS_out, {FLAGS_truth, FLAGS_calib});
-    CheckOutputFile(FLAGS_out, "omma.calibration_report");
+    CheckOutputFile(FLAGS_out, OmmaFileKind("omma.calibration_report"));
   }
   const CameraUnit truth = ReadTrueUnit(FLAGS_truth);
   const Calibration calibration = ReadCalibration(FLAGS_calib);
@@ -80,7 +80,7 @@ int RunEvalCompare(const std::vector<std::string>& args) {
     std::vector<std::string> inputs = files;
     inputs.push_back(FLAGS_truth);
     CheckOutputAgainstInputs(FLAGS_out, inputs);
-    CheckOutputFile(FLAGS_out, "omma.comparison");
+    CheckOutputFile(FLAGS_out, OmmaFileKind("omma.comparison"));
   }
   const CameraUnit truth = ReadTrueUnit(FLAGS_truth);
   std::vector<Calibration> calibrations;

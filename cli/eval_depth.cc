@@ -42,7 +42,7 @@ int RunEvalDepth(const std::vector<std::string>& files) {
   if (FLAGS_seed >= 0) config.seed = static_cast<uint64_t>(FLAGS_seed);
   config.matching.threads =
       FLAGS_threads > 0 ? FLAGS_threads : HardwareThreads();
-  AtomicDirectory out(FLAGS_out, FLAGS_force);
+  AtomicDirectory out(FLAGS_out, "depth study", FLAGS_force, in.input_files);
   const std::string figure_dir =
       std::filesystem::path(out.FilePath("depth.json")).parent_path().string();
   const std::vector<DepthRow> rows = RunDepthEvaluation(

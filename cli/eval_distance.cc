@@ -75,7 +75,7 @@ int RunEvalDistance(const std::vector<std::string>& files) {
         std::string("--eyes, --first_m, --last_m, --step_m, --repeats: ") +
         e.what());
   }
-  AtomicDirectory out(FLAGS_out, FLAGS_force);
+  AtomicDirectory out(FLAGS_out, "distance study", FLAGS_force, in.input_files);
   const std::vector<DistanceRow> rows =
       RunDistanceExperiment(truth, calibrations, config, Progress);
   WriteJsonFile(out.FilePath("distance.json"),

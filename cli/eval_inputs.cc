@@ -22,11 +22,12 @@ TruthStudyInputs ReadTruthStudyInputs(
   }
   TruthStudyInputs in;
   in.truth_path = FLAGS_dataset + "/truth.json";
-  std::vector<std::string> inputs = {FLAGS_dataset, in.truth_path};
-  inputs.insert(inputs.end(), calibration_files.begin(),
-                calibration_files.end());
-  inputs.insert(inputs.end(), other_inputs.begin(), other_inputs.end());
-  CheckOutputAgainstInputs(FLAGS_out, inputs);
+  in.input_files = {FLAGS_dataset, in.truth_path};
+  in.input_files.insert(in.input_files.end(), calibration_files.begin(),
+                        calibration_files.end());
+  in.input_files.insert(in.input_files.end(), other_inputs.begin(),
+                        other_inputs.end());
+  CheckOutputAgainstInputs(FLAGS_out, in.input_files);
   in.truth = ReadTrueUnit(in.truth_path);
   std::vector<Calibration> read;
   std::vector<std::string> methods;

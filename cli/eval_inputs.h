@@ -14,6 +14,8 @@ namespace omma::cli {
 
 struct TruthStudyInputs {
   std::string truth_path;  // --dataset/truth.json
+  // Every file and folder read: what --out must never replace.
+  std::vector<std::string> input_files;
   CameraUnit truth;
   // The files in order, labelled by eval compare's rule
   // (DefaultComparisonLabels), then the true unit's own row "truth".

@@ -28,8 +28,8 @@ int RunExport(const std::vector<std::string>&) {
   RequireFlag("format", FLAGS_format);
   RequireFlag("out", FLAGS_out);
   const ExportFormat format = ExportFormatFromName(FLAGS_format);
-  CheckOutputAgainstInputs(FLAGS_out, {FLAGS_calib});
   ExportOptions options;
+  options.inputs = {FLAGS_calib};
   options.kalibr_max_refit_px = FLAGS_kalibr_max_refit_px;
   options.force = FLAGS_force;
   const Calibration calibration = ReadCalibration(FLAGS_calib);

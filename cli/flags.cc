@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <limits>
 #include <map>
+#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -150,7 +151,11 @@ bool ParsesAsFlagType(const std::string& type, const std::string& text) {
 
 std::string ExpectedForFlagType(const std::string& type) {
   if (type == "bool") return "true or false";
-  if (type == "double") return "a number (magnitude 1e-308 to 1e308 or 0)";
+  // gflags reads doubles with strtod and refuses what underflows (below
+  // DBL_MIN, 2.2250738585072014e-308) or overflows (above DBL_MAX).
+  if (type == "double") {
+    return "a number (0, or of magnitude 2.3e-308 to 1.7e308)";
+  }
   if (type == "int32") return "an integer from -2147483648 to 2147483647";
   if (type == "uint32") return "an integer from 0 to 4294967295";
   if (type == "uint64") return "a non-negative integer";
@@ -160,6 +165,15 @@ std::string ExpectedForFlagType(const std::string& type) {
 }  // namespace
 
 void CheckFlagSyntax(const std::vector<std::string>& args) {
+  // gflags keeps the last of repeated flags; a command line that sets one
+  // twice (a pasted --out after another) is refused instead.
+  std::set<std::string> seen;
+  const auto once = [&](const std::string& name) {
+    if (!seen.insert(name).second) {
+      throw std::invalid_argument("--" + name +
+                                  " is given twice (give each flag once)");
+    }
+  };
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& arg = args[i];
     if (arg == "--") return;  // gflags: the rest is positional
@@ -175,10 +189,12 @@ void CheckFlagSyntax(const std::vector<std::string>& args) {
       if (equals == std::string::npos && name.rfind("no", 0) == 0 &&
           gflags::GetCommandLineFlagInfo(name.substr(2).c_str(), &negated) &&
           negated.type == "bool") {
+        once(name.substr(2));
         continue;
       }
       throw std::invalid_argument("unknown flag --" + name + " (see --help)");
     }
+    once(name);
     std::string value;
     if (equals != std::string::npos) {
       value = arg.substr(equals + 1);
@@ -223,6 +239,14 @@ int ParseInt(const std::string& flag, const std::string& text) {
                                 "\"");
   }
   return value;
+}
+
+TriangulationMethod TriangulationFromFlag() {
+  try {
+    return ParseTriangulationMethod(FLAGS_triangulation);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--triangulation: ") + e.what());
+  }
 }
 
 int ThreadsFromFlag() {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "measure/triangulation.h"
 #include "model/file_io.h"
 
 DECLARE_string(config);
@@ -57,6 +58,8 @@ std::vector<std::string> SplitCommas(const std::string& list);
 // The whole of `text` as an integer; otherwise std::invalid_argument
 // naming the flag and the text.
 int ParseInt(const std::string& flag, const std::string& text);
+// --triangulation's method; std::invalid_argument naming the flag.
+TriangulationMethod TriangulationFromFlag();
 // The worker threads --threads asks for (0: every core).
 int ThreadsFromFlag();
 // The eval modes that live in their own files.

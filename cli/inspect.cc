@@ -38,8 +38,10 @@ int RunInspect(const std::vector<std::string>&) {
   RequireFlag("dataset", FLAGS_dataset);
   RequireFlag("calib", FLAGS_calib);
   RequireFlag("out", FLAGS_out);
-  AtomicDirectory out(FLAGS_out, FLAGS_force);
   const Dataset dataset = ReadDataset(FLAGS_dataset);
+  std::vector<std::string> inputs = dataset.InputFiles();
+  inputs.push_back(FLAGS_calib);
+  AtomicDirectory out(FLAGS_out, "inspection", FLAGS_force, inputs);
   const Calibration calibration = ReadCalibration(FLAGS_calib);
   InspectionOptions options;
   options.cross_validation = FLAGS_cross_validation;

@@ -117,12 +117,14 @@ int RunMeasure(const std::vector<std::string>&) {
     throw std::invalid_argument(
         "give exactly one of --image and --correspondences");
   }
-  const TriangulationMethod method =
-      ParseTriangulationMethod(FLAGS_triangulation);
+  const TriangulationMethod method = TriangulationFromFlag();
   if (!FLAGS_out.empty()) {
     CheckOutputAgainstInputs(FLAGS_out,
                              {FLAGS_calib, FLAGS_image, FLAGS_correspondences});
-    CheckOutputFile(FLAGS_out, "omma.measurement");
+    // What each mode writes: a JSON measurement, or a CSV of points.
+    CheckOutputFile(FLAGS_out, FLAGS_image.empty()
+                                   ? FileKind(MeasuredPointsCsvHeader())
+                                   : OmmaFileKind("omma.measurement"));
   }
   const Calibration calibration = ReadCalibration(FLAGS_calib);
   return FLAGS_image.empty() ? MeasureCorrespondences(calibration, method)

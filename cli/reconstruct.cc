@@ -25,16 +25,14 @@ int RunReconstruct(const std::vector<std::string>&) {
   RequireFlag("image", FLAGS_image);
   RequireFlag("out", FLAGS_out);
   const auto start = std::chrono::steady_clock::now();
-  const TriangulationMethod method =
-      ParseTriangulationMethod(FLAGS_triangulation);
+  const TriangulationMethod method = TriangulationFromFlag();
   if (method == TriangulationMethod::kBinocular) {
     throw std::invalid_argument(
         "--triangulation: expected avg-binocular or nview for a depth map");
   }
   std::vector<std::string> inputs = {FLAGS_calib, FLAGS_image};
   if (!FLAGS_flat.empty()) inputs.push_back(FLAGS_flat);
-  CheckOutputAgainstInputs(FLAGS_out, inputs);
-  AtomicDirectory out(FLAGS_out, FLAGS_force);
+  AtomicDirectory out(FLAGS_out, "reconstruction", FLAGS_force, inputs);
   const int threads = FLAGS_threads > 0 ? FLAGS_threads : HardwareThreads();
   // The flat field is decoded on a second thread, beside the raw image.
   std::future<cv::Mat> flat_read = std::async(

@@ -24,6 +24,7 @@ int RunRenderScene(const std::vector<std::string>&) {
   RequireFlag("truth", FLAGS_truth);
   RequireFlag("scene", FLAGS_scene);
   RequireFlag("out", FLAGS_out);
+  CheckOutputExtension(FLAGS_out, {".png"});
   for (const std::string& file :
        {FLAGS_out, SceneFlatPath(FLAGS_out), SceneDepthPath(FLAGS_out),
         SceneTruthPath(FLAGS_out)}) {

@@ -38,6 +38,7 @@ int RunRenderSpot(const std::vector<std::string>&) {
   RequireFlag("out", FLAGS_out);
   CheckOutputAgainstInputs(FLAGS_out, {FLAGS_truth});
   CheckOutputAgainstInputs(SpotTruthPath(FLAGS_out), {FLAGS_truth});
+  CheckOutputExtension(FLAGS_out, {".png"});
   CheckOutputFile(FLAGS_out);
   const CameraUnit unit = ReadTrueUnit(FLAGS_truth);
   const int eye = FLAGS_eye == 0 ? unit.Layout().CentreEyeId() : FLAGS_eye;

@@ -48,8 +48,7 @@ int RunSimulate(const std::vector<std::string>&) {
     inputs.push_back(FLAGS_plan);
     plan = ReadCapturePlan(FLAGS_plan);
   }
-  CheckOutputAgainstInputs(FLAGS_out, inputs);
-  AtomicDirectory out(FLAGS_out, FLAGS_force);
+  AtomicDirectory out(FLAGS_out, "dataset", FLAGS_force, inputs);
   const SyntheticDataset dataset =
       SimulateDataset(config, Progress, plan ? &*plan : nullptr, FLAGS_plan);
   Progress("writing " + FLAGS_out);

@@ -7,6 +7,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <stdexcept>
 #include <utility>
@@ -266,21 +267,15 @@ cv::Mat RasterizeSheet(const PrintedSheet& sheet, double dots_per_inch,
 
 void WriteSheet(const std::string& path, const PrintedSheet& sheet,
                 double dots_per_inch) {
-  const auto has_extension = [&](const std::string& extension) {
-    if (path.size() <= extension.size()) return false;
-    std::string tail = path.substr(path.size() - extension.size());
-    for (char& ch : tail) ch = static_cast<char>(std::tolower(ch));
-    return tail == extension;
-  };
-  if (has_extension(".pdf")) {
+  CheckOutputExtension(path, kSheetExtensions);
+  std::string extension = std::filesystem::path(path).extension().string();
+  for (char& ch : extension) ch = static_cast<char>(std::tolower(ch));
+  if (extension == ".pdf") {
     WriteFileAtomically(path, SheetPdf(sheet));
-  } else if (has_extension(".svg")) {
+  } else if (extension == ".svg") {
     WriteFileAtomically(path, SheetSvg(sheet));
-  } else if (has_extension(".png")) {
-    WritePngFile(path, RasterizeSheet(sheet, dots_per_inch), dots_per_inch);
   } else {
-    throw std::invalid_argument(
-        path + ": unknown extension (expected .pdf, .svg or .png)");
+    WritePngFile(path, RasterizeSheet(sheet, dots_per_inch), dots_per_inch);
   }
 }
 

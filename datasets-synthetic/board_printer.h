@@ -5,6 +5,7 @@
 
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 #include "datasets-synthetic/printed_sheet.h"
 
@@ -43,8 +44,11 @@ cv::Mat RasterizeSheet(const PrintedSheet& sheet, double dots_per_inch,
 // (SheetSvg) or ".png" (RasterizeSheet at dots_per_inch, the scale in a
 // pHYs chunk; the sheet as the simulator photographs it, without the
 // margin's label and scale bar); atomically.
-// Throws std::invalid_argument for another extension, FormatError naming
-// the path when it cannot be written.
+// Throws FormatError naming the path for another extension
+// (CheckOutputExtension with kSheetExtensions) or when it cannot be
+// written.
+inline const std::vector<std::string> kSheetExtensions = {".pdf", ".svg",
+                                                          ".png"};
 void WriteSheet(const std::string& path, const PrintedSheet& sheet,
                 double dots_per_inch);
 

@@ -6,6 +6,7 @@
 
 #include "model/camera_unit.h"
 #include "model/file_io.h"
+#include "model/unit_design.h"
 
 namespace omma {
 namespace {
@@ -16,7 +17,9 @@ Spread SpreadFromJson(const JsonNode& node) {
 
 IntrinsicSpread IntrinsicSpreadFromJson(const JsonNode& node) {
   IntrinsicSpread s;
-  s.focal_px = node.NumberAbove("focal_px", 0.0);
+  // The design the simulator writes holds it (UnitDesign's range).
+  s.focal_px =
+      node.NumberIn("focal_px", kMinNominalFocalPx, kMaxNominalFocalPx);
   s.focal_sigma_rel = node.NumberIn("focal_sigma_rel", 0.0, 0.5);
   s.aspect_sigma_rel = node.NumberIn("aspect_sigma_rel", 0.0, 0.5);
   s.principal_point_sigma_px =
@@ -58,13 +61,20 @@ ExposurePlanConfig ExposurePlanFromJson(const JsonNode& node) {
   return e;
 }
 
+// Pixel errors a simulated corner may carry. Larger ones are no corner
+// detector's: they would put corners far outside their sub-image, where
+// every later command rightly refuses them (docs/simulator.md).
+constexpr double kMaxCornerNoisePx = 10.0;
+constexpr double kMaxOutlierPx = 100.0;
+
 ObservationConfig ObservationsFromJson(const JsonNode& node) {
   ObservationConfig o;
-  o.noise_px = node.NumberAtLeast("noise_px", 0.0);
+  o.noise_px = node.NumberIn("noise_px", 0.0, kMaxCornerNoisePx);
   o.max_obliquity_deg = node.NumberIn("max_obliquity_deg", 1.0, 89.0);
   o.outlier_fraction = node.NumberIn("outlier_fraction", 0.0, 0.5);
-  o.outlier_min_px = node.NumberAtLeast("outlier_min_px", 0.0);
-  o.outlier_max_px = node.NumberAtLeast("outlier_max_px", o.outlier_min_px);
+  o.outlier_min_px = node.NumberIn("outlier_min_px", 0.0, kMaxOutlierPx);
+  o.outlier_max_px =
+      node.NumberIn("outlier_max_px", o.outlier_min_px, kMaxOutlierPx);
   o.dropout_fraction = node.NumberIn("dropout_fraction", 0.0, 0.9);
   if (node.Has("wrong_id_fraction")) {
     o.wrong_id_fraction = node.NumberIn("wrong_id_fraction", 0.0, 0.5);
@@ -93,7 +103,7 @@ RealismConfig RealismFromJson(const JsonNode& node) {
     }
   }
   r.detection_bias_sigma_px =
-      node.NumberAtLeast("detection_bias_sigma_px", 0.0);
+      node.NumberIn("detection_bias_sigma_px", 0.0, kMaxCornerNoisePx);
   return r;
 }
 
@@ -163,7 +173,7 @@ SyntheticConfig SyntheticConfigFromJson(const nlohmann::json& json,
   try {
     ShellLayout layout(c.shell, c.sensor);
   } catch (const std::invalid_argument& e) {
-    root["sensor"].Fail(e.what());
+    root.FailBelow(e.what());
   }
   c.intrinsics = IntrinsicSpreadFromJson(root["intrinsics"]);
   c.manufacturing = ManufacturingFromJson(root["manufacturing"]);

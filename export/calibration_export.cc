@@ -77,6 +77,7 @@ ExportResult ExportCalibration(const Calibration& calibration,
   result.format = format;
   result.out = out;
   result.plan = PlanExport(calibration);
+  CheckOutputAgainstInputs(out, options.inputs);
   switch (format) {
     case ExportFormat::kOpenCv:
       WriteFileAtomically(out, OpenCvYaml(calibration, result.plan));
@@ -91,7 +92,8 @@ ExportResult ExportCalibration(const Calibration& calibration,
       break;
     }
     case ExportFormat::kMrcal: {
-      AtomicDirectory folder(out, options.force);
+      AtomicDirectory folder(out, "mrcal export", options.force,
+                             options.inputs);
       for (int id : result.plan.eyes) {
         const std::string name = MrcalFileName(id);
         WriteFileAtomically(folder.FilePath(name),

@@ -35,6 +35,9 @@ struct ExportOptions {
   // mrcal: replace an existing folder that omma wrote (its marker file,
   // model/file_io.h); without it an existing folder is an error.
   bool force = false;
+  // The files the export is made from (the calibration): the output never
+  // replaces one, nor a folder that holds one (model/file_io.h).
+  std::vector<std::string> inputs;
   void Check() const;  // throws std::invalid_argument
 };
 

@@ -181,6 +181,7 @@ std::string EncodePng(const cv::Mat& image, double dots_per_inch) {
 
 void WritePngFile(const std::string& path, const cv::Mat& image,
                   double dots_per_inch) {
+  CheckOutputExtension(path, {".png"});
   std::string png;
   try {
     png = EncodePng(image, dots_per_inch);

@@ -49,9 +49,7 @@ TriangulationMethod ParseTriangulationMethod(const std::string& name) {
   if (name == "avg-binocular") return TriangulationMethod::kAveragedBinocular;
   if (name == "nview") return TriangulationMethod::kNView;
   throw std::invalid_argument(
-      "method: expected binocular, avg-binocular or "
-      "nview, got \"" +
-      name + "\"");
+      "expected binocular, avg-binocular or nview, got \"" + name + "\"");
 }
 
 nlohmann::json Point3DToJson(const Point3D& p) {

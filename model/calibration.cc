@@ -1,5 +1,7 @@
 #include "model/calibration.h"
 
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <climits>
 #include <cmath>
@@ -17,14 +19,6 @@ nlohmann::json UncertaintyToJson(const EyeUncertainty& u) {
     json["covariance"] = u.covariance;
   }
   return json;
-}
-
-template <size_t N>
-std::array<double, N> FixedNumbers(const JsonNode& node) {
-  const std::vector<double> v = node.Numbers(N);
-  std::array<double, N> out{};
-  for (size_t i = 0; i < N; ++i) out[i] = v[i];
-  return out;
 }
 
 // A row-major rows x cols covariance: "covariance" with its
@@ -50,15 +44,127 @@ std::vector<double> CovarianceFromJson(const JsonNode& node, int rows,
   return node["covariance"].Numbers(size);
 }
 
+// A covariance read from a file must be one: symmetric, and positive
+// semi-definite. Both are judged on the correlation matrix
+// R = D^-1/2 C D^-1/2 (D = diag(C); a zero variance keeps its row as it
+// is), so that the tolerances do not depend on the parameters' units:
+// |R_ij - R_ji| <= kSymmetryTolerance, and every eigenvalue of R
+// >= -kDefinitenessTolerance (a solver's covariance meets both by many
+// orders of magnitude; a hand-edited or damaged one does not, and would
+// give NaN sigmas downstream).
+constexpr double kSymmetryTolerance = 1e-6;
+constexpr double kDefinitenessTolerance = 1e-6;
+
+std::string CovarianceProblem(const Eigen::MatrixXd& c) {
+  const Eigen::Index n = c.rows();
+  Eigen::VectorXd scale(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (c(i, i) < 0.0) {
+      return "a covariance with variances >= 0, got " + FormatNumber(c(i, i)) +
+             " at row and column " + std::to_string(i);
+    }
+    scale(i) = c(i, i) > 0.0 ? 1.0 / std::sqrt(c(i, i)) : 1.0;
+  }
+  const Eigen::MatrixXd r = scale.asDiagonal() * c * scale.asDiagonal();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = i + 1; j < n; ++j) {
+      if (!(std::abs(r(i, j) - r(j, i)) <= kSymmetryTolerance)) {
+        return "a symmetric covariance, got " + FormatNumber(c(i, j)) +
+               " at row " + std::to_string(i) + ", column " +
+               std::to_string(j) + " against " + FormatNumber(c(j, i)) +
+               " at row " + std::to_string(j) + ", column " + std::to_string(i);
+      }
+    }
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(
+      r, Eigen::EigenvaluesOnly);
+  const double smallest = solver.eigenvalues().minCoeff();
+  if (solver.info() != Eigen::Success ||
+      !(smallest >= -kDefinitenessTolerance)) {
+    return "a positive semi-definite covariance, got a correlation matrix "
+           "with eigenvalue " +
+           FormatNumber(smallest);
+  }
+  return "";
+}
+
+Eigen::MatrixXd MatrixOf(const std::vector<double>& values, int rows,
+                         int cols) {
+  return Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
+                                        Eigen::RowMajor>>(values.data(), rows,
+                                                          cols);
+}
+
+// `size` standard deviations: numbers >= 0.
+std::vector<double> Sigmas(const JsonNode& node, int size) {
+  const std::vector<double> sigmas = node.Numbers(static_cast<size_t>(size));
+  for (size_t k = 0; k < sigmas.size(); ++k) {
+    node[k].Number(NumberRange::AtLeast(0.0));
+  }
+  return sigmas;
+}
+
+// The key that holds the matrix, for messages.
+JsonNode CovarianceKey(const JsonNode& node) {
+  return node.Has("covariance_15x15") ? node["covariance_15x15"]
+                                      : node["covariance"];
+}
+
+// The sigmas repeat the covariance's diagonal; the two must agree.
+void CheckSigmasMatchCovariance(const JsonNode& node, const EyeUncertainty& u) {
+  const int n = u.Layout().dimension();
+  for (int k = 0; k < n; ++k) {
+    const double variance = u.covariance[static_cast<size_t>(k) * n + k];
+    const double sigma = u.Sigma(k);
+    if (!(std::abs(sigma * sigma - variance) <=
+          1e-6 * std::max(variance, sigma * sigma) + 1e-300)) {
+      CovarianceKey(node).Fail(
+          "expected a diagonal equal to the squared sigmas, got variance " +
+          FormatNumber(variance) + " for parameter " + std::to_string(k) +
+          " whose sigma is " + FormatNumber(sigma));
+    }
+  }
+}
+
+// A cross-covariance makes, with the two eyes' own, the joint covariance
+// of both eyes, which must be one (CovarianceProblem).
+void CheckJointCovariance(const JsonNode& node, const EyeCalibration& a,
+                          const EyeCalibration& b,
+                          const std::vector<double>& cross) {
+  if (!a.uncertainty || a.uncertainty->covariance.empty() || !b.uncertainty ||
+      b.uncertainty->covariance.empty()) {
+    node["eyes"].Fail("expected eyes whose own covariances are given (eyes[" +
+                      std::to_string(a.id - 1) + "] and eyes[" +
+                      std::to_string(b.id - 1) + "].sigma.covariance)");
+  }
+  const int n = a.uncertainty->Layout().dimension();
+  const int m = b.uncertainty->Layout().dimension();
+  Eigen::MatrixXd joint(n + m, n + m);
+  joint.topLeftCorner(n, n) = MatrixOf(a.uncertainty->covariance, n, n);
+  joint.bottomRightCorner(m, m) = MatrixOf(b.uncertainty->covariance, m, m);
+  joint.topRightCorner(n, m) = MatrixOf(cross, n, m);
+  joint.bottomLeftCorner(m, n) = joint.topRightCorner(n, m).transpose();
+  const std::string problem = CovarianceProblem(joint);
+  if (!problem.empty()) {
+    node["covariance"].Fail("expected, with the two eyes' own covariances, " +
+                            problem);
+  }
+}
+
 EyeUncertainty UncertaintyFromJson(const JsonNode& node,
                                    const EyeParameterLayout& layout) {
   EyeUncertainty u;
-  u.intrinsics = node["intrinsics"].Numbers(layout.intrinsic_count());
-  u.rotation_rad = FixedNumbers<3>(node["rotation_rad"]);
-  u.position_mm = FixedNumbers<3>(node["position_mm"]);
+  u.intrinsics = Sigmas(node["intrinsics"], layout.intrinsic_count());
+  const std::vector<double> rotation = Sigmas(node["rotation_rad"], 3);
+  const std::vector<double> position = Sigmas(node["position_mm"], 3);
+  std::copy(rotation.begin(), rotation.end(), u.rotation_rad.begin());
+  std::copy(position.begin(), position.end(), u.position_mm.begin());
   if (node.Has("covariance") || node.Has("covariance_15x15")) {
-    u.covariance =
-        CovarianceFromJson(node, layout.dimension(), layout.dimension());
+    const int n = layout.dimension();
+    u.covariance = CovarianceFromJson(node, n, n);
+    const std::string problem = CovarianceProblem(MatrixOf(u.covariance, n, n));
+    if (!problem.empty()) CovarianceKey(node).Fail("expected " + problem);
+    CheckSigmasMatchCovariance(node, u);
   }
   return u;
 }
@@ -369,6 +475,11 @@ Calibration CalibrationFromJson(const JsonNode& node) {
       eyes[i]["id"].Fail("expected eye id " + std::to_string(i + 1));
     }
   }
+  if (c.CalibratedEyeCount() == 0) {
+    eyes.Fail(
+        "expected at least one calibrated eye (a calibration without "
+        "any describes nothing)");
+  }
   const ShellLayout& layout = c.unit.Layout();
   const JsonNode pairs = node["pairs"];
   for (size_t i = 0; i < pairs.Size(); ++i) {
@@ -377,6 +488,13 @@ Calibration CalibrationFromJson(const JsonNode& node) {
         !layout.AreAdjacent(p.first, p.second)) {
       pairs[i].Fail("eyes " + std::to_string(p.first) + " and " +
                     std::to_string(p.second) + " are not an adjacent pair");
+    }
+    if (p.calibrated &&
+        (!c.eye(p.first).calibrated || !c.eye(p.second).calibrated)) {
+      pairs[i]["calibrated"].Fail(
+          "expected false: eye " +
+          std::to_string(c.eye(p.first).calibrated ? p.second : p.first) +
+          " of the pair is not calibrated");
     }
     c.pairs.push_back(p);
   }
@@ -403,6 +521,8 @@ Calibration CalibrationFromJson(const JsonNode& node) {
               .dimension(),
           EyeParameterLayout(c.unit.eye(x.second).intrinsics.model())
               .dimension());
+      CheckJointCovariance(cross[i], c.eye(x.first), c.eye(x.second),
+                           x.covariance);
       c.cross_covariances.push_back(std::move(x));
     }
   }

@@ -262,7 +262,7 @@ CameraUnit CameraUnitFromJson(const JsonNode& node) {
     unit.layout_ =
         std::make_shared<const ShellLayout>(unit.shell_, unit.sensor_);
   } catch (const std::invalid_argument& e) {
-    node["sensor"].Fail(e.what());
+    node.FailBelow(e.what());
   }
   unit.shell_ = unit.layout_->shell();  // rings of an explicit eye list
   const ShellLayout& layout = *unit.layout_;

@@ -95,7 +95,7 @@ DatasetManifest ManifestFromJson(const JsonNode& node) {
   try {
     ShellLayout layout(m.shell, m.sensor);
   } catch (const std::invalid_argument& e) {
-    node["sensor"].Fail(e.what());
+    node.FailBelow(e.what());
   }
   m.eyes = node.IntAtLeast("eyes", 1);
   const int layout_eyes = m.shell.EyeCount();
@@ -128,6 +128,7 @@ std::string Dataset::TruthPath() const {
 }
 
 std::string Dataset::FilePath(const std::string& name) const {
+  if (std::filesystem::path(name).is_absolute()) return name;
   return folder + "/" + name;
 }
 
@@ -197,8 +198,8 @@ Dataset ReadDataset(const std::string& folder) {
     dataset.design = ReadUnitDesign(design_path);
     CheckDesignMatchesManifest(*dataset.design, m, design_path, manifest_path);
   }
-  dataset.board = ReadBoard(folder + "/" + m.board_file);
-  const std::string observations_path = folder + "/" + m.observations_file;
+  dataset.board = ReadBoard(dataset.FilePath(m.board_file));
+  const std::string observations_path = dataset.FilePath(m.observations_file);
   dataset.observations = ReadObservations(observations_path);
   if (static_cast<int>(dataset.observations.size()) != m.observations) {
     throw FormatError(observations_path + ": holds " +

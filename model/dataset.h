@@ -91,7 +91,8 @@ struct Dataset {
   // board, observations, truth and images): a command's inputs, which its
   // outputs must never replace (CheckOutputAgainstInputs).
   std::vector<std::string> InputFiles() const;
-  // The folder-qualified path of a file the manifest names.
+  // The path of a file the manifest names: relative to the dataset's
+  // folder, or an absolute path as written.
   std::string FilePath(const std::string& name) const;
   // The nominal unit calibration starts from: the design's, or for a
   // dataset without one a pinhole of f = subimage_radius / tan(half_fov).

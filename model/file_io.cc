@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -301,7 +303,27 @@ void CheckOutputAgainstInputs(const std::string& out,
   }
 }
 
-void CheckOutputFile(const std::string& path, const std::string& format) {
+std::string OmmaFileKind(const std::string& format) {
+  return "an " + format + " file";
+}
+
+void CheckOutputExtension(const std::string& path,
+                          const std::vector<std::string>& extensions) {
+  std::string extension = fs::path(path).extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  std::string expected;
+  for (const std::string& e : extensions) {
+    if (extension == e) return;
+    expected += (expected.empty() ? "" : " or ") + e;
+  }
+  throw FormatError(
+      path + ": expected a file name ending in " + expected +
+      " (the format written there), got " +
+      (extension.empty() ? "no extension" : "\"" + extension + "\""));
+}
+
+void CheckOutputFile(const std::string& path, const std::string& kind) {
   if (path.empty()) throw FormatError("(empty path): expected an output file");
   std::error_code error;
   if (fs::is_directory(path, error)) {
@@ -321,9 +343,7 @@ void CheckOutputFile(const std::string& path, const std::string& format) {
     throw FormatError(path + ": cannot write into " + folder.string() + " (" +
                       std::strerror(errno) + ")");
   }
-  if (!format.empty()) {
-    CheckReplaceable(path, "an " + format + " file");
-  }
+  if (!kind.empty()) CheckReplaceable(path, kind);
 }
 
 std::string FileKind(const std::string& content) {
@@ -337,7 +357,16 @@ std::string FileKind(const std::string& content) {
   if (starts("II*\0", 4) || starts("MM\0*", 4)) return "a TIFF image";
   if (starts("ply\n", 4)) return "a PLY point cloud";
   if (content[first] == '<') return "markup";
-  if (content[first] != '{' && content[first] != '[') return "text";
+  if (content[first] != '{' && content[first] != '[') {
+    const std::string header = content.substr(0, content.find('\n'));
+    const bool csv_header = header.find(',') != std::string::npos &&
+                            header.find_first_not_of(
+                                "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQ"
+                                "RSTUVWXYZ0123456789_,") == std::string::npos &&
+                            header.find(",,") == std::string::npos &&
+                            header.front() != ',' && header.back() != ',';
+    return csv_header ? "a CSV table with columns " + header : "text";
+  }
   const nlohmann::json json = nlohmann::json::parse(content, nullptr, false);
   if (json.is_object() && json.contains("format") &&
       json["format"].is_string()) {
@@ -368,10 +397,33 @@ void WriteFileAtomically(const std::string& path, const std::string& content) {
   }
 }
 
-AtomicDirectory::AtomicDirectory(const std::string& path, bool replace_existing)
+namespace {
+
+// The marker's first line: "omma output: <kind>".
+constexpr char kMarkerKindPrefix[] = "omma output: ";
+
+}  // namespace
+
+std::string OutputFolderKind(const std::string& path) {
+  std::ifstream in(fs::path(path) / kOutputMarker);
+  std::string first;
+  if (!in || !std::getline(in, first)) return "";
+  const std::string prefix = kMarkerKindPrefix;
+  return first.compare(0, prefix.size(), prefix) == 0
+             ? first.substr(prefix.size())
+             : "";
+}
+
+AtomicDirectory::AtomicDirectory(const std::string& path,
+                                 const std::string& kind, bool replace_existing,
+                                 const std::vector<std::string>& inputs)
     : path_(WithoutTrailingSlashes(path)),
+      kind_(kind),
       temporary_(path_ + ".tmp-" + ProcessSuffix()),
       replace_existing_(replace_existing) {
+  if (path_.empty())
+    throw FormatError("(empty path): expected an output folder");
+  CheckOutputAgainstInputs(path_, inputs);
   std::error_code error;
   if (fs::exists(path_, error)) {
     if (!fs::is_directory(path_, error)) {
@@ -384,10 +436,19 @@ AtomicDirectory::AtomicDirectory(const std::string& path, bool replace_existing)
                         " marker); not replaced: choose another path or "
                         "remove it");
     }
+    const std::string existing = OutputFolderKind(path_);
+    if (existing != kind_) {
+      throw FormatError(
+          path_ + ": exists and holds " +
+          (existing.empty() ? std::string("an omma output of unrecorded kind")
+                            : "an omma " + existing) +
+          ", not an omma " + kind_ +
+          "; never replaced, with or without --force: choose another path or "
+          "remove it");
+    }
     if (!replace_existing_) {
-      throw FormatError(path_ +
-                        ": exists (an earlier omma output); --force "
-                        "replaces it");
+      throw FormatError(path_ + ": exists (an earlier omma " + kind_ +
+                        "); --force replaces it");
     }
   }
   fs::remove_all(temporary_, error);
@@ -395,10 +456,11 @@ AtomicDirectory::AtomicDirectory(const std::string& path, bool replace_existing)
     throw FormatError(path_ + ": cannot create the output folder (" +
                       (error ? error.message() : "already exists") + ")");
   }
-  WriteFileAtomically(
-      FilePath(kOutputMarker),
-      "This folder was written by omma; omma replaces it only when given "
-      "--force.\n");
+  WriteFileAtomically(FilePath(kOutputMarker),
+                      kMarkerKindPrefix + kind_ +
+                          "\nThis folder was written by omma; omma replaces "
+                          "it only with another " +
+                          kind_ + ", and only when given --force.\n");
 }
 
 AtomicDirectory::~AtomicDirectory() {
@@ -420,8 +482,7 @@ void AtomicDirectory::Commit() {
     if (!fs::is_directory(path_, error)) {
       throw FormatError(path_ + ": exists and is not a folder; not replaced");
     }
-    if (!replace_existing_ ||
-        !fs::exists(fs::path(path_) / kOutputMarker, error)) {
+    if (!replace_existing_ || OutputFolderKind(path_) != kind_) {
       throw FormatError(path_ +
                         ": appeared while omma was writing it; not replaced");
     }
@@ -520,6 +581,11 @@ void JsonNode::MarkRead(const nlohmann::json& child) const {
 void JsonNode::Fail(const std::string& expected) const {
   throw FormatError(file_ + ": " + (path_.empty() ? "(top level)" : path_) +
                     ": " + expected);
+}
+
+void JsonNode::FailBelow(const std::string& message) const {
+  throw FormatError(file_ + ": " + (path_.empty() ? "" : path_ + ".") +
+                    message);
 }
 
 bool JsonNode::Has(const std::string& key) const {

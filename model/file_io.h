@@ -86,11 +86,19 @@ void CheckOutputAgainstInputs(const std::string& out,
                               const std::vector<std::string>& inputs);
 
 // Throws FormatError naming the path unless a file can be written there:
-// its folder exists and `path` is not itself a folder; with `format` (an
-// omma JSON output, "omma.calibration"), an existing file there must be one
-// of that format (WriteFileAtomically's rule, checked early). Call it
-// before any long work, so that a bad --out fails at once.
-void CheckOutputFile(const std::string& path, const std::string& format = "");
+// its folder exists and `path` is not itself a folder; with `kind` (what
+// the command will write, as FileKind names it: OmmaFileKind("omma.
+// calibration"), FileKind(csv_header)), an existing file there must be of
+// that kind (WriteFileAtomically's rule, checked early). Call it before
+// any long work, so that a bad --out fails at once.
+void CheckOutputFile(const std::string& path, const std::string& kind = "");
+// FileKind of an omma JSON file of `format`: "an omma.calibration file".
+std::string OmmaFileKind(const std::string& format);
+// Throws FormatError naming the path unless it ends in one of `extensions`
+// (".png"; compared without case): a file's name says what it holds, and
+// the commands that write images write the format their name says.
+void CheckOutputExtension(const std::string& path,
+                          const std::vector<std::string>& extensions);
 
 // Writes `content` to `path` via "<path>.tmp-<pid>" and rename(2), so a
 // failed run never leaves a half-written or clobbered file. An existing
@@ -102,23 +110,34 @@ void CheckOutputFile(const std::string& path, const std::string& format = "");
 void WriteFileAtomically(const std::string& path, const std::string& content);
 // What a file's bytes hold, for WriteFileAtomically: "an omma.truth file"
 // (a JSON object with that "format"), "a JSON file", "a PNG image", "a PDF
-// document", "a TIFF image", "a PLY point cloud", "markup" (< first),
-// "text", or "nothing" (empty).
+// document", "a TIFF image", "a PLY point cloud", "markup" (< first), "a
+// CSV table with columns a,b,c" (text whose first line is a header of two
+// or more names of letters, digits and underscores), "text", or "nothing"
+// (empty).
 std::string FileKind(const std::string& content);
 
 // A folder written as a whole: files go into "<path>.tmp-<pid>/", and
 // Commit() moves it to <path>, replacing an older folder of that name only
 // then. Destroying it uncommitted removes the temporary folder, so a failed
 // run leaves neither a partial folder nor a clobbered old one. Every folder
-// it writes holds kOutputMarker.
+// it writes holds kOutputMarker, which names what the folder holds (its
+// `kind`: "dataset", "inspection", ...).
+//
+// One rule for every command that writes a folder, checked by the
+// constructor before any work: the folder is never one of the command's
+// `inputs`, nor a folder that holds one (CheckOutputAgainstInputs), with or
+// without --force; an existing folder is replaced only when
+// `replace_existing` (the commands' --force) is set and its marker names
+// the same kind, so that --force never turns one command's output into
+// another's (a dataset into a report).
 class AtomicDirectory {
  public:
-  // Throws FormatError naming the path when it cannot be created, or when
-  // `path` exists and is not an omma output folder (no kOutputMarker), or
-  // is one and `replace_existing` (the commands' --force) is false: checked
-  // here, before any work.
-  explicit AtomicDirectory(const std::string& path,
-                           bool replace_existing = false);
+  // Throws FormatError naming the path when it cannot be created, holds an
+  // input, or exists and is not an omma output folder of `kind` that
+  // `replace_existing` allows to replace.
+  AtomicDirectory(const std::string& path, const std::string& kind,
+                  bool replace_existing,
+                  const std::vector<std::string>& inputs);
   ~AtomicDirectory();
   AtomicDirectory(const AtomicDirectory&) = delete;
   AtomicDirectory& operator=(const AtomicDirectory&) = delete;
@@ -129,10 +148,15 @@ class AtomicDirectory {
 
  private:
   std::string path_;
+  std::string kind_;
   std::string temporary_;
   bool replace_existing_ = false;
   bool committed_ = false;
 };
+
+// The kind an omma output folder's marker names ("dataset"); "" for a
+// folder without a marker or with one an earlier omma wrote (no kind).
+std::string OutputFolderKind(const std::string& path);
 
 // ---------------------------------------------------------------------------
 // Inputs.
@@ -195,6 +219,9 @@ class JsonNode {
   void CheckNoUnknownKeys() const;
 
   [[noreturn]] void Fail(const std::string& expected) const;
+  // For a message that starts with a key below this node ("sensor: ...",
+  // as model/shell_layout.h's checks write them): "<file>: <path>.<message>".
+  [[noreturn]] void FailBelow(const std::string& message) const;
   // The JSON value itself; counts as reading all of it.
   const nlohmann::json& Raw() const;
   const std::string& file() const { return file_; }

@@ -40,7 +40,8 @@ UnitDesign UnitDesignFromJson(const JsonNode& node) {
   design.name = node.String("name");
   design.shell = ShellConfigFromJson(node["shell"]);
   design.sensor = SensorConfigFromJson(node["sensor"]);
-  design.nominal_focal_px = node.NumberIn("nominal_focal_px", 1.0, 1e6);
+  design.nominal_focal_px =
+      node.NumberIn("nominal_focal_px", kMinNominalFocalPx, kMaxNominalFocalPx);
   const std::string numbering = node.String("numbering");
   if (numbering != design.Numbering()) {
     node["numbering"].Fail("expected \"" + design.Numbering() + "\" for " +

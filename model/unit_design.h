@@ -26,6 +26,10 @@
 
 namespace omma {
 
+// The admissible nominal focal lengths (px) of a design.
+inline constexpr double kMinNominalFocalPx = 1.0;
+inline constexpr double kMaxNominalFocalPx = 1e6;
+
 // 1-sigma manufacturing spread of an eye's pose about its nominal place.
 struct ShellTolerances {
   double position_sigma_mm = 0.2;  // per axis

@@ -49,3 +49,11 @@ add_test(NAME cli.reliability
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reliability_test.sh $<TARGET_FILE:omma>
           ${PROJECT_SOURCE_DIR}/datasets-synthetic/configs)
 set_tests_properties(cli.reliability PROPERTIES TIMEOUT 600)
+
+# scripts/demo's command lines, as written, on the small unit (the README's
+# demo runs them on paper-default): a change that breaks a stage of the
+# demo fails here.
+add_test(NAME cli.demo
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/demo_test.sh ${PROJECT_SOURCE_DIR}
+          ${PROJECT_BINARY_DIR})
+set_tests_properties(cli.demo PROPERTIES TIMEOUT 300)

@@ -107,11 +107,13 @@ if "$omma" calibrate --dataset "$work/nothing" --out "$work/x.json" 2>"$work/err
 fi
 grep -q "nothing/manifest.json" "$work/err.txt" || fail "error text: $(cat "$work/err.txt")"
 for bad in "--rows=0:--rows" "--pitch-mm=-1:--pitch_mm" \
-           "--rows=40 --cols=40:692" "--out=$work/bad.eps:unknown extension"; do
+           "--rows=40 --cols=40:692" "--out=$work/bad.eps:expected a file name ending in .pdf or .svg or .png"; do
   args="${bad%%:*}"
   expected="${bad#*:}"
+  out_flag=(--out "$work/bad.pdf")
+  [[ "$args" == --out=* ]] && out_flag=()
   # shellcheck disable=SC2086
-  if "$omma" board --out "$work/bad.pdf" $args 2>"$work/err.txt"; then
+  if "$omma" board "${out_flag[@]}" $args 2>"$work/err.txt"; then
     fail "omma board $args was accepted"
   fi
   grep -q -- "$expected" "$work/err.txt" || fail "board $args: $(cat "$work/err.txt")"

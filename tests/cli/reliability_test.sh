@@ -86,7 +86,7 @@ m["observations"] = len(rows)
 json.dump(m, open(os.path.join(dst, "manifest.json"), "w"))
 PY
 }
-for n in 0 10 50; do derive "$in/d" "$in/d$n" "$n"; done
+for n in 0 10 50 3000; do derive "$in/d" "$in/d$n" "$n"; done
 derive "$in/d" "$in/dhuge" -1 huge
 derive "$in/d" "$in/done" -1 onepixel
 derive "$in/d" "$in/ddup" -1 dup
@@ -130,8 +130,8 @@ for n in 0 10; do
   expect_error "no-shell-prior $n rows" "no eye can be calibrated" \
     calibrate --dataset "$in/d$n" --variant no-shell-prior --out "$out/c.json" --allow_missing
 done
-expect_error "no-shell-prior, 50 rows" "centre eye 19" \
-  calibrate --dataset "$in/d50" --variant no-shell-prior --out "$out/c.json" --allow_missing
+expect_error "no-shell-prior without the centre eye" "centre eye 19" \
+  calibrate --dataset "$in/dnocentre" --variant no-shell-prior --out "$out/c.json" --allow_missing
 expect_error "1e300 coordinates" "observations.csv: line 2: column x_px" \
   calibrate --dataset "$in/dhuge" --out "$out/c.json"
 expect_error "zhang-pairs, 1e300 coordinates" "column x_px" \
@@ -256,7 +256,7 @@ assert root != 19 and 1 <= root <= 6, root  # an eye of the inner ring
 assert "the centre eye 19 could not be calibrated" in c["solver"]["rig"], c["solver"]["rig"]
 assert 19 in c["solver"]["rig_unreached_eyes"], c["solver"]["rig_unreached_eyes"]
 PY
-run 1 "coverage before the solve" calibrate --dataset "$in/d50" --out "$out/c.json"
+run 1 "coverage before the solve" calibrate --dataset "$in/d3000" --out "$out/c.json"
 grep -q "found before solving" "$work/stderr" || fail "coverage: $(cat "$work/stderr")"
 grep -Eq "^  eye [0-9]+: only" "$work/stderr" || fail "gaps by eye: $(cat "$work/stderr")"
 grep -Eq "^  pair [0-9]+-[0-9]+: eye" "$work/stderr" || fail "gaps by pair: $(cat "$work/stderr")"
@@ -302,4 +302,94 @@ expect_error "a bool flag with a bad value" '--covariance: expected true or fals
 expect_error "an unknown flag" "unknown flag --ringz" simulate --config "$in/small.json" --ringz 3 --out "$out/s"
 expect_error "a flag without its value" "--out needs a value" calibrate --dataset "$d" --out
 run 0 "--noNAME sets a bool flag" calibrate --dataset "$d" --nocovariance --out "$out/nocov.json"
+# --- The trial of 2026-12-21 (docs/reliability.md) ----------------------------------
+# inspect --force over a folder that holds an input: the dataset itself, the
+# folder of the calibration, a folder holding a file the manifest names.
+"$omma" inspect --dataset "$d" --calib "$in/g.json" --cross_validation=false --out "$in/ins" >/dev/null 2>&1
+cp "$in/g.json" "$in/ins/g.json"
+"$omma" inspect --dataset "$d" --calib "$in/g.json" --cross_validation=false --out "$in/obs" >/dev/null 2>&1
+cp "$d/observations.csv" "$in/obs/observations.csv"
+cp -r "$d" "$in/dabs"
+edit "$d/manifest.json" "j['files']['observations'] = '$in/obs/observations.csv'" >"$in/dabs/manifest.json"
+rm "$in/dabs/observations.csv"
+for force in "" "--force"; do
+  expect_error "inspect --out the dataset $force" "is an input" \
+    inspect --dataset "$d" --calib "$in/g.json" --out "$d" $force
+  expect_error "inspect --out the calibration's folder $force" "holds the input $in/ins/g.json" \
+    inspect --dataset "$d" --calib "$in/ins/g.json" --out "$in/ins" $force
+  expect_error "inspect --out a folder with the observations $force" "holds the input $in/obs/observations.csv" \
+    inspect --dataset "$in/dabs" --calib "$in/g.json" --out "$in/obs" $force
+done
+# --force replaces only an output of the same kind: never a dataset by a report.
+cp -r "$d" "$out/dcopy"
+expect_error "inspect --force over another dataset" "holds an omma dataset, not an omma inspection" \
+  inspect --dataset "$d" --calib "$in/g.json" --out "$out/dcopy" --force
+[ -f "$out/dcopy/manifest.json" ] || fail "inspect --force replaced a dataset"
+run 0 "an absolute files.observations is read as written" info --dataset "$in/dabs"
+# Covariances that are none.
+edit "$in/g.json" 'c = j["eyes"][3]["sigma"]["covariance"]; c[1] = -c[1] * 1000 - 1' >"$in/asym.json"
+expect_error "an asymmetric covariance" "asym.json: eyes\[3\].sigma.covariance: expected a symmetric covariance" \
+  measure --calib "$in/asym.json" --image "$in/spot.png"
+edit "$in/g.json" 'import math; c = j["eyes"][3]["sigma"]["covariance"]; n = j["eyes"][3]["sigma"]["covariance_shape"][0]; c[1] = c[n] = 2 * math.sqrt(c[0] * c[n + 1])' >"$in/indefinite.json"
+expect_error "an indefinite covariance" "indefinite.json: eyes\[3\].sigma.covariance: expected a positive semi-definite" \
+  measure --calib "$in/indefinite.json" --image "$in/spot.png"
+# A config whose corners no later command accepts.
+edit "$in/small.json" 'j["observations"]["noise_px"] = 1e9' >"$in/noisy.json"
+expect_error "simulate, noise 1e9 px" "noisy.json: observations.noise_px: expected a number in \[0, 10\]" \
+  simulate --config "$in/noisy.json" --out "$out/noisy"
+# A file is what its name says.
+for name in sp.jpg sp.txt sp; do
+  expect_error "render-spot --out $name" "$name: expected a file name ending in .png" \
+    render-spot --truth "$d/truth.json" --out "$out/$name"
+  [ ! -e "$out/$name" ] || fail "render-spot wrote $name"
+done
+# The same command replaces its own output.
+py "$in/g.json" "$in/spot.png" "$in/c.csv" "$omma" <<'PY'
+import json, subprocess, sys
+calib, spot, out, omma = sys.argv[1:]
+r = subprocess.run([omma, "measure", "--calib", calib, "--image", spot, "--out", out + ".json"],
+                   capture_output=True, text=True, check=True)
+m = json.load(open(out + ".json"))
+reference = m["point"]["reference_eye"]
+spots = sorted(m["spots"], key=lambda s: s["eye"] != reference)
+with open(out, "w") as f:
+    f.write("point,eye,x_px,y_px,sigma_px\n")
+    for s in spots:
+        f.write("1,%d,%.6f,%.6f,0.01\n" % (s["eye"], s["upright_px"][0], s["upright_px"][1]))
+PY
+rm -f "$in/c.csv.json"
+for time in first second; do
+  run 0 "measure --correspondences, $time run" \
+    measure --calib "$in/g.json" --correspondences "$in/c.csv" --out "$out/m.csv"
+done
+echo "notes" >"$out/notes.txt"
+expect_error "measure --out over a text file" "notes.txt: exists and holds text" \
+  measure --calib "$in/g.json" --correspondences "$in/c.csv" --out "$out/notes.txt"
+# Under --allow_missing an eye needs its views, and a calibration its eyes.
+expect_error "calibrate 50 rows, allow missing" "no eye can be calibrated: none has 3 views" \
+  calibrate --dataset "$in/d50" --out "$out/c.json" --allow_missing
+run 0 "calibrate 3000 rows, allow missing" calibrate --dataset "$in/d3000" --out "$out/c3000.json" --allow_missing
+grep -Eq "^  eye [0-9]+: only [0-2] views of >= 12 corners" "$work/stderr" \
+  || fail "eyes with too few views not named: $(cat "$work/stderr")"
+edit "$in/g.json" 'for e in j["eyes"]: e["calibrated"] = False; e.pop("sigma", None)
+j.pop("cross_covariances", None)' >"$in/noeyes.json"
+expect_error "eval calib, no calibrated eye" "noeyes.json: eyes: expected at least one calibrated eye" \
+  eval calib --truth "$d/truth.json" --calib "$in/noeyes.json"
+# Smaller messages.
+expect_error "a flag given twice" "--out is given twice" \
+  calibrate --dataset "$d" --out "$out/c.json" --out "$out/c2.json"
+expect_error "a bool flag given twice" "--covariance is given twice" \
+  calibrate --dataset "$d" --covariance --nocovariance --out "$out/c.json"
+expect_error "--triangulation bogus" "--triangulation: expected binocular" \
+  measure --calib "$in/g.json" --image "$in/spot.png" --triangulation bogus
+expect_error "a double below the smallest normal" '--offset_deg: expected a number (0, or of magnitude 2.3e-308 to 1.7e308), got "1e-308"' \
+  render-spot --truth "$d/truth.json" --out "$out/s.png" --offset_deg=1e-308
+run 0 "the bound the message states" render-spot --truth "$d/truth.json" --out "$out/s.png" --offset_deg=2.3e-308
+edit "$d/manifest.json" 'j["sensor"]["pixels_per_pitch"] = 10' >"$out/pitch.json"
+cp -r "$d" "$out/dpitch" && cp "$out/pitch.json" "$out/dpitch/manifest.json"
+expect_error "a sensor error" "manifest.json: sensor: pixels_per_pitch" info --dataset "$out/dpitch"
+! grep -q "sensor: sensor:" "$work/stderr" || fail "the key twice: $(cat "$work/stderr")"
+expect_error "the iteration limit" "did not converge after 1 iterations: the iteration limit (--max_iterations 1) was reached" \
+  calibrate --dataset "$d" --max_iterations 1 --out "$out/c.json"
+! grep -q "Number of iterations" "$work/stderr" || fail "the count twice: $(cat "$work/stderr")"
 echo "reliability: all checks passed"

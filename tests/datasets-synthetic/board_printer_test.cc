@@ -196,8 +196,7 @@ TEST(BoardPrinterTest, WrittenPngCarriesItsScaleAndPdfItsPage) {
 TEST(BoardPrinterTest, UnknownExtensionAndBadDpiAreErrors) {
   ScopedTestDir dir;
   const PrintedSheet sheet(SmallBoard());
-  EXPECT_THROW(WriteSheet(dir.File("board.eps"), sheet, 300.0),
-               std::invalid_argument);
+  EXPECT_THROW(WriteSheet(dir.File("board.eps"), sheet, 300.0), FormatError);
   EXPECT_THROW(RasterizeSheet(sheet, 0.0), std::invalid_argument);
   EXPECT_THROW(PrintedSheet(SmallBoard(), -1.0), std::invalid_argument);
   EXPECT_TRUE(dir.Entries().empty());

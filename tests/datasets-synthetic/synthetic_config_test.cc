@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "model/file_io.h"
 #include "tests/datasets-synthetic/test_configs.h"
@@ -94,7 +96,26 @@ TEST(SyntheticConfigTest, NegativeNoiseIsRejected) {
   json["observations"]["noise_px"] = -0.1;
   const std::string error = LoadError(json);
   EXPECT_NE(error.find("observations.noise_px"), std::string::npos) << error;
-  EXPECT_NE(error.find(">= 0"), std::string::npos) << error;
+  EXPECT_NE(error.find("in [0, 10]"), std::string::npos) << error;
+}
+
+// A config whose corners no later command accepts is refused first
+// (noise_px 1e9 wrote coordinates of 1e9 px that omma info rejected).
+TEST(SyntheticConfigTest, ErrorsBeyondAnyDetectorsAreRejected) {
+  const std::vector<std::pair<std::vector<std::string>, double>> cases = {
+      {{"observations", "noise_px"}, 1e9},
+      {{"observations", "noise_px"}, 10.5},
+      {{"observations", "outlier_max_px"}, 1e4},
+      {{"realism", "detection_bias_sigma_px"}, 1e6},
+      {{"intrinsics", "focal_px"}, 0.5}};
+  for (const auto& [key, value] : cases) {
+    nlohmann::json json = SmallJson();
+    json[key[0]][key[1]] = value;
+    const std::string error = LoadError(json);
+    EXPECT_NE(error.find(key[0] + "." + key[1] + ": expected a number in"),
+              std::string::npos)
+        << error;
+  }
 }
 
 TEST(SyntheticConfigTest, ZeroRingsIsRejected) {

@@ -19,7 +19,7 @@ std::string FreshFolder(const std::string& name) {
 }
 
 std::string Write(const SyntheticDataset& d, const std::string& folder) {
-  AtomicDirectory out(folder);
+  AtomicDirectory out(folder, "dataset", false, {});
   WriteSyntheticDataset(out, d);
   return folder;
 }
@@ -73,7 +73,7 @@ TEST(SyntheticDatasetTest, SameSeedGivesByteIdenticalFiles) {
 TEST(SyntheticDatasetTest, AFailedRunLeavesNoFolder) {
   const std::string folder = FreshFolder("failed");
   {
-    AtomicDirectory out(folder);
+    AtomicDirectory out(folder, "dataset", false, {});
     WriteJsonFile(out.FilePath("manifest.json"), {{"partial", true}});
     // Destroyed without Commit(), as when an exception unwinds.
   }
@@ -112,7 +112,7 @@ TEST(SyntheticDatasetTest, RenderedImagesAreListedInTheManifest) {
   rendering.enabled = true;
   rendering.max_exposures = 1;
   {
-    AtomicDirectory out(folder);
+    AtomicDirectory out(folder, "dataset", false, {});
     WriteSyntheticDataset(out, simulated, rendering);
   }
   const Dataset read = ReadDataset(folder);

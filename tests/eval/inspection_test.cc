@@ -299,7 +299,7 @@ TEST(InspectionTest, TheReportIsWritten) {
       (std::filesystem::temp_directory_path() / "omma_inspection_test")
           .string();
   std::filesystem::remove_all(folder);
-  AtomicDirectory out(folder);
+  AtomicDirectory out(folder, "inspection", false, {});
   WriteInspectionReport(out, inspection, calibration, options, "calib.json");
   out.Commit();
   EXPECT_TRUE(std::filesystem::exists(folder + "/index.html"));

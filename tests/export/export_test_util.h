@@ -35,13 +35,20 @@ inline CameraUnit ExportTestUnit() {
   return unit;
 }
 
-// The unit as a global calibration, with kUncalibratedEye not calibrated.
+// The unit as a global calibration, with kUncalibratedEye (and so its
+// pairs) not calibrated.
 inline Calibration ExportTestCalibration() {
   Calibration calibration = CalibrationFromUnit(ExportTestUnit(), "global");
   calibration.dataset = "small";
   EyeCalibration& failed = calibration.eyes[kUncalibratedEye - 1];
   failed.calibrated = false;
   failed.failure = "too few views";
+  for (PairCalibration& pair : calibration.pairs) {
+    if (pair.first == kUncalibratedEye || pair.second == kUncalibratedEye) {
+      pair.calibrated = false;
+      pair.failure = "eye 7 cannot be calibrated";
+    }
+  }
   return calibration;
 }
 

@@ -69,7 +69,24 @@ TEST(FileIoTest, AFileIsReplacedOnlyByOneOfItsKind) {
   EXPECT_EQ(ReadFileToString(empty), truth);
   EXPECT_EQ(FileKind("ply\nformat ascii 1.0\n"), "a PLY point cloud");
   EXPECT_EQ(FileKind("[1, 2]"), "a JSON file");
-  EXPECT_EQ(FileKind("eye,exposure\n"), "text");
+  // A CSV table is known by its header: one omma command's table replaces
+  // its own earlier output, never another table or a text.
+  EXPECT_EQ(FileKind("eye,exposure\n1,2\n"),
+            "a CSV table with columns eye,exposure");
+  EXPECT_EQ(FileKind("notes, written by hand\n"), "text");
+  EXPECT_EQ(FileKind("a,,b\n"), "text");
+  const std::string table = dir.File("points.csv");
+  WriteFileAtomically(table, "point,x_mm\n1,2\n");
+  WriteFileAtomically(table, "point,x_mm\n1,3\n");  // a rerun
+  EXPECT_TRUE(Contains(
+      FormatErrorOf([&] { WriteFileAtomically(table, "eye,x_px\n1,2\n"); }),
+      "not replaced by a CSV table with columns eye,x_px"));
+  EXPECT_NO_THROW(CheckOutputFile(table, FileKind("point,x_mm\n")));
+  EXPECT_TRUE(Contains(
+      FormatErrorOf([&] { CheckOutputFile(table, OmmaFileKind("omma.x")); }),
+      "exists and holds a CSV table with columns point,x_mm; not replaced by "
+      "an omma.x file"));
+  EXPECT_EQ(ReadFileToString(table), "point,x_mm\n1,3\n");
 }
 
 TEST(FileIoTest, WriteIntoMissingFolderThrowsNamingThePath) {
@@ -127,7 +144,7 @@ TEST(AtomicDirectoryTest, CommitMovesTheWholeFolderIntoPlace) {
   const ScopedTestDir dir;
   const std::string target = dir.File("dataset");
   {
-    AtomicDirectory out(target);
+    AtomicDirectory out(target, "dataset", false, {});
     WriteFileAtomically(out.FilePath("a.json"), "{}");
     WriteFileAtomically(out.FilePath("b.csv"), "x");
     EXPECT_FALSE(std::filesystem::exists(target));  // nothing before Commit
@@ -143,9 +160,9 @@ TEST(AtomicDirectoryTest, CommitReplacesAnOlderFolderOnlyThen) {
   const std::string target = dir.File("dataset");
   std::filesystem::create_directory(target);
   WriteFileAtomically(target + "/old.txt", "old");
-  WriteFileAtomically(target + "/" + kOutputMarker, "");
+  WriteFileAtomically(target + "/" + kOutputMarker, "omma output: dataset\n");
   {
-    AtomicDirectory out(target, /*replace_existing=*/true);
+    AtomicDirectory out(target, "dataset", /*replace_existing=*/true, {});
     WriteFileAtomically(out.FilePath("new.txt"), "new");
     EXPECT_EQ(ReadFileToString(target + "/old.txt"), "old");
     out.Commit();
@@ -160,9 +177,9 @@ TEST(AtomicDirectoryTest, AFailedRunLeavesTheOldFolderAndNoTemporary) {
   const std::string target = dir.File("dataset");
   std::filesystem::create_directory(target);
   WriteFileAtomically(target + "/old.txt", "old");
-  WriteFileAtomically(target + "/" + kOutputMarker, "");
+  WriteFileAtomically(target + "/" + kOutputMarker, "omma output: dataset\n");
   try {
-    AtomicDirectory out(target, /*replace_existing=*/true);
+    AtomicDirectory out(target, "dataset", /*replace_existing=*/true, {});
     WriteFileAtomically(out.FilePath("half.txt"), "half");
     throw std::runtime_error("the run failed");
   } catch (const std::runtime_error&) {
@@ -175,13 +192,14 @@ TEST(AtomicDirectoryTest, AFailedRunLeavesTheOldFolderAndNoTemporary) {
 TEST(AtomicDirectoryTest, ErrorsNameThePath) {
   const ScopedTestDir dir;
   const std::string orphan = dir.File("no-such-parent/dataset");
-  EXPECT_TRUE(
-      Contains(FormatErrorOf([&] { AtomicDirectory out(orphan); }), orphan));
+  EXPECT_TRUE(Contains(
+      FormatErrorOf([&] { AtomicDirectory out(orphan, "dataset", false, {}); }),
+      orphan));
   // A file in the way is not replaced.
   const std::string file = dir.File("dataset");
   WriteFileAtomically(file, "a file");
   const std::string message = FormatErrorOf([&] {
-    AtomicDirectory out(file);
+    AtomicDirectory out(file, "dataset", false, {});
     out.Commit();
   });
   EXPECT_TRUE(Contains(message, file)) << message;
@@ -349,7 +367,7 @@ TEST(AtomicDirectoryTest, AFolderOmmaDidNotWriteIsNeverReplaced) {
   std::filesystem::create_directory(target);
   WriteFileAtomically(target + "/mine.txt", "precious");
   const std::string message =
-      FormatErrorOf([&] { AtomicDirectory out(target, true); });
+      FormatErrorOf([&] { AtomicDirectory out(target, "dataset", true, {}); });
   EXPECT_TRUE(Contains(message, target + ": exists and was not written by "
                                          "omma"))
       << message;
@@ -361,21 +379,68 @@ TEST(AtomicDirectoryTest, AnEarlierOutputIsReplacedOnlyWithForce) {
   const ScopedTestDir dir;
   const std::string target = dir.File("out");
   {
-    AtomicDirectory out(target);
+    AtomicDirectory out(target, "dataset", false, {});
     WriteFileAtomically(out.FilePath("a.txt"), "first");
     out.Commit();
   }
   EXPECT_TRUE(std::filesystem::exists(target + "/" + kOutputMarker));
-  const std::string message = FormatErrorOf([&] { AtomicDirectory o(target); });
+  const std::string message =
+      FormatErrorOf([&] { AtomicDirectory o(target, "dataset", false, {}); });
   EXPECT_TRUE(Contains(message, "--force")) << message;
   EXPECT_EQ(ReadFileToString(target + "/a.txt"), "first");
   {
-    AtomicDirectory out(target + "/", /*replace_existing=*/true);
+    AtomicDirectory out(target + "/", "dataset", /*replace_existing=*/true, {});
     WriteFileAtomically(out.FilePath("a.txt"), "second");
     out.Commit();
   }
   EXPECT_EQ(ReadFileToString(target + "/a.txt"), "second");
   EXPECT_EQ(dir.Entries(), std::vector<std::string>{"out"});
+}
+
+TEST(AtomicDirectoryTest, ForceReplacesOnlyAnOutputOfTheSameKind) {
+  const ScopedTestDir dir;
+  const std::string target = dir.File("d");
+  {
+    AtomicDirectory out(target, "dataset", false, {});
+    WriteFileAtomically(out.FilePath("manifest.json"), "{}");
+    out.Commit();
+  }
+  EXPECT_EQ(OutputFolderKind(target), "dataset");
+  // An inspection over a dataset: refused with or without --force.
+  for (const bool force : {false, true}) {
+    const std::string message = FormatErrorOf(
+        [&] { AtomicDirectory out(target, "inspection", force, {}); });
+    EXPECT_TRUE(Contains(message, target + ": exists and holds an omma "
+                                           "dataset, not an omma inspection"))
+        << message;
+  }
+  EXPECT_EQ(ReadFileToString(target + "/manifest.json"), "{}");
+  // A marker of an earlier omma (no kind) is never replaced either.
+  WriteFileAtomically(target + "/" + kOutputMarker, "written by omma\n");
+  EXPECT_EQ(OutputFolderKind(target), "");
+  EXPECT_TRUE(Contains(
+      FormatErrorOf([&] { AtomicDirectory out(target, "dataset", true, {}); }),
+      "unrecorded kind"));
+  EXPECT_EQ(ReadFileToString(target + "/manifest.json"), "{}");
+}
+
+TEST(AtomicDirectoryTest, AFolderThatHoldsAnInputIsNeverReplaced) {
+  const ScopedTestDir dir;
+  const std::string target = dir.File("ins");
+  {
+    AtomicDirectory out(target, "inspection", false, {});
+    out.Commit();
+  }
+  const std::string calibration = target + "/g.json";
+  WriteFileAtomically(calibration, "{}");
+  for (const bool force : {false, true}) {
+    const std::string message = FormatErrorOf([&] {
+      AtomicDirectory out(target, "inspection", force, {calibration});
+    });
+    EXPECT_TRUE(Contains(message, target + ": holds the input " + calibration))
+        << message;
+  }
+  EXPECT_EQ(ReadFileToString(calibration), "{}");
 }
 
 TEST(OutputGuardTest, AnOutputMayNeitherBeNorHoldAnInput) {
