@@ -75,9 +75,11 @@ add_subdirectory(datasets-synthetic)
 add_subdirectory(detect)
 add_subdirectory(calib)
 add_subdirectory(measure)
+add_subdirectory(inspect)
 add_subdirectory(eval)
 add_subdirectory(plan)
 add_subdirectory(cli)
+omma_check_layer_links()
 
 # The installed package: libraries, headers, the omma program, and a CMake
 # package so that find_package(omma) works from the prefix.

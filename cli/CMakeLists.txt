@@ -26,5 +26,5 @@ target_compile_definitions(omma PRIVATE OMMA_VERSION="${PROJECT_VERSION}"
   OMMA_STANDARD_SCENES_DIR="${PROJECT_SOURCE_DIR}/datasets-synthetic/scenes")
 target_link_libraries(omma PRIVATE
   omma_model omma_image omma_datasets_synthetic omma_detect omma_calib
-  omma_measure omma_eval omma_export omma_plan gflags glog::glog
+  omma_measure omma_inspect omma_eval omma_export omma_plan gflags glog::glog
   omma_warnings)

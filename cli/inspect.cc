@@ -9,8 +9,8 @@
 
 #include "cli/command.h"
 #include "cli/flags.h"
-#include "eval/inspection.h"
-#include "eval/inspection_page.h"
+#include "inspect/inspection.h"
+#include "inspect/inspection_page.h"
 #include "model/calibration.h"
 #include "model/dataset.h"
 #include "model/file_io.h"

@@ -9,7 +9,7 @@
 #include "cli/flags.h"
 #include "datasets-synthetic/spot_renderer.h"
 #include "datasets-synthetic/synthetic_dataset.h"
-#include "eval/distance_experiment.h"
+#include "measure/spot_points.h"
 #include "model/file_io.h"
 
 DEFINE_int32(eye, 0,

@@ -6,7 +6,7 @@
 #include <optional>
 #include <stdexcept>
 
-#include "eval/pair_disparity.h"
+#include "measure/pair_disparity.h"
 #include "model/shell_layout.h"
 
 namespace omma {

@@ -94,7 +94,7 @@ struct PairError {
   std::array<double, kDisparityDistanceCount> disparity_error_px{};
   std::array<int, kDisparityDistanceCount> disparity_points{};  // counted
   // What the estimate's own covariance predicts for that error: the RMS
-  // over its first eye's disc (the 38 px grid of eval/pair_disparity.h) of
+  // over its first eye's disc (the 38 px grid of measure/pair_disparity.h) of
   // the first-order 1-sigma length of q' - q, sqrt(2) times
   // PredictedDisparitySigma (each eye's joint covariance and their
   // cross-covariance). NaN when the estimate has no covariances (zhang-

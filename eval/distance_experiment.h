@@ -31,6 +31,7 @@
 
 #include "datasets-synthetic/spot_renderer.h"
 #include "measure/spot_centroid.h"
+#include "measure/spot_points.h"
 #include "measure/triangulation.h"
 #include "model/calibration.h"
 
@@ -89,11 +90,6 @@ struct DistanceRow {
   std::string failure;                    // when no repeat gave a point
 };
 
-// The experiment's spot: distance_mm from `eye`'s optical centre, offset_deg
-// off its axis towards the neighbour n3 (see DistanceExperimentConfig).
-Eigen::Vector3d ExperimentSpotPoint(const CameraUnit& truth, int eye,
-                                    double distance_mm, double offset_deg);
-
 using DistanceProgress = std::function<void(const std::string&)>;
 
 // `truth` renders the spots; `calibrations` measure them.
@@ -106,10 +102,6 @@ std::vector<DistanceRow> RunDistanceExperiment(
 // on another unit the centre eye and the first eyes with a complete
 // measurement unit in its middle ring and in its last ring but one.
 std::vector<int> DefaultExperimentEyes(const CameraUnit& unit);
-
-// Every eye with a complete measurement unit towards its target neighbour:
-// the eyes a consistency study can use (`omma eval distance --eyes all`).
-std::vector<int> EyesWithCompleteUnits(const CameraUnit& unit);
 
 // Is the predicted error honest? Per (distance, method, calibration), over
 // every eye and repeat, z = signed error / predicted sigma; if the

@@ -1,5 +1,7 @@
-# measure: spot centroids, measurement units, triangulation.
-# Needs model and image only, never calib's solvers.
+# measure: spot centroids, measurement units, triangulation, depth maps,
+# and the predictions that inspect/ and plan/ share (pair disparities,
+# predicted errors, spot points). Needs model and image only, never calib's
+# solvers.
 add_library(omma_measure
   correspondences.cc
   depth_map.cc
@@ -7,8 +9,11 @@ add_library(omma_measure
   far_field.cc
   measurement_output.cc
   measurement_unit.cc
+  pair_disparity.cc
   panorama.cc
+  predicted_error.cc
   spot_centroid.cc
+  spot_points.cc
   spot_views.cc
   triangulation.cc
 )

@@ -9,5 +9,5 @@ add_library(omma_plan
 )
 omma_expose_folder(omma_plan plan)
 target_link_libraries(omma_plan
-  PUBLIC omma_model omma_datasets_synthetic omma_measure omma_eval
+  PUBLIC omma_model omma_datasets_synthetic omma_measure
   PRIVATE omma_warnings Ceres::ceres Threads::Threads)

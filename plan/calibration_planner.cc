@@ -11,8 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "eval/distance_experiment.h"
-#include "eval/predicted_error.h"
+#include "measure/spot_points.h"
+#include "measure/predicted_error.h"
 #include "model/file_io.h"
 #include "model/parallel.h"
 #include "model/statistics.h"

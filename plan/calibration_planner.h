@@ -47,7 +47,7 @@ struct PlannerOptions {
   // kDisparity also scores the pairs at this distance (m; 0: the target
   // only), each pair a group of its own beside its group at the target.
   double disparity_near_m = 1.0;
-  double disparity_grid_px = 38.0;  // eval/pair_disparity.h's grid
+  double disparity_grid_px = 38.0;  // measure/pair_disparity.h's grid
   // Lab limits.
   int max_exposures = 250;
   double min_distance_m = 0.5;  // rig origin to board centre

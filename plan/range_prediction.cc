@@ -5,9 +5,9 @@
 #include <optional>
 #include <stdexcept>
 
-#include "eval/distance_experiment.h"
-#include "eval/pair_disparity.h"
-#include "eval/predicted_error.h"
+#include "measure/spot_points.h"
+#include "measure/pair_disparity.h"
+#include "measure/predicted_error.h"
 #include "measure/measurement_unit.h"
 #include "measure/spot_views.h"
 #include "measure/triangulation.h"

@@ -1,5 +1,5 @@
-// The predicted n-view error of the laser experiment (eval/
-// distance_experiment.h's geometry) as a linear function of the calibration
+// The predicted n-view error of the laser experiment (measure/
+// spot_points.h's geometry) as a linear function of the calibration
 // error, at the nominal unit: for eye i's spot at distance d, the error of
 // the distance along the line of sight is
 //   delta_d = g_i^T delta_theta + pixel noise,
@@ -10,7 +10,7 @@
 // the same propagation `omma inspect` does with a calibration's
 // covariances (docs/inspect.md), here with the plan's predicted covariance.
 //
-// The pair disparity (eval/pair_disparity.h), what a depth map's epipolar
+// The pair disparity (measure/pair_disparity.h), what a depth map's epipolar
 // search relies on, the same way: for an adjacent pair (a, b) at distance
 // d, the mapped pixels u_b of the n points of eye a's disc grid that land
 // in b's disc are, to first order, J (2n x 30) times the pair's parameters

@@ -12,7 +12,7 @@
 
 #include "calib/views.h"
 #include "eval/calibration_errors.h"
-#include "eval/pair_disparity.h"
+#include "measure/pair_disparity.h"
 #include "model/far_field.h"
 #include "tests/calib/simulated_case.h"
 

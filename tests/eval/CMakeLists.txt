@@ -6,7 +6,6 @@ add_executable(omma_eval_tests
   depth_evaluation_test.cc
   detection_errors_test.cc
   distance_experiment_test.cc
-  inspection_test.cc
 )
 target_link_libraries(omma_eval_tests PRIVATE
   omma_test_support

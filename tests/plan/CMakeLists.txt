@@ -4,7 +4,7 @@ add_executable(omma_plan_tests
 )
 target_link_libraries(omma_plan_tests PRIVATE
   omma_test_support
-  omma_plan omma_eval omma_calib omma_warnings GTest::gtest_main)
+  omma_plan omma_inspect omma_eval omma_calib omma_warnings GTest::gtest_main)
 target_compile_definitions(omma_plan_tests PRIVATE
   OMMA_CONFIG_DIR="${PROJECT_SOURCE_DIR}/datasets-synthetic/configs")
 # Prefixed so that `ctest -R plan` selects this suite.

@@ -1,9 +1,9 @@
-#include "eval/predicted_error.h"
+#include "measure/predicted_error.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "eval/pair_disparity.h"
+#include "measure/pair_disparity.h"
 
 namespace omma {
 

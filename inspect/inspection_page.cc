@@ -1,4 +1,4 @@
-#include "eval/inspection_page.h"
+#include "inspect/inspection_page.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "eval/pair_disparity.h"
+#include "measure/pair_disparity.h"
 
 #include <cmath>
 #include <limits>

@@ -1,4 +1,4 @@
-#include "eval/inspection.h"
+#include "inspect/inspection.h"
 
 #include <algorithm>
 #include <chrono>
@@ -13,8 +13,8 @@
 #include "calib/opencv_conversions.h"
 #include "calib/views.h"
 #include "calib/zhang_pairs.h"
-#include "eval/distance_experiment.h"
-#include "eval/predicted_error.h"
+#include "measure/spot_points.h"
+#include "measure/predicted_error.h"
 #include "measure/measurement_unit.h"
 #include "measure/spot_views.h"
 #include "measure/triangulation.h"

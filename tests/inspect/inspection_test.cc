@@ -1,4 +1,4 @@
-#include "eval/inspection.h"
+#include "inspect/inspection.h"
 
 #include <gtest/gtest.h>
 
@@ -11,8 +11,8 @@
 #include "calib/global_ba.h"
 #include "calib/zhang_pairs.h"
 #include "eval/calibration_errors.h"
-#include "eval/inspection_page.h"
-#include "eval/pair_disparity.h"
+#include "inspect/inspection_page.h"
+#include "measure/pair_disparity.h"
 #include "tests/calib/simulated_case.h"
 
 namespace omma {

@@ -2,12 +2,12 @@
 // script or style from elsewhere) whose figures are PNG files in
 // DIR/figures/, and DIR/inspect.json (docs/formats.md). Figures are drawn
 // with OpenCV (docs/inspect.md lists them).
-#ifndef OMMA_EVAL_INSPECTION_PAGE_H_
-#define OMMA_EVAL_INSPECTION_PAGE_H_
+#ifndef OMMA_INSPECT_INSPECTION_PAGE_H_
+#define OMMA_INSPECT_INSPECTION_PAGE_H_
 
 #include <string>
 
-#include "eval/inspection.h"
+#include "inspect/inspection.h"
 #include "model/calibration.h"
 #include "model/file_io.h"
 
@@ -21,4 +21,4 @@ void WriteInspectionReport(AtomicDirectory& out, const Inspection& inspection,
 
 }  // namespace omma
 
-#endif  // OMMA_EVAL_INSPECTION_PAGE_H_
+#endif  // OMMA_INSPECT_INSPECTION_PAGE_H_

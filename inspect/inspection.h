@@ -5,8 +5,8 @@
 // and capture advice; over the unit, the shell prior's spread estimated
 // from the data and a cross-validation between two halves of the
 // exposures. Reads the dataset and the calibration only, never a truth.
-#ifndef OMMA_EVAL_INSPECTION_H_
-#define OMMA_EVAL_INSPECTION_H_
+#ifndef OMMA_INSPECT_INSPECTION_H_
+#define OMMA_INSPECT_INSPECTION_H_
 
 #include <Eigen/Core>
 #include <functional>
@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "eval/pair_disparity.h"
+#include "measure/pair_disparity.h"
 #include "model/calibration.h"
 #include "model/dataset.h"
 
@@ -51,7 +51,7 @@ struct InspectionOptions {
       2000.0, 10000.0, std::numeric_limits<double>::infinity()};
   double projection_grid_px = 38.0;
   // Predicted 3D error: a spot offset_deg off each eye's axis towards its
-  // measurement unit (eval/distance_experiment.h's geometry) at every
+  // measurement unit (measure/spot_points.h's geometry) at every
   // distance, centroid sigma spot_sigma_px, propagated through the
   // calibration's covariances by measure/triangulation.h.
   std::vector<double> error_distances_m = {0.5, 0.8, 1.2,  2.0,  3.0, 3.2,
@@ -198,4 +198,4 @@ Dataset DatasetHalf(const Dataset& dataset, int parity);
 
 }  // namespace omma
 
-#endif  // OMMA_EVAL_INSPECTION_H_
+#endif  // OMMA_INSPECT_INSPECTION_H_
