@@ -13,6 +13,8 @@
 #define OMMA_CALIB_GLOBAL_BA_H_
 
 #include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -77,7 +79,9 @@ struct GlobalConfig {
   std::string MethodName() const;
 };
 
-// How to solve (does not change the optimum it aims at).
+// How to solve (does not change the optimum it aims at). `threads` and
+// `verbose` change only how fast and how loud, and are left out of the
+// record.
 struct GlobalSolverOptions {
   double noise_sigma_px = 0.25;  // a priori corner noise, per coordinate
   double huber_sigmas = 3.0;     // Huber scale = huber_sigmas * sigma;
@@ -96,18 +100,96 @@ struct GlobalSolverOptions {
   void Check() const;
 };
 
+// The triangulation a global calibration is measured with by default:
+// every eye that sees a point (the rig relates them all).
+inline constexpr char kGlobalTriangulation[] = "nview";
+
+// The global strategy's options record (written into the calibration,
+// read back whole by whatever re-solves it): what the problem is and how
+// it is solved. docs/formats.md lists the keys.
+struct GlobalOptions {
+  GlobalConfig problem;
+  GlobalSolverOptions solve;
+};
+nlohmann::json GlobalOptionsToJson(const GlobalOptions& options);
+// Every key required and none unknown; FormatError naming the key.
+GlobalOptions GlobalOptionsFromJson(const JsonNode& node);
+
+// What a global solve did and found besides the estimates (the record's
+// summary; docs/formats.md).
+struct GlobalSummary {
+  std::string library;        // "Ceres 2.1.0"
+  std::string linear_solver;  // how the normal equations are solved
+  double shell_radius_mm = 0.0;
+  // Terms of the lens model the staged solve held at zero because the
+  // views do not determine them (docs/calibration.md, "Staged solves").
+  std::vector<std::string> held_distortion;
+  int corners_rejected = 0;
+  int exposures_skipped = 0;  // without a board pose
+  int corner_residuals = 0;   // 2 per corner used
+  int parameters = 0;         // Ceres' effective (tangent) parameters
+  int residuals = 0;          // corners' and priors' (without the slack rows)
+  int iterations = 0;         // of the last solve
+  double solve_seconds = 0.0;
+  std::string termination;       // Ceres' message of the last solve
+  std::string covariance;        // how it was obtained, or why it was not
+  std::vector<std::string> log;  // one line per solve
+  // The far-field tracks solved beside the corners, when there were some.
+  struct FarField {
+    int tracks_given = 0;
+    int tracks_used = 0;
+    int views_used = 0;
+    int views_rejected = 0;
+    double rms_whitened = 0.0;
+    std::optional<FarFieldSource> source;  // what the command matched
+  };
+  std::optional<FarField> far_field;
+  // The shell prior's variance components, when they were estimated.
+  struct PriorScaleStep {
+    int iteration = 0;
+    double solve_position_sigma_mm = 0.0;
+    double solve_axis_sigma_deg = 0.0;
+    double redundancy_position = 0.0;
+    double redundancy_axis = 0.0;
+    double s2_corners = 0.0;
+    double s2_position = 0.0;
+    double s2_axis = 0.0;
+  };
+  struct PriorScale {
+    double stated_position_sigma_mm = 0.0;
+    double stated_axis_sigma_deg = 0.0;
+    double estimated_position_sigma_mm = 0.0;
+    double estimated_axis_sigma_deg = 0.0;
+    double solve_position_sigma_mm = 0.0;
+    double solve_axis_sigma_deg = 0.0;
+    std::vector<PriorScaleStep> iterations;
+  };
+  std::optional<PriorScale> shell_prior_scale;
+};
+nlohmann::json GlobalSummaryToJson(const GlobalSummary& summary);
+GlobalSummary GlobalSummaryFromJson(const JsonNode& node);
+// The options and the summary of a calibration the global strategy made;
+// throw FormatError naming the calibration's file when it is not one
+// (another strategy, or a file without the record).
+GlobalOptions RecordedGlobalOptions(const Calibration& calibration);
+GlobalSummary RecordedGlobalSummary(const Calibration& calibration);
+
 using ProgressFunction = std::function<void(const std::string&)>;
 
 // Throws std::runtime_error when the solve fails or does not converge, with
-// Ceres' reason. `far_field`: far-field tracks (model/far_field.h, found by
-// measure/far_field.h) solved beside the corners, each direction a
+// Ceres' reason. The result's record holds the strategy "global", the
+// options and the summary. `far_field`: far-field tracks (model/far_field.h,
+// found by measure/far_field.h) solved beside the corners, each direction a
 // parameter block eliminated like the board poses, in the solve and in the
 // covariance; views of eyes without enough corners are left out, and a
-// track needs two views left.
-Calibration CalibrateGlobal(const Dataset& dataset, const GlobalConfig& config,
-                            const GlobalSolverOptions& options,
-                            const ProgressFunction& progress = nullptr,
-                            const std::vector<FarFieldTrack>& far_field = {});
+// track needs two views left. `far_source` (where the tracks came from)
+// goes into the summary.
+Calibration CalibrateGlobal(
+    const Dataset& dataset, const GlobalConfig& config,
+    const GlobalSolverOptions& options,
+    const ProgressFunction& progress = nullptr,
+    const std::vector<FarFieldTrack>& far_field = {},
+    const std::optional<FarFieldSource>& far_source = std::nullopt);
 
 }  // namespace omma
 

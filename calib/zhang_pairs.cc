@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cfloat>
+#include <climits>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <stdexcept>
 
 #include "calib/opencv_conversions.h"
+#include "calib/record_json.h"
 #include "calib/views.h"
 #include "model/parallel.h"
 
@@ -412,21 +414,12 @@ void CheckOpenCvCanHold(LensModelId model,
   FixedDistortionFlags(model, names);
 }
 
-Calibration CalibrateZhangPairs(const Dataset& dataset,
-                                const ZhangPairsOptions& options,
-                                const ProgressFunction& progress) {
-  options.Check();
-  const DatasetManifest& m = dataset.manifest;
-  Calibration calibration;
-  calibration.method = "zhang-pairs";
-  calibration.dataset = dataset.folder;
-  calibration.unit = dataset.NominalUnit();
-  const ShellLayout& layout = calibration.unit.Layout();
-  const ViewIndex index(dataset.board, dataset.observations, m.eyes);
+namespace {
 
-  if (progress)
-    progress("zhang-pairs: calibrating " + std::to_string(m.eyes) + " eyes");
-  std::vector<EyeZhangResult> eyes(m.eyes);
+// Zhang's method for every eye, side by side.
+void CalibrateEyes(const ViewIndex& index, const ZhangPairsOptions& options,
+                   Calibration& calibration) {
+  std::vector<EyeZhangResult> eyes(calibration.unit.EyeCount());
   ParallelFor(eyes.size(), options.threads, [&](size_t i) {
     eyes[i] = CalibrateEyeZhang(
         index, calibration.unit.eye(static_cast<int>(i) + 1), options);
@@ -435,12 +428,12 @@ Calibration CalibrateZhangPairs(const Dataset& dataset,
     calibration.unit.mutable_eye(e.stats.id).intrinsics = e.intrinsics;
     calibration.eyes.push_back(std::move(e.stats));
   }
+}
 
-  const auto& adjacent = layout.AdjacentPairs();
-  if (progress) {
-    progress("zhang-pairs: stereo calibration of " +
-             std::to_string(adjacent.size()) + " adjacent pairs");
-  }
+// The stereo calibration of every adjacent pair whose eyes are calibrated.
+void CalibratePairs(const ViewIndex& index, const ZhangPairsOptions& options,
+                    Calibration& calibration) {
+  const auto& adjacent = calibration.unit.Layout().AdjacentPairs();
   calibration.pairs.resize(adjacent.size());
   ParallelFor(adjacent.size(), options.threads, [&](size_t i) {
     const auto [a, b] = adjacent[i];
@@ -458,10 +451,14 @@ Calibration CalibrateZhangPairs(const Dataset& dataset,
                       calibration.unit.eye(b).intrinsics,
                       calibration.unit.eye(a).sub_image.window_size, options);
   });
+}
 
+// The rig chained from the pairs (RigRoot, ChainRig), said in the rig frame
+// and the summary.
+void ChainRigAndDescribe(Calibration& calibration, ZhangPairsSummary& summary) {
   const int root = RigRoot(calibration);
   const std::vector<int> unreached = ChainRig(calibration, root);
-  const int centre = layout.CentreEyeId();
+  const int centre = calibration.unit.Layout().CentreEyeId();
   const std::string rig =
       root == centre ? "chained from eye " + std::to_string(centre) +
                            " along a maximum spanning tree (common corners)"
@@ -477,24 +474,114 @@ Calibration CalibrateZhangPairs(const Dataset& dataset,
                       " in the shell frame; the other eyes " + rig +
                       " of the pair extrinsics (for reference only)";
   calibration.rig_frame.eyes_without_pose = unreached;
-  calibration.solver = {
-      {"library", "OpenCV " CV_VERSION},
-      {"lens_model", options.lens_model.name()},
-      {"per_eye", std::string(OpenCvCalibrateName(options.lens_model)) + ", " +
-                      options.lens_model.DistortionNames() + ", nominal start"},
-      {"fixed_distortion", options.fixed_distortion},
-      {"per_pair",
-       std::string(IsFisheye(options.lens_model)
-                       ? "cv::fisheye::stereoCalibrate"
-                       : "cv::stereoCalibrate") +
-           (options.refine_pair_intrinsics ? ", intrinsics refined"
-                                           : ", CALIB_FIX_INTRINSIC")},
-      {"rig", rig},
-      {"rig_root_eye", root},
-      {"rig_unreached_eyes", unreached},
-      {"min_markers_per_view", options.min_markers_per_view},
-      {"min_common_corners", options.min_common_corners}};
+  summary.rig = rig;
+  summary.rig_root_eye = root;
+  summary.rig_unreached_eyes = unreached;
+}
+
+}  // namespace
+
+Calibration CalibrateZhangPairs(const Dataset& dataset,
+                                const ZhangPairsOptions& options,
+                                const ProgressFunction& progress) {
+  options.Check();
+  const DatasetManifest& m = dataset.manifest;
+  Calibration calibration;
+  calibration.method = "zhang-pairs";
+  calibration.dataset = dataset.folder;
+  calibration.unit = dataset.NominalUnit();
+  const ViewIndex index(dataset.board, dataset.observations, m.eyes);
+  if (progress) {
+    progress("zhang-pairs: calibrating " + std::to_string(m.eyes) + " eyes");
+  }
+  CalibrateEyes(index, options, calibration);
+  if (progress) {
+    progress("zhang-pairs: stereo calibration of " +
+             std::to_string(calibration.unit.Layout().AdjacentPairs().size()) +
+             " adjacent pairs");
+  }
+  CalibratePairs(index, options, calibration);
+  ZhangPairsSummary summary;
+  summary.library = "OpenCV " CV_VERSION;
+  summary.per_eye = std::string(OpenCvCalibrateName(options.lens_model)) +
+                    ", " + options.lens_model.DistortionNames() +
+                    ", nominal start";
+  summary.per_pair =
+      std::string(IsFisheye(options.lens_model) ? "cv::fisheye::stereoCalibrate"
+                                                : "cv::stereoCalibrate") +
+      (options.refine_pair_intrinsics ? ", intrinsics refined"
+                                      : ", CALIB_FIX_INTRINSIC");
+  ChainRigAndDescribe(calibration, summary);
+  calibration.record = {"zhang-pairs", kZhangPairsTriangulation,
+                        ZhangPairsOptionsToJson(options),
+                        ZhangPairsSummaryToJson(summary), ""};
   return calibration;
+}
+
+nlohmann::json ZhangPairsOptionsToJson(const ZhangPairsOptions& o) {
+  return {{"lens_model", o.lens_model.name()},
+          {"fixed_distortion", o.fixed_distortion},
+          {"min_markers_per_view", o.min_markers_per_view},
+          {"min_views_per_eye", o.min_views_per_eye},
+          {"min_common_corners", o.min_common_corners},
+          {"min_views_per_pair", o.min_views_per_pair},
+          {"refine_pair_intrinsics", o.refine_pair_intrinsics},
+          {"max_iterations", o.max_iterations},
+          {"max_rms_px", o.max_rms_px}};
+}
+
+ZhangPairsOptions ZhangPairsOptionsFromJson(const JsonNode& node) {
+  ZhangPairsOptions o;
+  o.lens_model = LensModelFromJson(node["lens_model"]);
+  o.fixed_distortion = StringsFromJson(node["fixed_distortion"]);
+  o.min_markers_per_view = node.IntAtLeast("min_markers_per_view", 1);
+  o.min_views_per_eye = node.IntAtLeast("min_views_per_eye", 3);
+  o.min_common_corners = node.IntAtLeast("min_common_corners", 4);
+  o.min_views_per_pair = node.IntAtLeast("min_views_per_pair", 1);
+  o.refine_pair_intrinsics = node["refine_pair_intrinsics"].Bool();
+  o.max_iterations = node.IntAtLeast("max_iterations", 1);
+  o.max_rms_px = node.NumberAbove("max_rms_px", 0.0);
+  node.CheckNoUnknownKeys();
+  try {
+    o.Check();
+  } catch (const std::invalid_argument& e) {
+    node.Fail(std::string("expected consistent options: ") + e.what());
+  }
+  return o;
+}
+
+nlohmann::json ZhangPairsSummaryToJson(const ZhangPairsSummary& s) {
+  return {{"library", s.library},
+          {"per_eye", s.per_eye},
+          {"per_pair", s.per_pair},
+          {"rig", s.rig},
+          {"rig_root_eye", s.rig_root_eye},
+          {"rig_unreached_eyes", s.rig_unreached_eyes}};
+}
+
+ZhangPairsSummary ZhangPairsSummaryFromJson(const JsonNode& node) {
+  ZhangPairsSummary s;
+  s.library = node.String("library");
+  s.per_eye = node.String("per_eye");
+  s.per_pair = node.String("per_pair");
+  s.rig = node.String("rig");
+  s.rig_root_eye = node.IntAtLeast("rig_root_eye", 0);
+  const JsonNode unreached = node["rig_unreached_eyes"];
+  for (size_t i = 0; i < unreached.Size(); ++i) {
+    s.rig_unreached_eyes.push_back(unreached[i].Int(1, INT32_MAX));
+  }
+  node.CheckNoUnknownKeys();
+  return s;
+}
+
+ZhangPairsOptions RecordedZhangPairsOptions(const Calibration& calibration) {
+  return ZhangPairsOptionsFromJson(
+      RecordOptionsNode(calibration, "zhang-pairs"));
+}
+
+ZhangPairsSummary RecordedZhangPairsSummary(const Calibration& calibration) {
+  return ZhangPairsSummaryFromJson(
+      RecordSummaryNode(calibration, "zhang-pairs"));
 }
 
 }  // namespace omma

@@ -14,6 +14,7 @@
 #define OMMA_CALIB_ZHANG_PAIRS_H_
 
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -40,16 +41,41 @@ struct ZhangPairsOptions {
   // find a camera (e.g. corners all at one pixel): the eye or pair is
   // reported as not calibrated instead of written.
   double max_rms_px = 10.0;
-  int threads = 2;
+  int threads = 2;  // how fast only; not in the record
 
   // Throws std::invalid_argument naming the option.
   void Check() const;
 };
+// The triangulation a zhang-pairs calibration is measured with by default:
+// the paper's average of its measurement unit's binoculars.
+inline constexpr char kZhangPairsTriangulation[] = "avg-binocular";
+
+// The zhang-pairs options record (docs/formats.md): every field but
+// `threads`; read back with every key required and none unknown.
+nlohmann::json ZhangPairsOptionsToJson(const ZhangPairsOptions& options);
+ZhangPairsOptions ZhangPairsOptionsFromJson(const JsonNode& node);
+
+// What a zhang-pairs run did besides the estimates (the record's summary).
+struct ZhangPairsSummary {
+  std::string library;   // "OpenCV 4.6.0"
+  std::string per_eye;   // the OpenCV call and its terms
+  std::string per_pair;  // the stereo call and whether intrinsics moved
+  std::string rig;       // where the chained rig starts
+  int rig_root_eye = 0;  // 0: no rig
+  std::vector<int> rig_unreached_eyes;
+};
+nlohmann::json ZhangPairsSummaryToJson(const ZhangPairsSummary& summary);
+ZhangPairsSummary ZhangPairsSummaryFromJson(const JsonNode& node);
+// The options and the summary of a calibration zhang-pairs made;
+// FormatError naming the calibration's file otherwise.
+ZhangPairsOptions RecordedZhangPairsOptions(const Calibration& calibration);
+ZhangPairsSummary RecordedZhangPairsSummary(const Calibration& calibration);
 
 using ProgressFunction = std::function<void(const std::string&)>;
 
 // Eyes and pairs that cannot be calibrated are marked so, with the reason,
-// in the result; this function does not throw for them.
+// in the result; this function does not throw for them. The result's
+// record holds the strategy "zhang-pairs", the options and the summary.
 Calibration CalibrateZhangPairs(const Dataset& dataset,
                                 const ZhangPairsOptions& options,
                                 const ProgressFunction& progress = nullptr);

@@ -9,6 +9,7 @@
 
 #include "calib/coverage.h"
 #include "calib/global_ba.h"
+#include "calib/strategy.h"
 #include "calib/zhang_pairs.h"
 #include "cli/command.h"
 #include "cli/flags.h"
@@ -28,9 +29,11 @@ const omma::ZhangPairsOptions kZhangOptions;
 }  // namespace
 
 DEFINE_string(method, "global",
-              "Calibration strategy: global (one bundle adjustment over all "
-              "eyes, anchored on the shell) or zhang-pairs (the paper's "
-              "baseline: Zhang per eye, stereo per adjacent pair).");
+              "Calibration strategy, by its name in the registry "
+              "(calib/strategy.h; omma calibrate --help lists them): global "
+              "(one bundle adjustment over all eyes, anchored on the shell) "
+              "or zhang-pairs (the paper's baseline: Zhang per eye, stereo "
+              "per adjacent pair).");
 DEFINE_string(lens_model, "opencv5",
               "Lens model of every eye, both methods (the registered models "
               "are listed under omma calibrate --help; zhang-pairs needs one "
@@ -323,13 +326,52 @@ GlobalSolverOptions GlobalOptionsFromFlags() {
   return options;
 }
 
+// The global strategy's options from the flags, the shell prior's spread
+// from the dataset's design unless a flag sets it.
+GlobalOptions GlobalFromFlags(const Dataset& dataset) {
+  GlobalOptions options;
+  options.problem = GlobalConfigFromFlags();
+  if (options.problem.shell_prior) {
+    ShellPriorFromDesignOrFlags(dataset, &options.problem);
+  }
+  options.solve = GlobalOptionsFromFlags();
+  return options;
+}
+
+// The strategy --method names.
+const Strategy& StrategyFromFlag() {
+  try {
+    return FindStrategy(FLAGS_method);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--method: ") + e.what());
+  }
+}
+
+// The options record of `strategy` from the flags: the built-in
+// strategies' own flags (their modes of this command), another registered
+// strategy's defaults in --lens_model. Read back through the strategy, as
+// every record is.
+std::unique_ptr<StrategyOptions> OptionsFromFlags(const Strategy& strategy,
+                                                  const Dataset& dataset) {
+  nlohmann::json record;
+  if (strategy.name() == "global") {
+    record = GlobalOptionsToJson(GlobalFromFlags(dataset));
+  } else if (strategy.name() == "zhang-pairs") {
+    record = ZhangPairsOptionsToJson(ZhangOptionsFromFlags());
+  } else {
+    return strategy.DefaultOptions(LensModelFromFlag());
+  }
+  return strategy.OptionsFromJson(JsonNode::Root(record, "the command line"));
+}
+
 // The global solve with far-field tracks: a solve on the corners (or the
 // --far_field_start calibration) predicts the tracks (measure/far_field.h),
 // then the solve with them. The images are read and checked first, so that
 // a bad one fails before any solve.
-Calibration CalibrateGlobalWithFarField(const Dataset& dataset,
-                                        const GlobalConfig& config,
-                                        const GlobalSolverOptions& options) {
+Calibration CalibrateWithFarField(const Strategy& strategy,
+                                  const Dataset& dataset,
+                                  const StrategyOptions& options,
+                                  StrategyRun run) {
   const cv::Mat raw = ReadRawImage(FLAGS_far_field);
   const cv::Mat flat = FLAGS_far_field_flat.empty()
                            ? cv::Mat()
@@ -359,12 +401,15 @@ Calibration CalibrateGlobalWithFarField(const Dataset& dataset,
       return start;
     }
     Progress("far field: a first solve on the corners predicts the tracks");
-    GlobalSolverOptions first_options = options;
-    first_options.covariance = false;
-    return CalibrateGlobal(dataset, config, first_options, Progress);
+    nlohmann::json first = options.ToJson();
+    first["solve"]["covariance"] = false;
+    return strategy.Calibrate(
+        dataset,
+        *strategy.OptionsFromJson(JsonNode::Root(first, "the first solve")),
+        run);
   }();
   FarFieldOptions matching;
-  matching.threads = options.threads;
+  matching.threads = run.threads;
   FarFieldStats stats;
   Progress("far field: matching adjacent eyes in " + FLAGS_far_field);
   const std::vector<FarFieldTrack> tracks =
@@ -383,38 +428,23 @@ Calibration CalibrateGlobalWithFarField(const Dataset& dataset,
         ": no far-field track between adjacent eyes (expected a textured "
         "scene at infinity filling the discs)");
   }
-  Calibration calibration =
-      CalibrateGlobal(dataset, config, options, Progress, tracks);
-  nlohmann::json& summary = calibration.solver["far_field"];
-  summary["image"] = FLAGS_far_field;
-  summary["flat"] = FLAGS_far_field_flat;
-  summary["start"] = FLAGS_far_field_start;
-  summary["matching"] = {{"grid_step_px", matching.grid_step_px},
-                         {"window_px", 2 * matching.window_half + 1},
-                         {"search_px", matching.search_px},
-                         {"min_zncc", matching.min_zncc},
-                         {"grid_points", stats.grid_points},
-                         {"candidates", stats.candidates},
-                         {"views_matched", stats.matched},
-                         {"rejected_border", stats.rejected_border},
-                         {"rejected_zncc", stats.rejected_zncc},
-                         {"median_sigma_px", stats.median_sigma_px},
-                         {"seconds", stats.seconds}};
-  return calibration;
+  run.far_field = tracks;
+  run.far_field_source = FarFieldSource{FLAGS_far_field, FLAGS_far_field_flat,
+                                        FLAGS_far_field_start, matching, stats};
+  return strategy.Calibrate(dataset, options, run);
 }
 
-// zhang-pairs: where the rig starts and which eyes it does not reach.
+// Pair extrinsics (zhang-pairs): where the chained rig starts and which
+// eyes it does not reach.
 std::string RigLine(const Calibration& calibration) {
-  const nlohmann::json& solver = calibration.solver;
-  if (!solver.is_object() || !solver.contains("rig")) return "";
+  if (calibration.extrinsics != ExtrinsicsKind::kPairs) return "";
   std::string line =
-      "  rig                  " + solver["rig"].get<std::string>() + "\n";
-  const size_t unreached =
-      solver.value("rig_unreached_eyes", nlohmann::json::array()).size();
+      "  rig                  " + calibration.rig_frame.description + "\n";
+  const size_t unreached = calibration.rig_frame.eyes_without_pose.size();
   if (unreached > 0) {
     line += "                       " + std::to_string(unreached) +
             " eyes not reached keep their nominal pose "
-            "(solver.rig_unreached_eyes)\n";
+            "(rig_frame.eyes_without_pose)\n";
   }
   return line;
 }
@@ -441,23 +471,23 @@ int RunCalibrate(const std::vector<std::string>&) {
     }
   }
   CheckOutputFile(FLAGS_out, OmmaFileKind("omma.calibration"));
-  Calibration calibration;
-  CalibrationCoverage coverage;
-  if (FLAGS_method == "zhang-pairs") {
-    const ZhangPairsOptions options = ZhangOptionsFromFlags();
-    coverage = ZhangPairsCoverage(dataset, options);
-    CheckCoverage(coverage);
-    calibration = CalibrateZhangPairs(dataset, options, Progress);
-  } else {
-    GlobalConfig config = GlobalConfigFromFlags();
-    if (config.shell_prior) ShellPriorFromDesignOrFlags(dataset, &config);
-    const GlobalSolverOptions options = GlobalOptionsFromFlags();
-    coverage = GlobalCoverage(dataset, config);
-    CheckCoverage(coverage);
-    calibration = FLAGS_far_field.empty()
-                      ? CalibrateGlobal(dataset, config, options, Progress)
-                      : CalibrateGlobalWithFarField(dataset, config, options);
+  const Strategy& strategy = StrategyFromFlag();
+  const std::unique_ptr<StrategyOptions> options =
+      OptionsFromFlags(strategy, dataset);
+  if (!FLAGS_far_field.empty() && !strategy.CanUseFarField()) {
+    throw std::invalid_argument("--far_field: the " + strategy.name() +
+                                " strategy does not solve far-field tracks");
   }
+  const CalibrationCoverage coverage = strategy.Coverage(dataset, *options);
+  CheckCoverage(coverage);
+  StrategyRun run;
+  run.threads = ThreadsFromFlag();
+  run.progress = Progress;
+  run.verbose = FLAGS_solver_progress;
+  const Calibration calibration =
+      FLAGS_far_field.empty()
+          ? strategy.Calibrate(dataset, *options, run)
+          : CalibrateWithFarField(strategy, dataset, *options, run);
 
   const int missing = ReportMissing(calibration, coverage);
   if (missing > coverage.GapCount() && !FLAGS_allow_missing) {
@@ -538,11 +568,18 @@ Command CalibrateCommand() {
       "Eyes or pairs the data cannot determine are listed with the reason\n"
       "before any solve, and the run fails unless --allow_missing is given\n"
       "(nothing at all determined fails either way).";
+  std::string strategies = "--method, the registered strategies:\n";
+  for (const Strategy* s : Strategies()) {
+    char line[200];
+    std::snprintf(line, sizeof(line), "  %-12s %s\n", s->name().c_str(),
+                  s->summary().c_str());
+    strategies += line;
+  }
   command.usage =
       "omma calibrate --dataset DIR --out calib.json [--method "
       "global|zhang-pairs]\n"
       "               [--lens_model opencv5]\n\n" +
-      common + global + zhang + missing;
+      common + strategies + global + zhang + missing;
   command.flags = {
       "dataset",        "out",         "method",        "lens_model",
       "fix_distortion", "min_markers", "allow_missing", "threads"};

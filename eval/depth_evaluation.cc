@@ -179,11 +179,12 @@ cv::Mat Tile(const std::vector<std::vector<cv::Mat>>& rows) {
   return canvas;
 }
 
-// A figure column's label shows a calibration whose label it is, or whose
-// label it begins (DefaultComparisonLabels makes a repeated method's labels
-// unique: "global (planned)", "global #2").
-bool ColumnShows(const std::string& column, const std::string& label) {
-  return label == column || label.rfind(column + " ", 0) == 0;
+// The triangulation a calibration is shown with: its strategy's (the
+// record's), nview for the truth and any calibration without one.
+std::string FigureMethod(const Calibration& calibration) {
+  return calibration.record.triangulation.empty()
+             ? MethodName(TriangulationMethod::kNView)
+             : calibration.record.triangulation;
 }
 
 // Metres of a bin edge in mm, as short as it reads: "0.5", "10".
@@ -503,26 +504,24 @@ std::vector<DepthRow> RunDepthEvaluation(
                            "truth (" + scene.name + ")", near, far))};
     std::vector<cv::Mat> error_row;
     bool first_column = true;
-    for (const auto& [label, method] : config.figure_columns) {
-      for (size_t c = 0; c < calibrations.size(); ++c) {
-        if (!ColumnShows(label, calibrations[c].label)) continue;
-        for (size_t k = 0; k < config.methods.size(); ++k) {
-          if (MethodName(config.methods[k]) != method) continue;
-          const cv::Mat& range = results[c].map.range_mm[k];
-          const std::string& shown = calibrations[c].label;
-          depth_row.push_back(
-              Panel(DepthPicture(range, shown + ", " + method, near, far)));
-          if (first_column) {
-            // Under the truth: where the first column misses (red).
-            error_row.push_back(Panel(CompletenessPicture(
-                range, results[c].truth,
-                shown + ", " + method + ": eligible without depth red")));
-            first_column = false;
-          }
-          error_row.push_back(Panel(
-              ErrorPicture(RelativeError(range, results[c].truth),
-                           shown + ", " + method + ": error", kErrorLimitPct)));
+    for (size_t c = 0; c < calibrations.size(); ++c) {
+      const std::string method = FigureMethod(calibrations[c].calibration);
+      for (size_t k = 0; k < config.methods.size(); ++k) {
+        if (MethodName(config.methods[k]) != method) continue;
+        const cv::Mat& range = results[c].map.range_mm[k];
+        const std::string& shown = calibrations[c].label;
+        depth_row.push_back(
+            Panel(DepthPicture(range, shown + ", " + method, near, far)));
+        if (first_column) {
+          // Under the truth: where the first column misses (red).
+          error_row.push_back(Panel(CompletenessPicture(
+              range, results[c].truth,
+              shown + ", " + method + ": eligible without depth red")));
+          first_column = false;
         }
+        error_row.push_back(Panel(
+            ErrorPicture(RelativeError(range, results[c].truth),
+                         shown + ", " + method + ": error", kErrorLimitPct)));
       }
     }
     std::filesystem::create_directories(figure_dir);

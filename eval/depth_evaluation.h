@@ -69,13 +69,8 @@ struct DepthEvaluationConfig {
   // DepthMetrics::by_true_range; the last bin is open above.
   std::vector<double> range_bin_edges_mm = {0.0,     1000.0,  2000.0,  5000.0,
                                             10000.0, 15000.0, 20000.0, 25000.0};
-  // Figures: "calibration label:method" columns beside the truth; a label
-  // shows every calibration labelled by it or beginning with it and a space
-  // ("global" shows "global (planned)" too).
-  std::vector<std::pair<std::string, std::string>> figure_columns = {
-      {"zhang-pairs", "avg-binocular"},
-      {"global", "nview"},
-      {"truth", "nview"}};
+  // The figures show every calibration with its strategy's triangulation
+  // (SolveRecord::triangulation; the truth with nview).
   void Check() const;  // throws std::invalid_argument
 };
 

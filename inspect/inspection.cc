@@ -11,11 +11,11 @@
 
 #include "calib/global_ba.h"
 #include "calib/opencv_conversions.h"
+#include "calib/strategy.h"
 #include "calib/views.h"
-#include "calib/zhang_pairs.h"
-#include "measure/spot_points.h"
-#include "measure/predicted_error.h"
 #include "measure/measurement_unit.h"
+#include "measure/predicted_error.h"
+#include "measure/spot_points.h"
 #include "measure/spot_views.h"
 #include "measure/triangulation.h"
 #include "model/file_io.h"
@@ -391,53 +391,22 @@ double MedianBoardDistance(const Calibration& calibration, const Board& board) {
   return distances.empty() ? kDefaultBoardDistanceMm : Median(distances);
 }
 
+// The shell prior's estimated spread, from a global calibration's summary.
 ShellPriorCheck ReadShellPrior(const Calibration& calibration) {
   ShellPriorCheck check;
-  const nlohmann::json& solver = calibration.solver;
-  if (!solver.contains("shell_prior_scale")) return check;
-  const nlohmann::json& s = solver["shell_prior_scale"];
-  check.available = true;
-  check.stated_position_sigma_mm = s.value("stated_position_sigma_mm", 0.0);
-  check.estimated_position_sigma_mm =
-      s.value("estimated_position_sigma_mm", 0.0);
-  check.stated_axis_sigma_deg = s.value("stated_axis_sigma_deg", 0.0);
-  check.estimated_axis_sigma_deg = s.value("estimated_axis_sigma_deg", 0.0);
-  return check;
-}
-
-// The half calibrations by the same kind of strategy as the one inspected
-// (a rig: the global solve; pair extrinsics: zhang-pairs), with the options
-// its solver recorded.
-Calibration CalibrateHalf(const Dataset& half, const Calibration& calibration,
-                          int threads) {
-  if (calibration.extrinsics == ExtrinsicsKind::kRig) {
-    GlobalConfig config;
-    const nlohmann::json& s = calibration.solver;
-    config.shell_prior = s.value("shell_prior", true);
-    config.fix_intrinsics = s.value("fix_intrinsics", false);
-    config.init_intrinsics_from_zhang = config.fix_intrinsics;
-    config.estimate_board_warp = s.value("board_warp_estimated", true);
-    config.estimate_shell_radius = s.value("shell_radius_estimated", false);
-    if (s.contains("shell_prior_scale")) {
-      config.position_sigma_mm =
-          s["shell_prior_scale"].value("stated_position_sigma_mm", 0.2);
-      config.axis_sigma_deg =
-          s["shell_prior_scale"].value("stated_axis_sigma_deg", 0.3);
-    } else {
-      config.position_sigma_mm = s.value("position_sigma_mm", 0.2);
-      config.axis_sigma_deg = s.value("axis_sigma_deg", 0.3);
-    }
-    config.estimate_prior_scale = s.contains("shell_prior_scale");
-    GlobalSolverOptions options;
-    options.noise_sigma_px = s.value("noise_sigma_px", 0.25);
-    options.threads = threads;
-    return CalibrateGlobal(half, config, options);
+  if (calibration.record.strategy != "global" ||
+      !calibration.record.HasOptions()) {
+    return check;
   }
-  ZhangPairsOptions options;
-  options.threads = threads;
-  options.min_views_per_eye = 3;
-  Calibration c = CalibrateZhangPairs(half, options);
-  return c;
+  const GlobalSummary summary = RecordedGlobalSummary(calibration);
+  if (!summary.shell_prior_scale) return check;
+  const GlobalSummary::PriorScale& s = *summary.shell_prior_scale;
+  check.available = true;
+  check.stated_position_sigma_mm = s.stated_position_sigma_mm;
+  check.estimated_position_sigma_mm = s.estimated_position_sigma_mm;
+  check.stated_axis_sigma_deg = s.stated_axis_sigma_deg;
+  check.estimated_axis_sigma_deg = s.estimated_axis_sigma_deg;
+  return check;
 }
 
 void RunCrossValidation(Inspection& inspection, const Dataset& dataset,
@@ -446,6 +415,19 @@ void RunCrossValidation(Inspection& inspection, const Dataset& dataset,
                         const InspectionProgress& progress) {
   CrossValidation& cv = inspection.cross_validation;
   cv.distances_mm = options.cross_validation_distances_mm;
+  // The halves are solved by the strategy that made the calibration, with
+  // its recorded options.
+  std::unique_ptr<StrategyOptions> half_options;
+  try {
+    half_options = RecordedOptions(calibration);
+  } catch (const FormatError& e) {
+    cv.note = std::string("not run: ") + e.what();
+    return;
+  }
+  const Strategy& strategy = RecordedStrategy(calibration);
+  cv.strategy = strategy.name();
+  StrategyRun run;
+  run.threads = options.threads;
   Calibration halves[2];
   for (int parity = 0; parity < 2; ++parity) {
     if (progress) {
@@ -454,8 +436,8 @@ void RunCrossValidation(Inspection& inspection, const Dataset& dataset,
     }
     const auto start = std::chrono::steady_clock::now();
     try {
-      halves[parity] = CalibrateHalf(DatasetHalf(dataset, parity), calibration,
-                                     options.threads);
+      halves[parity] =
+          strategy.Calibrate(DatasetHalf(dataset, parity), *half_options, run);
     } catch (const std::exception& e) {
       cv.note = std::string("a half calibration failed: ") + e.what();
       return;
@@ -466,6 +448,7 @@ void RunCrossValidation(Inspection& inspection, const Dataset& dataset,
   }
   cv.run = true;
   cv.note = "even against odd exposures, " + calibration.method;
+  cv.half_options = halves[0].record.options;  // what the halves used
   const auto& pairs = calibration.unit.Layout().AdjacentPairs();
   std::vector<std::vector<std::optional<PairDisparityDifference>>> found(
       cv.distances_mm.size(),
@@ -752,6 +735,10 @@ nlohmann::json InspectionToJson(const Inspection& inspection,
   }
   const CrossValidation& cv = inspection.cross_validation;
   nlohmann::json cv_json = {{"run", cv.run}, {"note", cv.note}};
+  if (!cv.strategy.empty()) {
+    cv_json["strategy"] = cv.strategy;
+    cv_json["half_options"] = cv.half_options;
+  }
   if (cv.run) {
     nlohmann::json per_distance = nlohmann::json::array();
     for (size_t k = 0; k < cv.distances_mm.size(); ++k) {

@@ -151,6 +151,10 @@ struct CrossValidation {
   std::vector<double> z_rms;
   std::vector<double> median_difference_px;
   double half_seconds[2] = {0.0, 0.0};
+  // How the halves were solved: the strategy and the options record of
+  // the calibration inspected, read back whole (calib/strategy.h).
+  std::string strategy;
+  nlohmann::json half_options;
 };
 
 struct PooledErrorCurve {

@@ -271,18 +271,6 @@ EyeMatches MatchEye(const Calibration& calibration,
 
 }  // namespace
 
-void FarFieldOptions::Check() const {
-  const auto fail = [](const std::string& what) {
-    throw std::invalid_argument("far-field options: " + what);
-  };
-  if (!(grid_step_px >= 1.0)) fail("grid_step_px: expected >= 1");
-  if (window_half < 2 || window_half > 20) fail("window_half: expected 2..20");
-  if (search_px < 1 || search_px > 20) fail("search_px: expected 1..20");
-  if (!(min_zncc > 0.0 && min_zncc < 1.0)) fail("min_zncc: expected (0, 1)");
-  if (!(min_texture_dn >= 0.0)) fail("min_texture_dn: expected >= 0");
-  if (max_iterations < 1) fail("max_iterations: expected >= 1");
-}
-
 std::vector<FarFieldTrack> MatchFarField(const Calibration& calibration,
                                          const cv::Mat& raw,
                                          const std::string& image_name,

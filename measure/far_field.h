@@ -44,30 +44,6 @@ namespace omma {
 
 inline constexpr double kMinFarFieldSigmaPx = 0.005;
 
-struct FarFieldOptions {
-  double grid_step_px = 16.0;
-  int window_half = 10;  // h
-  int search_px = 3;
-  double min_zncc = 0.9;
-  // a's windows flatter than this (DN of an 8-bit image; scaled for
-  // 16-bit) have no texture to match.
-  double min_texture_dn = 2.0;
-  int max_iterations = 12;
-  int threads = 1;
-  void Check() const;  // throws std::invalid_argument
-};
-
-struct FarFieldStats {
-  int grid_points = 0;      // a's pixels with a textured window
-  int candidates = 0;       // (grid point, neighbour) inside b's disc
-  int matched = 0;          // views kept
-  int rejected_border = 0;  // best integer offset on the search's border
-  int rejected_zncc = 0;    // refined ZNCC below min_zncc, or diverged
-  int tracks = 0;
-  double median_sigma_px = 0.0;
-  double seconds = 0.0;
-};
-
 // `flat` (may be empty) as ComputeDepthMap's. Throws FormatError naming the
 // image (wrong size, a calibration of another unit) and
 // std::invalid_argument for bad options.

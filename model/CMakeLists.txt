@@ -8,6 +8,7 @@ add_library(omma_model
   caltag_codes.cc
   eye_camera.cc
   eye_parameters.cc
+  far_field.cc
   file_io.cc
   lens_fit.cc
   lens_models.cc

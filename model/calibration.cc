@@ -372,7 +372,7 @@ nlohmann::json CalibrationToJson(const Calibration& c) {
   for (const PairCalibration& p : c.pairs) pairs.push_back(PairToJson(p));
   nlohmann::json json = {
       {"format", "omma.calibration"},
-      {"version", 1},
+      {"version", 2},
       {"method", c.method},
       {"extrinsics", ExtrinsicsKindName(c.extrinsics)},
       {"rig_frame",
@@ -385,7 +385,11 @@ nlohmann::json CalibrationToJson(const Calibration& c) {
       {"unit", CameraUnitToJson(c.unit)},
       {"eyes", eyes},
       {"pairs", pairs},
-      {"solver", c.solver}};
+      {"solver",
+       {{"strategy", c.record.strategy},
+        {"triangulation", c.record.triangulation},
+        {"options", c.record.options},
+        {"summary", c.record.summary}}}};
   if (!c.cross_covariances.empty()) {
     nlohmann::json cross = nlohmann::json::array();
     for (const EyeCrossCovariance& x : c.cross_covariances) {
@@ -453,10 +457,34 @@ void ReadExtrinsicsKind(const JsonNode& node, Calibration* c) {
             c->rig_frame.eyes_without_pose.end());
 }
 
+// "solver": {"strategy", "options", "summary"} (v2; the objects are the
+// strategy's to check); a v1 file's free-form solver log leaves the
+// record's objects null, its strategy the method's first word.
+void ReadSolveRecord(const JsonNode& node, Calibration* c) {
+  c->record.source = node.file();
+  if (node.Raw().value("version", 1) < 2) {
+    c->record.strategy = c->method.substr(0, c->method.find('/'));
+    if (node.Has("solver")) node["solver"].Raw();
+    return;
+  }
+  const JsonNode solver = node["solver"];
+  c->record.strategy = solver.String("strategy");
+  c->record.triangulation = solver.String("triangulation");
+  // null: a calibration no strategy made (CalibrationFromUnit's truth).
+  for (const char* key : {"options", "summary"}) {
+    const nlohmann::json& value = solver[key].Raw();
+    if (!value.is_object() && !value.is_null()) {
+      solver[key].Fail("expected an object or null");
+    }
+  }
+  c->record.options = solver["options"].Raw();
+  c->record.summary = solver["summary"].Raw();
+}
+
 }  // namespace
 
 Calibration CalibrationFromJson(const JsonNode& node) {
-  node.CheckFormat("omma.calibration", 1);
+  node.CheckFormat("omma.calibration", 2);
   Calibration c;
   c.method = node.String("method");
   c.dataset = node.String("dataset");
@@ -541,17 +569,15 @@ Calibration CalibrationFromJson(const JsonNode& node) {
     if (node.Has("board_warp"))
       c.board_warp = BoardWarpFromJson(node["board_warp"]);
   }
-  if (node.Has("solver")) c.solver = node["solver"].Raw();
+  ReadSolveRecord(node, &c);
   return c;
 }
 
 void WriteCalibration(const std::string& path, const Calibration& calibration) {
   nlohmann::json json = CalibrationToJson(calibration);
-  // Every estimate finite (JSON would hold null); the solver's free-form
-  // log is not an estimate.
-  nlohmann::json estimates = json;
-  estimates.erase("solver");
-  CheckAllFinite(estimates, path);
+  // Every number finite (JSON would hold null), the record's too: it is
+  // read back whole.
+  CheckAllFinite(json, path);
   WriteJsonFile(path, json);
 }
 

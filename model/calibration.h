@@ -118,6 +118,28 @@ struct BoardPoseEstimate {
   Pose rig_from_board;
 };
 
+// How a calibration was made: the strategy that made it (its name in
+// calib/strategy.h's registry), the strategy's options record and its
+// summary of the solve. The strategy writes both objects from its typed
+// structs and reads them back whole (calib/strategy.h RecordedOptions),
+// so that whatever re-solves (inspect's cross-validation) uses exactly
+// the options that made the calibration. Files before the record
+// ("omma.calibration" v1) read with `strategy` from the method and null
+// objects; a calibration no strategy made (the truth as a calibration) has
+// an empty strategy and null objects.
+struct SolveRecord {
+  std::string strategy;  // "global", "zhang-pairs", ...
+  // The triangulation the strategy's calibrations are measured with by
+  // default (measure/triangulation.h's names; "" when no strategy made
+  // it): reports and figures show each calibration with it.
+  std::string triangulation;
+  nlohmann::json options;
+  nlohmann::json summary;
+  // The file the record was read from, for messages ("" in memory).
+  std::string source;
+  bool HasOptions() const { return options.is_object(); }
+};
+
 struct Calibration {
   std::string method;   // "zhang-pairs", "global", ... (reports only)
   std::string dataset;  // the dataset folder it came from
@@ -134,7 +156,7 @@ struct Calibration {
   // for per-view methods (zhang-pairs), whose board poses are per eye.
   std::vector<BoardPoseEstimate> board_poses;
   BoardWarp board_warp;
-  nlohmann::json solver = nlohmann::json::object();
+  SolveRecord record;
 
   const EyeCalibration& eye(int id) const { return eyes.at(id - 1); }
   // The pair (a, b) in either order, or null.

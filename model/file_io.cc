@@ -574,6 +574,11 @@ JsonNode JsonNode::Root(const nlohmann::json& value, const std::string& file) {
   return JsonNode(value, file, "", std::make_shared<ReadLog>());
 }
 
+JsonNode JsonNode::RootAt(const nlohmann::json& value, const std::string& file,
+                          const std::string& path) {
+  return JsonNode(value, file, path, std::make_shared<ReadLog>());
+}
+
 void JsonNode::MarkRead(const nlohmann::json& child) const {
   if (log_) log_->read.insert(&child);
 }

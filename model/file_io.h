@@ -186,6 +186,10 @@ class JsonNode {
   JsonNode(const nlohmann::json& value, std::string file, std::string path);
   // The root of a document read from `file`.
   static JsonNode Root(const nlohmann::json& value, const std::string& file);
+  // A part of a document read on its own (a calibration's solve record),
+  // whose keys are tracked from here and named below `path` in messages.
+  static JsonNode RootAt(const nlohmann::json& value, const std::string& file,
+                         const std::string& path);
 
   bool Has(const std::string& key) const;
   JsonNode operator[](const std::string& key) const;  // required key

@@ -89,6 +89,16 @@ std::vector<int> LensModelId::DistortionIndices(
   return indices;
 }
 
+std::vector<int> LensModelId::RationalIndices() const {
+  constexpr int kRationalCoefficients = 8;  // OpenCV's k1..k6 with p1, p2
+  const OpenCvCounterpart counterpart = opencv();
+  if (counterpart.family != OpenCvCounterpart::kPinhole ||
+      counterpart.coefficients < kRationalCoefficients) {
+    return {};
+  }
+  return DistortionIndices({"k4", "k5", "k6"});
+}
+
 OpenCvCounterpart LensModelId::opencv() const {
   return VisitLensModel(*this,
                         [](auto model) { return decltype(model)::kOpenCv; });

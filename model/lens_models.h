@@ -102,6 +102,11 @@ class LensModelId {
   std::vector<int> DistortionIndices(
       const std::vector<std::string>& names) const;
   OpenCvCounterpart opencv() const;
+  // The denominator terms k4, k5, k6 of OpenCV's rational model, where the
+  // model has them (opencv8, opencv12), sorted; empty otherwise. At zero
+  // they duplicate the numerator's k1, k2, k3 to first order, so only a
+  // wide field determines them (docs/calibration.md, "Staged solves").
+  std::vector<int> RationalIndices() const;
 
   int index() const { return index_; }
   bool operator==(const LensModelId& other) const {

@@ -111,15 +111,14 @@ TEST(CoverageTest, ZhangPairsRootsTheRigAtAnotherEyeWithoutTheCentre) {
   ZhangPairsOptions options;
   options.threads = 2;
   const Calibration calibration = CalibrateZhangPairs(c.dataset, options);
-  const int root = calibration.solver["rig_root_eye"].get<int>();
+  const ZhangPairsSummary summary = RecordedZhangPairsSummary(calibration);
+  const int root = summary.rig_root_eye;
   EXPECT_EQ(calibration.unit.eye(root).ring, 1);  // the innermost ring
-  EXPECT_NE(calibration.solver["rig"].get<std::string>().find(
-                "the centre eye 19 could not be calibrated"),
+  EXPECT_NE(summary.rig.find("the centre eye 19 could not be calibrated"),
             std::string::npos);
   // Every other eye is reached from the root, and no longer keeps its
   // nominal pose.
-  EXPECT_EQ(calibration.solver["rig_unreached_eyes"],
-            nlohmann::json::array({19}));
+  EXPECT_EQ(summary.rig_unreached_eyes, std::vector<int>({19}));
   const CameraUnit nominal = CameraUnit::Nominal(
       c.dataset.manifest.shell, c.dataset.manifest.sensor, 1000.0);
   int moved = 0;

@@ -59,31 +59,17 @@ constexpr double kExactWarpMm = 1e-4;
 // it.
 class GlobalBaLensModelTest : public ::testing::TestWithParam<LensModelId> {};
 
-// Terms the 7 degree half field does not determine (docs/calibration.md,
-// "Lens models"): OpenCV's rational k4..k6 (their denominator expands into
-// the numerator's powers of r^2). Free, the solve wanders along their
-// valley past the iteration limit, so they are held at zero (their true
-// value here), as a user would with --fix_distortion. kb4's k3, k4 stay
-// free (the true kb4 eyes, fitted to the radial part of drawn opencv5
-// eyes, have them), and every model gets kLensModelIterations. A new model
-// with undetermined terms adds its line here.
-constexpr int kLensModelIterations = 500;
-
-GlobalSolverOptions LensModelOptions() {
-  GlobalSolverOptions options = FastOptions();
-  options.max_iterations = kLensModelIterations;
-  return options;
-}
-
+// Every model from the defaults: no term held by hand. The terms the
+// 7 degree half field does not determine (OpenCV's rational k4..k6) are
+// the staged solve's to hold (docs/calibration.md, "Staged solves").
 GlobalConfig ConfigFor(LensModelId model) {
   GlobalConfig config;
   config.lens_model = model;
-  const std::string name = model.name();
-  if (name == "opencv8" || name == "opencv12") {
-    config.fixed_distortion = {"k4", "k5", "k6"};
-  }
   return config;
 }
+
+// The noise-free solve's iteration limit (see below).
+constexpr int kNoiseFreeIterations = 500;
 
 // Noise-free corners are solved by Levenberg-Marquardt. Over the 7 degree
 // half field opencv12's s1..s4 nearly repeat the decentring terms and the
@@ -100,10 +86,11 @@ TEST_P(GlobalBaLensModelTest, NoiseFreeCornersGiveTheTruthAndTheWarp) {
   const SimulatedCase c = Simulate(config);
   GlobalConfig global = ConfigFor(GetParam());
   global.shell_prior = false;
-  GlobalSolverOptions options = LensModelOptions();
+  GlobalSolverOptions options = FastOptions();
+  options.max_iterations = kNoiseFreeIterations;
   options.dogleg = false;
   const Calibration calibration = CalibrateGlobal(c.dataset, global, options);
-  EXPECT_EQ(calibration.solver["lens_model"], GetParam().name());
+  EXPECT_EQ(RecordedGlobalOptions(calibration).problem.lens_model, GetParam());
   EXPECT_EQ(calibration.unit.eye(1).intrinsics.model(), GetParam());
   const CalibrationErrors errors =
       EvaluateCalibration(c.simulated.truth.unit, calibration);
@@ -115,9 +102,8 @@ TEST_P(GlobalBaLensModelTest, NoiseFreeCornersGiveTheTruthAndTheWarp) {
     EXPECT_LT(pair.rotation_error_deg, kExactPairRotationDeg);
     EXPECT_LT(pair.translation_error_mm, kExactPairTranslationMm);
   }
-  const auto& warp = calibration.solver["board_warp_mm"];
-  EXPECT_NEAR(warp[0].get<double>(), 1.5, kExactWarpMm);
-  EXPECT_NEAR(warp[1].get<double>(), -0.8, kExactWarpMm);
+  EXPECT_NEAR(calibration.board_warp.sag_x_mm, 1.5, kExactWarpMm);
+  EXPECT_NEAR(calibration.board_warp.sag_y_mm, -0.8, kExactWarpMm);
   // The gauge of this variant: the centre eye keeps its nominal pose.
   const PoseDifference centre =
       ComparePoses(calibration.unit.Layout().Eye(19).eye_from_rig,
@@ -139,9 +125,10 @@ TEST_P(GlobalBaLensModelTest, ReprojectionRmsIsAtTheNoiseFloor) {
       Simulate(testing::SmallConfigWithTrueLens(GetParam()));
   const GlobalConfig global = ConfigFor(GetParam());
   const Calibration calibration =
-      CalibrateGlobal(c.dataset, global, LensModelOptions());
-  const double residuals = calibration.solver["corner_residuals"].get<double>();
-  const double parameters = calibration.solver["parameters"].get<double>();
+      CalibrateGlobal(c.dataset, global, FastOptions());
+  const GlobalSummary summary = RecordedGlobalSummary(calibration);
+  const double residuals = summary.corner_residuals;
+  const double parameters = summary.parameters;
   const double floor = c.simulated.config.observations.noise_px *
                        std::sqrt(1.0 - parameters / residuals);
   EXPECT_NEAR(calibration.ReprojectionRms() / floor, 1.0, kNoiseFloorTolerance);
@@ -155,8 +142,8 @@ INSTANTIATE_TEST_SUITE_P(EveryLensModel, GlobalBaLensModelTest,
 // true eyes with thin-prism terms of 1 sigma `kThinPrismSigma`. opencv5
 // cannot absorb them over the 7 degree half field: its RMS stays above the
 // noise floor by more than kUnmodelledRmsExcess (measured 1.08 x), and its
-// pairs carry a systematic disparity error; opencv12 (its thin prism; k3
-// and the rational terms held at zero) reaches the floor
+// pairs carry a systematic disparity error; opencv12 (its thin prism; the
+// rational terms held at zero by the staged solve) reaches the floor
 // within kNoiseFloorTolerance and removes most of the disparity error
 // (measured: median at 5 m 0.23 -> 0.08 px, scripts/lens-model-study).
 constexpr double kThinPrismSigma = 0.05;
@@ -164,8 +151,9 @@ constexpr double kUnmodelledRmsExcess = 0.04;
 constexpr double kDisparityBiasReduction = 0.6;
 
 double NoiseFloorRatio(const SimulatedCase& c, const Calibration& calibration) {
-  const double residuals = calibration.solver["corner_residuals"].get<double>();
-  const double parameters = calibration.solver["parameters"].get<double>();
+  const GlobalSummary summary = RecordedGlobalSummary(calibration);
+  const double residuals = summary.corner_residuals;
+  const double parameters = summary.parameters;
   return calibration.ReprojectionRms() /
          (c.simulated.config.observations.noise_px *
           std::sqrt(1.0 - parameters / residuals));
@@ -175,14 +163,14 @@ TEST(GlobalBaTest, ThinPrismDistortionNeedsOpenCv12) {
   SyntheticConfig config = SmallConfig();
   config.realism.thin_prism_sigma = kThinPrismSigma;
   const SimulatedCase c = Simulate(config);
-  GlobalConfig plain, rich;
-  plain.lens_model = LensModelId::Of<OpenCv5Lens>();
-  rich.lens_model = LensModelId::Of<OpenCv12Lens>();
-  // The 7 degree half field determines the thin prism but not the higher
-  // radial and rational terms (docs/calibration.md).
-  rich.fixed_distortion = {"k3", "k4", "k5", "k6"};
-  const Calibration five = CalibrateGlobal(c.dataset, plain, FastOptions());
-  const Calibration twelve = CalibrateGlobal(c.dataset, rich, FastOptions());
+  // Both from the defaults: opencv12's rational terms, which the 7 degree
+  // half field does not determine, are held by the staged solve.
+  const Calibration five = CalibrateGlobal(
+      c.dataset, ConfigFor(LensModelId::Of<OpenCv5Lens>()), FastOptions());
+  const Calibration twelve = CalibrateGlobal(
+      c.dataset, ConfigFor(LensModelId::Of<OpenCv12Lens>()), FastOptions());
+  EXPECT_EQ(RecordedGlobalSummary(twelve).held_distortion,
+            std::vector<std::string>({"k4", "k5", "k6"}));
   EXPECT_GT(NoiseFloorRatio(c, five), 1.0 + kUnmodelledRmsExcess);
   EXPECT_NEAR(NoiseFloorRatio(c, twelve), 1.0, kNoiseFloorTolerance);
   const double five_disparity =
@@ -190,6 +178,40 @@ TEST(GlobalBaTest, ThinPrismDistortionNeedsOpenCv12) {
   const double twelve_disparity =
       EvaluateCalibration(c.truth(), twelve).pair_disparity_error_5m_px.median;
   EXPECT_LT(twelve_disparity, kDisparityBiasReduction * five_disparity);
+}
+
+// A registered model that needs a hidden flag is not registered: every
+// model calibrates the thin-prism unit from the default options (before
+// the staged solve opencv8 and opencv12 stopped at the iteration limit),
+// and to its own optimum: the RMS of a solve with the rational terms held
+// by hand (the staged solve's choice here) within kDefaultsToOptimum, and
+// for opencv12, which nests the true eyes, the noise floor.
+constexpr double kDefaultsToOptimum = 0.02;
+
+TEST(GlobalBaTest, EveryLensModelCalibratesFromTheDefaults) {
+  SyntheticConfig config = SmallConfig();
+  config.shell.rings = 1;
+  config.realism.thin_prism_sigma = kThinPrismSigma;
+  const SimulatedCase c = Simulate(config);
+  for (const LensModelId& model : LensModelId::All()) {
+    Calibration calibration;
+    ASSERT_NO_THROW(calibration = CalibrateGlobal(c.dataset, ConfigFor(model),
+                                                  FastOptions()))
+        << model.name();
+    GlobalConfig by_hand = ConfigFor(model);
+    for (int k : model.RationalIndices()) {
+      by_hand.fixed_distortion.push_back(model.parameter_name(k));
+    }
+    GlobalSolverOptions patient = FastOptions();
+    patient.max_iterations = kNoiseFreeIterations;
+    const Calibration optimum = CalibrateGlobal(c.dataset, by_hand, patient);
+    EXPECT_NEAR(calibration.ReprojectionRms() / optimum.ReprojectionRms(), 1.0,
+                kDefaultsToOptimum)
+        << model.name();
+    if (model == LensModelId::Of<OpenCv12Lens>()) {
+      EXPECT_NEAR(NoiseFloorRatio(c, calibration), 1.0, kDefaultsToOptimum);
+    }
+  }
 }
 
 // The shell prior fixes the gauge: the data are invariant under a rigid
@@ -316,7 +338,7 @@ TEST(GlobalBaTest, GrossOutliersAreRejected) {
       CalibrateGlobal(dirty.dataset, GlobalConfig{}, FastOptions());
   const int injected =
       static_cast<int>(dirty.simulated.simulated.outlier_rows.size());
-  const int rejected = b.solver["corners_rejected"].get<int>();
+  const int rejected = RecordedGlobalSummary(b).corners_rejected;
   EXPECT_GE(rejected, injected * 95 / 100);
   EXPECT_LE(rejected, injected * 105 / 100 + 10);
   const CalibrationErrors ea =
@@ -344,8 +366,9 @@ TEST(GlobalBaTest, TheShellPriorSpreadIsEstimatedFromTheData) {
   const SimulatedCase c = Simulate(config);
   const Calibration calibration =
       CalibrateGlobal(c.dataset, GlobalConfig{}, FastOptions());
-  ASSERT_TRUE(calibration.solver.contains("shell_prior_scale"));
-  const nlohmann::json& scale = calibration.solver["shell_prior_scale"];
+  const std::optional<GlobalSummary::PriorScale> scale =
+      RecordedGlobalSummary(calibration).shell_prior_scale;
+  ASSERT_TRUE(scale.has_value());
   // The unit's true spread about the nominal shell (its rig frame is the
   // shell frame).
   const ShellLayout& layout = c.truth().Layout();
@@ -364,21 +387,22 @@ TEST(GlobalBaTest, TheShellPriorSpreadIsEstimatedFromTheData) {
   const double eyes = c.truth().EyeCount();
   const double true_position_mm = std::sqrt(position2 / (3 * eyes));
   const double true_axis_deg = RadToDeg(std::sqrt(axis2 / (2 * eyes)));
-  const double position_mm = scale["estimated_position_sigma_mm"];
-  const double axis_deg = scale["estimated_axis_sigma_deg"];
+  const double position_mm = scale->estimated_position_sigma_mm;
+  const double axis_deg = scale->estimated_axis_sigma_deg;
   EXPECT_NEAR(position_mm / true_position_mm, 1.0, kSpreadTolerance)
       << position_mm << " mm against " << true_position_mm;
   EXPECT_NEAR(axis_deg / true_axis_deg, 1.0, kSpreadTolerance)
       << axis_deg << " deg against " << true_axis_deg;
   // The stated spread is reported as given, and the solve's weights moved
   // towards the estimate.
-  EXPECT_EQ(scale["stated_position_sigma_mm"].get<double>(), 0.2);
-  EXPECT_GT(scale["solve_position_sigma_mm"].get<double>(), 0.2);
+  EXPECT_EQ(scale->stated_position_sigma_mm, 0.2);
+  EXPECT_GT(scale->solve_position_sigma_mm, 0.2);
   // Trusting the stated spread gives no estimate.
   GlobalConfig stated;
   stated.estimate_prior_scale = false;
-  EXPECT_FALSE(CalibrateGlobal(c.dataset, stated, FastOptions())
-                   .solver.contains("shell_prior_scale"));
+  EXPECT_FALSE(
+      RecordedGlobalSummary(CalibrateGlobal(c.dataset, stated, FastOptions()))
+          .shell_prior_scale.has_value());
 }
 
 TEST(GlobalBaTest, FixedIntrinsicsKeepZhangsValues) {
@@ -513,9 +537,10 @@ TEST(GlobalBaTest, FarFieldTracksPinTheInfinityMap) {
       "the far field\n",
       tracks.size(), before.median_error_px, before.median_predicted_px,
       after.median_error_px, after.median_predicted_px);
-  ASSERT_TRUE(far.solver.contains("far_field"));
-  EXPECT_EQ(far.solver["far_field"]["tracks_used"].get<size_t>(),
-            tracks.size());
+  const std::optional<GlobalSummary::FarField> far_summary =
+      RecordedGlobalSummary(far).far_field;
+  ASSERT_TRUE(far_summary.has_value());
+  EXPECT_EQ(static_cast<size_t>(far_summary->tracks_used), tracks.size());
   EXPECT_LT(after.median_error_px, before.median_error_px / kFarFieldGain);
   EXPECT_LT(after.median_predicted_px,
             kFarFieldPredictionRatio * after.median_error_px);

@@ -49,7 +49,7 @@ TEST_P(ZhangPairsLensModelTest, NoiseFreeCornersGiveTheTruth) {
   const Calibration calibration = CalibrateZhangPairs(c.dataset, options);
   ASSERT_EQ(calibration.CalibratedEyeCount(), 19);
   ASSERT_EQ(calibration.CalibratedPairCount(), 42);
-  EXPECT_EQ(calibration.solver["lens_model"], GetParam().name());
+  EXPECT_EQ(RecordedZhangPairsOptions(calibration).lens_model, GetParam());
   const CalibrationErrors errors =
       EvaluateCalibration(c.simulated.truth.unit, calibration);
   for (const EyeError& eye : errors.eyes) {
@@ -209,7 +209,7 @@ TEST(ZhangPairsTest, HeldDistortionTermsStayZero) {
     EXPECT_NE(eye.parameters()[kK1], 0.0) << id;
   }
   EXPECT_EQ(calibration.CalibratedPairCount(), 42);
-  EXPECT_EQ(calibration.solver["fixed_distortion"].size(), 3u);
+  EXPECT_EQ(RecordedZhangPairsOptions(calibration).fixed_distortion.size(), 3u);
 }
 
 TEST(ZhangPairsTest, BadOptionsAreRejected) {

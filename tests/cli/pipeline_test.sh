@@ -51,8 +51,8 @@ check_inputs calibrate
 grep -Eq "far field: [0-9]+ tracks" "$work/gf.err" || fail "far-field progress: $(cat "$work/gf.err")"
 /usr/bin/python3 - "$work/gf.json" <<'PY' || fail "far-field summary"
 import json, sys
-f = json.load(open(sys.argv[1]))["solver"]["far_field"]
-assert f["tracks_used"] > 1000 and f["image"].endswith("sky.png"), f
+f = json.load(open(sys.argv[1]))["solver"]["summary"]["far_field"]
+assert f["tracks_used"] > 1000 and f["source"]["image"].endswith("sky.png"), f
 PY
 for bad in "--method=zhang-pairs --far_field=$work/sky.png:--far_field does not apply" \
            "--far_field_flat=$work/sky.flat.png:--far_field_flat needs --far_field" \

@@ -251,10 +251,11 @@ grep -q "chained from eye [0-9]* (the centre eye 19 could not be calibrated)" "$
 py "$out/zp.json" <<'PY' || fail "zhang-pairs rig without the centre eye"
 import json, sys
 c = json.load(open(sys.argv[1]))
-root = c["solver"]["rig_root_eye"]
+s = c["solver"]["summary"]
+root = s["rig_root_eye"]
 assert root != 19 and 1 <= root <= 6, root  # an eye of the inner ring
-assert "the centre eye 19 could not be calibrated" in c["solver"]["rig"], c["solver"]["rig"]
-assert 19 in c["solver"]["rig_unreached_eyes"], c["solver"]["rig_unreached_eyes"]
+assert "the centre eye 19 could not be calibrated" in s["rig"], s["rig"]
+assert 19 in s["rig_unreached_eyes"], s["rig_unreached_eyes"]
 PY
 run 1 "coverage before the solve" calibrate --dataset "$in/d3000" --out "$out/c.json"
 grep -q "found before solving" "$work/stderr" || fail "coverage: $(cat "$work/stderr")"

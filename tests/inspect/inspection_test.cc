@@ -9,11 +9,13 @@
 #include <string>
 
 #include "calib/global_ba.h"
+#include "calib/strategy.h"
 #include "calib/zhang_pairs.h"
 #include "eval/calibration_errors.h"
 #include "inspect/inspection_page.h"
 #include "measure/pair_disparity.h"
 #include "tests/calib/simulated_case.h"
+#include "tests/model/test_dir.h"
 
 namespace omma {
 namespace {
@@ -313,6 +315,100 @@ TEST(InspectionTest, TheReportIsWritten) {
               std::string::npos);
   }
   std::filesystem::remove_all(folder);
+}
+
+// Cross-validation solves its halves with the strategy and options that
+// made the calibration, whatever its lens model (before the options
+// record, a kb4 or opencv12 calibration's halves were solved as opencv5).
+TEST(InspectionTest, CrossValidationSolvesTheHalvesWithTheCalibrationsModel) {
+  SyntheticConfig config = SmallConfig();
+  config.shell.rings = 1;
+  const SimulatedCase c = Simulate(config);
+  for (const LensModelId& model :
+       {LensModelId::Of<Kb4Lens>(), LensModelId::Of<OpenCv12Lens>()}) {
+    GlobalConfig global;
+    global.lens_model = model;
+    GlobalSolverOptions solve;
+    solve.threads = 2;
+    const Calibration calibration = CalibrateGlobal(c.dataset, global, solve);
+    InspectionOptions options = FastOptions();
+    options.cross_validation = true;
+    const Inspection inspection =
+        InspectCalibration(c.dataset, calibration, options);
+    const CrossValidation& cv = inspection.cross_validation;
+    ASSERT_TRUE(cv.run) << cv.note;
+    EXPECT_EQ(cv.strategy, "global");
+    EXPECT_EQ(cv.half_options["problem"]["lens_model"], model.name());
+    EXPECT_EQ(cv.half_options, calibration.record.options);
+  }
+}
+
+// A strategy registered at run time: the nominal unit, as it is. It runs
+// through the registry like the built-in ones (a record in the file,
+// inspect's re-solve of the halves by it).
+class NominalStrategy : public Strategy {
+ public:
+  static int& Runs() {
+    static int runs = 0;
+    return runs;
+  }
+  std::string name() const override { return "nominal-test"; }
+  std::string summary() const override { return "the nominal unit"; }
+  StrategyTraits traits() const override { return {true, false, "nview"}; }
+  std::unique_ptr<StrategyOptions> DefaultOptions(
+      LensModelId lens_model) const override {
+    return std::make_unique<TypedOptions<LensModelId>>(lens_model, &ToJson,
+                                                       &LensModel);
+  }
+  std::unique_ptr<StrategyOptions> OptionsFromJson(
+      const JsonNode& node) const override {
+    const LensModelId model = LensModelId::Parse(node.String("lens_model"));
+    node.CheckNoUnknownKeys();
+    return DefaultOptions(model);
+  }
+  CalibrationCoverage Coverage(const Dataset&,
+                               const StrategyOptions&) const override {
+    return {};
+  }
+  Calibration Calibrate(const Dataset& dataset, const StrategyOptions& options,
+                        const StrategyRun&) const override {
+    ++Runs();
+    Calibration c = CalibrationFromUnit(dataset.NominalUnit(), name());
+    c.record = {name(), traits().triangulation, options.ToJson(),
+                nlohmann::json::object(), ""};
+    return c;
+  }
+
+ private:
+  static nlohmann::json ToJson(const LensModelId& model) {
+    return {{"lens_model", model.name()}};
+  }
+  static LensModelId LensModel(const LensModelId& model) { return model; }
+};
+
+TEST(StrategyRegistryTest, ARegisteredStrategyRunsThroughCalibrateAndInspect) {
+  RegisterStrategy(std::make_unique<NominalStrategy>());
+  EXPECT_NE(StrategyNames().find("nominal-test"), std::string::npos);
+  const Strategy& strategy = FindStrategy("nominal-test");
+  const Dataset& dataset = Healthy().dataset;
+  const Calibration made = strategy.Calibrate(
+      dataset, *strategy.DefaultOptions(LensModelId()), StrategyRun{});
+  const ScopedTestDir dir;
+  WriteCalibration(dir.File("c.json"), made);
+  const Calibration calibration = ReadCalibration(dir.File("c.json"));
+  EXPECT_EQ(calibration.record.strategy, "nominal-test");
+  EXPECT_EQ(RecordedOptions(calibration)->ToJson(), made.record.options);
+  InspectionOptions options = FastOptions();
+  options.cross_validation = true;
+  const int runs = NominalStrategy::Runs();
+  const Inspection inspection =
+      InspectCalibration(dataset, calibration, options);
+  EXPECT_TRUE(inspection.cross_validation.run)
+      << inspection.cross_validation.note;
+  EXPECT_EQ(inspection.cross_validation.strategy, "nominal-test");
+  EXPECT_EQ(NominalStrategy::Runs(), runs + 2);  // the two halves
+  EXPECT_THROW(RegisterStrategy(std::make_unique<NominalStrategy>()),
+               std::invalid_argument);
 }
 
 }  // namespace
