@@ -3,9 +3,17 @@
 # predicted errors, spot points). Needs model and image only, never calib's
 # solvers.
 add_library(omma_measure
+  box_sums.cc
   correspondences.cc
+  depth_core.cc
+  depth_fusion.cc
   depth_map.cc
+  depth_outliers.cc
   depth_outputs.cc
+  depth_refinement.cc
+  depth_selection.cc
+  depth_sweep.cc
+  depth_triangulation.cc
   far_field.cc
   measurement_output.cc
   measurement_unit.cc
@@ -15,6 +23,7 @@ add_library(omma_measure
   spot_centroid.cc
   spot_points.cc
   spot_views.cc
+  sub_image_levels.cc
   triangulation.cc
 )
 omma_expose_folder(omma_measure measure)

@@ -69,6 +69,70 @@ std::string EncodePngBytes(const cv::Mat& image, const std::string& name) {
   }
 }
 
+// points.ply: binary little-endian, x y z (mm, rig frame: the panorama's
+// PointAt) and the reconstructed image's grey as the colour, one vertex
+// per pixel with a range in `range` (row-major); their number in `count`.
+std::string PointCloudPly(const DepthMap& map, const cv::Mat& range,
+                          size_t* count) {
+  const std::string header_start =
+      "ply\nformat binary_little_endian 1.0\ncomment omma reconstruct: rig "
+      "frame, mm\nelement vertex ";
+  const std::string header_end =
+      "\nproperty float x\nproperty float y\nproperty float z\n"
+      "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+      "end_header\n";
+  constexpr size_t kRecord = 15;
+  *count = 0;
+  for (int v = 0; v < range.rows; ++v) {
+    for (int u = 0; u < range.cols; ++u)
+      *count += !std::isnan(range.at<float>(v, u));
+  }
+  std::string file = header_start + std::to_string(*count) + header_end;
+  size_t at = file.size();
+  file.resize(at + *count * kRecord);
+  for (int v = 0; v < range.rows; ++v) {
+    for (int u = 0; u < range.cols; ++u) {
+      const float rho = range.at<float>(v, u);
+      if (std::isnan(rho)) continue;
+      const Eigen::Vector3f p =
+          map.panorama.PointAt(u, v, static_cast<double>(rho)).cast<float>();
+      std::memcpy(&file[at], p.data(), 12);
+      const char grey = static_cast<char>(map.reconstructed.at<uint8_t>(v, u));
+      file[at + 12] = file[at + 13] = file[at + 14] = grey;
+      at += kRecord;
+    }
+  }
+  return file;
+}
+
+// reconstruction.json without the caller's summary.
+nlohmann::json ReconstructionInfo(const DepthMap& map, const cv::Mat& range,
+                                  const std::string& method, size_t points) {
+  const auto [near, far] = DepthPictureRange(range);
+  return {{"format", "omma.reconstruction"},
+          {"version", 1},
+          {"method", method},
+          {"panorama",
+           {{"projection", "azimuthal-equidistant about the rig's +z"},
+            {"size_px", map.panorama.geometry().size},
+            {"pixel_angle_deg",
+             map.panorama.geometry().pixel_angle_rad * 180.0 / M_PI}}},
+          {"pixels_owned", map.stats.panorama_pixels},
+          {"pixels_with_depth", map.stats.matched_pixels},
+          {"points", points},
+          {"colour_scale_mm", {near, far}},
+          {"seconds",
+           {{"cells", map.stats.seconds_cells},
+            {"matching", map.stats.seconds_matching},
+            {"image", map.stats.seconds_image}}},
+          {"files",
+           {{"reconstructed", "reconstructed.png"},
+            {"depth_picture", "depth.png"},
+            {"depth_mm", "depth.tiff"},
+            {"confidence", "confidence.png"},
+            {"points", "points.ply"}}}};
+}
+
 }  // namespace
 
 std::pair<double, double> DepthPictureRange(const cv::Mat& range_mm) {
@@ -190,71 +254,11 @@ void WriteReconstruction(const AtomicDirectory& out, const DepthMap& map,
   });
   size_t count = 0;
   jobs.push_back([&] {
-    // points.ply: binary little-endian, x y z (mm, rig frame) and the
-    // reconstructed image's grey as the colour.
-    const std::string header_start =
-        "ply\nformat binary_little_endian 1.0\ncomment omma reconstruct: rig "
-        "frame, mm\nelement vertex ";
-    const std::string header_end =
-        "\nproperty float x\nproperty float y\nproperty float z\n"
-        "property uchar red\nproperty uchar green\nproperty uchar blue\n"
-        "end_header\n";
-    constexpr size_t kRecord = 15;
-    const cv::Mat& owner = map.panorama.owner();
-    for (int v = 0; v < range.rows; ++v) {
-      for (int u = 0; u < range.cols; ++u)
-        count += !std::isnan(range.at<float>(v, u));
-    }
-    std::string file = header_start + std::to_string(count) + header_end;
-    size_t at = file.size();
-    file.resize(at + count * kRecord);
-    for (int v = 0; v < range.rows; ++v) {
-      for (int u = 0; u < range.cols; ++u) {
-        const float rho = range.at<float>(v, u);
-        if (std::isnan(rho)) continue;
-        const int id = owner.at<int16_t>(v, u);
-        const EyeGeometry& g = map.panorama.eye(id);
-        const cv::Vec2f x2 = map.panorama.upright().at<cv::Vec2f>(v, u);
-        const Eigen::Vector3f p =
-            (g.centre +
-             static_cast<double>(rho) * g.rig_from_eye *
-                 map.panorama.rays(id).Ray(x2[0], x2[1]).cast<double>())
-                .cast<float>();
-        std::memcpy(&file[at], p.data(), 12);
-        const char grey =
-            static_cast<char>(map.reconstructed.at<uint8_t>(v, u));
-        file[at + 12] = file[at + 13] = file[at + 14] = grey;
-        at += kRecord;
-      }
-    }
-    WriteFileAtomically(out.FilePath("points.ply"), file);
+    WriteFileAtomically(out.FilePath("points.ply"),
+                        PointCloudPly(map, range, &count));
   });
   ParallelFor(jobs.size(), threads, [&](size_t i) { jobs[i](); });
-
-  const auto [near, far] = DepthPictureRange(range);
-  nlohmann::json info = {
-      {"format", "omma.reconstruction"},
-      {"version", 1},
-      {"method", method},
-      {"panorama",
-       {{"projection", "azimuthal-equidistant about the rig's +z"},
-        {"size_px", map.panorama.geometry().size},
-        {"pixel_angle_deg",
-         map.panorama.geometry().pixel_angle_rad * 180.0 / M_PI}}},
-      {"pixels_owned", map.stats.panorama_pixels},
-      {"pixels_with_depth", map.stats.matched_pixels},
-      {"points", count},
-      {"colour_scale_mm", {near, far}},
-      {"seconds",
-       {{"cells", map.stats.seconds_cells},
-        {"matching", map.stats.seconds_matching},
-        {"image", map.stats.seconds_image}}},
-      {"files",
-       {{"reconstructed", "reconstructed.png"},
-        {"depth_picture", "depth.png"},
-        {"depth_mm", "depth.tiff"},
-        {"confidence", "confidence.png"},
-        {"points", "points.ply"}}}};
+  nlohmann::json info = ReconstructionInfo(map, range, method, count);
   info.update(summary);
   WriteJsonFile(out.FilePath("reconstruction.json"), info);
 }

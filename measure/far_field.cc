@@ -8,8 +8,8 @@
 #include <optional>
 #include <stdexcept>
 
-#include "measure/depth_map.h"
 #include "measure/panorama.h"
+#include "measure/sub_image_levels.h"
 #include "model/parallel.h"
 #include "model/statistics.h"
 
@@ -188,6 +188,67 @@ struct EyeMatches {
   std::vector<double> sigmas;
 };
 
+// The integer offset o in [-search_px, search_px]^2 of the largest ZNCC
+// of the template against b at p + o + A x.
+Eigen::Vector2d BestIntegerOffset(const Template& t, const cv::Mat& image_b,
+                                  const Eigen::Vector2d& p,
+                                  const Eigen::Matrix2d& jacobian,
+                                  int search_px) {
+  double best = -2.0;
+  Eigen::Vector2d best_offset = Eigen::Vector2d::Zero();
+  for (int oy = -search_px; oy <= search_px; ++oy) {
+    for (int ox = -search_px; ox <= search_px; ++ox) {
+      const Eigen::Vector2d o(ox, oy);
+      const double z = ZnccAt(t, image_b, p, jacobian, o);
+      if (z > best) {
+        best = z;
+        best_offset = o;
+      }
+    }
+  }
+  return best_offset;
+}
+
+// Grid point u of eye a (template t) in neighbour b: about the infinity
+// map's p, the best integer offset, refined (RefineOffset). Nothing where
+// the search would leave b's disc; nothing, counted in `stats`, where the
+// best offset lies on the search's border or the refinement diverges,
+// drifts more than kMaxRefinementDriftPx or ends below min_zncc.
+std::optional<FarFieldView> MatchInNeighbour(const Eye& a, const Eye& b,
+                                             const cv::Mat& image_b,
+                                             const Template& t,
+                                             const Eigen::Vector2d& u,
+                                             const FarFieldOptions& options,
+                                             FarFieldStats* stats) {
+  const int h = options.window_half;
+  Eigen::Vector2d p;
+  Eigen::Matrix2d jacobian;
+  if (!InfinityMap(a, b).Linearise(u, &p, &jacobian)) return std::nullopt;
+  const double spread = jacobian.norm() * std::sqrt(2.0) * h;
+  if ((p - b.sub_image.UprightCentre()).norm() + spread + options.search_px +
+          kMaxRefinementDriftPx + kDiscMarginPx >
+      b.sub_image.radius_px) {
+    return std::nullopt;
+  }
+  ++stats->candidates;
+  const Eigen::Vector2d best_offset =
+      BestIntegerOffset(t, image_b, p, jacobian, options.search_px);
+  if (best_offset.cwiseAbs().maxCoeff() >= options.search_px) {
+    ++stats->rejected_border;
+    return std::nullopt;
+  }
+  const Refinement r = RefineOffset(t, image_b, p, jacobian, best_offset,
+                                    options.max_iterations);
+  if (!r.converged ||
+      (r.offset - best_offset).cwiseAbs().maxCoeff() > kMaxRefinementDriftPx ||
+      ZnccAt(t, image_b, p, jacobian, r.offset) < options.min_zncc) {
+    ++stats->rejected_zncc;
+    return std::nullopt;
+  }
+  ++stats->matched;
+  return FarFieldView{b.id, p + r.offset, r.sigma_px};
+}
+
 EyeMatches MatchEye(const Calibration& calibration,
                     const std::vector<cv::Mat>& images, double dn_scale,
                     const FarFieldOptions& options, int id) {
@@ -219,46 +280,12 @@ EyeMatches MatchEye(const Calibration& calibration,
       FarFieldTrack track;
       std::vector<double> sigmas;
       for (int b_id : partners) {
-        const Eye& b = unit.eye(b_id);
-        Eigen::Vector2d p;
-        Eigen::Matrix2d jacobian;
-        if (!InfinityMap(a, b).Linearise(u, &p, &jacobian)) continue;
-        const double spread = jacobian.norm() * std::sqrt(2.0) * h;
-        if ((p - b.sub_image.UprightCentre()).norm() + spread +
-                options.search_px + kMaxRefinementDriftPx + kDiscMarginPx >
-            b.sub_image.radius_px) {
-          continue;
-        }
-        ++out.stats.candidates;
-        const cv::Mat& image_b = images[static_cast<size_t>(b_id - 1)];
-        double best = -2.0;
-        Eigen::Vector2d best_offset = Eigen::Vector2d::Zero();
-        for (int oy = -options.search_px; oy <= options.search_px; ++oy) {
-          for (int ox = -options.search_px; ox <= options.search_px; ++ox) {
-            const Eigen::Vector2d o(ox, oy);
-            const double z = ZnccAt(t, image_b, p, jacobian, o);
-            if (z > best) {
-              best = z;
-              best_offset = o;
-            }
-          }
-        }
-        if (best_offset.cwiseAbs().maxCoeff() >= options.search_px) {
-          ++out.stats.rejected_border;
-          continue;
-        }
-        const Refinement r = RefineOffset(t, image_b, p, jacobian, best_offset,
-                                          options.max_iterations);
-        if (!r.converged ||
-            (r.offset - best_offset).cwiseAbs().maxCoeff() >
-                kMaxRefinementDriftPx ||
-            ZnccAt(t, image_b, p, jacobian, r.offset) < options.min_zncc) {
-          ++out.stats.rejected_zncc;
-          continue;
-        }
-        track.views.push_back({b_id, p + r.offset, r.sigma_px});
-        sigmas.push_back(r.sigma_px);
-        ++out.stats.matched;
+        const std::optional<FarFieldView> view = MatchInNeighbour(
+            a, unit.eye(b_id), images[static_cast<size_t>(b_id - 1)], t, u,
+            options, &out.stats);
+        if (!view) continue;
+        track.views.push_back(*view);
+        sigmas.push_back(view->sigma_px);
       }
       if (track.views.empty()) continue;
       track.views.insert(track.views.begin(), {id, u, Median(sigmas)});

@@ -28,6 +28,106 @@ double Angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
 }
 
+// The side (cells) of the coarse candidate grid over a panorama of `size`.
+int CandidateGridSide(int size) {
+  return (size + kCandidateGrid - 1) / kCandidateGrid;
+}
+
+// Eye `eye`'s geometry into `g`; the view centre (the rig direction of the
+// disc centre) and the view radius (the largest angle from it to
+// kEdgeSamples points of the disc's edge). False, and g->calibrated
+// false, when the disc centre has no ray.
+bool FillEyeGeometry(const Eye& eye, bool calibrated, EyeGeometry* out) {
+  EyeGeometry& g = *out;
+  g.id = eye.id;
+  g.calibrated = calibrated;
+  const Pose rig_from_eye = eye.eye_from_rig.Inverse();
+  g.rig_from_eye = rig_from_eye.RotationMatrix();
+  g.centre = rig_from_eye.translation();
+  g.lens_model = eye.intrinsics.model();
+  g.intrinsics.assign(eye.intrinsics.parameters().begin(),
+                      eye.intrinsics.parameters().end());
+  g.intrinsics_f.assign(g.intrinsics.begin(), g.intrinsics.end());
+  g.disc_centre = eye.sub_image.UprightCentre();
+  g.disc_radius = eye.sub_image.radius_px;
+  g.window_size = eye.sub_image.window_size;
+  const std::optional<Eigen::Vector3d> centre_ray =
+      eye.intrinsics.Unproject(g.disc_centre);
+  if (!centre_ray) {
+    g.calibrated = false;
+    return false;
+  }
+  g.view_centre = g.rig_from_eye * centre_ray->normalized();
+  for (int k = 0; k < kEdgeSamples; ++k) {
+    const double a = 2.0 * M_PI * k / kEdgeSamples;
+    const std::optional<Eigen::Vector3d> edge = eye.intrinsics.Unproject(
+        g.disc_centre +
+        g.disc_radius * Eigen::Vector2d(std::cos(a), std::sin(a)));
+    if (!edge) continue;
+    g.view_radius_rad = std::max(g.view_radius_rad,
+                                 Angle(g.view_centre, g.rig_from_eye * *edge));
+  }
+  return true;
+}
+
+// The panorama's scale and size: pixel_angle = 1 / (the calibrated eyes'
+// mean focal length, px), and a square reaching the largest view angle
+// from +z (view centre plus view radius) with 2 px to spare on each side.
+PanoramaGeometry FitGeometry(const CameraUnit& unit,
+                             const std::vector<EyeGeometry>& eyes) {
+  double focal_sum = 0.0, theta_max = 0.0;
+  int calibrated = 0;
+  for (const Eye& eye : unit.eyes()) {
+    const EyeGeometry& g = eyes[static_cast<size_t>(eye.id - 1)];
+    if (!g.calibrated) continue;
+    focal_sum += 0.5 * (eye.intrinsics.fx() + eye.intrinsics.fy());
+    ++calibrated;
+    theta_max =
+        std::max(theta_max, Angle(g.view_centre, Eigen::Vector3d::UnitZ()) +
+                                g.view_radius_rad);
+  }
+  if (calibrated == 0) {
+    throw std::invalid_argument("the calibration has no calibrated eye");
+  }
+  PanoramaGeometry out;
+  out.pixel_angle_rad = calibrated / focal_sum;
+  out.size =
+      2 * static_cast<int>(std::ceil(theta_max / out.pixel_angle_rad)) + 5;
+  return out;
+}
+
+// Candidate owners per coarse grid cell (kCandidateGrid px square,
+// row-major): the eye nearest the cell's centre at angle a0 and every eye
+// within a0 + 2 * half diagonal, so that the cell's nearest eye at any of
+// its pixels is among them.
+std::vector<std::vector<int>> CandidateOwners(
+    const PanoramaGeometry& geometry, const std::vector<EyeGeometry>& eyes,
+    int threads) {
+  const int grid = CandidateGridSide(geometry.size);
+  // The equidistant projection stretches azimuths by theta / sin theta,
+  // at most 1.2 within 60 degrees.
+  const double half_diagonal =
+      std::sqrt(0.5) * kCandidateGrid * geometry.pixel_angle_rad * 1.2;
+  std::vector<std::vector<int>> candidates(static_cast<size_t>(grid) * grid);
+  ParallelFor(candidates.size(), threads, [&](size_t cell) {
+    const int gx = static_cast<int>(cell) % grid,
+              gy = static_cast<int>(cell) / grid;
+    const Eigen::Vector3d d = geometry.Direction(
+        (gx + 0.5) * kCandidateGrid - 0.5, (gy + 0.5) * kCandidateGrid - 0.5);
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const EyeGeometry& g : eyes) {
+      if (g.calibrated) nearest = std::min(nearest, Angle(d, g.view_centre));
+    }
+    for (const EyeGeometry& g : eyes) {
+      if (g.calibrated &&
+          Angle(d, g.view_centre) <= nearest + 2.0 * half_diagonal) {
+        candidates[cell].push_back(g.id);
+      }
+    }
+  });
+  return candidates;
+}
+
 }  // namespace
 
 std::optional<Eigen::Vector2d> ProjectInEye(const EyeGeometry& eye,
@@ -108,84 +208,30 @@ Panorama::Panorama(const Calibration& calibration, int threads) {
   const ShellLayout& layout = unit.Layout();
   ParallelFor(static_cast<size_t>(count), threads, [&](size_t i) {
     const Eye& eye = unit.eyes()[i];
-    EyeGeometry& g = eyes_[i];
-    g.id = eye.id;
-    g.calibrated = calibration.eye(eye.id).calibrated;
-    const Pose rig_from_eye = eye.eye_from_rig.Inverse();
-    g.rig_from_eye = rig_from_eye.RotationMatrix();
-    g.centre = rig_from_eye.translation();
-    g.lens_model = eye.intrinsics.model();
-    g.intrinsics.assign(eye.intrinsics.parameters().begin(),
-                        eye.intrinsics.parameters().end());
-    g.intrinsics_f.assign(g.intrinsics.begin(), g.intrinsics.end());
-    g.disc_centre = eye.sub_image.UprightCentre();
-    g.disc_radius = eye.sub_image.radius_px;
-    g.window_size = eye.sub_image.window_size;
-    rays_[i] = EyeRayGrid(eye.intrinsics, g.window_size);
-    const std::optional<Eigen::Vector3d> centre_ray =
-        eye.intrinsics.Unproject(g.disc_centre);
-    if (!centre_ray) {
-      g.calibrated = false;
-      return;
+    rays_[i] = EyeRayGrid(eye.intrinsics, eye.sub_image.window_size);
+    if (FillEyeGeometry(eye, calibration.eye(eye.id).calibrated, &eyes_[i])) {
+      neighbours_[i] = layout.Eye(eye.id).neighbours;
     }
-    g.view_centre = g.rig_from_eye * centre_ray->normalized();
-    for (int k = 0; k < kEdgeSamples; ++k) {
-      const double a = 2.0 * M_PI * k / kEdgeSamples;
-      const std::optional<Eigen::Vector3d> edge = eye.intrinsics.Unproject(
-          g.disc_centre +
-          g.disc_radius * Eigen::Vector2d(std::cos(a), std::sin(a)));
-      if (!edge) continue;
-      g.view_radius_rad = std::max(
-          g.view_radius_rad, Angle(g.view_centre, g.rig_from_eye * *edge));
-    }
-    neighbours_[i] = layout.Eye(eye.id).neighbours;
   });
-
-  double focal_sum = 0.0, theta_max = 0.0;
-  int calibrated = 0;
-  for (const Eye& eye : unit.eyes()) {
-    const EyeGeometry& g = this->eye(eye.id);
-    if (!g.calibrated) continue;
-    focal_sum += 0.5 * (eye.intrinsics.fx() + eye.intrinsics.fy());
-    ++calibrated;
-    theta_max =
-        std::max(theta_max, Angle(g.view_centre, Eigen::Vector3d::UnitZ()) +
-                                g.view_radius_rad);
-  }
-  if (calibrated == 0) {
-    throw std::invalid_argument("the calibration has no calibrated eye");
-  }
-  geometry_.pixel_angle_rad = calibrated / focal_sum;
-  geometry_.size =
-      2 * static_cast<int>(std::ceil(theta_max / geometry_.pixel_angle_rad)) +
-      5;
-
-  // Candidate owners per coarse grid cell: the eye nearest the cell's
-  // centre at angle a0 and every eye within a0 + 2 * half diagonal.
-  const int size = geometry_.size;
-  const int grid = (size + kCandidateGrid - 1) / kCandidateGrid;
-  // The equidistant projection stretches azimuths by theta / sin theta,
-  // at most 1.2 within 60 degrees.
-  const double half_diagonal =
-      std::sqrt(0.5) * kCandidateGrid * geometry_.pixel_angle_rad * 1.2;
-  std::vector<std::vector<int>> candidates(static_cast<size_t>(grid) * grid);
-  ParallelFor(candidates.size(), threads, [&](size_t cell) {
-    const int gx = static_cast<int>(cell) % grid,
-              gy = static_cast<int>(cell) / grid;
-    const Eigen::Vector3d d = geometry_.Direction(
-        (gx + 0.5) * kCandidateGrid - 0.5, (gy + 0.5) * kCandidateGrid - 0.5);
-    double nearest = std::numeric_limits<double>::infinity();
-    for (const EyeGeometry& g : eyes_) {
-      if (g.calibrated) nearest = std::min(nearest, Angle(d, g.view_centre));
-    }
-    for (const EyeGeometry& g : eyes_) {
-      if (g.calibrated &&
-          Angle(d, g.view_centre) <= nearest + 2.0 * half_diagonal) {
-        candidates[cell].push_back(g.id);
+  geometry_ = FitGeometry(unit, eyes_);
+  const std::vector<std::vector<int>> candidates =
+      CandidateOwners(geometry_, eyes_, threads);
+  AssignOwners(candidates, threads);
+  for (int v = 0; v < geometry_.size; ++v) {
+    const int16_t* owner = owner_.ptr<int16_t>(v);
+    for (int u = 0; u < geometry_.size; ++u) {
+      if (owner[u] > 0) {
+        pixels_of_[static_cast<size_t>(owner[u] - 1)].push_back(
+            v * geometry_.size + u);
       }
     }
-  });
+  }
+}
 
+void Panorama::AssignOwners(const std::vector<std::vector<int>>& candidates,
+                            int threads) {
+  const int size = geometry_.size;
+  const int grid = CandidateGridSide(size);
   owner_ = cv::Mat::zeros(size, size, CV_16SC1);
   upright_ = cv::Mat(size, size, CV_32FC2, cv::Scalar(-1.0f, -1.0f));
   ParallelFor(static_cast<size_t>(size), threads, [&](size_t row) {
@@ -216,14 +262,14 @@ Panorama::Panorama(const Calibration& calibration, int threads) {
           cv::Vec2f(static_cast<float>(x2->x()), static_cast<float>(x2->y()));
     }
   });
-  for (int v = 0; v < size; ++v) {
-    const int16_t* owner = owner_.ptr<int16_t>(v);
-    for (int u = 0; u < size; ++u) {
-      if (owner[u] > 0) {
-        pixels_of_[static_cast<size_t>(owner[u] - 1)].push_back(v * size + u);
-      }
-    }
-  }
+}
+
+Eigen::Vector3d Panorama::PointAt(int u, int v, double range_mm) const {
+  const int id = owner_.at<int16_t>(v, u);
+  const EyeGeometry& g = eye(id);
+  const cv::Vec2f x2 = upright_.at<cv::Vec2f>(v, u);
+  return g.centre +
+         range_mm * g.rig_from_eye * rays(id).Ray(x2[0], x2[1]).cast<double>();
 }
 
 bool Panorama::InCell(int id, const Eigen::Vector3d& direction) const {
@@ -267,15 +313,11 @@ cv::Mat ReconstructImage(const Panorama& panorama,
     for (int u = 0; u < size; ++u) {
       const int id = owner.at<int16_t>(v, u);
       if (id <= 0) continue;
-      const EyeGeometry& reference = panorama.eye(id);
-      const cv::Vec2f x2 = panorama.upright().at<cv::Vec2f>(v, u);
       // The point: the depth map's, else the direction at infinity.
       const float range = range_mm.empty() ? NAN : range_mm.at<float>(v, u);
       std::optional<Eigen::Vector3d> point;
       if (std::isfinite(range)) {
-        point = reference.centre +
-                static_cast<double>(range) * reference.rig_from_eye *
-                    panorama.rays(id).Ray(x2[0], x2[1]).cast<double>();
+        point = panorama.PointAt(u, v, static_cast<double>(range));
       }
       const Eigen::Vector3d d = panorama.geometry().Direction(u, v);
       double sum = 0.0, weights = 0.0;

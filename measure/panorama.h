@@ -104,6 +104,10 @@ class Panorama {
   const std::vector<int>& PixelsOf(int id) const {
     return pixels_of_[static_cast<size_t>(id - 1)];
   }
+  // The rig-frame point (mm) at `range_mm` from the optical centre of
+  // pixel (u, v)'s owner along the owner's ray through x2 (the depth map's
+  // convention, depth_map.h); the pixel must have an owner.
+  Eigen::Vector3d PointAt(int u, int v, double range_mm) const;
   // True when the rig direction d is nearer eye id's view centre than any
   // neighbour's (the cell test for an eye's own pixels).
   bool InCell(int id, const Eigen::Vector3d& direction) const;
@@ -113,6 +117,11 @@ class Panorama {
   }
 
  private:
+  // owner_ and upright_: every pixel's nearest view centre among its
+  // coarse grid cell's candidates, where the pixel lies in that eye's disc.
+  void AssignOwners(const std::vector<std::vector<int>>& candidates,
+                    int threads);
+
   PanoramaGeometry geometry_;
   std::vector<EyeGeometry> eyes_;
   std::vector<EyeRayGrid> rays_;

@@ -168,6 +168,129 @@ Centroid WindowCentroid(const cv::Mat& window_image, const cv::Mat& disc,
   return out;
 }
 
+// The 8-connected components of the disc pixels above `threshold` with at
+// least min_pixels pixels, as (area, label), largest first; `labels` and
+// `stats` as cv::connectedComponentsWithStats gives them.
+std::vector<std::pair<int, int>> SpotComponents(const cv::Mat& image,
+                                                const cv::Mat& disc,
+                                                double threshold,
+                                                int min_pixels, cv::Mat* labels,
+                                                cv::Mat* stats) {
+  cv::Mat mask(image.size(), CV_8UC1, cv::Scalar(0));
+  for (int r = 0; r < image.rows; ++r) {
+    for (int c = 0; c < image.cols; ++c) {
+      if (disc.at<uchar>(r, c) != 0 && ValueAt(image, r, c) > threshold) {
+        mask.at<uchar>(r, c) = 255;
+      }
+    }
+  }
+  cv::Mat centroids;
+  const int count = cv::connectedComponentsWithStats(mask, *labels, *stats,
+                                                     centroids, 8, CV_32S);
+  std::vector<std::pair<int, int>> components;  // (area, label)
+  for (int label = 1; label < count; ++label) {
+    const int area = stats->at<int>(label, cv::CC_STAT_AREA);
+    if (area >= min_pixels) components.emplace_back(area, label);
+  }
+  std::sort(components.rbegin(), components.rend());
+  return components;
+}
+
+// The brightest pixel of component `label` (window coordinates; the
+// first in row order among equals) and its value.
+cv::Point PeakPixel(const cv::Mat& image, const cv::Mat& labels,
+                    const cv::Mat& stats, int label, double* peak_dn) {
+  const cv::Rect box(stats.at<int>(label, cv::CC_STAT_LEFT),
+                     stats.at<int>(label, cv::CC_STAT_TOP),
+                     stats.at<int>(label, cv::CC_STAT_WIDTH),
+                     stats.at<int>(label, cv::CC_STAT_HEIGHT));
+  cv::Point peak(box.x, box.y);
+  *peak_dn = -1.0;
+  for (int r = box.y; r < box.y + box.height; ++r) {
+    for (int c = box.x; c < box.x + box.width; ++c) {
+      if (labels.at<int>(r, c) != label) continue;
+      const double v = ValueAt(image, r, c);
+      if (v > *peak_dn) {
+        *peak_dn = v;
+        peak = {c, r};
+      }
+    }
+  }
+  return peak;
+}
+
+// The window centroid about `peak`, the window re-centred on the centroid
+// (its nearest pixel) up to kMaxRecentring times.
+Centroid RecentredCentroid(const cv::Mat& image, const cv::Mat& disc,
+                           const cv::Rect& window, const cv::Point& peak,
+                           const SpotDetectionOptions& options,
+                           double background, double noise) {
+  Centroid centroid;
+  cv::Point centre = peak;
+  for (int pass = 0; pass <= kMaxRecentring; ++pass) {
+    centroid = WindowCentroid(image, disc, window.tl(), centre,
+                              options.window_radius_px, background, noise,
+                              options.gain_e_per_dn);
+    if (!centroid.valid) break;
+    const cv::Point next(
+        static_cast<int>(std::lround(centroid.raw_px.x())) - window.x,
+        static_cast<int>(std::lround(centroid.raw_px.y())) - window.y);
+    if (next == centre) break;
+    centre = next;
+  }
+  return centroid;
+}
+
+// The spot's status and message when its sub-image holds no component or
+// more than one; false when it holds exactly one.
+bool ReportComponentCount(const std::vector<std::pair<int, int>>& components,
+                          const SpotDetectionOptions& options, double threshold,
+                          SubImageSpot* spot) {
+  const std::string prefix = EyePrefix(spot->eye);
+  if (components.empty()) {
+    spot->status = SpotStatus::kNoSpot;
+    spot->message = prefix + "no spot in the sub-image (no " +
+                    std::to_string(options.min_pixels) +
+                    " connected pixels above " + Number(threshold, 1) +
+                    " DN = background " + Number(spot->background_dn, 1) +
+                    " + " + Number(options.threshold_sigmas, 1) + " x noise " +
+                    Number(spot->noise_dn, 2) + " DN)";
+    return true;
+  }
+  if (components.size() > 1) {
+    spot->status = SpotStatus::kMultipleSpots;
+    spot->message = prefix + CountWord(components.size()) +
+                    " spots in the sub-image (components of " +
+                    JoinAnd(spot->component_pixels) + " px)";
+    return true;
+  }
+  return false;
+}
+
+// The centroid's place and the disc-edge and saturation verdicts.
+void SetCentroid(const Centroid& centroid, const SubImage& sub,
+                 const SpotDetectionOptions& options, double saturation_dn,
+                 SubImageSpot* spot) {
+  spot->raw_px = centroid.raw_px;
+  spot->upright_px = sub.RawToUpright(centroid.raw_px);
+  spot->sigma_px = centroid.sigma_px;
+  spot->signal_dn = centroid.signal_dn;
+  spot->size_px = centroid.size_px;
+  spot->edge_distance_px =
+      sub.radius_px - (centroid.raw_px - sub.centre_px).norm();
+  spot->at_disc_edge =
+      spot->edge_distance_px <
+      options.edge_margin_sigmas * std::max(spot->size_px, kMinSpotSizePx);
+  if (spot->peak_dn >= saturation_dn) {
+    spot->status = SpotStatus::kSaturated;
+    spot->message = EyePrefix(spot->eye) + "saturated spot (peak " +
+                    Number(spot->peak_dn, 0) + " DN, saturation at " +
+                    Number(saturation_dn, 0) + " DN)";
+    return;
+  }
+  spot->status = SpotStatus::kFound;
+}
+
 SubImageSpot FindSpotChecked(const cv::Mat& raw, const Eye& eye,
                              const SpotDetectionOptions& options,
                              double saturation_dn) {
@@ -194,80 +317,24 @@ SubImageSpot FindSpotChecked(const cv::Mat& raw, const Eye& eye,
   spot.background_dn = background;
   spot.noise_dn = noise;
 
-  // Threshold and 8-connected components.
+  // Threshold and 8-connected components: exactly one spot.
   const double threshold = background + options.threshold_sigmas * noise;
-  cv::Mat mask(image.size(), CV_8UC1, cv::Scalar(0));
-  for (int r = 0; r < image.rows; ++r) {
-    for (int c = 0; c < image.cols; ++c) {
-      if (disc.at<uchar>(r, c) != 0 && ValueAt(image, r, c) > threshold) {
-        mask.at<uchar>(r, c) = 255;
-      }
-    }
-  }
-  cv::Mat labels, stats, centroids;
-  const int count = cv::connectedComponentsWithStats(mask, labels, stats,
-                                                     centroids, 8, CV_32S);
-  std::vector<std::pair<int, int>> components;  // (area, label)
-  for (int label = 1; label < count; ++label) {
-    const int area = stats.at<int>(label, cv::CC_STAT_AREA);
-    if (area >= options.min_pixels) components.emplace_back(area, label);
-  }
-  std::sort(components.rbegin(), components.rend());
+  cv::Mat labels, stats;
+  const std::vector<std::pair<int, int>> components = SpotComponents(
+      image, disc, threshold, options.min_pixels, &labels, &stats);
   for (const auto& component : components) {
     spot.component_pixels.push_back(component.first);
   }
-  if (components.empty()) {
-    spot.status = SpotStatus::kNoSpot;
-    spot.message = EyePrefix(eye.id) + "no spot in the sub-image (no " +
-                   std::to_string(options.min_pixels) +
-                   " connected pixels above " + Number(threshold, 1) +
-                   " DN = background " + Number(background, 1) + " + " +
-                   Number(options.threshold_sigmas, 1) + " x noise " +
-                   Number(noise, 2) + " DN)";
-    return spot;
-  }
-  if (components.size() > 1) {
-    spot.status = SpotStatus::kMultipleSpots;
-    spot.message = EyePrefix(eye.id) + CountWord(components.size()) +
-                   " spots in the sub-image (components of " +
-                   JoinAnd(spot.component_pixels) + " px)";
+  if (ReportComponentCount(components, options, threshold, &spot)) {
     return spot;
   }
 
-  // The one spot: its peak pixel and saturation.
-  const int label = components.front().second;
+  // The one spot: its peak pixel, then the centroid about it.
   spot.pixels = components.front().first;
-  const cv::Rect box(stats.at<int>(label, cv::CC_STAT_LEFT),
-                     stats.at<int>(label, cv::CC_STAT_TOP),
-                     stats.at<int>(label, cv::CC_STAT_WIDTH),
-                     stats.at<int>(label, cv::CC_STAT_HEIGHT));
-  cv::Point peak(box.x, box.y);
-  spot.peak_dn = -1.0;
-  for (int r = box.y; r < box.y + box.height; ++r) {
-    for (int c = box.x; c < box.x + box.width; ++c) {
-      if (labels.at<int>(r, c) != label) continue;
-      const double v = ValueAt(image, r, c);
-      if (v > spot.peak_dn) {
-        spot.peak_dn = v;
-        peak = {c, r};
-      }
-    }
-  }
-
-  // Centroid, re-centring the window on it.
-  Centroid centroid;
-  cv::Point centre = peak;
-  for (int pass = 0; pass <= kMaxRecentring; ++pass) {
-    centroid = WindowCentroid(image, disc, window.tl(), centre,
-                              options.window_radius_px, background, noise,
-                              options.gain_e_per_dn);
-    if (!centroid.valid) break;
-    const cv::Point next(
-        static_cast<int>(std::lround(centroid.raw_px.x())) - window.x,
-        static_cast<int>(std::lround(centroid.raw_px.y())) - window.y);
-    if (next == centre) break;
-    centre = next;
-  }
+  const cv::Point peak =
+      PeakPixel(image, labels, stats, components.front().second, &spot.peak_dn);
+  const Centroid centroid =
+      RecentredCentroid(image, disc, window, peak, options, background, noise);
   if (!centroid.valid) {
     spot.status = SpotStatus::kNoSpot;
     spot.message = EyePrefix(eye.id) +
@@ -275,24 +342,7 @@ SubImageSpot FindSpotChecked(const cv::Mat& raw, const Eye& eye,
                    "background in the centroid window)";
     return spot;
   }
-  spot.raw_px = centroid.raw_px;
-  spot.upright_px = sub.RawToUpright(centroid.raw_px);
-  spot.sigma_px = centroid.sigma_px;
-  spot.signal_dn = centroid.signal_dn;
-  spot.size_px = centroid.size_px;
-  spot.edge_distance_px =
-      sub.radius_px - (centroid.raw_px - sub.centre_px).norm();
-  spot.at_disc_edge =
-      spot.edge_distance_px <
-      options.edge_margin_sigmas * std::max(spot.size_px, kMinSpotSizePx);
-  if (spot.peak_dn >= saturation_dn) {
-    spot.status = SpotStatus::kSaturated;
-    spot.message = EyePrefix(eye.id) + "saturated spot (peak " +
-                   Number(spot.peak_dn, 0) + " DN, saturation at " +
-                   Number(saturation_dn, 0) + " DN)";
-    return spot;
-  }
-  spot.status = SpotStatus::kFound;
+  SetCentroid(centroid, sub, options, saturation_dn, &spot);
   return spot;
 }
 
