@@ -65,8 +65,9 @@ struct EyeGeometry {
 
 // Unit rays (eye frame) of every upright pixel of an eye's window: exact
 // unprojections (EyeIntrinsics::Unproject) on a grid of `step` px,
-// bilinearly interpolated between (the ray field is smooth: the error over
-// an 8 px cell is below 1e-3 px).
+// bilinearly interpolated between (the ray field is smooth: over an 8 px
+// cell the error, reprojected, is about 1e-3 px at most; 1.02e-3 px at
+// the small unit's disc edges, tests/measure/panorama_test.cc).
 class EyeRayGrid {
  public:
   EyeRayGrid() = default;

@@ -1,9 +1,11 @@
 # GoogleTest suite for measure/ (and the spot renderer of
 # datasets-synthetic that feeds it).
 add_executable(omma_measure_tests
+  depth_map_test.cc
   far_field_test.cc
   measurement_output_test.cc
   measurement_unit_test.cc
+  panorama_test.cc
   spot_centroid_test.cc
   spot_renderer_test.cc
   triangulation_test.cc
