@@ -16,13 +16,18 @@
 //   index = mean(b~ over the window) + f*.
 // (A parabola on the 1-step samples alone is biased by up to ~0.05 px,
 // "pixel locking"; on quarter steps the bias is below 0.005 px.)
-// When the best offset is an end of the range, the start b is kept.
 //
 // Each match's weight is its Fisher information in w up to a common
 // factor: with the ZNCC peak rho and its curvature kappa (per step^2) over
 // n window pixels, var(index) ~ (1 - rho) / (n kappa), so
 //   weight = n kappa / (1 - rho),  sigma_index = sqrt((1 - rho) / (n kappa)),
 // 1 - rho floored at 0.005.
+// Where the best offset is not bracketed (an end of the offsets, or a
+// neighbour the partner does not see), the start b is kept, with rho the
+// coarse curve's ZNCC at round(b) (0 where unseen), weight n / (1 - rho)
+// over the sweep's window and sigma_index 1/2. (The two disagree: that
+// weight belongs to a sigma_index of 1 / sqrt(weight), a few hundredths
+// of a step; tests/measure/depth_map_test.cc measures the effect.)
 #ifndef OMMA_MEASURE_DEPTH_REFINEMENT_H_
 #define OMMA_MEASURE_DEPTH_REFINEMENT_H_
 
