@@ -224,6 +224,74 @@ int EqualiseViewSizes(std::vector<std::vector<cv::Point3f>>& object_points,
   return static_cast<int>(smallest * object_points.size());
 }
 
+// The views in which both eyes of a pair see at least min_common_corners
+// common corners: the board points and each eye's pixels of them.
+struct CommonViews {
+  std::vector<std::vector<cv::Point3f>> object_points;
+  std::vector<std::vector<cv::Point2f>> first_points, second_points;
+  int corners = 0;
+};
+
+CommonViews FindCommonViews(const ViewIndex& index, int first, int second,
+                            const ZhangPairsOptions& options) {
+  CommonViews views;
+  for (const View& a : index.ViewsOfEye(first)) {
+    const View* b = index.Find(second, a.exposure);
+    if (b == nullptr) continue;
+    const std::vector<int> common = CommonCorners(a, *b);
+    if (static_cast<int>(common.size()) < options.min_common_corners) continue;
+    views.object_points.emplace_back();
+    views.first_points.emplace_back();
+    views.second_points.emplace_back();
+    for (int corner : common) {
+      views.object_points.back().push_back(BoardPoint(index.board(), corner));
+      views.first_points.back().push_back(ImagePoint(a.pixels[a.Find(corner)]));
+      views.second_points.back().push_back(
+          ImagePoint(b->pixels[b->Find(corner)]));
+    }
+    views.corners += static_cast<int>(common.size());
+  }
+  if (IsFisheye(options.lens_model)) {
+    views.corners = EqualiseViewSizes(views.object_points, views.first_points,
+                                      views.second_points);
+  }
+  return views;
+}
+
+// cv::stereoCalibrate (cv::fisheye's for a fisheye model) of the views,
+// second_from_first into r, t; OpenCV's RMS over residual norms. Throws
+// cv::Exception.
+double StereoFit(const CommonViews& views, const EyeIntrinsics& first,
+                 const EyeIntrinsics& second, int window_size,
+                 const ZhangPairsOptions& options, cv::Mat& r, cv::Mat& t) {
+  cv::Matx33d k1 = CameraMatrix(first);
+  cv::Matx33d k2 = CameraMatrix(second);
+  cv::Mat d1 = DistortionVector(first);
+  cv::Mat d2 = DistortionVector(second);
+  const LensModelId model = options.lens_model;
+  const int fixed_flags = FixedDistortionFlags(model, options.fixed_distortion);
+  const cv::Size size(window_size, window_size);
+  if (IsFisheye(model)) {
+    const int flags = options.refine_pair_intrinsics
+                          ? cv::fisheye::CALIB_USE_INTRINSIC_GUESS |
+                                cv::fisheye::CALIB_FIX_SKEW | fixed_flags
+                          : cv::fisheye::CALIB_FIX_INTRINSIC;
+    return cv::fisheye::stereoCalibrate(views.object_points, views.first_points,
+                                        views.second_points, k1, d1, k2, d2,
+                                        size, r, t, flags, Criteria(options));
+  }
+  const int flags =
+      options.refine_pair_intrinsics
+          ? cv::CALIB_USE_INTRINSIC_GUESS |
+                PinholeDistortionFlags(model.opencv().coefficients) |
+                fixed_flags
+          : cv::CALIB_FIX_INTRINSIC;
+  cv::Mat e, f, per_view;
+  return cv::stereoCalibrate(views.object_points, views.first_points,
+                             views.second_points, k1, d1, k2, d2, size, r, t, e,
+                             f, per_view, flags, Criteria(options));
+}
+
 // Stereo calibration of (first, second) on their common corners.
 PairCalibration CalibratePair(const ViewIndex& index, int first, int second,
                               const EyeIntrinsics& first_intrinsics,
@@ -233,29 +301,9 @@ PairCalibration CalibratePair(const ViewIndex& index, int first, int second,
   PairCalibration pair;
   pair.first = first;
   pair.second = second;
-  const Board& board = index.board();
-  std::vector<std::vector<cv::Point3f>> object_points;
-  std::vector<std::vector<cv::Point2f>> first_points, second_points;
-  for (const View& a : index.ViewsOfEye(first)) {
-    const View* b = index.Find(second, a.exposure);
-    if (b == nullptr) continue;
-    const std::vector<int> common = CommonCorners(a, *b);
-    if (static_cast<int>(common.size()) < options.min_common_corners) continue;
-    object_points.emplace_back();
-    first_points.emplace_back();
-    second_points.emplace_back();
-    for (int corner : common) {
-      object_points.back().push_back(BoardPoint(board, corner));
-      first_points.back().push_back(ImagePoint(a.pixels[a.Find(corner)]));
-      second_points.back().push_back(ImagePoint(b->pixels[b->Find(corner)]));
-    }
-    pair.common_corners += static_cast<int>(common.size());
-  }
-  if (IsFisheye(options.lens_model)) {
-    pair.common_corners =
-        EqualiseViewSizes(object_points, first_points, second_points);
-  }
-  pair.views_used = static_cast<int>(object_points.size());
+  const CommonViews views = FindCommonViews(index, first, second, options);
+  pair.common_corners = views.corners;
+  pair.views_used = static_cast<int>(views.object_points.size());
   if (pair.views_used < options.min_views_per_pair) {
     pair.failure = pair.views_used == 0
                        ? "no exposure in which both eyes see >= " +
@@ -266,38 +314,15 @@ PairCalibration CalibratePair(const ViewIndex& index, int first, int second,
                              std::to_string(options.min_views_per_pair) + ")";
     return pair;
   }
-  cv::Matx33d k1 = CameraMatrix(first_intrinsics);
-  cv::Matx33d k2 = CameraMatrix(second_intrinsics);
-  cv::Mat d1 = DistortionVector(first_intrinsics);
-  cv::Mat d2 = DistortionVector(second_intrinsics);
-  cv::Mat r, t, e, f, per_view;
-  const LensModelId model = options.lens_model;
-  const int fixed_flags = FixedDistortionFlags(model, options.fixed_distortion);
-  const cv::Size size(window_size, window_size);
+  cv::Mat r, t;
   double rms = 0.0;
   try {
-    if (IsFisheye(model)) {
-      const int flags = options.refine_pair_intrinsics
-                            ? cv::fisheye::CALIB_USE_INTRINSIC_GUESS |
-                                  cv::fisheye::CALIB_FIX_SKEW | fixed_flags
-                            : cv::fisheye::CALIB_FIX_INTRINSIC;
-      rms = cv::fisheye::stereoCalibrate(object_points, first_points,
-                                         second_points, k1, d1, k2, d2, size, r,
-                                         t, flags, Criteria(options));
-    } else {
-      const int flags =
-          options.refine_pair_intrinsics
-              ? cv::CALIB_USE_INTRINSIC_GUESS |
-                    PinholeDistortionFlags(model.opencv().coefficients) |
-                    fixed_flags
-              : cv::CALIB_FIX_INTRINSIC;
-      rms = cv::stereoCalibrate(object_points, first_points, second_points, k1,
-                                d1, k2, d2, size, r, t, e, f, per_view, flags,
-                                Criteria(options));
-    }
+    rms = StereoFit(views, first_intrinsics, second_intrinsics, window_size,
+                    options, r, t);
   } catch (const cv::Exception& ex) {
-    pair.failure = std::string(IsFisheye(model) ? "cv::fisheye" : "cv") +
-                   "::stereoCalibrate failed: " + ex.what();
+    pair.failure =
+        std::string(IsFisheye(options.lens_model) ? "cv::fisheye" : "cv") +
+        "::stereoCalibrate failed: " + ex.what();
     return pair;
   }
   Eigen::Matrix3d rotation;

@@ -170,6 +170,160 @@ Pose BoardPoseForAim(const Board& board, const Eigen::Vector3d& aim,
                             (rotation * centre_in_board));
 }
 
+namespace {
+
+// The greedy selection of exposures from the candidates (the steps of
+// PlanExposures below), with the qualifying views per eye it has so far.
+class ExposureSelection {
+ public:
+  ExposureSelection(const CameraUnit& unit, const Board& board,
+                    const ExposurePlanConfig& config,
+                    const std::vector<Candidate>& candidates)
+      : unit_(unit), board_(board), config_(config), candidates_(candidates) {
+    plan_.qualifying_per_eye.assign(unit.EyeCount(), 0);
+  }
+
+  // Eyes that no candidate can qualify are reported at once.
+  void CheckReachable() const {
+    std::vector<int> reachable(unit_.EyeCount(), 0);
+    for (const Candidate& c : candidates_) {
+      for (int eye : c.qualifying_eyes) reachable[eye - 1] = 1;
+    }
+    std::vector<int> unreachable;
+    for (int id = 1; id <= unit_.EyeCount(); ++id) {
+      if (!reachable[id - 1]) unreachable.push_back(id);
+    }
+    if (!unreachable.empty()) {
+      throw PlanError("exposure plan: no board pose of any pose set shows " +
+                      std::to_string(config_.min_markers_per_view) +
+                      " whole markers to eye(s) " +
+                      EyeList(unreachable, unit_, Counts()) +
+                      "; move the pose sets closer or use a larger board");
+    }
+  }
+
+  // Pose set by pose set, each raising every eye towards its share of the
+  // needed views; then any pose set up to all of them.
+  void FillPoseSets(const ProgressCallback& progress) {
+    const int needed = config_.min_qualifying_per_eye;
+    const int sets = static_cast<int>(config_.pose_sets.size());
+    for (int s = 0; s < sets && !Full(); ++s) {
+      const int target = (needed * (s + 1) + sets - 1) / sets;
+      while (!Full()) {
+        const int c =
+            BestCandidate(candidates_, [&](const Candidate& k, int eye) {
+              return k.pose_set == s && Counts()[eye - 1] < target ? 1.0 : 0.0;
+            });
+        if (c < 0) break;
+        Take(c);
+      }
+      if (progress) {
+        progress("planning exposures: pose set " + std::to_string(s + 1) + "/" +
+                 std::to_string(sets) + ", " +
+                 std::to_string(plan_.exposures.size()) + " exposures");
+      }
+    }
+    while (!Full()) {  // top-up from any pose set
+      const int c = BestCandidate(candidates_, [&](const Candidate&, int eye) {
+        return Counts()[eye - 1] < needed ? 1.0 : 0.0;
+      });
+      if (c < 0) break;
+      Take(c);
+    }
+  }
+
+  // Reverse delete: drop exposures, fewest qualifying eyes first, whose
+  // every qualifying eye has views to spare.
+  void DropSpareExposures() {
+    std::vector<PlannedExposure>& exposures = plan_.exposures;
+    std::vector<int>& counts = plan_.qualifying_per_eye;
+    std::vector<size_t> order(exposures.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+      return exposures[a].qualifying_eyes.size() <
+             exposures[b].qualifying_eyes.size();
+    });
+    std::vector<char> dropped(exposures.size(), 0);
+    for (size_t i : order) {
+      bool spare = true;
+      for (int eye : exposures[i].qualifying_eyes) {
+        spare &= counts[eye - 1] > config_.min_qualifying_per_eye;
+      }
+      if (!spare) continue;
+      for (int eye : exposures[i].qualifying_eyes) --counts[eye - 1];
+      dropped[i] = 1;
+    }
+    std::vector<PlannedExposure> kept;
+    for (size_t i = 0; i < exposures.size(); ++i) {
+      if (!dropped[i]) kept.push_back(std::move(exposures[i]));
+    }
+    exposures = std::move(kept);
+  }
+
+  // Up to the target count, favouring the eyes with the fewest views.
+  void FillToTarget() {
+    while (static_cast<int>(plan_.exposures.size()) <
+               config_.target_exposures &&
+           !Full()) {
+      const int c = BestCandidate(candidates_, [&](const Candidate&, int eye) {
+        return 1.0 / (1.0 + Counts()[eye - 1]);
+      });
+      if (c < 0) break;
+      Take(c);
+    }
+  }
+
+  // The sequence pose set by pose set, as the paper's; every eye with its
+  // needed views, or an error naming those without.
+  ExposurePlan Finish() {
+    std::stable_sort(plan_.exposures.begin(), plan_.exposures.end(),
+                     [](const PlannedExposure& a, const PlannedExposure& b) {
+                       return a.pose_set < b.pose_set;
+                     });
+    std::vector<int> short_eyes;
+    for (int id = 1; id <= unit_.EyeCount(); ++id) {
+      if (Counts()[id - 1] < config_.min_qualifying_per_eye) {
+        short_eyes.push_back(id);
+      }
+    }
+    if (!short_eyes.empty()) {
+      throw PlanError(
+          "exposure plan: within " + std::to_string(config_.max_exposures) +
+          " exposures, eye(s) " + EyeList(short_eyes, unit_, Counts()) +
+          " get fewer than " + std::to_string(config_.min_qualifying_per_eye) +
+          " qualifying exposures (id (ring, count))");
+    }
+    return std::move(plan_);
+  }
+
+ private:
+  const std::vector<int>& Counts() const { return plan_.qualifying_per_eye; }
+  bool Full() const {
+    return static_cast<int>(plan_.exposures.size()) >= config_.max_exposures;
+  }
+  void Take(int c) {
+    const Candidate& candidate = candidates_[c];
+    PlannedExposure exposure;
+    exposure.pose_set = candidate.pose_set;
+    exposure.aim = candidate.aim;
+    exposure.rig_from_board = BoardPoseForAim(
+        board_, candidate.aim, config_.pose_sets[candidate.pose_set]);
+    exposure.qualifying_eyes = candidate.qualifying_eyes;
+    for (int eye : candidate.qualifying_eyes) {
+      ++plan_.qualifying_per_eye[eye - 1];
+    }
+    plan_.exposures.push_back(std::move(exposure));
+  }
+
+  const CameraUnit& unit_;
+  const Board& board_;
+  const ExposurePlanConfig& config_;
+  const std::vector<Candidate>& candidates_;
+  ExposurePlan plan_;
+};
+
+}  // namespace
+
 ExposurePlan PlanExposures(const CameraUnit& unit, const Board& board,
                            const BoardWarp& warp,
                            const ExposurePlanConfig& config,
@@ -178,119 +332,12 @@ ExposurePlan PlanExposures(const CameraUnit& unit, const Board& board,
   if (progress) progress("planning exposures: evaluating candidate aims");
   const std::vector<Candidate> candidates =
       EvaluateCandidates(unit, board, warp, config, max_obliquity_rad);
-
-  const int eye_count = unit.EyeCount();
-  const int needed = config.min_qualifying_per_eye;
-  ExposurePlan plan;
-  plan.qualifying_per_eye.assign(eye_count, 0);
-  std::vector<int>& counts = plan.qualifying_per_eye;
-  const auto take = [&](int c) {
-    const Candidate& candidate = candidates[c];
-    PlannedExposure exposure;
-    exposure.pose_set = candidate.pose_set;
-    exposure.aim = candidate.aim;
-    exposure.rig_from_board = BoardPoseForAim(
-        board, candidate.aim, config.pose_sets[candidate.pose_set]);
-    exposure.qualifying_eyes = candidate.qualifying_eyes;
-    for (int eye : candidate.qualifying_eyes) ++counts[eye - 1];
-    plan.exposures.push_back(std::move(exposure));
-  };
-  const auto full = [&] {
-    return static_cast<int>(plan.exposures.size()) >= config.max_exposures;
-  };
-
-  // Eyes that no candidate can qualify are reported at once.
-  std::vector<int> reachable(eye_count, 0);
-  for (const Candidate& c : candidates) {
-    for (int eye : c.qualifying_eyes) reachable[eye - 1] = 1;
-  }
-  std::vector<int> unreachable;
-  for (int id = 1; id <= eye_count; ++id) {
-    if (!reachable[id - 1]) unreachable.push_back(id);
-  }
-  if (!unreachable.empty()) {
-    throw PlanError("exposure plan: no board pose of any pose set shows " +
-                    std::to_string(config.min_markers_per_view) +
-                    " whole markers to eye(s) " +
-                    EyeList(unreachable, unit, counts) +
-                    "; move the pose sets closer or use a larger board");
-  }
-
-  const int sets = static_cast<int>(config.pose_sets.size());
-  const auto below = [&](int target) {
-    return [&counts, target](const Candidate&, int eye) {
-      return counts[eye - 1] < target ? 1.0 : 0.0;
-    };
-  };
-  for (int s = 0; s < sets && !full(); ++s) {
-    const int target = (needed * (s + 1) + sets - 1) / sets;
-    while (!full()) {
-      const int c = BestCandidate(candidates, [&](const Candidate& k, int eye) {
-        return k.pose_set == s ? below(target)(k, eye) : 0.0;
-      });
-      if (c < 0) break;
-      take(c);
-    }
-    if (progress) {
-      progress("planning exposures: pose set " + std::to_string(s + 1) + "/" +
-               std::to_string(sets) + ", " +
-               std::to_string(plan.exposures.size()) + " exposures");
-    }
-  }
-  while (!full()) {  // top-up from any pose set
-    const int c = BestCandidate(candidates, below(needed));
-    if (c < 0) break;
-    take(c);
-  }
-  // Reverse delete: drop exposures, fewest qualifying eyes first, whose
-  // every qualifying eye has views to spare.
-  std::vector<size_t> order(plan.exposures.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-    return plan.exposures[a].qualifying_eyes.size() <
-           plan.exposures[b].qualifying_eyes.size();
-  });
-  std::vector<char> dropped(plan.exposures.size(), 0);
-  for (size_t i : order) {
-    bool spare = true;
-    for (int eye : plan.exposures[i].qualifying_eyes) {
-      spare &= counts[eye - 1] > needed;
-    }
-    if (!spare) continue;
-    for (int eye : plan.exposures[i].qualifying_eyes) --counts[eye - 1];
-    dropped[i] = 1;
-  }
-  std::vector<PlannedExposure> kept;
-  for (size_t i = 0; i < plan.exposures.size(); ++i) {
-    if (!dropped[i]) kept.push_back(std::move(plan.exposures[i]));
-  }
-  plan.exposures = std::move(kept);
-  while (static_cast<int>(plan.exposures.size()) < config.target_exposures &&
-         !full()) {
-    const int c = BestCandidate(candidates, [&](const Candidate&, int eye) {
-      return 1.0 / (1.0 + counts[eye - 1]);
-    });
-    if (c < 0) break;
-    take(c);
-  }
-  // The exposure sequence runs pose set by pose set, as the paper's did.
-  std::stable_sort(plan.exposures.begin(), plan.exposures.end(),
-                   [](const PlannedExposure& a, const PlannedExposure& b) {
-                     return a.pose_set < b.pose_set;
-                   });
-
-  std::vector<int> short_eyes;
-  for (int id = 1; id <= eye_count; ++id) {
-    if (counts[id - 1] < needed) short_eyes.push_back(id);
-  }
-  if (!short_eyes.empty()) {
-    throw PlanError("exposure plan: within " +
-                    std::to_string(config.max_exposures) +
-                    " exposures, eye(s) " + EyeList(short_eyes, unit, counts) +
-                    " get fewer than " + std::to_string(needed) +
-                    " qualifying exposures (id (ring, count))");
-  }
-  return plan;
+  ExposureSelection selection(unit, board, config, candidates);
+  selection.CheckReachable();
+  selection.FillPoseSets(progress);
+  selection.DropSpareExposures();
+  selection.FillToTarget();
+  return selection.Finish();
 }
 
 }  // namespace omma

@@ -35,55 +35,109 @@ SceneRenderer::SceneRenderer(const CameraUnit& truth, const Scene& scene,
                              const RenderConfig& config)
     : optics_(truth, config), scene_(scene) {}
 
-SceneRenderer::EyeTrace SceneRenderer::Trace(int eye_id) const {
-  const EyeRayTable& rays = optics_.rays(eye_id);
-  const Eye& eye = optics_.truth().eye(eye_id);
-  const Pose rig_from_eye = eye.eye_from_rig.Inverse();
-  const Eigen::Matrix3d rotation = rig_from_eye.RotationMatrix();
-  const Eigen::Vector3d centre = rig_from_eye.translation();
-  const double pixel_angle = 1.0 / eye.intrinsics.fx();
-  const double white = config().white_e;
-  const double background = scene_.background_reflectance;
-  const int size = rays.size;
-  const int corners = rays.CornerCount();
+namespace {
 
-  EyeTrace trace;
-  trace.irradiance =
-      cv::Mat(size, size, CV_32FC1, cv::Scalar(white * background));
-  trace.depth = cv::Mat::zeros(size, size, CV_32FC1);
+// One eye's rays through the scene: the reflectance along a ray and the
+// surface it meets, the surfaces at the pixel corners (each traced once,
+// where needed), and a pixel's value: its centre's reflectance, or where
+// an outline crosses it (a corner on another surface) the mean of n x n
+// samples.
+class EyeTracer {
+ public:
+  EyeTracer(const Scene& scene, const EyeRayTable& rays, const Eye& eye,
+            double background)
+      : scene_(scene), rays_(rays), background_(background) {
+    const Pose rig_from_eye = eye.eye_from_rig.Inverse();
+    rotation_ = rig_from_eye.RotationMatrix();
+    centre_ = rig_from_eye.translation();
+    pixel_angle_ = 1.0 / eye.intrinsics.fx();
+    corners_ = rays.CornerCount();
+    corner_surface_.assign(static_cast<size_t>(corners_) * corners_, -2);
+  }
 
-  const auto direction = [&](const Eigen::Vector2f& ray) {
-    return Eigen::Vector3d(rotation * Eigen::Vector3d(ray.x(), ray.y(), 1.0));
-  };
-  // The reflectance along a normalised ray, and the surface it meets.
-  const auto sample = [&](const Eigen::Vector2f& ray, int* surface,
-                          double* range) {
+  // The reflectance along a normalised ray; `surface` the one it meets
+  // (kNoSurface: the background) and, when asked, its range.
+  double Sample(const Eigen::Vector2f& ray, int* surface, double* range) const {
     *surface = kNoSurface;
-    if (std::isnan(ray.x())) return background;
-    const Eigen::Vector3d d = direction(ray);
-    const std::optional<SceneHit> hit = scene_.Intersect(centre, d);
-    if (!hit) return background;
+    if (std::isnan(ray.x())) return background_;
+    const Eigen::Vector3d d = Direction(ray);
+    const std::optional<SceneHit> hit = scene_.Intersect(centre_, d);
+    if (!hit) return background_;
     *surface = hit->SurfaceId();
     if (range != nullptr) *range = hit->range_mm;
-    return scene_.Reflectance(*hit, d, pixel_angle);
-  };
+    return scene_.Reflectance(*hit, d, pixel_angle_);
+  }
 
-  // Corner surfaces, traced once each where needed (-2: not yet).
-  std::vector<int> corner_surface(static_cast<size_t>(corners) * corners, -2);
-  const auto corner = [&](int i, int j) {
-    int& s = corner_surface[static_cast<size_t>(j) * corners + i];
+  // The surface at pixel corner (i, j), traced once (-2: not yet).
+  int CornerSurface(int i, int j) {
+    int& s = corner_surface_[static_cast<size_t>(j) * corners_ + i];
     if (s == -2) {
-      const Eigen::Vector2f& ray = rays.Corner(i, j);
+      const Eigen::Vector2f& ray = rays_.Corner(i, j);
       s = kNoSurface;
       if (!std::isnan(ray.x())) {
         const std::optional<SceneHit> hit =
-            scene_.Intersect(centre, direction(ray));
+            scene_.Intersect(centre_, Direction(ray));
         if (hit) s = hit->SurfaceId();
       }
     }
     return s;
-  };
+  }
 
+  // Pixel (x, y): its reflectance, and its centre's surface and range.
+  double Pixel(int x, int y, int n, int* surface, double* range) {
+    const Eigen::Vector2f& c00 = rays_.Corner(x, y);
+    const Eigen::Vector2f& c10 = rays_.Corner(x + 1, y);
+    const Eigen::Vector2f& c01 = rays_.Corner(x, y + 1);
+    const Eigen::Vector2f& c11 = rays_.Corner(x + 1, y + 1);
+    const double centre_value =
+        Sample(0.25f * (c00 + c10 + c01 + c11), surface, range);
+    if (CornerSurface(x, y) == *surface &&
+        CornerSurface(x + 1, y) == *surface &&
+        CornerSurface(x, y + 1) == *surface &&
+        CornerSurface(x + 1, y + 1) == *surface) {
+      return centre_value;
+    }
+    double sum = 0.0;
+    for (int sy = 0; sy < n; ++sy) {
+      const float b = (sy + 0.5f) / n;
+      const Eigen::Vector2f left = (1.0f - b) * c00 + b * c01;
+      const Eigen::Vector2f right = (1.0f - b) * c10 + b * c11;
+      for (int sx = 0; sx < n; ++sx) {
+        const float a = (sx + 0.5f) / n;
+        int ignored;
+        sum += Sample((1.0f - a) * left + a * right, &ignored, nullptr);
+      }
+    }
+    return sum / (n * n);
+  }
+
+ private:
+  Eigen::Vector3d Direction(const Eigen::Vector2f& ray) const {
+    return Eigen::Vector3d(rotation_ * Eigen::Vector3d(ray.x(), ray.y(), 1.0));
+  }
+
+  const Scene& scene_;
+  const EyeRayTable& rays_;
+  double background_;
+  Eigen::Matrix3d rotation_;
+  Eigen::Vector3d centre_;
+  double pixel_angle_ = 0.0;
+  int corners_ = 0;
+  std::vector<int> corner_surface_;
+};
+
+}  // namespace
+
+SceneRenderer::EyeTrace SceneRenderer::Trace(int eye_id) const {
+  const EyeRayTable& rays = optics_.rays(eye_id);
+  const double white = config().white_e;
+  const double background = scene_.background_reflectance;
+  const int size = rays.size;
+  EyeTracer tracer(scene_, rays, optics_.truth().eye(eye_id), background);
+  EyeTrace trace;
+  trace.irradiance =
+      cv::Mat(size, size, CV_32FC1, cv::Scalar(white * background));
+  trace.depth = cv::Mat::zeros(size, size, CV_32FC1);
   const double reach = optics_.IrradianceReach(rays);
   const int n = config().supersampling;
   for (int y = 0; y < size; ++y) {
@@ -98,34 +152,12 @@ SceneRenderer::EyeTrace SceneRenderer::Trace(int eye_id) const {
     float* out = trace.irradiance.ptr<float>(y);
     float* depth = trace.depth.ptr<float>(y);
     for (int x = x0; x <= x1; ++x) {
-      const Eigen::Vector2f& c00 = rays.Corner(x, y);
-      const Eigen::Vector2f& c10 = rays.Corner(x + 1, y);
-      const Eigen::Vector2f& c01 = rays.Corner(x, y + 1);
-      const Eigen::Vector2f& c11 = rays.Corner(x + 1, y + 1);
       int surface = kNoSurface;
       double range = 0.0;
-      const double centre_value =
-          sample(0.25f * (c00 + c10 + c01 + c11), &surface, &range);
+      const double value = tracer.Pixel(x, y, n, &surface, &range);
       if (surface != kNoSurface && x >= span.first && x <= span.second) {
         depth[x] = static_cast<float>(range);
         trace.sees_scene = true;
-      }
-      double value = centre_value;
-      if (corner(x, y) != surface || corner(x + 1, y) != surface ||
-          corner(x, y + 1) != surface || corner(x + 1, y + 1) != surface) {
-        // An outline crosses the pixel: the mean of n x n samples.
-        double sum = 0.0;
-        for (int sy = 0; sy < n; ++sy) {
-          const float b = (sy + 0.5f) / n;
-          const Eigen::Vector2f left = (1.0f - b) * c00 + b * c01;
-          const Eigen::Vector2f right = (1.0f - b) * c10 + b * c11;
-          for (int sx = 0; sx < n; ++sx) {
-            const float a = (sx + 0.5f) / n;
-            int ignored;
-            sum += sample((1.0f - a) * left + a * right, &ignored, nullptr);
-          }
-        }
-        value = sum / (n * n);
       }
       out[x] = static_cast<float>(white * value);
     }

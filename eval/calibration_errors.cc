@@ -290,12 +290,10 @@ CalibrationErrors EvaluateCalibration(const CameraUnit& truth,
   return errors;
 }
 
-void SummarizeRows(CalibrationErrors* errors) {
-  CalibrationErrors& r = *errors;
-  r.eyes_total = static_cast<int>(r.eyes.size());
-  r.pairs_total = static_cast<int>(r.pairs.size());
-  r.loops_closed = static_cast<int>(r.loops.size());
+namespace {
 
+// The eyes' statistics of the summary, and the RMS per ring.
+void SummarizeEyes(CalibrationErrors& r) {
   std::vector<double> projection, fx, fy, principal_point, position;
   int max_ring = 0;
   for (const EyeError& e : r.eyes) max_ring = std::max(max_ring, e.ring);
@@ -331,7 +329,11 @@ void SummarizeRows(CalibrationErrors* errors) {
   r.fy_relative_error = Summarize(fy);
   r.principal_point_error_px = Summarize(principal_point);
   r.position_error_mm = Summarize(position);
+}
 
+// The pairs' statistics of the summary, with the z_rms of the predicted
+// disparity errors per distance.
+void SummarizePairs(CalibrationErrors& r) {
   std::vector<double> rotation, translation;
   std::array<std::vector<double>, kDisparityDistanceCount> disparity, predicted;
   std::array<double, kDisparityDistanceCount> z_sum{};
@@ -365,9 +367,18 @@ void SummarizeRows(CalibrationErrors* errors) {
   r.pair_disparity_error_2m_px = Summarize(disparity[0]);
   r.pair_disparity_error_5m_px = Summarize(disparity[1]);
   r.pair_disparity_error_10m_px = Summarize(disparity[2]);
+}
 
-  rotation.clear();
-  translation.clear();
+}  // namespace
+
+void SummarizeRows(CalibrationErrors* errors) {
+  CalibrationErrors& r = *errors;
+  r.eyes_total = static_cast<int>(r.eyes.size());
+  r.pairs_total = static_cast<int>(r.pairs.size());
+  r.loops_closed = static_cast<int>(r.loops.size());
+  SummarizeEyes(r);
+  SummarizePairs(r);
+  std::vector<double> rotation, translation;
   for (const LoopError& l : r.loops) {
     rotation.push_back(l.rotation_closure_deg);
     translation.push_back(l.translation_closure_mm);

@@ -75,13 +75,61 @@ double DistanceExperimentConfig::DistanceCount() const {
 
 namespace {
 
+// One measurement of a repeat into `row`: the spot addressed to its
+// measurement unit in the calibration's unit, triangulated; the first
+// repeat also predicts the error (sigma of d = |P - c| along the line of
+// sight, from the calibration's and the pixels' covariance).
+void MeasureRepeat(const NamedCalibration& calibration,
+                   const Triangulator& triangulator,
+                   const std::vector<SubImageSpot>& spots,
+                   const SubImageSpot& reference, int eye, int method,
+                   double distance_mm, bool first_repeat, DistanceRow& row) {
+  const AddressedUnit address = AddressMeasurementUnitInEye(
+      calibration.calibration.unit, eye, reference.raw_px);
+  const std::vector<PointView> views =
+      ViewsForMethod(spots, address, kMethods[method]);
+  const Point3D p = first_repeat
+                        ? triangulator.Triangulate(kMethods[method], views)
+                        : triangulator.Estimate(kMethods[method], views);
+  const double relative = p.distance_mm / distance_mm - 1.0;
+  row.signed_errors_pct.push_back(100.0 * relative);
+  row.errors_pct.push_back(100.0 * std::abs(relative));
+  if (!first_repeat) return;
+  const Eigen::Vector3d centre =
+      calibration.calibration.unit.eye(eye).eye_from_rig.InverseTranslation();
+  const Eigen::Vector3d u = (p.in_rig - centre).normalized();
+  row.predicted_error_pct =
+      100.0 * std::sqrt(u.dot(p.covariance * u)) / distance_mm;
+  row.predicted_pixel_error_pct =
+      100.0 * std::sqrt(u.dot(p.covariance_pixels * u)) / distance_mm;
+}
+
+// The spot of a repeat found in every sub-image; `reference` is eye's own
+// (null with the failure said when the image does not give it).
+std::string FindRepeatSpots(const CameraUnit& truth,
+                            const DistanceExperimentConfig& config,
+                            const Eigen::Vector3d& point, int eye,
+                            uint64_t seed, std::vector<SubImageSpot>& spots,
+                            const SubImageSpot*& reference) {
+  const RenderedSpot spot = RenderSpots(truth, {point}, config.render, seed);
+  spots = FindSpots(spot.raw, truth, config.detection);
+  const SpotImageSummary summary = SummariseSpots(spots);
+  reference = nullptr;
+  for (const SubImageSpot& s : spots) {
+    if (s.eye == eye && s.status == SpotStatus::kFound) reference = &s;
+  }
+  return !summary.ok ? summary.message
+         : reference == nullptr
+             ? "the spot is not found in eye " + std::to_string(eye)
+             : "";
+}
+
 // The rows of one eye at one distance: config.repeats spot images, each
 // measured by every method with every calibration.
 std::vector<DistanceRow> MeasureAtDistance(
     const CameraUnit& truth, const std::vector<NamedCalibration>& calibrations,
     const std::vector<Triangulator>& triangulators,
     const DistanceExperimentConfig& config, int eye, int step) {
-  std::vector<DistanceRow> rows;
   const double distance_m = config.first_m + step * config.step_m;
   const double distance_mm = 1000.0 * distance_m;
   const Eigen::Vector3d point =
@@ -101,19 +149,10 @@ std::vector<DistanceRow> MeasureAtDistance(
   for (int repeat = 0; repeat < config.repeats; ++repeat) {
     const uint64_t seed = config.seed + 1000003ull * eye + 1009ull * step +
                           static_cast<uint64_t>(repeat);
-    const RenderedSpot spot = RenderSpots(truth, {point}, config.render, seed);
-    const std::vector<SubImageSpot> spots =
-        FindSpots(spot.raw, truth, config.detection);
-    const SpotImageSummary summary = SummariseSpots(spots);
+    std::vector<SubImageSpot> spots;
     const SubImageSpot* reference = nullptr;
-    for (const SubImageSpot& s : spots) {
-      if (s.eye == eye && s.status == SpotStatus::kFound) reference = &s;
-    }
-    std::string failure =
-        !summary.ok ? summary.message
-        : reference == nullptr
-            ? "the spot is not found in eye " + std::to_string(eye)
-            : "";
+    const std::string failure =
+        FindRepeatSpots(truth, config, point, eye, seed, spots, reference);
     for (size_t c = 0; c < calibrations.size(); ++c) {
       for (int m = 0; m < 3; ++m) {
         DistanceRow& row = here[c][m];
@@ -122,34 +161,15 @@ std::vector<DistanceRow> MeasureAtDistance(
           continue;
         }
         try {
-          const AddressedUnit address = AddressMeasurementUnitInEye(
-              calibrations[c].calibration.unit, eye, reference->raw_px);
-          const std::vector<PointView> views =
-              ViewsForMethod(spots, address, kMethods[m]);
-          const Point3D p =
-              repeat == 0 ? triangulators[c].Triangulate(kMethods[m], views)
-                          : triangulators[c].Estimate(kMethods[m], views);
-          const double relative = p.distance_mm / distance_mm - 1.0;
-          row.signed_errors_pct.push_back(100.0 * relative);
-          row.errors_pct.push_back(100.0 * std::abs(relative));
-          if (repeat == 0) {
-            // sigma of d = |P - c| along the line of sight.
-            const Eigen::Vector3d centre =
-                calibrations[c]
-                    .calibration.unit.eye(eye)
-                    .eye_from_rig.InverseTranslation();
-            const Eigen::Vector3d u = (p.in_rig - centre).normalized();
-            row.predicted_error_pct =
-                100.0 * std::sqrt(u.dot(p.covariance * u)) / distance_mm;
-            row.predicted_pixel_error_pct =
-                100.0 * std::sqrt(u.dot(p.covariance_pixels * u)) / distance_mm;
-          }
+          MeasureRepeat(calibrations[c], triangulators[c], spots, *reference,
+                        eye, m, distance_mm, repeat == 0, row);
         } catch (const std::exception& e) {
           row.failure = e.what();
         }
       }
     }
   }
+  std::vector<DistanceRow> rows;
   for (size_t c = 0; c < calibrations.size(); ++c) {
     for (int m = 0; m < 3; ++m) {
       DistanceRow& row = here[c][m];

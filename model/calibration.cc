@@ -483,33 +483,31 @@ void ReadSolveRecord(const JsonNode& node, Calibration* c) {
 
 }  // namespace
 
-Calibration CalibrationFromJson(const JsonNode& node) {
-  node.CheckFormat("omma.calibration", 2);
-  Calibration c;
-  c.method = node.String("method");
-  c.dataset = node.String("dataset");
-  c.unit = CameraUnitFromJson(node["unit"]);
-  ReadExtrinsicsKind(node, &c);
-  const JsonNode eyes = node["eyes"];
-  if (static_cast<int>(eyes.Size()) != c.unit.EyeCount()) {
+namespace {
+
+void ReadEyes(const JsonNode& eyes, Calibration* c) {
+  if (static_cast<int>(eyes.Size()) != c->unit.EyeCount()) {
     eyes.Fail("expected one entry per eye of the unit (" +
-              std::to_string(c.unit.EyeCount()) + ")");
+              std::to_string(c->unit.EyeCount()) + ")");
   }
   for (size_t i = 0; i < eyes.Size(); ++i) {
     const int id = static_cast<int>(i) + 1;
-    c.eyes.push_back(EyeFromJson(
-        eyes[i], EyeParameterLayout(c.unit.eye(id).intrinsics.model())));
-    if (c.eyes.back().id != static_cast<int>(i) + 1) {
-      eyes[i]["id"].Fail("expected eye id " + std::to_string(i + 1));
+    c->eyes.push_back(EyeFromJson(
+        eyes[i], EyeParameterLayout(c->unit.eye(id).intrinsics.model())));
+    if (c->eyes.back().id != id) {
+      eyes[i]["id"].Fail("expected eye id " + std::to_string(id));
     }
   }
-  if (c.CalibratedEyeCount() == 0) {
+  if (c->CalibratedEyeCount() == 0) {
     eyes.Fail(
         "expected at least one calibrated eye (a calibration without "
         "any describes nothing)");
   }
-  const ShellLayout& layout = c.unit.Layout();
-  const JsonNode pairs = node["pairs"];
+}
+
+// Adjacent pairs only; a calibrated pair needs both its eyes calibrated.
+void ReadPairs(const JsonNode& pairs, Calibration* c) {
+  const ShellLayout& layout = c->unit.Layout();
   for (size_t i = 0; i < pairs.Size(); ++i) {
     PairCalibration p = PairFromJson(pairs[i]);
     if (p.first < 1 || p.second > layout.EyeCount() ||
@@ -518,57 +516,77 @@ Calibration CalibrationFromJson(const JsonNode& node) {
                     std::to_string(p.second) + " are not an adjacent pair");
     }
     if (p.calibrated &&
-        (!c.eye(p.first).calibrated || !c.eye(p.second).calibrated)) {
+        (!c->eye(p.first).calibrated || !c->eye(p.second).calibrated)) {
       pairs[i]["calibrated"].Fail(
           "expected false: eye " +
-          std::to_string(c.eye(p.first).calibrated ? p.second : p.first) +
+          std::to_string(c->eye(p.first).calibrated ? p.second : p.first) +
           " of the pair is not calibrated");
     }
-    c.pairs.push_back(p);
+    c->pairs.push_back(p);
   }
+}
+
+// Ascending (first < second) pairs of eyes, each a covariance with the two
+// eyes' own (CheckJointCovariance).
+void ReadCrossCovariances(const JsonNode& cross, Calibration* c) {
+  const int eye_count = c->unit.EyeCount();
+  for (size_t i = 0; i < cross.Size(); ++i) {
+    EyeCrossCovariance x;
+    const JsonNode eyes_pair = cross[i]["eyes"];
+    if (eyes_pair.Size() != 2) eyes_pair.Fail("expected [first, second]");
+    x.first = eyes_pair[0].Int(1, eye_count);
+    x.second = eyes_pair[1].Int(1, eye_count);
+    const bool sorted = c->cross_covariances.empty() ||
+                        std::pair{c->cross_covariances.back().first,
+                                  c->cross_covariances.back().second} <
+                            std::pair{x.first, x.second};
+    if (x.first >= x.second || !sorted) {
+      cross[i]["eyes"].Fail(
+          "expected two eye ids first < second, pairs in ascending order");
+    }
+    const auto dimension = [&](int id) {
+      return EyeParameterLayout(c->unit.eye(id).intrinsics.model()).dimension();
+    };
+    x.covariance =
+        CovarianceFromJson(cross[i], dimension(x.first), dimension(x.second));
+    CheckJointCovariance(cross[i], c->eye(x.first), c->eye(x.second),
+                         x.covariance);
+    c->cross_covariances.push_back(std::move(x));
+  }
+}
+
+void ReadBoardPoses(const JsonNode& node, Calibration* c) {
+  const JsonNode boards = node["board_poses"];
+  for (size_t i = 0; i < boards.Size(); ++i) {
+    BoardPoseEstimate b;
+    b.exposure = boards[i].IntAtLeast("exposure", 0);
+    if (!c->board_poses.empty() &&
+        c->board_poses.back().exposure >= b.exposure) {
+      boards[i]["exposure"].Fail("expected exposures in ascending order");
+    }
+    b.rig_from_board = PoseFromJson(boards[i]["rig_from_board"]);
+    c->board_poses.push_back(b);
+  }
+  if (node.Has("board_warp")) {
+    c->board_warp = BoardWarpFromJson(node["board_warp"]);
+  }
+}
+
+}  // namespace
+
+Calibration CalibrationFromJson(const JsonNode& node) {
+  node.CheckFormat("omma.calibration", 2);
+  Calibration c;
+  c.method = node.String("method");
+  c.dataset = node.String("dataset");
+  c.unit = CameraUnitFromJson(node["unit"]);
+  ReadExtrinsicsKind(node, &c);
+  ReadEyes(node["eyes"], &c);
+  ReadPairs(node["pairs"], &c);
   if (node.Has("cross_covariances")) {
-    const JsonNode cross = node["cross_covariances"];
-    for (size_t i = 0; i < cross.Size(); ++i) {
-      EyeCrossCovariance x;
-      const JsonNode eyes_pair = cross[i]["eyes"];
-      if (eyes_pair.Size() != 2) eyes_pair.Fail("expected [first, second]");
-      x.first = eyes_pair[0].Int(1, layout.EyeCount());
-      x.second = eyes_pair[1].Int(1, layout.EyeCount());
-      const bool sorted = c.cross_covariances.empty() ||
-                          std::pair{c.cross_covariances.back().first,
-                                    c.cross_covariances.back().second} <
-                              std::pair{x.first, x.second};
-      if (x.first < 1 || x.first >= x.second || x.second > layout.EyeCount() ||
-          !sorted) {
-        cross[i]["eyes"].Fail(
-            "expected two eye ids first < second, pairs in ascending order");
-      }
-      x.covariance = CovarianceFromJson(
-          cross[i],
-          EyeParameterLayout(c.unit.eye(x.first).intrinsics.model())
-              .dimension(),
-          EyeParameterLayout(c.unit.eye(x.second).intrinsics.model())
-              .dimension());
-      CheckJointCovariance(cross[i], c.eye(x.first), c.eye(x.second),
-                           x.covariance);
-      c.cross_covariances.push_back(std::move(x));
-    }
+    ReadCrossCovariances(node["cross_covariances"], &c);
   }
-  if (node.Has("board_poses")) {
-    const JsonNode boards = node["board_poses"];
-    for (size_t i = 0; i < boards.Size(); ++i) {
-      BoardPoseEstimate b;
-      b.exposure = boards[i].IntAtLeast("exposure", 0);
-      if (!c.board_poses.empty() &&
-          c.board_poses.back().exposure >= b.exposure) {
-        boards[i]["exposure"].Fail("expected exposures in ascending order");
-      }
-      b.rig_from_board = PoseFromJson(boards[i]["rig_from_board"]);
-      c.board_poses.push_back(b);
-    }
-    if (node.Has("board_warp"))
-      c.board_warp = BoardWarpFromJson(node["board_warp"]);
-  }
+  if (node.Has("board_poses")) ReadBoardPoses(node, &c);
   ReadSolveRecord(node, &c);
   return c;
 }

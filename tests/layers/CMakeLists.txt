@@ -22,6 +22,10 @@ add_test(NAME layers.eval_including_calib_fails
           -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayers.cmake)
 set_tests_properties(layers.eval_including_calib_fails PROPERTIES
   PASS_REGULAR_EXPRESSION "eval/upward.h: #include \"calib/global_ba.h\"")
+# No library function longer than 80 lines (scripts/long-functions).
+add_test(NAME style.long_functions
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/long-functions)
+
 # Configuring a project whose targets link up the layers fails, naming
 # each link.
 add_test(NAME layers.upward_links_fail
