@@ -18,11 +18,18 @@ struct Registry {
   std::vector<std::unique_ptr<Strategy>> strategies;
 };
 
+// A new built-in strategy is one line here.
+std::vector<std::unique_ptr<Strategy>> BuiltInStrategies() {
+  std::vector<std::unique_ptr<Strategy>> strategies;
+  strategies.push_back(MakeGlobalStrategy());
+  strategies.push_back(MakeZhangPairsStrategy());
+  return strategies;
+}
+
 Registry& TheRegistry() {
   static Registry* registry = [] {
     auto* r = new Registry;
-    r->strategies.push_back(MakeGlobalStrategy());
-    r->strategies.push_back(MakeZhangPairsStrategy());
+    r->strategies = BuiltInStrategies();
     return r;
   }();
   return *registry;
