@@ -1,5 +1,5 @@
-# model: camera model, poses, shell layout, boards, file formats.
-# No solver and no image processing.
+# model: camera model, poses, shell layout, boards, file formats, robust
+# statistics. No solver library and no image processing.
 add_library(omma_model
   board.cc
   camera_unit.cc
@@ -22,3 +22,8 @@ add_dependencies(omma_model omma_check_layers)
 target_link_libraries(omma_model
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE omma_warnings)
+# model/ links no solver; lens_fit.cc uses Ceres' header-only dense solver
+# (ceres/tiny_solver.h, which needs Eigen alone), so it takes Ceres'
+# include folders without linking libceres (or its glog and gflags).
+target_include_directories(omma_model PRIVATE
+  $<TARGET_PROPERTY:Ceres::ceres,INTERFACE_INCLUDE_DIRECTORIES>)

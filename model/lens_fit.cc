@@ -1,6 +1,18 @@
 #include "model/lens_fit.h"
 
-#include <Eigen/Cholesky>
+// TinySolver leaves its cost unset when the first evaluation fails, which
+// GCC reports once inlined (-Wmaybe-uninitialized); Fit() evaluates the
+// start before solving, so that path is never taken.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+#include <ceres/tiny_solver.h>
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+#include <ceres/tiny_solver_autodiff_function.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -11,9 +23,16 @@ namespace {
 
 constexpr double kGridStepPx = 6.0;
 constexpr int kRimPoints = 360;
-constexpr int kMaxIterations = 100;
-// Stop when a step lowers the cost by less than this fraction.
-constexpr double kRelativeDecrease = 1e-14;
+constexpr size_t kMinSamples = 100;
+// The fit stops when a step is below kRelativeStep (|parameters| +
+// kRelativeStep), or after kMaxIterations trial steps (TinySolver counts the
+// rejected ones too). Its other stops are off: its function tolerance is
+// absolute, not relative, and its gradient stop (and the default step
+// tolerance, 1e-8 relative, which the focal lengths dominate) end the
+// ill-conditioned fits early, e.g. kb4 in opencv8 at 5e-8 px RMS instead of
+// 1e-10 px.
+constexpr int kMaxIterations = 200;
+constexpr double kRelativeStep = 1e-14;
 
 struct Sample {
   Eigen::Vector3d ray;
@@ -43,17 +62,68 @@ std::vector<Sample> DiscSamples(const EyeIntrinsics& source,
   return samples;
 }
 
-// Stacked fitted - source pixels; false where the target cannot image a
-// ray.
-bool Residuals(const EyeIntrinsics& eye, const std::vector<Sample>& samples,
-               Eigen::VectorXd* r) {
-  r->resize(2 * static_cast<Eigen::Index>(samples.size()));
-  for (size_t i = 0; i < samples.size(); ++i) {
-    const std::optional<Eigen::Vector2d> pixel = eye.Project(samples[i].ray);
-    if (!pixel) return false;
-    r->segment<2>(2 * static_cast<Eigen::Index>(i)) = *pixel - samples[i].pixel;
+// Stacked fitted - source pixels of the samples, in the target `Model`
+// (for ceres::TinySolverAutoDiffFunction). Whether a model can image a ray
+// depends on the ray alone (model/lens/lens_model.h: a point behind a
+// pinhole eye), so it is checked once, before the fit.
+template <typename Model>
+struct ProjectionResiduals {
+  const std::vector<Sample>& samples;
+
+  int NumResiduals() const { return 2 * static_cast<int>(samples.size()); }
+
+  template <typename T>
+  bool operator()(const T* parameters, T* residuals) const {
+    for (size_t i = 0; i < samples.size(); ++i) {
+      const Eigen::Vector3d& ray = samples[i].ray;
+      const T point[3] = {T(ray.x()), T(ray.y()), T(ray.z())};
+      T pixel[2];
+      if (!Model::Project(parameters, point, pixel)) return false;
+      residuals[2 * i] = pixel[0] - samples[i].pixel.x();
+      residuals[2 * i + 1] = pixel[1] - samples[i].pixel.y();
+    }
+    return true;
   }
-  return true;
+};
+
+// Levenberg-Marquardt (ceres::TinySolver, autodiff Jacobians, its Jacobi
+// scaling of the columns) from `start`; nested: `start` is the answer.
+template <typename Model>
+LensFit Fit(const std::vector<Sample>& samples,
+            const EyeIntrinsics::Parameters& start, bool nested) {
+  constexpr int kParameters = Model::kParameterCount;
+  using Function =
+      ceres::TinySolverAutoDiffFunction<ProjectionResiduals<Model>,
+                                        Eigen::Dynamic, kParameters>;
+  const ProjectionResiduals<Model> residuals{samples};
+  Eigen::Matrix<double, kParameters, 1> x =
+      Eigen::Map<const Eigen::Matrix<double, kParameters, 1>>(start.data());
+  Eigen::VectorXd r(residuals.NumResiduals());
+  if (!residuals(x.data(), r.data())) {
+    throw std::invalid_argument(std::string("FitLensModel: ") + Model::kName +
+                                " cannot image the source's rays");
+  }
+  if (!nested) {
+    const Function function(residuals);
+    ceres::TinySolver<Function> solver;
+    solver.options.max_num_iterations = kMaxIterations;
+    solver.options.parameter_tolerance = kRelativeStep;
+    solver.options.function_tolerance = 0.0;
+    solver.options.gradient_tolerance = 0.0;
+    solver.options.cost_threshold = 0.0;
+    solver.Solve(function, &x);
+    residuals(x.data(), r.data());
+  }
+  LensFit fit{EyeIntrinsics(
+                  LensModelId::Of<Model>(),
+                  EyeIntrinsics::Parameters(x.data(), x.data() + kParameters)),
+              0.0, 0.0};
+  const Eigen::Index points = r.size() / 2;
+  for (Eigen::Index i = 0; i < points; ++i) {
+    fit.max_px = std::max(fit.max_px, r.segment<2>(2 * i).norm());
+  }
+  fit.rms_px = std::sqrt(r.squaredNorm() / static_cast<double>(points));
+  return fit;
 }
 
 }  // namespace
@@ -61,7 +131,7 @@ bool Residuals(const EyeIntrinsics& eye, const std::vector<Sample>& samples,
 LensFit FitLensModel(const EyeIntrinsics& source, LensModelId target,
                      const Eigen::Vector2d& centre_px, double radius_px) {
   const std::vector<Sample> samples = DiscSamples(source, centre_px, radius_px);
-  if (samples.size() < 100) {
+  if (samples.size() < kMinSamples) {
     throw std::invalid_argument(
         "FitLensModel: the source eye unprojects too few pixels of its disc");
   }
@@ -78,71 +148,9 @@ LensFit FitLensModel(const EyeIntrinsics& source, LensModelId target,
     std::copy(source.parameters().begin(), source.parameters().end(),
               start.begin());
   }
-  EyeIntrinsics eye(target, start);
-  const int n = target.parameter_count();
-  Eigen::VectorXd r;
-  if (!Residuals(eye, samples, &r)) {
-    throw std::invalid_argument(std::string("FitLensModel: ") + target.name() +
-                                " cannot image the source's rays");
-  }
-  double cost = r.squaredNorm();
-  double lambda = 1e-6;
-  for (int iteration = 0; iteration < kMaxIterations && !nested; ++iteration) {
-    // Central differences with steps scaled to each parameter's size.
-    Eigen::MatrixXd jacobian(r.size(), n);
-    for (int k = 0; k < n; ++k) {
-      const double value = eye.parameters()[k];
-      const double step = 1e-6 * std::max(1.0, std::abs(value));
-      EyeIntrinsics plus = eye, minus = eye;
-      plus.mutable_parameters()[k] = value + step;
-      minus.mutable_parameters()[k] = value - step;
-      Eigen::VectorXd r_plus, r_minus;
-      if (!Residuals(plus, samples, &r_plus) ||
-          !Residuals(minus, samples, &r_minus)) {
-        jacobian.col(k).setZero();
-        continue;
-      }
-      jacobian.col(k) = (r_plus - r_minus) / (2 * step);
-    }
-    // Jacobi scaling: the distortion columns are orders of magnitude
-    // smaller than the focal columns.
-    const Eigen::VectorXd scale =
-        jacobian.colwise().norm().transpose().cwiseMax(1e-300);
-    const Eigen::MatrixXd scaled = jacobian * scale.cwiseInverse().asDiagonal();
-    const Eigen::MatrixXd normal = scaled.transpose() * scaled;
-    const Eigen::VectorXd gradient = scaled.transpose() * r;
-    bool improved = false;
-    for (int attempt = 0; attempt < 20 && !improved; ++attempt) {
-      Eigen::MatrixXd damped = normal;
-      damped.diagonal().array() += lambda;
-      const Eigen::VectorXd step =
-          -(damped.ldlt().solve(gradient).array() / scale.array()).matrix();
-      EyeIntrinsics candidate = eye;
-      for (int k = 0; k < n; ++k) candidate.mutable_parameters()[k] += step[k];
-      Eigen::VectorXd r_candidate;
-      if (Residuals(candidate, samples, &r_candidate) &&
-          r_candidate.squaredNorm() < cost) {
-        const double decrease = cost - r_candidate.squaredNorm();
-        eye = candidate;
-        r = r_candidate;
-        cost = r.squaredNorm();
-        lambda = std::max(1e-12, lambda * 0.1);
-        improved = true;
-        if (decrease < kRelativeDecrease * (cost + decrease))
-          iteration = kMaxIterations;
-      } else {
-        lambda *= 10.0;
-      }
-    }
-    if (!improved) break;
-  }
-  LensFit fit{eye, 0.0, 0.0};
-  const Eigen::Index points = r.size() / 2;
-  for (Eigen::Index i = 0; i < points; ++i) {
-    fit.max_px = std::max(fit.max_px, r.segment<2>(2 * i).norm());
-  }
-  fit.rms_px = std::sqrt(cost / static_cast<double>(points));
-  return fit;
+  return VisitLensModel(target, [&](auto model) {
+    return Fit<decltype(model)>(samples, start, nested);
+  });
 }
 
 }  // namespace omma

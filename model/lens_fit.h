@@ -23,8 +23,8 @@ struct LensFit {
 };
 
 // Over the disc of `radius_px` around `centre_px` (upright pixels; a 6 px
-// grid and 360 rim points), by Levenberg-Marquardt with central-difference
-// Jacobians on parameters scaled to the problem. Throws
+// grid and 360 rim points), by Levenberg-Marquardt (ceres::TinySolver, the
+// header-only dense solver, with autodiff Jacobians). Throws
 // std::invalid_argument when the source eye cannot unproject its disc.
 LensFit FitLensModel(const EyeIntrinsics& source, LensModelId target,
                      const Eigen::Vector2d& centre_px, double radius_px);

@@ -10,6 +10,7 @@ add_executable(omma_model_tests
   eye_parameters_test.cc
   file_io_test.cc
   kb4_lens_test.cc
+  lens_fit_test.cc
   lens_models_test.cc
   observations_test.cc
   opencv_lens_test.cc
