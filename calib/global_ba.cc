@@ -19,6 +19,7 @@
 #include "calib/views.h"
 #include "model/eye_parameters.h"
 #include "model/parallel.h"
+#include "model/statistics.h"
 
 namespace omma {
 namespace {
@@ -198,7 +199,8 @@ class GlobalProblem {
   // One variance-component step (docs/calibration.md); returns false when
   // the prior's weights did not change.
   bool EstimatePriorScale(const NormalInverse& inverse, int iteration);
-  // 1.4826 * median |component| of the views' residuals (whitened).
+  // 1.4826 x the upper median |component| of the views' whitened residuals
+  // (UpperMadSigmaAboutZero; the outlier threshold depends on that median).
   static double RobustSigmaWhitened(
       const std::vector<std::vector<double>>& residuals);
 
@@ -681,15 +683,11 @@ nlohmann::json GlobalProblem::FarFieldSummary() const {
 
 double GlobalProblem::RobustSigmaWhitened(
     const std::vector<std::vector<double>>& residuals) {
-  std::vector<double> magnitudes;
+  std::vector<double> components;
   for (const std::vector<double>& view : residuals) {
-    for (double r : view) magnitudes.push_back(std::abs(r));
+    components.insert(components.end(), view.begin(), view.end());
   }
-  if (magnitudes.empty()) return 1.0;
-  std::nth_element(magnitudes.begin(),
-                   magnitudes.begin() + magnitudes.size() / 2,
-                   magnitudes.end());
-  return 1.4826 * magnitudes[magnitudes.size() / 2];
+  return UpperMadSigmaAboutZero(components);
 }
 
 // Corners beyond the threshold leave their view's block, which is rebuilt

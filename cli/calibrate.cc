@@ -18,6 +18,7 @@
 #include "model/dataset.h"
 #include "model/file_io.h"
 #include "model/lens_models.h"
+#include "model/statistics.h"
 
 namespace {
 // The libraries' defaults are the flags' defaults (stated once, in
@@ -130,10 +131,10 @@ namespace {
 
 std::string Quantiles(std::vector<double> values, double scale) {
   if (values.empty()) return "n/a";
-  std::sort(values.begin(), values.end());
+  const double largest = *std::max_element(values.begin(), values.end());
   char text[96];
   std::snprintf(text, sizeof(text), "median %.4g, max %.4g",
-                scale * values[values.size() / 2], scale * values.back());
+                scale * UpperMedian(std::move(values)), scale * largest);
   return text;
 }
 

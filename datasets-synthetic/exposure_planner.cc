@@ -6,6 +6,7 @@
 
 #include "datasets-synthetic/visibility.h"
 #include "model/parallel.h"
+#include "model/statistics.h"
 
 namespace omma {
 namespace {
@@ -141,11 +142,8 @@ int ExposurePlan::MinQualifying() const {
 }
 
 double ExposurePlan::MedianQualifying() const {
-  if (qualifying_per_eye.empty()) return 0.0;
-  std::vector<int> sorted = qualifying_per_eye;
-  std::sort(sorted.begin(), sorted.end());
-  const size_t n = sorted.size();
-  return n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
+  return Median(std::vector<double>(qualifying_per_eye.begin(),
+                                    qualifying_per_eye.end()));
 }
 
 Pose BoardPoseForAim(const Board& board, const Eigen::Vector3d& aim,

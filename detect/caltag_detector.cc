@@ -12,6 +12,7 @@
 #include <variant>
 
 #include "model/caltag_codes.h"
+#include "model/statistics.h"
 
 namespace omma {
 namespace {
@@ -97,13 +98,14 @@ float ValueAt(const cv::Mat& image, int y, int x) {
   }
 }
 
-// The 1st and 99th percentiles of the valid pixels (on a sparse sample).
+// The 1st and 99th percentiles (LowerQuantile) of the valid pixels, on a
+// sparse sample.
 std::pair<float, float> RobustLevels(const cv::Mat& grey,
                                      const cv::Mat& valid) {
   constexpr double kMaxSamples = 10000;
   const int step = std::max(
       1, static_cast<int>(std::ceil(std::sqrt(grey.total() / kMaxSamples))));
-  std::vector<float> samples;
+  std::vector<double> samples;
   for (int y = 0; y < grey.rows; y += step) {
     const uint8_t* v = valid.ptr<uint8_t>(y);
     for (int x = 0; x < grey.cols; x += step) {
@@ -111,14 +113,9 @@ std::pair<float, float> RobustLevels(const cv::Mat& grey,
     }
   }
   if (samples.empty()) return {0.0f, 0.0f};
-  const auto at = [&](double fraction) {
-    auto nth =
-        samples.begin() + static_cast<long>(fraction * (samples.size() - 1));
-    std::nth_element(samples.begin(), nth, samples.end());
-    return *nth;
-  };
-  const float black = at(0.01);
-  const float white = at(0.99);
+  const auto black = static_cast<float>(LowerQuantile(samples, 0.01));
+  const auto white =
+      static_cast<float>(LowerQuantile(std::move(samples), 0.99));
   return {black, white};
 }
 
@@ -773,10 +770,8 @@ ConsistentMarkers KeepConsistentMarkers(std::vector<CaltagMarker> decoded,
   }
   std::vector<double> sides;
   for (const CaltagMarker& m : decoded) sides.push_back(MarkerSidePx(m));
-  std::nth_element(sides.begin(), sides.begin() + sides.size() / 2,
-                   sides.end());
   const double ransac_px =
-      o.marker_consistency_tolerance * sides[sides.size() / 2];
+      o.marker_consistency_tolerance * UpperMedian(std::move(sides));
   std::vector<cv::Point2d> grid, pixels;
   for (const CaltagMarker& m : decoded)
     AddMarkerCorners(m, board, &grid, &pixels);

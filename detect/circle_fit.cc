@@ -5,7 +5,7 @@
 #include <cmath>
 #include <optional>
 
-#include "image/robust_statistics.h"
+#include "model/statistics.h"
 
 namespace omma {
 namespace {
@@ -139,16 +139,15 @@ bool RefineInBand(const std::vector<Eigen::Vector2d>& points, double t,
          circle->radius > 0.0;
 }
 
-// 1.4826 MAD of the inliers' residuals.
+// 1.4826 x the upper median |residual| of the inliers (their MAD about 0).
 double RobustSigma(const Circle& circle,
                    const std::vector<Eigen::Vector2d>& points,
                    const std::vector<bool>& inlier) {
-  std::vector<double> magnitudes;
+  std::vector<double> residuals;
   for (size_t i = 0; i < points.size(); ++i) {
-    if (inlier[i]) magnitudes.push_back(std::abs(Residual(circle, points[i])));
+    if (inlier[i]) residuals.push_back(Residual(circle, points[i]));
   }
-  if (magnitudes.empty()) return 0.0;
-  return kMadToSigma * UpperMedian(&magnitudes);
+  return UpperMadSigmaAboutZero(residuals);
 }
 
 // Steps 2 and 3 of the header.

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <opencv2/core.hpp>
 
+#include "model/statistics.h"
+
 namespace omma {
 
 int ImageSetDetection::Skipped() const {
@@ -121,8 +123,9 @@ nlohmann::json DetectionReportToJson(const std::string& source,
 }
 
 std::string DetectionSummary(const ImageSetDetection& detection) {
-  std::vector<int> sorted = detection.eye_corners;
-  std::sort(sorted.begin(), sorted.end());
+  const std::vector<int>& corners = detection.eye_corners;
+  const auto [fewest, most] =
+      std::minmax_element(corners.begin(), corners.end());
   const size_t n = detection.images.size();
   char line[256];
   std::snprintf(
@@ -130,9 +133,10 @@ std::string DetectionSummary(const ImageSetDetection& detection) {
       "%zu images (%d skipped), %zu corners; per eye min %d, median "
       "%d, max %d; %.2f s per image",
       n, detection.Skipped(), detection.observations.size(),
-      sorted.empty() ? 0 : sorted.front(),
-      sorted.empty() ? 0 : sorted[sorted.size() / 2],
-      sorted.empty() ? 0 : sorted.back(),
+      corners.empty() ? 0 : *fewest,
+      static_cast<int>(
+          UpperMedian(std::vector<double>(corners.begin(), corners.end()))),
+      corners.empty() ? 0 : *most,
       detection.Seconds() / static_cast<double>(std::max<size_t>(1, n)));
   return line;
 }

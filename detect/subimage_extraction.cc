@@ -9,9 +9,9 @@
 
 #include "detect/circle_fit.h"
 #include "image/raw_image.h"
-#include "image/robust_statistics.h"
 #include "model/file_io.h"
 #include "model/parallel.h"
+#include "model/statistics.h"
 
 namespace omma {
 namespace {
@@ -116,9 +116,9 @@ struct Levels {
   double noise = 0.0;  // s
 };
 
-// Median and 1.4826 MAD, exact for integer DN.
+// Upper median and 1.4826 MAD, exact for integer DN.
 Levels LevelsOf(const std::vector<int64_t>& counts) {
-  const HistogramMedianMad statistics = MedianAndMad(counts);
+  const HistogramMedianMad statistics = HistogramUpperMedianAndMad(counts);
   Levels levels;
   levels.dark = statistics.median;
   levels.noise = std::max(kMinNoiseDn, kMadToSigma * statistics.mad);
@@ -148,8 +148,8 @@ Levels EstimateLevels(const cv::Mat& grid, const NominalDiscs& nominal,
     }
   }
   if (dark_count >= kMinDarkSamples) return LevelsOf(dark);
-  const int cut =
-      ValueAtRank(all, static_cast<int64_t>(kDarkestShare * grid.total()));
+  const int cut = HistogramValueAtRank(
+      all, static_cast<int64_t>(kDarkestShare * grid.total()));
   std::fill(all.begin() + cut + 1, all.end(), 0);
   return LevelsOf(all);
 }
@@ -201,10 +201,9 @@ struct EdgeThresholds {
   double contrast = 0.0;  // edge_contrast_sigmas s
 };
 
-double MedianOfRange(const std::vector<double>& p, int first, int last,
-                     std::vector<double>* scratch) {
-  scratch->assign(p.begin() + first, p.begin() + last + 1);
-  return UpperMedian(scratch);
+double MedianOfRange(const std::vector<double>& p, int first, int last) {
+  return UpperMedian(
+      std::vector<double>(p.begin() + first, p.begin() + last + 1));
 }
 
 // The edge radius along one ray (header: "Edge rays"), or none; profile
@@ -214,8 +213,7 @@ std::optional<double> EdgeAlongRay(const cv::Mat& raw, const Eigen::Vector2d& c,
                                    const Eigen::Vector2d& u, RayBand band,
                                    double step,
                                    const EdgeThresholds& thresholds,
-                                   std::vector<double>* profile,
-                                   std::vector<double>* scratch) {
+                                   std::vector<double>* profile) {
   const double start = band.low - kInsideFarPx;
   const auto [enter, exit] = InsideInterval(raw, c, u);
   band.high = std::min(band.high, exit);
@@ -243,7 +241,7 @@ std::optional<double> EdgeAlongRay(const cv::Mat& raw, const Eigen::Vector2d& c,
     const int first = std::max(0, index_at(edge - kInsideFarPx) + 1);
     const int last = std::min(lit, index_at(edge - kInsideNearPx));
     if (last < first) return std::nullopt;
-    inside = MedianOfRange(p, first, last, scratch);
+    inside = MedianOfRange(p, first, last);
     if (inside - thresholds.dark < thresholds.contrast) return std::nullopt;
     const double half = 0.5 * (inside + thresholds.dark);
     int k = lit;
@@ -324,7 +322,6 @@ RayEdges CastRays(const cv::Mat& raw, const DiscGuess& guess,
   const Eigen::Vector2d origin(rect.x, rect.y);
   const Eigen::Vector2d centre = guess.centre - origin;
   std::vector<double> profile;
-  std::vector<double> scratch;
   for (int k = 0; k < rays; ++k) {
     const double angle = 2.0 * M_PI * k / rays;
     const Eigen::Vector2d u(std::cos(angle), std::sin(angle));
@@ -333,9 +330,8 @@ RayEdges CastRays(const cv::Mat& raw, const DiscGuess& guess,
       const std::optional<double> entry = EntryRadius(guess.centre, u, other);
       if (entry) band.high = std::min(band.high, *entry - kNeighbourGuardPx);
     }
-    const std::optional<double> edge =
-        EdgeAlongRay<T>(local, centre, u, band, sampling.step_px, thresholds,
-                        &profile, &scratch);
+    const std::optional<double> edge = EdgeAlongRay<T>(
+        local, centre, u, band, sampling.step_px, thresholds, &profile);
     if (edge) edges.points.push_back(guess.centre + *edge * u);
   }
   return edges;
@@ -409,7 +405,7 @@ double MedianFreeRadius(const std::vector<EyeSearch>& searches,
   for (const EyeSearch& s : searches) {
     if (s.found) radii.push_back(s.fit.circle.radius);
   }
-  return radii.empty() ? fallback : UpperMedian(&radii);
+  return radii.empty() ? fallback : UpperMedian(std::move(radii));
 }
 
 template <typename T>

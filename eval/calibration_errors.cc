@@ -8,6 +8,7 @@
 
 #include "measure/pair_disparity.h"
 #include "model/shell_layout.h"
+#include "model/statistics.h"
 
 namespace omma {
 namespace {
@@ -234,15 +235,11 @@ SummaryStats Summarize(std::vector<double> values) {
   SummaryStats s;
   s.count = static_cast<int>(values.size());
   if (values.empty()) return s;
-  std::sort(values.begin(), values.end());
-  const size_t n = values.size();
-  s.median =
-      n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-  // Nearest rank: the smallest value with at least 95 % of the values at or
-  // below it, rank ceil(0.95 n); integer arithmetic avoids 0.95 n rounding.
-  const size_t rank = (95 * n + 99) / 100;
-  s.p95 = values[std::max<size_t>(rank, 1) - 1];
-  s.max = values.back();
+  s.median = Median(values);
+  // ceil(0.95 n) in floating point is the integer ceil((95 n) / 100) for
+  // every n up to 2e7 (checked), so no count rounds to the next rank.
+  s.p95 = Percentile(values, 0.95);
+  s.max = *std::max_element(values.begin(), values.end());
   return s;
 }
 

@@ -1,10 +1,9 @@
 # image: raw-image reading and checks, PNG reading and writing (libpng),
-# folder listings, flat/dark correction and robust statistics; shared by
-# detection, measurement and the simulator.
+# folder listings and flat/dark correction; shared by detection,
+# measurement and the simulator.
 add_library(omma_image
   png_codec.cc
   raw_image.cc
-  robust_statistics.cc
 )
 omma_expose_folder(omma_image image)
 target_link_libraries(omma_image

@@ -9,8 +9,8 @@
 #include <system_error>
 
 #include "image/png_codec.h"
-#include "image/robust_statistics.h"
 #include "model/file_io.h"
+#include "model/statistics.h"
 
 namespace omma {
 namespace {
@@ -287,7 +287,7 @@ FlatDarkCorrection::FlatDarkCorrection(const cv::Mat& flat, const cv::Mat& dark,
                       ": the flat field has no pixel above the dark level; "
                       "expected a uniformly lit target through every eye");
   }
-  const double median = UpperMedian(&levels);
+  const double median = UpperMedian(std::move(levels));
   gain_ = cv::Mat::zeros(flat.size(), CV_32F);
   cv::Mat ratio = median / signal;
   ratio.copyTo(gain_, lit);

@@ -13,9 +13,9 @@
 #include "calib/opencv_conversions.h"
 #include "calib/views.h"
 #include "calib/zhang_pairs.h"
-#include "measure/spot_points.h"
-#include "measure/predicted_error.h"
 #include "measure/measurement_unit.h"
+#include "measure/predicted_error.h"
+#include "measure/spot_points.h"
 #include "measure/spot_views.h"
 #include "measure/triangulation.h"
 #include "model/file_io.h"
@@ -592,15 +592,15 @@ Inspection InspectCalibration(const Dataset& dataset,
       eye.corners = EyeResiduals(calibration, index, eye.eye);
     }
   });
-  // The unit's robust residual sigma: 1.4826 MAD of every component.
+  // The unit's robust residual sigma: 1.4826 x the median |component|.
   std::vector<double> components;
   for (const EyeInspection& eye : inspection.eyes) {
     for (const CornerResidual& c : eye.corners) {
-      components.push_back(std::abs(c.residual.x()));
-      components.push_back(std::abs(c.residual.y()));
+      components.push_back(c.residual.x());
+      components.push_back(c.residual.y());
     }
   }
-  inspection.robust_sigma_px = 1.4826 * Median(components);
+  inspection.robust_sigma_px = MadSigmaAboutZero(components);
   if (!(inspection.robust_sigma_px > 0)) inspection.robust_sigma_px = 1e-6;
 
   if (progress) progress("inspect: coverage and projection uncertainty");

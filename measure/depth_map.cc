@@ -16,6 +16,7 @@
 #include "model/eye_camera.h"
 #include "model/file_io.h"
 #include "model/parallel.h"
+#include "model/statistics.h"
 
 namespace omma {
 namespace {
@@ -955,8 +956,8 @@ bool EyeMatcher::Run(EyeResult* result,
       const int i = core_[c];
       const int y = i / roi_.width, x = i % roi_.width;
       const float w = inverse.at<float>(y, x);
-      std::array<float, 8> ring;
-      int n_ring = 0;
+      std::vector<double> ring;
+      ring.reserve(8);
       for (const auto& [dx, dy] : {std::pair<int, int>{-d, -d},
                                    {0, -d},
                                    {d, -d},
@@ -968,12 +969,12 @@ bool EyeMatcher::Run(EyeResult* result,
         const int xx = x + dx, yy = y + dy;
         if (xx < 0 || yy < 0 || xx >= roi_.width || yy >= roi_.height) continue;
         const float v = inverse.at<float>(yy, xx);
-        if (!std::isnan(v)) ring[n_ring++] = v;
+        if (!std::isnan(v)) ring.push_back(v);
       }
-      if (n_ring >= 3) {
-        std::nth_element(ring.begin(), ring.begin() + n_ring / 2,
-                         ring.begin() + n_ring);
-        if (std::abs(w - ring[n_ring / 2]) > kMaxOutlierJump * w) {
+      if (ring.size() >= 3) {
+        // In float, as the inverse ranges are.
+        const auto median = static_cast<float>(UpperMedian(std::move(ring)));
+        if (std::abs(w - median) > kMaxOutlierJump * w) {
           kept_count[c] = 0;
           continue;
         }

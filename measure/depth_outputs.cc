@@ -11,6 +11,7 @@
 #include "image/png_codec.h"
 #include "model/file_io.h"
 #include "model/parallel.h"
+#include "model/statistics.h"
 
 namespace omma {
 namespace {
@@ -72,7 +73,7 @@ std::string EncodePngBytes(const cv::Mat& image, const std::string& name) {
 }  // namespace
 
 std::pair<double, double> DepthPictureRange(const cv::Mat& range_mm) {
-  std::vector<float> values;
+  std::vector<double> values;
   for (int v = 0; v < range_mm.rows; v += 2) {
     const float* row = range_mm.ptr<float>(v);
     for (int u = 0; u < range_mm.cols; u += 2) {
@@ -80,13 +81,9 @@ std::pair<double, double> DepthPictureRange(const cv::Mat& range_mm) {
     }
   }
   if (values.empty()) return {1000.0, 10000.0};
-  const auto percentile = [&](double p) {
-    const size_t k = static_cast<size_t>(p * (values.size() - 1));
-    std::nth_element(values.begin(), values.begin() + k, values.end());
-    return static_cast<double>(values[k]);
-  };
-  double near = NiceValue(percentile(kNearPercentile), false);
-  double far = NiceValue(percentile(kFarPercentile), true);
+  double near = NiceValue(LowerQuantile(values, kNearPercentile), false);
+  double far =
+      NiceValue(LowerQuantile(std::move(values), kFarPercentile), true);
   if (far <= near) far = NiceValue(near * 1.01, true);
   return {near, far};
 }

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "model/parallel.h"
+#include "model/statistics.h"
 
 namespace omma {
 namespace {
@@ -302,8 +303,9 @@ cv::Mat ReconstructImage(const Panorama& panorama,
       if (weights > 0.0) out[u] = static_cast<float>(sum / weights);
     }
   });
-  // Scale: the kWhitePercentile of the covered pixels reads kWhiteLevel.
-  std::vector<float> values;
+  // Scale: the kWhitePercentile (LowerQuantile) of the covered pixels reads
+  // kWhiteLevel.
+  std::vector<double> values;
   for (int v = 0; v < size; v += 2) {
     for (int u = 0; u < size; u += 2) {
       if (owner.at<int16_t>(v, u) > 0)
@@ -312,10 +314,8 @@ cv::Mat ReconstructImage(const Panorama& panorama,
   }
   double scale = 1.0;
   if (!values.empty()) {
-    const size_t k =
-        static_cast<size_t>(kWhitePercentile * (values.size() - 1));
-    std::nth_element(values.begin(), values.begin() + k, values.end());
-    if (values[k] > 0.0f) scale = kWhiteLevel / values[k];
+    const double white = LowerQuantile(std::move(values), kWhitePercentile);
+    if (white > 0.0) scale = kWhiteLevel / white;
   }
   cv::Mat out;
   blended.convertTo(out, CV_8U, scale);

@@ -7,9 +7,9 @@
 #include <stdexcept>
 
 #include "image/raw_image.h"
-#include "image/robust_statistics.h"
 #include "model/file_io.h"
 #include "model/parallel.h"
+#include "model/statistics.h"
 
 namespace omma {
 namespace {
@@ -102,7 +102,7 @@ DiscStatistics RobustStatistics(const cv::Mat& image, const cv::Mat& disc) {
       ++histogram[static_cast<size_t>(ValueAt(image, r, c))];
     }
   }
-  const HistogramMedianMad statistics = MedianAndMad(histogram);
+  const HistogramMedianMad statistics = HistogramUpperMedianAndMad(histogram);
   out.count = static_cast<size_t>(statistics.count);
   out.median = statistics.median;
   out.mad = statistics.mad;

@@ -14,6 +14,7 @@
 #include "eval/calibration_errors.h"
 #include "measure/pair_disparity.h"
 #include "model/far_field.h"
+#include "model/statistics.h"
 #include "tests/calib/simulated_case.h"
 
 namespace omma {
@@ -28,11 +29,6 @@ GlobalSolverOptions FastOptions() {
   options.threads = 2;
   options.covariance = false;
   return options;
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
 }
 
 std::vector<double> PairRotationErrors(const CalibrationErrors& e) {
@@ -323,10 +319,10 @@ TEST(GlobalBaTest, GrossOutliersAreRejected) {
       EvaluateCalibration(clean.simulated.truth.unit, a);
   const CalibrationErrors eb =
       EvaluateCalibration(dirty.simulated.truth.unit, b);
-  EXPECT_LE(Median(PairRotationErrors(eb)),
-            kOutlierErrorGrowth * Median(PairRotationErrors(ea)));
-  EXPECT_LE(Median(PairTranslationErrors(eb)),
-            kOutlierErrorGrowth * Median(PairTranslationErrors(ea)));
+  EXPECT_LE(UpperMedian(PairRotationErrors(eb)),
+            kOutlierErrorGrowth * UpperMedian(PairRotationErrors(ea)));
+  EXPECT_LE(UpperMedian(PairTranslationErrors(eb)),
+            kOutlierErrorGrowth * UpperMedian(PairTranslationErrors(ea)));
 }
 
 // The shell prior's spread is estimated from its residuals (variance
@@ -492,7 +488,7 @@ InfinityErrors PairErrorsAtInfinity(const Calibration& c,
     errors.push_back(d->rms_px);
     predicted.push_back(d->predicted_px);
   }
-  return {Median(errors), Median(predicted)};
+  return {UpperMedian(errors), UpperMedian(predicted)};
 }
 
 TEST(GlobalBaTest, FarFieldTracksPinTheInfinityMap) {

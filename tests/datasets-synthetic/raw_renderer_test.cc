@@ -9,6 +9,7 @@
 
 #include "datasets-synthetic/exposure_planner.h"
 #include "datasets-synthetic/unit_generator.h"
+#include "model/statistics.h"
 #include "tests/datasets-synthetic/test_configs.h"
 
 namespace omma {
@@ -262,10 +263,9 @@ TEST(RawRendererTest, TrueCornerProjectionsAreTheImageSaddles) {
   const size_t good = std::count_if(errors.begin(), errors.end(), [](double e) {
     return e < kSaddleTolerancePx;
   });
-  std::sort(errors.begin(), errors.end());
   EXPECT_GE(good, kMinSaddleFraction * errors.size())
-      << "median " << errors[errors.size() / 2] << " px, 90 % "
-      << errors[errors.size() * 9 / 10] << " px";
+      << "median " << Median(errors) << " px, 90 % " << Percentile(errors, 0.9)
+      << " px";
 }
 
 // Each decodable marker's 16 code cells, sampled in the upright sub-image

@@ -15,6 +15,7 @@
 
 #include "datasets-synthetic/synthetic_config.h"
 #include "detect/subimage_extraction.h"
+#include "model/statistics.h"
 #include "tests/detect/synthetic_raw_image.h"
 
 namespace omma {
@@ -45,9 +46,7 @@ Timing MedianTiming(const Fn& fn) {
                   CLOCKS_PER_SEC);
     wall.push_back(Seconds(std::chrono::steady_clock::now() - start));
   }
-  std::sort(wall.begin(), wall.end());
-  std::sort(cpu.begin(), cpu.end());
-  return {wall[wall.size() / 2], cpu[cpu.size() / 2]};
+  return {UpperMedian(std::move(wall)), UpperMedian(std::move(cpu))};
 }
 
 void Bench(const ShellLayout& layout, bool textured) {

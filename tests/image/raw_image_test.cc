@@ -8,7 +8,6 @@
 #include <string>
 #include <vector>
 
-#include "image/robust_statistics.h"
 #include "model/file_io.h"
 #include "tests/model/test_dir.h"
 
@@ -140,22 +139,6 @@ TEST(RawImageTest, FlatAndDarkCorrectionFlattensVignetting) {
   EXPECT_THROW(correction.Apply(other, "other.png"), FormatError);
   EXPECT_THROW(FlatDarkCorrection(flat, other, "flat.png", "dark.png"),
                FormatError);
-}
-
-TEST(RobustStatisticsTest, MedianAndMadOfAHistogram) {
-  // Values 0, 1, 1, 2, 10: median 1 (rank 2), deviations 1, 0, 0, 1, 9 ->
-  // MAD 1.
-  std::vector<int64_t> counts(11, 0);
-  counts[0] = 1;
-  counts[1] = 2;
-  counts[2] = 1;
-  counts[10] = 1;
-  const HistogramMedianMad statistics = MedianAndMad(counts);
-  EXPECT_EQ(statistics.count, 5);
-  EXPECT_EQ(statistics.median, 1);
-  EXPECT_EQ(statistics.mad, 1);
-  std::vector<double> values = {3.0, 1.0, 2.0, 4.0};
-  EXPECT_EQ(UpperMedian(&values), 3.0);
 }
 
 }  // namespace
