@@ -23,7 +23,7 @@ if(NOT "SuiteSparse" IN_LIST CERES_COMPILED_COMPONENTS)
     "adjustment needs SPARSE_SCHUR with SuiteSparse. Install Debian's "
     "libceres-dev, which has it, with scripts/setup.")
 endif()
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(glog REQUIRED)
 find_package(gflags REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

@@ -139,10 +139,6 @@ cv::Mat SceneRenderer::EyeSignal(int eye_id) const {
   return trace.irradiance;
 }
 
-cv::Mat SceneRenderer::EyeDepth(int eye_id) const {
-  return Trace(eye_id).depth;
-}
-
 RenderedScene SceneRenderer::Render(uint64_t noise_seed,
                                     uint64_t flat_seed) const {
   const CameraUnit& truth = optics_.truth();

@@ -70,10 +70,8 @@ class SceneRenderer {
   RenderedScene Render(uint64_t noise_seed, uint64_t flat_seed) const;
 
   // One eye without noise, upright window (window_size square): the
-  // expected signal electrons (CV_32FC1, zero outside the disc) and the
-  // true depth (CV_32FC1, mm, 0 where none).
+  // expected signal electrons (CV_32FC1, zero outside the disc).
   cv::Mat EyeSignal(int eye_id) const;
-  cv::Mat EyeDepth(int eye_id) const;
 
   const Scene& scene() const { return scene_; }
   const RenderConfig& config() const { return optics_.config(); }

@@ -759,18 +759,6 @@ void SubImageSearchOptions::Check() const {
   if (threads < 0) fail("threads: expected >= 0 (0 = all hardware threads)");
 }
 
-const char* DiscStatusName(DiscStatus status) {
-  switch (status) {
-    case DiscStatus::kFound:
-      return "found";
-    case DiscStatus::kMisplaced:
-      return "misplaced";
-    case DiscStatus::kNotFound:
-      return "not-found";
-  }
-  return "unknown";
-}
-
 Eigen::Vector2d SensorMounting::Apply(const Eigen::Vector2d& nominal_px) const {
   const Eigen::Rotation2Dd rotation(rotation_rad);
   return pivot_px + scale * (rotation * (nominal_px - pivot_px)) + shift_px;

@@ -110,7 +110,6 @@ struct SubImageSearchOptions {
 };
 
 enum class DiscStatus { kFound, kMisplaced, kNotFound };
-const char* DiscStatusName(DiscStatus status);  // "found", "misplaced", ...
 
 // One eye's disc on the raw sensor image (raw pixels, OpenCV convention).
 struct FoundDisc {

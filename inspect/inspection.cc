@@ -25,7 +25,6 @@
 namespace omma {
 namespace {
 
-constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // Boards at this distance when the calibration gives no board poses.
 constexpr double kDefaultBoardDistanceMm = 2200.0;
 

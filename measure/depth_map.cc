@@ -1226,28 +1226,6 @@ void CheckSubImagesMatch(const cv::Mat& raw, const CameraUnit& unit,
   }
 }
 
-cv::Mat DepthMap::PointsInRig(size_t method_index) const {
-  const int size = panorama.geometry().size;
-  cv::Mat points(size, size, CV_32FC3, cv::Scalar(kNaN, kNaN, kNaN));
-  const cv::Mat& range = range_mm.at(method_index);
-  for (int v = 0; v < size; ++v) {
-    for (int u = 0; u < size; ++u) {
-      const float rho = range.at<float>(v, u);
-      if (std::isnan(rho)) continue;
-      const int id = panorama.owner().at<int16_t>(v, u);
-      const EyeGeometry& g = panorama.eye(id);
-      const cv::Vec2f x2 = panorama.upright().at<cv::Vec2f>(v, u);
-      const Eigen::Vector3d p =
-          g.centre + static_cast<double>(rho) * g.rig_from_eye *
-                         panorama.rays(id).Ray(x2[0], x2[1]).cast<double>();
-      points.at<cv::Vec3f>(v, u) =
-          cv::Vec3f(static_cast<float>(p.x()), static_cast<float>(p.y()),
-                    static_cast<float>(p.z()));
-    }
-  }
-  return points;
-}
-
 std::vector<cv::Mat> FlatCorrectedSubImages(
     const CameraUnit& unit, const cv::Mat& raw, const std::string& image_name,
     const cv::Mat& flat, const std::string& flat_name, int threads) {

@@ -130,9 +130,6 @@ struct DepthMap {
   cv::Mat reconstructed;  // CV_8UC1: the reconstructed image (Fig. 12b)
   std::vector<PixelCorrespondence> correspondences;
   DepthMapStats stats;
-
-  // The rig-frame points (CV_32FC3, NaN where none) of method i.
-  cv::Mat PointsInRig(size_t method_index) const;
 };
 
 using DepthProgress = std::function<void(const std::string&)>;

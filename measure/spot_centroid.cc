@@ -323,20 +323,6 @@ void SpotDetectionOptions::Check() const {
   if (threads < 0) fail("threads: expected >= 0 (0 = all hardware threads)");
 }
 
-const char* SpotStatusName(SpotStatus status) {
-  switch (status) {
-    case SpotStatus::kFound:
-      return "found";
-    case SpotStatus::kNoSpot:
-      return "no-spot";
-    case SpotStatus::kMultipleSpots:
-      return "multiple-spots";
-    case SpotStatus::kSaturated:
-      return "saturated";
-  }
-  return "unknown";
-}
-
 void CheckRawImage(const cv::Mat& raw, const CameraUnit& unit,
                    const std::string& name) {
   CheckRawImage(raw, unit.sensor().width_px, unit.sensor().height_px, name,

@@ -71,7 +71,6 @@ struct SpotDetectionOptions {
 };
 
 enum class SpotStatus { kFound, kNoSpot, kMultipleSpots, kSaturated };
-const char* SpotStatusName(SpotStatus status);  // "found", "no-spot", ...
 
 // The spot of one eye's sub-image.
 struct SubImageSpot {

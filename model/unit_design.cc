@@ -18,8 +18,6 @@ std::string UnitDesign::Numbering() const {
   return shell.IsExplicit() ? kExplicitNumbering : kRegularNumbering;
 }
 
-UnitDesign PaperUnitDesign() { return UnitDesign(); }
-
 nlohmann::json UnitDesignToJson(const UnitDesign& design) {
   return {{"format", "omma.unit_design"},
           {"version", 1},

@@ -37,6 +37,10 @@ struct ShellTolerances {
   double roll_sigma_deg = 0.5;     // about the optical axis
 };
 
+// Default-constructed: the paper's unit, 6 rings (127 eyes) on a 68 mm shell
+// at 7 degrees pitch, a 5120 x 5120 sensor of 4.5 um pixels, sub-images of
+// 190 px radius at 390 px per pitch, f = 1550 px, and the spread 0.2 mm /
+// 0.3 deg / 0.5 deg.
 struct UnitDesign {
   std::string name = "paper-unit";
   ShellConfig shell;
@@ -51,11 +55,6 @@ struct UnitDesign {
   // "rings-ccw-centre-last" for the regular shell, "explicit" for a list.
   std::string Numbering() const;
 };
-
-// The paper's unit: 6 rings (127 eyes) on a 68 mm shell at 7 degrees pitch,
-// a 5120 x 5120 sensor of 4.5 um pixels, sub-images of 190 px radius at
-// 390 px per pitch, f = 1550 px, and the spread 0.2 mm / 0.3 deg / 0.5 deg.
-UnitDesign PaperUnitDesign();
 
 nlohmann::json UnitDesignToJson(const UnitDesign& design);
 // Validates every key (and that the layout is possible).
