@@ -220,7 +220,8 @@ class GlobalProblem {
   };
   PriorGroups EvaluatePriorGroups(const NormalInverse& inverse) const;
   std::optional<NormalInverse> ScalePrior();
-  // 1.4826 * median |component| of the views' residuals (whitened).
+  // 1.4826 x the upper median |component| of the views' whitened residuals
+  // (UpperMadSigmaAboutZero; the outlier threshold depends on that median).
   static double RobustSigmaWhitened(
       const std::vector<std::vector<double>>& residuals);
 

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "calib/global_problem.h"
+#include "model/statistics.h"
 
 namespace omma {
 namespace global_internal {
@@ -193,15 +194,11 @@ std::vector<double> GlobalProblem::FarFieldResiduals(
 
 double GlobalProblem::RobustSigmaWhitened(
     const std::vector<std::vector<double>>& residuals) {
-  std::vector<double> magnitudes;
+  std::vector<double> components;
   for (const std::vector<double>& view : residuals) {
-    for (double r : view) magnitudes.push_back(std::abs(r));
+    components.insert(components.end(), view.begin(), view.end());
   }
-  if (magnitudes.empty()) return 1.0;
-  std::nth_element(magnitudes.begin(),
-                   magnitudes.begin() + magnitudes.size() / 2,
-                   magnitudes.end());
-  return 1.4826 * magnitudes[magnitudes.size() / 2];
+  return UpperMadSigmaAboutZero(components);
 }
 
 // Corners beyond the threshold leave their view's block, which is rebuilt

@@ -7,6 +7,9 @@
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <utility>
+#include <vector>
+
+#include "model/statistics.h"
 
 namespace omma {
 namespace {
@@ -47,8 +50,8 @@ cv::Mat MeanInverseRanges(const ReferenceCore& core,
 bool IsOutlier(const cv::Mat& inverse, int x, int y) {
   const int d = kOutlierRingPx;
   const float w = inverse.at<float>(y, x);
-  std::array<float, 8> ring;
-  int n_ring = 0;
+  std::vector<double> ring;
+  ring.reserve(8);
   for (const auto& [dx, dy] : {std::pair<int, int>{-d, -d},
                                {0, -d},
                                {d, -d},
@@ -60,12 +63,12 @@ bool IsOutlier(const cv::Mat& inverse, int x, int y) {
     const int xx = x + dx, yy = y + dy;
     if (xx < 0 || yy < 0 || xx >= inverse.cols || yy >= inverse.rows) continue;
     const float v = inverse.at<float>(yy, xx);
-    if (!std::isnan(v)) ring[n_ring++] = v;
+    if (!std::isnan(v)) ring.push_back(v);
   }
-  if (n_ring < kMinRingPixels) return false;
-  std::nth_element(ring.begin(), ring.begin() + n_ring / 2,
-                   ring.begin() + n_ring);
-  return std::abs(w - ring[n_ring / 2]) > kMaxOutlierJump * w;
+  if (static_cast<int>(ring.size()) < kMinRingPixels) return false;
+  // In float, as the inverse ranges are.
+  const auto median = static_cast<float>(UpperMedian(std::move(ring)));
+  return std::abs(w - median) > kMaxOutlierJump * w;
 }
 
 }  // namespace

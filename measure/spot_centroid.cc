@@ -7,9 +7,9 @@
 #include <stdexcept>
 
 #include "image/raw_image.h"
-#include "image/robust_statistics.h"
 #include "model/file_io.h"
 #include "model/parallel.h"
+#include "model/statistics.h"
 
 namespace omma {
 namespace {
@@ -102,7 +102,7 @@ DiscStatistics RobustStatistics(const cv::Mat& image, const cv::Mat& disc) {
       ++histogram[static_cast<size_t>(ValueAt(image, r, c))];
     }
   }
-  const HistogramMedianMad statistics = MedianAndMad(histogram);
+  const HistogramMedianMad statistics = HistogramUpperMedianAndMad(histogram);
   out.count = static_cast<size_t>(statistics.count);
   out.median = statistics.median;
   out.mad = statistics.mad;
@@ -371,20 +371,6 @@ void SpotDetectionOptions::Check() const {
     fail("gain_e_per_dn: expected a finite number >= 0");
   }
   if (threads < 0) fail("threads: expected >= 0 (0 = all hardware threads)");
-}
-
-const char* SpotStatusName(SpotStatus status) {
-  switch (status) {
-    case SpotStatus::kFound:
-      return "found";
-    case SpotStatus::kNoSpot:
-      return "no-spot";
-    case SpotStatus::kMultipleSpots:
-      return "multiple-spots";
-    case SpotStatus::kSaturated:
-      return "saturated";
-  }
-  return "unknown";
 }
 
 void CheckRawImage(const cv::Mat& raw, const CameraUnit& unit,
