@@ -244,7 +244,7 @@ struct FarFieldReprojectionError {
   bool operator()(const T* intrinsics, const T* eye_q, const T* direction,
                   T* residual) const {
     T in_eye[3], pixel[2];
-    QuaternionRotatePoint(eye_q, direction, in_eye);
+    omma::QuaternionRotatePoint(eye_q, direction, in_eye);
     if (!Model::Project(intrinsics, in_eye, pixel)) return false;
     residual[0] = (pixel[0] - T(observed.x())) * inverse_sigma;
     residual[1] = (pixel[1] - T(observed.y())) * inverse_sigma;
@@ -420,10 +420,10 @@ struct ShellPriorError {
     // R^T x is the rotation by the conjugate quaternion.
     const T conjugate[4] = {eye_q[0], -eye_q[1], -eye_q[2], -eye_q[3]};
     T centre[3];
-    QuaternionRotatePoint(conjugate, eye_t, centre);
+    omma::QuaternionRotatePoint(conjugate, eye_t, centre);
     const T unit_z[3] = {T(0), T(0), T(1)};
     T axis[3];
-    QuaternionRotatePoint(conjugate, unit_z, axis);
+    omma::QuaternionRotatePoint(conjugate, unit_z, axis);
     for (int i = 0; i < 3; ++i) {
       residual[i] = (-centre[i] - radius[0] * n[i]) / position_sigma;
     }

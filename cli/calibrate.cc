@@ -31,10 +31,6 @@ DEFINE_string(method, "global",
               "Calibration strategy: global (one bundle adjustment over all "
               "eyes, anchored on the shell) or zhang-pairs (the paper's "
               "baseline: Zhang per eye, stereo per adjacent pair).");
-DEFINE_string(lens_model, "opencv5",
-              "Lens model of every eye, both methods (the registered models "
-              "are listed under omma calibrate --help; zhang-pairs needs one "
-              "that OpenCV calibrates).");
 DEFINE_string(fix_distortion, "",
               "Comma-separated distortion terms of --lens_model held at "
               "zero, both methods and the global method's Zhang start, as "
@@ -192,27 +188,6 @@ void ShellPriorFromDesignOrFlags(const Dataset& dataset, GlobalConfig* config) {
   if (gflags::GetCommandLineFlagInfoOrDie("axis_sigma_deg").is_default) {
     config->axis_sigma_deg = tolerances.axis_sigma_deg;
   }
-}
-
-LensModelId LensModelFromFlag() {
-  try {
-    return LensModelId::Parse(FLAGS_lens_model);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("--lens_model: ") + e.what());
-  }
-}
-
-// "  opencv5   pinhole, ..." per registered model, for --help.
-std::string LensModelHelp() {
-  std::string text =
-      "--lens_model, every eye's (docs/calibration.md, \"Lens models\"):\n";
-  for (const LensModelId& model : LensModelId::All()) {
-    char line[200];
-    std::snprintf(line, sizeof(line), "  %-9s %s\n", model.name(),
-                  model.description());
-    text += line;
-  }
-  return text;
 }
 
 // Fails before the solve when the dataset cannot determine what the run

@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <map>
@@ -69,6 +70,13 @@ DEFINE_double(axis_sigma_deg, omma::ShellTolerances{}.axis_sigma_deg,
               "axis). design: the tolerance written; calibrate (global): the "
               "shell prior's, by default the dataset design's tolerance "
               "(this default without a design).");
+
+DEFINE_string(lens_model, "opencv5",
+              "Lens model of every eye (the registered models are listed "
+              "under --help). calibrate: the model calibrated, both methods "
+              "(zhang-pairs needs one that OpenCV calibrates); plan: the "
+              "model the unit will be calibrated in, the planner's nominal "
+              "eyes taking it without distortion.");
 
 DEFINE_double(offset_deg, 2.5,
               "Laser spot: its angle off the eye's axis towards n3, so that "
@@ -247,6 +255,26 @@ TriangulationMethod TriangulationFromFlag() {
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("--triangulation: ") + e.what());
   }
+}
+
+LensModelId LensModelFromFlag() {
+  try {
+    return LensModelId::Parse(FLAGS_lens_model);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--lens_model: ") + e.what());
+  }
+}
+
+std::string LensModelHelp() {
+  std::string text =
+      "--lens_model, every eye's (docs/calibration.md, \"Lens models\"):\n";
+  for (const LensModelId& model : LensModelId::All()) {
+    char line[200];
+    std::snprintf(line, sizeof(line), "  %-9s %s\n", model.name(),
+                  model.description());
+    text += line;
+  }
+  return text;
 }
 
 int ThreadsFromFlag() {

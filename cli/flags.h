@@ -10,6 +10,7 @@
 
 #include "measure/triangulation.h"
 #include "model/file_io.h"
+#include "model/lens_models.h"
 
 DECLARE_string(config);
 DECLARE_string(out);
@@ -26,6 +27,7 @@ DECLARE_string(flat);
 DECLARE_string(triangulation);
 DECLARE_double(position_sigma_mm);
 DECLARE_double(axis_sigma_deg);
+DECLARE_string(lens_model);
 
 namespace omma::cli {
 
@@ -60,6 +62,12 @@ std::vector<std::string> SplitCommas(const std::string& list);
 int ParseInt(const std::string& flag, const std::string& text);
 // --triangulation's method; std::invalid_argument naming the flag.
 TriangulationMethod TriangulationFromFlag();
+// --lens_model's model; std::invalid_argument naming the flag and the
+// registered models.
+LensModelId LensModelFromFlag();
+// "--lens_model, every eye's ...:" then a line per registered model (its
+// name and description), for --help.
+std::string LensModelHelp();
 // The worker threads --threads asks for (0: every core).
 int ThreadsFromFlag();
 // The eval modes that live in their own files.

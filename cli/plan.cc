@@ -110,6 +110,7 @@ int RunPlan(const std::vector<std::string>&) {
   options.max_distance_m = FLAGS_max_distance_m;
   options.max_tilt_deg = FLAGS_max_tilt_deg;
   options.noise_px = FLAGS_corner_noise_px;
+  options.lens_model = LensModelFromFlag();
   options.spot.spot_sigma_px = FLAGS_predicted_centroid_sigma_px;
   options.threads = ThreadsFromFlag();
   std::vector<PlannedExposure> compare;
@@ -117,8 +118,8 @@ int RunPlan(const std::vector<std::string>&) {
   if (!FLAGS_compare_config.empty()) {
     const SyntheticConfig config = ReadSyntheticConfig(FLAGS_compare_config);
     Progress("plan: the compared plan (" + FLAGS_compare_config + ")");
-    compare = PlanExposures(design.NominalUnit(), board, BoardWarp{},
-                            config.exposures,
+    compare = PlanExposures(PlanningUnit(design, options.lens_model), board,
+                            BoardWarp{}, config.exposures,
                             DegToRad(config.observations.max_obliquity_deg))
                   .exposures;
     compare_label = config.name + " plan";
@@ -178,7 +179,7 @@ Command PlanCommand() {
       "          --out plan.json [--sheet plan.html] [--max_exposures N]\n"
       "          [--min_distance_m A] [--max_distance_m B] [--max_tilt_deg T]\n"
       "          [--objective distance|disparity] [--disparity_power P]\n"
-      "          [--disparity_near_m M]\n"
+      "          [--disparity_near_m M] [--lens_model NAME]\n"
       "          [--compare_config CONFIG] [--corner_noise_px S]\n"
       "          [--predicted_centroid_sigma_px S] [--threads N]\n\n"
       "Chooses board poses (distance, tilts, the direction the board\n"
@@ -187,18 +188,22 @@ Command PlanCommand() {
       "calibration. The prediction is the global bundle adjustment's\n"
       "information matrix at the design's nominal unit (the simulator's\n"
       "visibility and corner noise, the shell prior of the design's\n"
-      "tolerances); no solve, no truth. The search: a covering (every eye\n"
-      "6 views of 20 corners), then rounds of the exposures with the\n"
-      "largest first-order gain, re-solved after each round\n"
-      "(docs/plan.md). --objective disparity minimises instead the\n"
-      "adjacent pairs' predicted disparity error at D and at M (1 m) over\n"
-      "their whole discs, the worst pairs first: a plan for depth maps\n"
-      "(omma reconstruct); about 6 times slower.\n"
+      "tolerances), each corner the calibration's own residual for the\n"
+      "lens model it will be calibrated in (--lens_model, as omma\n"
+      "calibrate takes it; the nominal eyes in it without distortion);\n"
+      "no solve, no truth. The search: a covering (every eye 6 views of\n"
+      "20 corners), then rounds of the exposures with the largest\n"
+      "first-order gain, re-solved after each round (docs/plan.md).\n"
+      "--objective disparity minimises instead the adjacent pairs'\n"
+      "predicted disparity error at D and at M (1 m) over their whole\n"
+      "discs, the worst pairs first: a plan for depth maps (omma\n"
+      "reconstruct); about 6 times slower.\n"
       "Writes plan.json (omma.capture_plan, docs/formats.md: the poses in\n"
       "the rig frame, in the order to shoot them, and the predicted error\n"
       "from 0.5 to 20 m) and the capture sheet (HTML: per pose its\n"
       "distance, angles and where the board goes).\n"
-      "`omma simulate --config C --plan plan.json` simulates the plan.";
+      "`omma simulate --config C --plan plan.json` simulates the plan.\n\n" +
+      LensModelHelp();
   command.flags = {"design",
                    "board",
                    "target_m",
@@ -214,6 +219,7 @@ Command PlanCommand() {
                    "objective",
                    "disparity_power",
                    "disparity_near_m",
+                   "lens_model",
                    "threads"};
   command.run = RunPlan;
   return command;

@@ -15,7 +15,9 @@ namespace omma {
 
 // out = q * p * conj(q) for a unit quaternion q = (w, x, y, z); templated so
 // Ceres autodiff can differentiate through it. Uses the two-cross-product
-// form  p + 2 w (v x p) + 2 v x (v x p),  v = (x, y, z).
+// form  p + 2 w (v x p) + 2 v x (v x p),  v = (x, y, z). Templates call it
+// qualified (omma::), so that ceres/rotation.h's function of the same name,
+// which argument-dependent lookup finds for ceres::Jet, is no candidate.
 template <typename T>
 void QuaternionRotatePoint(const T q[4], const T p[3], T out[3]) {
   const T uv0 = q[2] * p[2] - q[3] * p[1];
@@ -32,7 +34,7 @@ void QuaternionRotatePoint(const T q[4], const T p[3], T out[3]) {
 // out = R(q) p + t.
 template <typename T>
 void TransformPoint(const T q[4], const T t[3], const T p[3], T out[3]) {
-  QuaternionRotatePoint(q, p, out);
+  omma::QuaternionRotatePoint(q, p, out);
   out[0] += t[0];
   out[1] += t[1];
   out[2] += t[2];

@@ -11,8 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "measure/spot_points.h"
 #include "measure/predicted_error.h"
+#include "measure/spot_points.h"
 #include "model/file_io.h"
 #include "model/parallel.h"
 #include "model/statistics.h"
@@ -107,7 +107,7 @@ Eigen::MatrixXd PoseSetInformation(const UnitDesign& design,
                                    const Board& board,
                                    const std::vector<Pose>& rig_from_board,
                                    const PlannerOptions& options) {
-  const ParameterLayout layout{nominal.EyeCount()};
+  const ParameterLayout layout(nominal);
   Eigen::MatrixXd info = PriorInformation(design, nominal, layout);
   std::vector<ExposureInformation> exposures(rig_from_board.size());
   ParallelFor(exposures.size(), options.threads, [&](size_t e) {
@@ -158,15 +158,12 @@ Eigen::LLT<Eigen::MatrixXd> Factor(const Eigen::MatrixXd& info,
 
 // The predicted range of an information matrix.
 PredictedRange RangeOf(
-    const Eigen::MatrixXd& info,
+    const Eigen::MatrixXd& info, const ParameterLayout& layout,
     const std::vector<std::vector<RangeSensitivity>>& sensitivities,
     const std::vector<double>& distances_m, const std::vector<int>& eyes,
     const std::string& label, int exposures) {
   const Eigen::LLT<Eigen::MatrixXd> llt = Factor(info, "\"" + label + "\"");
   // g^T info^-1 g = |L^-1 g|^2 for every sensitivity at once.
-  const ParameterLayout layout{
-      static_cast<int>((info.rows() - ParameterLayout::kWarpParameters) /
-                       kPlannedEyeParameters)};
   std::vector<const RangeSensitivity*> measurable;
   for (const auto& at_distance : sensitivities) {
     for (const RangeSensitivity& s : at_distance) {
@@ -415,19 +412,30 @@ nlohmann::json PredictedRange::ToJson() const {
           {"eyes", per_eye}};
 }
 
+CameraUnit PlanningUnit(const UnitDesign& design, LensModelId lens_model) {
+  CameraUnit unit = design.NominalUnit();
+  for (int id = 1; id <= unit.EyeCount(); ++id) {
+    EyeIntrinsics& intrinsics = unit.mutable_eye(id).intrinsics;
+    intrinsics = intrinsics.WithoutDistortion(lens_model);
+  }
+  return unit;
+}
+
 PredictedRange PredictRange(const UnitDesign& design, const Board& board,
                             const std::vector<Pose>& rig_from_board,
                             const PlannerOptions& options,
                             const std::string& label) {
   options.Check();
-  const CameraUnit nominal = design.NominalUnit();
+  const CameraUnit nominal = PlanningUnit(design, options.lens_model);
   const Eigen::MatrixXd info =
       PoseSetInformation(design, nominal, board, rig_from_board, options);
   const std::vector<int> eyes = EyesWithCompleteUnits(nominal);
+  const ParameterLayout layout(nominal);
   const auto sensitivities = ComputeRangeSensitivities(
-      nominal, eyes, CurveDistancesMm(options), options.spot, options.threads);
-  return RangeOf(info, sensitivities, options.curve_distances_m, eyes, label,
-                 static_cast<int>(rig_from_board.size()));
+      nominal, layout, eyes, CurveDistancesMm(options), options.spot,
+      options.threads);
+  return RangeOf(info, layout, sensitivities, options.curve_distances_m, eyes,
+                 label, static_cast<int>(rig_from_board.size()));
 }
 
 PredictedDisparity PredictDisparity(const UnitDesign& design,
@@ -436,15 +444,15 @@ PredictedDisparity PredictDisparity(const UnitDesign& design,
                                     const PlannerOptions& options,
                                     const std::string& label) {
   options.Check();
-  const CameraUnit nominal = design.NominalUnit();
+  const CameraUnit nominal = PlanningUnit(design, options.lens_model);
   const Eigen::MatrixXd info =
       PoseSetInformation(design, nominal, board, rig_from_board, options);
+  const ParameterLayout layout(nominal);
   const std::vector<PairSensitivity> pairs =
-      ComputePairSensitivities(nominal, 1000.0 * options.target_m,
+      ComputePairSensitivities(nominal, layout, 1000.0 * options.target_m,
                                options.disparity_grid_px, options.threads);
-  return DisparityOf(info,
-                     PairColumns({&pairs}, ParameterLayout{nominal.EyeCount()}),
-                     pairs, options.target_m, "\"" + label + "\"");
+  return DisparityOf(info, PairColumns({&pairs}, layout), pairs,
+                     options.target_m, "\"" + label + "\"");
 }
 
 PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
@@ -458,9 +466,9 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
   };
   const Clock::time_point start = Clock::now();
   PlannerResult result;
-  const CameraUnit nominal = design.NominalUnit();
+  const CameraUnit nominal = PlanningUnit(design, options.lens_model);
   const int eye_count = nominal.EyeCount();
-  const ParameterLayout layout{eye_count};
+  const ParameterLayout layout(nominal);
 
   report("plan: candidate board poses and their information");
   std::vector<Candidate> candidates = MakeCandidates(nominal, board, options);
@@ -472,8 +480,8 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
   const std::vector<int> eyes = EyesWithCompleteUnits(nominal);
   std::vector<double> distances_mm = CurveDistancesMm(options);
   distances_mm.push_back(1000.0 * options.target_m);
-  auto sensitivities = ComputeRangeSensitivities(nominal, eyes, distances_mm,
-                                                 options.spot, options.threads);
+  auto sensitivities = ComputeRangeSensitivities(
+      nominal, layout, eyes, distances_mm, options.spot, options.threads);
   const TargetColumns spots = SpotColumns(sensitivities.back(), layout);
   sensitivities.pop_back();
   if (spots.Groups() == 0) {
@@ -482,8 +490,8 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
   }
   const double target_mm = 1000.0 * options.target_m;
   const std::vector<PairSensitivity> pair_sensitivities =
-      ComputePairSensitivities(nominal, target_mm, options.disparity_grid_px,
-                               options.threads);
+      ComputePairSensitivities(nominal, layout, target_mm,
+                               options.disparity_grid_px, options.threads);
   const TargetColumns pairs = PairColumns({&pair_sensitivities}, layout);
   const bool for_disparity = options.objective == PlanObjective::kDisparity;
   if (for_disparity && pairs.Groups() == 0) {
@@ -494,9 +502,9 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
   // distance's.
   std::vector<PairSensitivity> near_sensitivities;
   if (for_disparity && options.disparity_near_m > 0) {
-    near_sensitivities =
-        ComputePairSensitivities(nominal, 1000.0 * options.disparity_near_m,
-                                 options.disparity_grid_px, options.threads);
+    near_sensitivities = ComputePairSensitivities(
+        nominal, layout, 1000.0 * options.disparity_near_m,
+        options.disparity_grid_px, options.threads);
   }
   const TargetColumns scored =
       for_disparity
@@ -667,8 +675,9 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
   }
 
   step = Clock::now();
-  result.planned = RangeOf(info, sensitivities, options.curve_distances_m, eyes,
-                           "plan", static_cast<int>(chosen.size()));
+  result.planned =
+      RangeOf(info, layout, sensitivities, options.curve_distances_m, eyes,
+              "plan", static_cast<int>(chosen.size()));
   result.planned_disparity = DisparityOf(info, pairs, pair_sensitivities,
                                          options.target_m, "the plan");
   if (compare != nullptr) {
@@ -677,8 +686,8 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
     const Eigen::MatrixXd compare_info =
         PoseSetInformation(design, nominal, board, poses, options);
     result.compared =
-        RangeOf(compare_info, sensitivities, options.curve_distances_m, eyes,
-                compare_label, static_cast<int>(compare->size()));
+        RangeOf(compare_info, layout, sensitivities, options.curve_distances_m,
+                eyes, compare_label, static_cast<int>(compare->size()));
     result.compared_disparity =
         DisparityOf(compare_info, pairs, pair_sensitivities, options.target_m,
                     "\"" + compare_label + "\"");
@@ -699,6 +708,7 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
   plan.details = {
       {"target_m", options.target_m},
       {"objective", PlanObjectiveName(options.objective)},
+      {"lens_model", options.lens_model.name()},
       {"disparity_power", options.disparity_power},
       {"limits",
        {{"max_exposures", options.max_exposures},

@@ -17,6 +17,8 @@
 #include "datasets-synthetic/capture_plan.h"
 #include "datasets-synthetic/exposure_planner.h"
 #include "model/board.h"
+#include "model/camera_unit.h"
+#include "model/lens_models.h"
 #include "model/unit_design.h"
 #include "plan/range_prediction.h"
 
@@ -53,6 +55,10 @@ struct PlannerOptions {
   double min_distance_m = 0.5;  // rig origin to board centre
   double max_distance_m = 5.0;
   double max_tilt_deg = 45.0;  // board tilt against facing the rig
+  // The lens model the unit will be calibrated in (omma calibrate
+  // --lens_model): the nominal unit's eyes take it without distortion
+  // (PlanningUnit), and the prediction is the calibration's in it.
+  LensModelId lens_model;
   // The simulator's (and the calibration's) assumptions.
   double noise_px = 0.25;
   double max_obliquity_deg = 75.0;
@@ -129,8 +135,12 @@ struct PlannerResult {
 
 using PlannerProgress = std::function<void(const std::string&)>;
 
+// The unit the planner works at: the design's nominal unit with every eye
+// in `lens_model`, its distortion zero (EyeIntrinsics::WithoutDistortion).
+CameraUnit PlanningUnit(const UnitDesign& design, LensModelId lens_model);
+
 // `compare`, when given, is another set of exposures (the paper's plan,
-// PlanExposures on the nominal unit) whose predicted range is reported
+// PlanExposures on the planning unit) whose predicted range is reported
 // beside the plan's. Throws std::runtime_error when no candidate pose
 // lets an eye be seen (named) or the information stays singular.
 PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "calib/cost_functions.h"
 #include "datasets-synthetic/visibility.h"
 #include "model/eye_camera.h"
 #include "model/lens_models.h"
@@ -16,68 +17,132 @@
 namespace omma {
 namespace {
 
-// Tangent coordinates of one corner's pixel: the eye's 15 parameters
-// (EyeUncertainty), the board pose (rotation vector about the rig origin,
-// translation) and the two sags.
-constexpr int kCornerDerivatives = kPlannedEyeParameters + 6 + 2;
-using Jet = ceres::Jet<double, kCornerDerivatives>;
-
-// The fixed geometry of one (eye, exposure).
-struct ViewGeometry {
-  Eigen::Matrix3d eye_from_rig_rotation;  // R0
-  Eigen::Vector3d centre;                 // c0, the eye's centre in the rig
-  Eigen::Matrix3d rig_from_board_rotation;
-  Eigen::Vector3d rig_from_board_translation;
-  double width_mm = 0.0;
-  double height_mm = 0.0;
+// The tangent coordinates of one eye's corners in one exposure, in the
+// order of the Jets: the eye's EyeParameterLayout (intrinsics, w, dc),
+// then the board's b_w and b_t, then the two sags.
+template <typename Model>
+struct ViewTangent {
+  static constexpr int kEye = Model::kParameterCount + 6;
+  static constexpr int kBoard = kEye;
+  static constexpr int kWarp = kBoard + 6;
+  static constexpr int kSize = kWarp + ParameterLayout::kWarpParameters;
+  using Jet = ceres::Jet<double, kSize>;
+  using Matrix = Eigen::Matrix<double, kSize, kSize>;
 };
 
-// The pixel of board point (x, y) (on the warped board) with every
-// parameter as a jet seeded at its tangent index:
-//   p_board = (x, y, BoardWarpHeight(sag)),
-//   p_rig   = exp(b_w) R_b p_board + t_b + b_t,
-//   p_eye   = R0 exp(-w) (p_rig - c0 - dc)   (StepEyeParameter's
-//             convention: rig_from_eye -> exp(w) rig_from_eye),
-// projected by opencv5 (kPlannedEyeParameters).
-bool CornerPixel(const ViewGeometry& g, const EyeIntrinsics& intrinsics,
-                 double x_mm, double y_mm, Jet pixel[2]) {
-  Jet parameters[kCornerDerivatives];
-  for (int k = 0; k < kCornerDerivatives; ++k) {
-    parameters[k] = Jet(0.0, k);
-  }
-  for (int k = 0; k < OpenCv5Lens::kParameterCount; ++k) {
-    parameters[k].a = intrinsics.parameters()[k];
-  }
-  const Jet* in = parameters;
-  const Jet* w = parameters + 9;
-  const Jet* dc = parameters + 12;
-  const Jet* board_w = parameters + 15;
-  const Jet* board_t = parameters + 18;
-  const Jet* sag = parameters + 21;
-  const Jet height = BoardWarpHeight(sag, g.width_mm, g.height_mm, x_mm, y_mm);
-  Jet on_board[3];
+// The eye's pose moved by (w, dc) in the convention of EyeUncertainty
+// (model/eye_parameters.h): rig_from_eye -> exp(w) rig_from_eye and
+// c -> c + dc, so that
+//   eye_from_rig = (R0 exp(-w), -R0 exp(-w) (c0 + dc)),
+// as CornerReprojectionError's and ShellPriorError's eye_q (w, x, y, z)
+// and eye_t.
+template <typename T>
+void MovedEyePose(const Pose& eye_from_rig, const T w[3], const T dc[3],
+                  T eye_q[4], T eye_t[3]) {
+  const Eigen::Quaterniond& q0 = eye_from_rig.rotation();
+  const T nominal[4] = {T(q0.w()), T(q0.x()), T(q0.y()), T(q0.z())};
+  const T minus_w[3] = {-w[0], -w[1], -w[2]};
+  T turn[4];
+  ceres::AngleAxisToQuaternion(minus_w, turn);
+  ceres::QuaternionProduct(nominal, turn, eye_q);
+  const Eigen::Vector3d c0 = eye_from_rig.InverseTranslation();
+  const T minus_centre[3] = {-(c0.x() + dc[0]), -(c0.y() + dc[1]),
+                             -(c0.z() + dc[2])};
+  omma::QuaternionRotatePoint(eye_q, minus_centre, eye_t);
+}
+
+// The board's pose moved by (b_w, b_t): rig_from_board ->
+// (exp(b_w) R_b, t_b + b_t), as CornerReprojectionError's board block
+// (quaternion (w, x, y, z), translation).
+template <typename T>
+void MovedBoardPose(const Pose& rig_from_board, const T b_w[3], const T b_t[3],
+                    T board[7]) {
+  const Eigen::Quaterniond& q0 = rig_from_board.rotation();
+  const T nominal[4] = {T(q0.w()), T(q0.x()), T(q0.y()), T(q0.z())};
+  T turn[4];
+  ceres::AngleAxisToQuaternion(b_w, turn);
+  ceres::QuaternionProduct(turn, nominal, board);
   for (int i = 0; i < 3; ++i) {
-    on_board[i] = g.rig_from_board_rotation(i, 0) * x_mm +
-                  g.rig_from_board_rotation(i, 1) * y_mm +
-                  g.rig_from_board_rotation(i, 2) * height;
+    board[4 + i] = rig_from_board.translation()[i] + b_t[i];
   }
-  Jet in_rig[3];
-  ceres::AngleAxisRotatePoint(board_w, on_board, in_rig);
-  Jet relative[3];
+}
+
+// J^T J of the whitened corner residuals of one eye's detectable corners
+// in one exposure over ViewTangent<Model>'s coordinates, at zero tangent:
+// CornerReprojectionError<Model> on Jets seeded at each coordinate. The
+// Jacobian's rows are gathered kBatchRows at a time for the product.
+template <typename Model>
+int ViewNormalMatrix(const Eye& eye, const Board& board, const EyeView& view,
+                     const Pose& rig_from_board, double noise_px,
+                     typename ViewTangent<Model>::Matrix& jtj) {
+  using Tangent = ViewTangent<Model>;
+  using Jet = typename Tangent::Jet;
+  constexpr int kIntrinsics = Model::kParameterCount;
+  Jet intrinsics[kIntrinsics];
+  for (int k = 0; k < kIntrinsics; ++k) {
+    intrinsics[k] = Jet(eye.intrinsics.parameters()[k], k);
+  }
+  Jet w[3], dc[3], board_w[3], board_t[3], sag[2];
   for (int i = 0; i < 3; ++i) {
-    relative[i] = in_rig[i] + g.rig_from_board_translation[i] + board_t[i] -
-                  g.centre[i] - dc[i];
+    w[i] = Jet(0.0, kIntrinsics + i);
+    dc[i] = Jet(0.0, kIntrinsics + 3 + i);
+    board_w[i] = Jet(0.0, Tangent::kBoard + i);
+    board_t[i] = Jet(0.0, Tangent::kBoard + 3 + i);
   }
-  const Jet minus_w[3] = {-w[0], -w[1], -w[2]};
-  Jet turned[3];
-  ceres::AngleAxisRotatePoint(minus_w, relative, turned);
-  Jet in_eye[3];
-  for (int i = 0; i < 3; ++i) {
-    in_eye[i] = g.eye_from_rig_rotation(i, 0) * turned[0] +
-                g.eye_from_rig_rotation(i, 1) * turned[1] +
-                g.eye_from_rig_rotation(i, 2) * turned[2];
+  for (int k = 0; k < 2; ++k) sag[k] = Jet(0.0, Tangent::kWarp + k);
+  Jet eye_q[4], eye_t[3], board_pose[7];
+  MovedEyePose(eye.eye_from_rig, w, dc, eye_q, eye_t);
+  MovedBoardPose(rig_from_board, board_w, board_t, board_pose);
+
+  constexpr int kBatchRows = 32;
+  Eigen::Matrix<double, kBatchRows, Tangent::kSize, Eigen::RowMajor> rows;
+  int filled = 0;
+  int corners = 0;
+  jtj.setZero();
+  for (int id = 0; id < board.CornerCount(); ++id) {
+    if (!view.visible[id] || !view.Detectable(board, id)) continue;
+    const CornerReprojectionError<Model> corner(
+        view.pixel[id], board.CornerPoint(id), board.width_mm(),
+        board.height_mm(), noise_px);
+    Jet residual[2];
+    if (!corner(intrinsics, eye_q, eye_t, board_pose, sag, residual)) continue;
+    rows.row(filled++) = residual[0].v.transpose();
+    rows.row(filled++) = residual[1].v.transpose();
+    ++corners;
+    if (filled == kBatchRows) {
+      jtj.noalias() += rows.transpose() * rows;
+      filled = 0;
+    }
   }
-  return OpenCv5Lens::Project(in, in_eye, pixel);
+  if (filled > 0) {
+    jtj.noalias() += rows.topRows(filled).transpose() * rows.topRows(filled);
+  }
+  return corners;
+}
+
+// The eye's corners of the exposure added to `out` (its EyeInformation
+// and its share of the board's blocks).
+template <typename Model>
+void AddViewInformation(const Eye& eye, const Board& board, const EyeView& view,
+                        const Pose& rig_from_board, double noise_px,
+                        ExposureInformation& out) {
+  using Tangent = ViewTangent<Model>;
+  constexpr int kEye = Tangent::kEye;
+  typename Tangent::Matrix jtj;
+  const int corners =
+      ViewNormalMatrix<Model>(eye, board, view, rig_from_board, noise_px, jtj);
+  if (corners == 0) return;
+  EyeInformation e;
+  e.eye = eye.id;
+  e.corners = corners;
+  e.ee = jtj.template topLeftCorner<kEye, kEye>();
+  e.eb = jtj.template block<kEye, 6>(0, Tangent::kBoard);
+  e.ew = jtj.template block<kEye, 2>(0, Tangent::kWarp);
+  out.bb += jtj.template block<6, 6>(Tangent::kBoard, Tangent::kBoard);
+  out.bw += jtj.template block<6, 2>(Tangent::kBoard, Tangent::kWarp);
+  out.ww += jtj.template block<2, 2>(Tangent::kWarp, Tangent::kWarp);
+  out.corners += corners;
+  out.eyes.push_back(std::move(e));
 }
 
 // The eye cannot see any of the board: the direction to the board centre
@@ -123,48 +188,14 @@ ExposureInformation ComputeExposureInformation(const CameraUnit& unit,
   const PlacedBoard placed(board, BoardWarp{}, rig_from_board);
   const double half_diagonal =
       0.5 * std::hypot(board.width_mm(), board.height_mm());
-  ViewGeometry g;
-  g.rig_from_board_rotation = rig_from_board.RotationMatrix();
-  g.rig_from_board_translation = rig_from_board.translation();
-  g.width_mm = board.width_mm();
-  g.height_mm = board.height_mm();
-  const double weight = 1.0 / (noise_px * noise_px);
   for (const Eye& eye : unit.eyes()) {
-    if (eye.intrinsics.model() != LensModelId::Of<OpenCv5Lens>()) {
-      throw std::invalid_argument(
-          "the planner works at a nominal unit of opencv5 eyes; eye " +
-          std::to_string(eye.id) + " is " + eye.intrinsics.model().name());
-    }
     if (CannotSee(eye, unit.shell(), placed, half_diagonal)) continue;
     const EyeView view = ViewFromEye(eye, placed, max_obliquity_rad);
     if (view.visible_count == 0) continue;
-    g.eye_from_rig_rotation = eye.eye_from_rig.RotationMatrix();
-    g.centre = eye.eye_from_rig.Inverse().translation();
-    Eigen::Matrix<double, kCornerDerivatives, kCornerDerivatives> jtj =
-        Eigen::Matrix<double, kCornerDerivatives, kCornerDerivatives>::Zero();
-    int corners = 0;
-    for (int id = 0; id < board.CornerCount(); ++id) {
-      if (!view.visible[id] || !view.Detectable(board, id)) continue;
-      const Eigen::Vector3d p = board.CornerPoint(id);
-      Jet pixel[2];
-      if (!CornerPixel(g, eye.intrinsics, p.x(), p.y(), pixel)) continue;
-      jtj.noalias() += pixel[0].v * pixel[0].v.transpose();
-      jtj.noalias() += pixel[1].v * pixel[1].v.transpose();
-      ++corners;
-    }
-    if (corners == 0) continue;
-    jtj *= weight;
-    EyeInformation e;
-    e.eye = eye.id;
-    e.corners = corners;
-    e.ee = jtj.topLeftCorner<15, 15>();
-    e.eb = jtj.block<15, 6>(0, 15);
-    e.ew = jtj.block<15, 2>(0, 21);
-    out.bb += jtj.block<6, 6>(15, 15);
-    out.bw += jtj.block<6, 2>(15, 21);
-    out.ww += jtj.block<2, 2>(21, 21);
-    out.corners += corners;
-    out.eyes.push_back(e);
+    VisitLensModel(eye.intrinsics.model(), [&](auto model) {
+      AddViewInformation<decltype(model)>(eye, board, view, rig_from_board,
+                                          noise_px, out);
+    });
   }
   if (!out.eyes.empty()) {
     const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(out.bb);
@@ -183,12 +214,20 @@ void AddExposureInformation(const ExposureInformation& exposure,
                             Eigen::MatrixXd& info) {
   const int warp = layout.WarpColumn();
   // U = [eb; wb] as rows at each eye's columns and the warp's.
-  std::vector<Eigen::Matrix<double, 6, kPlannedEyeParameters>> k_ub;  // K eb^T
+  std::vector<Eigen::Matrix<double, 6, Eigen::Dynamic>> k_ub;  // K eb^T
+  k_ub.reserve(exposure.eyes.size());
   for (const EyeInformation& e : exposure.eyes) {
     const int c = layout.EyeColumn(e.eye);
-    info.block<15, 15>(c, c) += e.ee;
-    info.block<15, 2>(c, warp) += e.ew;
-    info.block<2, 15>(warp, c) += e.ew.transpose();
+    const int d = layout.EyeDimension(e.eye);
+    if (e.ee.rows() != d) {
+      throw std::invalid_argument(
+          "the information of eye " + std::to_string(e.eye) + " has " +
+          std::to_string(e.ee.rows()) + " parameters, its layout " +
+          std::to_string(d));
+    }
+    info.block(c, c, d, d) += e.ee;
+    info.block(c, warp, d, 2) += e.ew;
+    info.block(warp, c, 2, d) += e.ew.transpose();
     k_ub.push_back(exposure.bb_inverse * e.eb.transpose());
   }
   info.block<2, 2>(warp, warp) += exposure.ww;
@@ -196,13 +235,14 @@ void AddExposureInformation(const ExposureInformation& exposure,
   for (size_t i = 0; i < exposure.eyes.size(); ++i) {
     const EyeInformation& a = exposure.eyes[i];
     const int ca = layout.EyeColumn(a.eye);
+    const int da = static_cast<int>(a.ee.rows());
     for (size_t j = 0; j < exposure.eyes.size(); ++j) {
       const int cb = layout.EyeColumn(exposure.eyes[j].eye);
-      info.block<15, 15>(ca, cb).noalias() -= a.eb * k_ub[j];
+      info.block(ca, cb, da, k_ub[j].cols()).noalias() -= a.eb * k_ub[j];
     }
-    const Eigen::Matrix<double, 15, 2> aw = a.eb * k_wb;
-    info.block<15, 2>(ca, warp) -= aw;
-    info.block<2, 15>(warp, ca) -= aw.transpose();
+    const Eigen::Matrix<double, Eigen::Dynamic, 2> aw = a.eb * k_wb;
+    info.block(ca, warp, da, 2) -= aw;
+    info.block(warp, ca, 2, da) -= aw.transpose();
   }
   info.block<2, 2>(warp, warp) -= exposure.bw.transpose() * k_wb;
 }
@@ -212,9 +252,9 @@ FirstOrderGain::FirstOrderGain(const ParameterLayout& layout,
     : layout_(layout), w_(w) {
   const auto w_warp = w.middleRows(layout.WarpColumn(), 2);
   q_ww_ = w_warp * w_warp.transpose();
-  for (int id = 1; id <= layout.eyes; ++id) {
+  for (int id = 1; id <= layout.eyes(); ++id) {
     const auto w_eye =
-        w.middleRows(layout.EyeColumn(id), kPlannedEyeParameters);
+        w.middleRows(layout.EyeColumn(id), layout.EyeDimension(id));
     q_ee_.push_back(w_eye * w_eye.transpose());
     q_ew_.push_back(w_eye * w_warp.transpose());
   }
@@ -242,8 +282,8 @@ double FirstOrderGain::SchurTermFromW(
   Eigen::Matrix<double, 6, Eigen::Dynamic> z =
       exposure.bw * w_.middleRows(layout_.WarpColumn(), 2);
   for (const EyeInformation& e : exposure.eyes) {
-    z.noalias() += e.eb.transpose() * w_.middleRows(layout_.EyeColumn(e.eye),
-                                                    kPlannedEyeParameters);
+    z.noalias() +=
+        e.eb.transpose() * w_.middleRows(layout_.EyeColumn(e.eye), e.eb.rows());
   }
   return z.cwiseProduct(exposure.bb_inverse * z).sum();
 }
@@ -274,18 +314,39 @@ void AddShellPriorInformation(const CameraUnit& nominal,
                               const ShellTolerances& tolerances,
                               const ParameterLayout& layout,
                               Eigen::MatrixXd& info) {
-  const double position = 1.0 / std::pow(tolerances.position_sigma_mm, 2);
-  const double axis = 1.0 / std::pow(DegToRad(tolerances.axis_sigma_deg), 2);
+  using Jet = ceres::Jet<double, 6>;  // (w, dc)
+  const Jet radius(nominal.shell().radius_mm);
   for (const Eye& eye : nominal.eyes()) {
-    const int c = layout.EyeColumn(eye.id);
+    const NominalEye& place = nominal.Layout().Eye(eye.id);
     const Eigen::Matrix3d rig_from_eye =
-        eye.eye_from_rig.RotationMatrix().transpose();
-    const Eigen::Vector3d u = rig_from_eye.col(0);
-    const Eigen::Vector3d v = rig_from_eye.col(1);
-    info.block<3, 3>(c + 9, c + 9) +=
-        axis * (u * u.transpose() + v * v.transpose());
-    info.block<3, 3>(c + 12, c + 12) += position * Eigen::Matrix3d::Identity();
+        place.eye_from_rig.RotationMatrix().transpose();
+    const ShellPriorError prior(
+        place.axis, rig_from_eye.col(0), rig_from_eye.col(1),
+        tolerances.position_sigma_mm, DegToRad(tolerances.axis_sigma_deg));
+    Jet w[3], dc[3], eye_q[4], eye_t[3];
+    for (int i = 0; i < 3; ++i) {
+      w[i] = Jet(0.0, i);
+      dc[i] = Jet(0.0, 3 + i);
+    }
+    MovedEyePose(eye.eye_from_rig, w, dc, eye_q, eye_t);
+    Jet residual[5];
+    prior(eye_q, eye_t, &radius, residual);
+    Eigen::Matrix<double, 6, 6> jtj = Eigen::Matrix<double, 6, 6>::Zero();
+    for (const Jet& r : residual) jtj.noalias() += r.v * r.v.transpose();
+    const int c =
+        layout.EyeColumn(eye.id) + layout.EyeLayout(eye.id).rotation();
+    info.block<6, 6>(c, c) += jtj;
   }
+}
+
+ParameterLayout::ParameterLayout(const CameraUnit& unit) {
+  int column = 0;
+  for (const Eye& eye : unit.eyes()) {
+    eye_layouts_.emplace_back(eye.intrinsics.model());
+    eye_columns_.push_back(column);
+    column += eye_layouts_.back().dimension();
+  }
+  eye_columns_.push_back(column);
 }
 
 }  // namespace omma

@@ -5,12 +5,22 @@
 // (datasets-synthetic/visibility.h), with each exposure's board pose
 // eliminated by its Schur complement. No solve, no truth.
 //
-// Parameters (ParameterLayout): per eye its 15 parameters in the order and
-// convention of EyeUncertainty (model/calibration.h: intrinsics, rotation
-// vector of rig_from_eye in the rig, centre in the rig), so that the
-// inverse is directly the calibration's predicted covariance; then the
-// board's two sags (BoardWarpHeight), shared by all exposures. Residuals
-// are whitened by the corner noise sigma.
+// Each corner's residual is the calibration's own: calib/cost_functions.h's
+// CornerReprojectionError<Model> for the eye's lens model (VisitLensModel),
+// its templated operator() evaluated on ceres::Jet with the eye's and the
+// board's poses written as functions of the tangent parameters below, so
+// that the planner and the calibration cannot model a corner differently.
+//
+// Parameters (ParameterLayout): per eye its EyeParameterLayout of its lens
+// model (model/eye_parameters.h: intrinsics, rotation vector w of
+// rig_from_eye in the rig, rig_from_eye -> exp(w) rig_from_eye, centre c in
+// the rig, c -> c + dc; 15 for opencv5), in the convention of
+// EyeUncertainty (model/calibration.h), so that the inverse is directly the
+// calibration's predicted covariance; then the board's two sags
+// (BoardWarpHeight), shared by all exposures. Each exposure's board pose
+// is perturbed as rig_from_board -> exp(b_w) rig_from_board (b_w a
+// rotation vector about the rig origin) and its translation by b_t.
+// Residuals are whitened by the corner noise sigma.
 #ifndef OMMA_PLAN_INFORMATION_H_
 #define OMMA_PLAN_INFORMATION_H_
 
@@ -20,39 +30,43 @@
 #include "model/board.h"
 #include "model/calibration.h"
 #include "model/camera_unit.h"
-#include "model/lens/opencv5.h"
+#include "model/eye_parameters.h"
 #include "model/pose.h"
 #include "model/unit_design.h"
 
 namespace omma {
 
-// The planner works at the nominal unit, whose eyes are opencv5 without
-// distortion (the design's model): each eye's parameters are its 9
-// intrinsics, w (3) and c (3) (model/eye_parameters.h).
-constexpr int kPlannedEyeParameters = OpenCv5Lens::kParameterCount + 6;
-
-struct ParameterLayout {
-  int eyes = 0;
+// Where each eye's parameters and the warp's sit in the information
+// matrix: the eyes in id order, each with its lens model's
+// EyeParameterLayout, then the two sags.
+class ParameterLayout {
+ public:
   static constexpr int kWarpParameters = 2;
-  int Size() const { return kPlannedEyeParameters * eyes + kWarpParameters; }
-  int EyeColumn(int id) const { return kPlannedEyeParameters * (id - 1); }
-  int WarpColumn() const { return kPlannedEyeParameters * eyes; }
+  explicit ParameterLayout(const CameraUnit& unit);
+
+  int eyes() const { return static_cast<int>(eye_layouts_.size()); }
+  int Size() const { return WarpColumn() + kWarpParameters; }
+  int EyeColumn(int id) const { return eye_columns_[id - 1]; }
+  int EyeDimension(int id) const { return EyeLayout(id).dimension(); }
+  const EyeParameterLayout& EyeLayout(int id) const {
+    return eye_layouts_[id - 1];
+  }
+  int WarpColumn() const { return eye_columns_.back(); }
+
+ private:
+  std::vector<EyeParameterLayout> eye_layouts_;  // [id - 1]
+  std::vector<int> eye_columns_;  // [id - 1] the eye's first, then the warp's
 };
 
-using Matrix15 =
-    Eigen::Matrix<double, kPlannedEyeParameters, kPlannedEyeParameters>;
-
 // One eye's corners in one exposure: J^T J over them, split by blocks
-// (e eye, b board pose: rotation vector and translation in the rig, w the
-// two sags).
+// (e the eye's parameters, its layout's dimension d; b the board pose:
+// b_w and b_t; w the two sags).
 struct EyeInformation {
   int eye = 0;
   int corners = 0;
-  Matrix15 ee = Matrix15::Zero();
-  Eigen::Matrix<double, kPlannedEyeParameters, 6> eb =
-      Eigen::Matrix<double, kPlannedEyeParameters, 6>::Zero();
-  Eigen::Matrix<double, kPlannedEyeParameters, 2> ew =
-      Eigen::Matrix<double, kPlannedEyeParameters, 2>::Zero();
+  Eigen::MatrixXd ee;                           // d x d
+  Eigen::Matrix<double, Eigen::Dynamic, 6> eb;  // d x 6
+  Eigen::Matrix<double, Eigen::Dynamic, 2> ew;  // d x 2
 };
 
 struct ExposureInformation {
@@ -69,8 +83,8 @@ struct ExposureInformation {
 };
 
 // The corners every eye of `unit` sees of the flat board at rig_from_board
-// (detectable corners of ViewFromEye) and their information; noise_px is
-// the corner sigma per coordinate.
+// (detectable corners of ViewFromEye) and their information, each eye in
+// its own lens model; noise_px is the corner sigma per coordinate.
 ExposureInformation ComputeExposureInformation(const CameraUnit& unit,
                                                const Board& board,
                                                const Pose& rig_from_board,
@@ -104,20 +118,17 @@ class FirstOrderGain {
 
   ParameterLayout layout_;
   const Eigen::MatrixXd& w_;
-  std::vector<Matrix15> q_ee_;
-  std::vector<Eigen::Matrix<double, kPlannedEyeParameters, 2>> q_ew_;
+  std::vector<Eigen::MatrixXd> q_ee_;                           // [id - 1]
+  std::vector<Eigen::Matrix<double, Eigen::Dynamic, 2>> q_ew_;  // [id - 1]
   Eigen::Matrix2d q_ww_;
   Eigen::MatrixXd gram_;  // Q = W W^T when m >= kGramColumns, else empty
 };
 
 // The shell prior of the global method (calib/cost_functions.h,
-// ShellPriorError) in these parameters: each eye's centre against its
-// nominal place, sigma position_sigma_mm per rig axis, and its optical
-// axis a against the nominal axis n, residuals (a . u, a . v) / sigma_axis
-// with u, v the nominal eye x and y axes; a rotation w of the eye moves a
-// by w x a, so d(a . u)/dw = (n x u)^T = v^T and d(a . v)/dw = -u^T: the
-// prior's rotation information is (u u^T + v v^T) / sigma_axis^2 (none
-// about the axis itself).
+// ShellPriorError: each eye's centre and optical axis against its nominal
+// place, in units of the design's tolerances, the shell radius held) in
+// these parameters: its J^T J at the nominal unit, the functor evaluated on
+// ceres::Jet with the eye's pose a function of (w, dc) as above.
 void AddShellPriorInformation(const CameraUnit& nominal,
                               const ShellTolerances& tolerances,
                               const ParameterLayout& layout,

@@ -1,25 +1,41 @@
-// omma plan on the small unit: the predicted information agrees with the
-// global calibration's own covariance (the spots' distance error and the
-// pairs' disparity), a planned set beats the default set of the same size
+// omma plan on the small unit: the predicted information is the global
+// calibration's own normal matrix at the nominal unit (every lens model's
+// corner residual and the shell prior) and agrees with the global
+// calibration's own covariance (the spots' distance error and the pairs'
+// disparity), a planned set beats the default set of the same size
 // (predicted and measured against truth), the disparity objective lowers
 // the worst pair's disparity error, and plan files round-trip into the
 // simulator.
+#include <ceres/crs_matrix.h>
+#include <ceres/manifold.h>
+#include <ceres/problem.h>
+#include <ceres/product_manifold.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <random>
+#include <stdexcept>
+#include <vector>
 
+#include "calib/cost_functions.h"
 #include "calib/global_ba.h"
 #include "datasets-synthetic/capture_plan.h"
+#include "datasets-synthetic/visibility.h"
 #include "eval/calibration_errors.h"
 #include "eval/distance_experiment.h"
 #include "inspect/inspection.h"
 #include "measure/pair_disparity.h"
+#include "model/eye_parameters.h"
+#include "model/lens_models.h"
 #include "model/statistics.h"
 #include "plan/calibration_planner.h"
 #include "plan/capture_sheet.h"
 #include "plan/information.h"
+#include "plan/range_prediction.h"
 #include "tests/calib/simulated_case.h"
 #include "tests/model/test_dir.h"
 
@@ -51,6 +67,14 @@ constexpr double kDisparityAgreement = 1.5;
 // FirstOrderGain against the dense trace: both are sums of the same
 // products in another order.
 constexpr double kGainTolerance = 1e-9;
+// The planner's information against the calibration's normal matrix built
+// from calib's own cost functions: the same J^T J, up to rounding in the
+// board poses' Schur complements.
+constexpr double kInformationTolerance = 1e-6;
+// The exposures of the information test: a handful, each fixing its board.
+constexpr int kInformationExposures = 4;
+constexpr double kNoisePx = 0.25;
+constexpr double kMaxObliquityDeg = 75.0;
 
 const SimulatedCase& Default() {
   static const SimulatedCase c = Simulate(SmallConfig());
@@ -126,17 +150,186 @@ std::vector<Pose> Poses(const std::vector<PlannedExposure>& exposures) {
   return poses;
 }
 
-TEST(PlanTest, PredictionAgreesWithTheCalibrationsCovariance) {
+// The global calibration's Gauss-Newton matrix J^T J at `nominal` from
+// calib/cost_functions.h's corner residuals (every detectable corner of
+// the simulator's visibility rule, observed where it projects) and shell
+// priors on a ceres::Problem with the calibration's manifolds
+// (ceres::QuaternionManifold on every quaternion), its board poses
+// eliminated by their Schur complement, in the planner's parameters. The
+// Jacobian's tangent columns map to them as the calibration maps its
+// covariance (GlobalProblem::EyeCovarianceMaps): an eye's (delta, t) to
+// (w, c) by EyePoseJacobian with phi = 2 delta, a board's delta to the
+// rotation vector 2 delta about the rig origin (the quaternion is
+// multiplied on the left).
+Eigen::MatrixXd CalibrationNormalMatrix(const CameraUnit& nominal,
+                                        const UnitDesign& design,
+                                        const Board& board,
+                                        const std::vector<Pose>& poses) {
+  struct EyeBlocks {
+    std::vector<double> intrinsics;
+    std::array<double, 4> q;
+    std::array<double, 3> t;
+  };
+  std::vector<EyeBlocks> eyes(nominal.EyeCount());
+  std::vector<std::array<double, 7>> boards(poses.size());
+  std::array<double, 2> warp = {0.0, 0.0};
+  double radius = nominal.shell().radius_mm;
+  ceres::Problem problem;
+  for (const Eye& eye : nominal.eyes()) {
+    EyeBlocks& b = eyes[eye.id - 1];
+    b.intrinsics = eye.intrinsics.parameters();
+    eye.eye_from_rig.ToArrays(b.q.data(), b.t.data());
+    const NominalEye& place = nominal.Layout().Eye(eye.id);
+    const Eigen::Matrix3d rig_from_eye =
+        place.eye_from_rig.RotationMatrix().transpose();
+    problem.AddResidualBlock(
+        ShellPriorError::Create(place.axis, rig_from_eye.col(0),
+                                rig_from_eye.col(1),
+                                design.tolerances.position_sigma_mm,
+                                DegToRad(design.tolerances.axis_sigma_deg)),
+        nullptr, b.q.data(), b.t.data(), &radius);
+  }
+  for (size_t e = 0; e < poses.size(); ++e) {
+    poses[e].ToArrays(boards[e].data(), boards[e].data() + 4);
+    const PlacedBoard placed(board, BoardWarp{}, poses[e]);
+    for (const Eye& eye : nominal.eyes()) {
+      const EyeView view = ViewFromEye(eye, placed, DegToRad(kMaxObliquityDeg));
+      EyeBlocks& b = eyes[eye.id - 1];
+      for (int id = 0; id < board.CornerCount(); ++id) {
+        if (!view.visible[id] || !view.Detectable(board, id)) continue;
+        problem.AddResidualBlock(
+            CreateCornerReprojectionError(
+                eye.intrinsics.model(), view.pixel[id], board.CornerPoint(id),
+                board.width_mm(), board.height_mm(), kNoisePx),
+            nullptr, b.intrinsics.data(), b.q.data(), b.t.data(),
+            boards[e].data(), warp.data());
+      }
+    }
+  }
+  // The evaluated blocks in the planner's order, the boards last (the
+  // shell radius is held: not evaluated).
+  ceres::Problem::EvaluateOptions evaluate;
+  for (EyeBlocks& b : eyes) {
+    problem.SetManifold(b.q.data(), new ceres::QuaternionManifold);
+    evaluate.parameter_blocks.insert(
+        evaluate.parameter_blocks.end(),
+        {b.intrinsics.data(), b.q.data(), b.t.data()});
+  }
+  evaluate.parameter_blocks.push_back(warp.data());
+  for (std::array<double, 7>& b : boards) {
+    problem.SetManifold(
+        b.data(), new ceres::ProductManifold<ceres::QuaternionManifold,
+                                             ceres::EuclideanManifold<3>>);
+    evaluate.parameter_blocks.push_back(b.data());
+  }
+  ceres::CRSMatrix crs;
+  problem.Evaluate(evaluate, nullptr, nullptr, nullptr, &crs);
+  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int row = 0; row < crs.num_rows; ++row) {
+    for (int i = crs.rows[row]; i < crs.rows[row + 1]; ++i) {
+      jacobian(row, crs.cols[i]) = crs.values[i];
+    }
+  }
+  // d(tangent) / d(the planner's parameters), block diagonal.
+  const ParameterLayout layout(nominal);
+  const int kept = layout.Size();
+  const int boards_size = 6 * static_cast<int>(poses.size());
+  EXPECT_EQ(crs.num_cols, kept + boards_size);
+  if (crs.num_cols != kept + boards_size) return Eigen::MatrixXd();
+  Eigen::MatrixXd to_tangent =
+      Eigen::MatrixXd::Identity(crs.num_cols, crs.num_cols);
+  for (const Eye& eye : nominal.eyes()) {
+    Eigen::Matrix<double, 6, 6> to_eye = EyePoseJacobian(eye.eye_from_rig);
+    to_eye.leftCols<3>() *= 2.0;  // (w, c) = to_eye (delta, t)
+    const int c =
+        layout.EyeColumn(eye.id) + layout.EyeLayout(eye.id).rotation();
+    to_tangent.block<6, 6>(c, c) = to_eye.inverse();
+  }
+  for (size_t e = 0; e < poses.size(); ++e) {
+    to_tangent.block<3, 3>(kept + 6 * e, kept + 6 * e) *= 0.5;
+  }
+  const Eigen::MatrixXd j = jacobian * to_tangent;
+  const Eigen::MatrixXd h = j.transpose() * j;
+  return h.topLeftCorner(kept, kept) -
+         h.topRightCorner(kept, boards_size) *
+             h.bottomRightCorner(boards_size, boards_size)
+                 .ldlt()
+                 .solve(h.bottomLeftCorner(boards_size, kept));
+}
+
+// The planner's information of the same exposures and prior.
+Eigen::MatrixXd PlannerInformation(const CameraUnit& nominal,
+                                   const UnitDesign& design, const Board& board,
+                                   const std::vector<Pose>& poses) {
+  const ParameterLayout layout(nominal);
+  Eigen::MatrixXd info = Eigen::MatrixXd::Zero(layout.Size(), layout.Size());
+  AddShellPriorInformation(nominal, design.tolerances, layout, info);
+  for (const Pose& pose : poses) {
+    const ExposureInformation exposure = ComputeExposureInformation(
+        nominal, board, pose, kNoisePx, DegToRad(kMaxObliquityDeg));
+    EXPECT_FALSE(exposure.eyes.empty());
+    AddExposureInformation(exposure, layout, info);
+  }
+  return info;
+}
+
+class PlanLensModelTest : public ::testing::TestWithParam<LensModelId> {};
+
+// For every lens model: the planner's information of a handful of the
+// small unit's exposures is the calibration's own J^T J at the nominal
+// unit in that model.
+TEST_P(PlanLensModelTest, TheInformationIsTheCalibrationsNormalMatrix) {
   const SimulatedCase& c = Default();
-  const UnitDesign& design = c.simulated.design;
-  const PredictedRange predicted = PredictRange(
-      design, c.simulated.board, Poses(c.simulated.truth.exposures),
-      SmallOptions(1), "default");
+  const CameraUnit nominal = PlanningUnit(c.simulated.design, GetParam());
+  ASSERT_EQ(nominal.eye(1).intrinsics.model(), GetParam());
+  std::vector<Pose> poses = Poses(c.simulated.truth.exposures);
+  poses.resize(kInformationExposures);
+  const Eigen::MatrixXd planned =
+      PlannerInformation(nominal, c.simulated.design, c.simulated.board, poses);
+  const Eigen::MatrixXd calibration = CalibrationNormalMatrix(
+      nominal, c.simulated.design, c.simulated.board, poses);
+  ASSERT_EQ(planned.rows(), calibration.rows());
+  ASSERT_EQ(planned.rows(),
+            nominal.EyeCount() * EyeParameterLayout(GetParam()).dimension() +
+                ParameterLayout::kWarpParameters);
+  const double difference = (planned - calibration).norm() / calibration.norm();
+  std::printf("%s: |planned - calibration's| / |calibration's| = %.3g\n",
+              GetParam().name(), difference);
+  EXPECT_LT(difference, kInformationTolerance);
+}
+
+// The range prediction's central differences have a step for every
+// parameter of every registered model (a model registered without one
+// would stop omma plan).
+TEST_P(PlanLensModelTest, EveryParameterHasADerivativeStep) {
+  const EyeParameterLayout layout(GetParam());
+  for (int k = 0; k < layout.dimension(); ++k) {
+    EXPECT_GT(DerivativeStep(GetParam(), k), 0.0) << k;
+  }
+  EXPECT_THROW(DerivativeStep(GetParam(), layout.dimension()),
+               std::out_of_range);
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryLensModel, PlanLensModelTest,
+                         ::testing::ValuesIn(LensModelId::All()),
+                         testing::LensModelTestName());
+
+// The plan's prediction for the poses of `c` against omma inspect's
+// predicted median error from the global calibration `calibration` of
+// them, both in `lens_model`.
+void ExpectPredictionAgreesWithTheCalibration(const SimulatedCase& c,
+                                              const Calibration& calibration,
+                                              LensModelId lens_model) {
+  PlannerOptions options = SmallOptions(1);
+  options.lens_model = lens_model;
+  const PredictedRange predicted =
+      PredictRange(c.simulated.design, c.simulated.board,
+                   Poses(c.simulated.truth.exposures), options, "default");
   InspectionOptions inspect;
   inspect.cross_validation = false;
   inspect.error_distances_m = predicted.distances_m;
   const Inspection inspection =
-      InspectCalibration(c.dataset, DefaultCalibration(), inspect);
+      InspectCalibration(c.dataset, calibration, inspect);
   const PooledErrorCurve* nview = nullptr;
   for (const PooledErrorCurve& p : inspection.pooled_error) {
     if (p.method == "nview") nview = &p;
@@ -145,11 +338,31 @@ TEST(PlanTest, PredictionAgreesWithTheCalibrationsCovariance) {
   for (double m : {3.2, 10.0}) {
     const int k = DistanceIndex(predicted, m);
     const double ratio = predicted.median_pct[k] / nview->median_error_pct[k];
-    std::printf("at %.1f m: plan's prediction %.3f %%, calibration's %.3f %%\n",
-                m, predicted.median_pct[k], nview->median_error_pct[k]);
+    std::printf(
+        "%s at %.1f m: plan's prediction %.3f %%, calibration's %.3f %%\n",
+        lens_model.name(), m, predicted.median_pct[k],
+        nview->median_error_pct[k]);
     EXPECT_LT(ratio, kPredictionAgreement) << m << " m";
     EXPECT_GT(ratio, 1.0 / kPredictionAgreement) << m << " m";
   }
+}
+
+TEST(PlanTest, PredictionAgreesWithTheCalibrationsCovariance) {
+  ExpectPredictionAgreesWithTheCalibration(Default(), DefaultCalibration(),
+                                           LensModelId());
+}
+
+// A unit of fisheye (kb4) eyes calibrated in kb4: the plan for kb4
+// predicts that calibration's covariance as well.
+TEST(PlanTest, PredictionForAFisheyeUnitAgreesWithItsCalibration) {
+  const LensModelId kb4 = LensModelId::Of<Kb4Lens>();
+  const SimulatedCase c = Simulate(testing::SmallConfigWithTrueLens(kb4));
+  GlobalConfig config;
+  config.lens_model = kb4;
+  GlobalSolverOptions solver;
+  solver.threads = 2;
+  ExpectPredictionAgreesWithTheCalibration(
+      c, CalibrateGlobal(c.dataset, config, solver), kb4);
 }
 
 TEST(PlanTest, APlannedSetBeatsTheDefaultSetOfTheSameSize) {
@@ -299,7 +512,7 @@ TEST(PlanTest, TheDisparityObjectiveLowersTheWorstPair) {
 TEST(PlanTest, TheFirstOrderGainIsTheTraceOfTheExposuresInformation) {
   const SimulatedCase& c = Default();
   const CameraUnit nominal = c.simulated.design.NominalUnit();
-  const ParameterLayout layout{nominal.EyeCount()};
+  const ParameterLayout layout(nominal);
   const ExposureInformation exposure = ComputeExposureInformation(
       nominal, c.simulated.board, c.simulated.truth.exposures[0].rig_from_board,
       0.25, DegToRad(75.0));
