@@ -1,10 +1,12 @@
 #include "plan/calibration_planner.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <set>
@@ -144,14 +146,59 @@ double MedianOfFinite(std::vector<double> v) {
   return v.empty() ? std::nan("") : Median(std::move(v));
 }
 
-// info's Cholesky factor; throws, naming `what`, when info is singular.
+// For the message of a singular information: of the eye whose own block,
+// scaled to a unit diagonal, has the smallest eigenvalue, the parameters
+// its eigenvector moves (components of at least 0.3), e.g.
+// "eye 3's k1 k4 (opencv8)".
+std::string LeastDeterminedParameters(const Eigen::MatrixXd& info,
+                                      const ParameterLayout& layout) {
+  constexpr double kComponent = 0.3;
+  double smallest = std::numeric_limits<double>::infinity();
+  int worst = 0;
+  Eigen::VectorXd direction;
+  for (int id = 1; id <= layout.eyes(); ++id) {
+    const int c = layout.EyeColumn(id);
+    const int d = layout.EyeDimension(id);
+    const Eigen::MatrixXd block = info.block(c, c, d, d);
+    const Eigen::ArrayXd diagonal = block.diagonal().array();
+    if ((diagonal <= 0).any()) {
+      Eigen::Index k = 0;
+      diagonal.minCoeff(&k);
+      return "eye " + std::to_string(id) + "'s " +
+             layout.ParameterName(id, static_cast<int>(k)) + " (" +
+             layout.EyeModel(id).name() + ")";
+    }
+    const Eigen::VectorXd scale = diagonal.rsqrt().matrix();
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(
+        scale.asDiagonal() * block * scale.asDiagonal());
+    if (eigen.eigenvalues()[0] < smallest) {
+      smallest = eigen.eigenvalues()[0];
+      worst = id;
+      direction = eigen.eigenvectors().col(0);
+    }
+  }
+  if (worst == 0) return "no eye";
+  std::string names;
+  for (int k = 0; k < direction.size(); ++k) {
+    if (std::abs(direction[k]) < kComponent) continue;
+    names += (names.empty() ? "" : " ") + layout.ParameterName(worst, k);
+  }
+  return "eye " + std::to_string(worst) + "'s " + names + " (" +
+         layout.EyeModel(worst).name() + ")";
+}
+
+// info's Cholesky factor; throws, naming `what` and the least determined
+// parameters, when info is singular.
 Eigen::LLT<Eigen::MatrixXd> Factor(const Eigen::MatrixXd& info,
+                                   const ParameterLayout& layout,
                                    const std::string& what) {
   Eigen::LLT<Eigen::MatrixXd> llt(info);
   if (llt.info() != Eigen::Success) {
-    throw std::runtime_error("plan: the information of " + what +
-                             " is singular (an eye or a parameter is not "
-                             "determined by its exposures)");
+    throw std::runtime_error(
+        "plan: the information of " + what +
+        " is singular (an eye or a parameter is not determined by its "
+        "exposures; the least determined: " +
+        LeastDeterminedParameters(info, layout) + ")");
   }
   return llt;
 }
@@ -162,7 +209,8 @@ PredictedRange RangeOf(
     const std::vector<std::vector<RangeSensitivity>>& sensitivities,
     const std::vector<double>& distances_m, const std::vector<int>& eyes,
     const std::string& label, int exposures) {
-  const Eigen::LLT<Eigen::MatrixXd> llt = Factor(info, "\"" + label + "\"");
+  const Eigen::LLT<Eigen::MatrixXd> llt =
+      Factor(info, layout, "\"" + label + "\"");
   // g^T info^-1 g = |L^-1 g|^2 for every sensitivity at once.
   std::vector<const RangeSensitivity*> measurable;
   for (const auto& at_distance : sensitivities) {
@@ -313,10 +361,11 @@ PredictedDisparity DisparityOf(const std::vector<double>& variances,
 }
 
 PredictedDisparity DisparityOf(const Eigen::MatrixXd& info,
+                               const ParameterLayout& layout,
                                const TargetColumns& columns,
                                const std::vector<PairSensitivity>& pairs,
                                double distance_m, const std::string& what) {
-  const Eigen::LLT<Eigen::MatrixXd> llt = Factor(info, what);
+  const Eigen::LLT<Eigen::MatrixXd> llt = Factor(info, layout, what);
   return DisparityOf(columns.Variances(llt.matrixL().solve(columns.g)), pairs,
                      distance_m);
 }
@@ -451,7 +500,7 @@ PredictedDisparity PredictDisparity(const UnitDesign& design,
   const std::vector<PairSensitivity> pairs =
       ComputePairSensitivities(nominal, layout, 1000.0 * options.target_m,
                                options.disparity_grid_px, options.threads);
-  return DisparityOf(info, PairColumns({&pairs}, layout), pairs,
+  return DisparityOf(info, layout, PairColumns({&pairs}, layout), pairs,
                      options.target_m, "\"" + label + "\"");
 }
 
@@ -578,7 +627,7 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
   std::vector<double> gains(candidates.size());
   while (true) {
     const Eigen::LLT<Eigen::MatrixXd> llt =
-        Factor(info, "the plan after the covering");
+        Factor(info, layout, "the plan after the covering");
     const Eigen::MatrixXd spot_x = llt.matrixL().solve(spots.g);
     const std::vector<double> spot_v = spots.Variances(spot_x);
     result.target_rms_per_round.push_back(100.0 * std::sqrt(Mean(spot_v)) /
@@ -678,8 +727,8 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
   result.planned =
       RangeOf(info, layout, sensitivities, options.curve_distances_m, eyes,
               "plan", static_cast<int>(chosen.size()));
-  result.planned_disparity = DisparityOf(info, pairs, pair_sensitivities,
-                                         options.target_m, "the plan");
+  result.planned_disparity = DisparityOf(
+      info, layout, pairs, pair_sensitivities, options.target_m, "the plan");
   if (compare != nullptr) {
     std::vector<Pose> poses;
     for (const PlannedExposure& e : *compare) poses.push_back(e.rig_from_board);
@@ -689,8 +738,8 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
         RangeOf(compare_info, layout, sensitivities, options.curve_distances_m,
                 eyes, compare_label, static_cast<int>(compare->size()));
     result.compared_disparity =
-        DisparityOf(compare_info, pairs, pair_sensitivities, options.target_m,
-                    "\"" + compare_label + "\"");
+        DisparityOf(compare_info, layout, pairs, pair_sensitivities,
+                    options.target_m, "\"" + compare_label + "\"");
   }
   result.timing["prediction_s"] = SecondsSince(step);
   result.seconds = SecondsSince(start);

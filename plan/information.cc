@@ -342,11 +342,20 @@ void AddShellPriorInformation(const CameraUnit& nominal,
 ParameterLayout::ParameterLayout(const CameraUnit& unit) {
   int column = 0;
   for (const Eye& eye : unit.eyes()) {
+    eye_models_.push_back(eye.intrinsics.model());
     eye_layouts_.emplace_back(eye.intrinsics.model());
     eye_columns_.push_back(column);
     column += eye_layouts_.back().dimension();
   }
   eye_columns_.push_back(column);
+}
+
+std::string ParameterLayout::ParameterName(int id, int k) const {
+  const EyeParameterLayout& eye = EyeLayout(id);
+  const char* axes[3] = {"x", "y", "z"};
+  if (k < eye.rotation()) return EyeModel(id).parameter_name(k);
+  if (k < eye.position()) return std::string("w_") + axes[k - eye.rotation()];
+  return std::string("c_") + axes[k - eye.position()];
 }
 
 }  // namespace omma

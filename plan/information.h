@@ -25,12 +25,14 @@
 #define OMMA_PLAN_INFORMATION_H_
 
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 #include "model/board.h"
 #include "model/calibration.h"
 #include "model/camera_unit.h"
 #include "model/eye_parameters.h"
+#include "model/lens_models.h"
 #include "model/pose.h"
 #include "model/unit_design.h"
 
@@ -51,9 +53,14 @@ class ParameterLayout {
   const EyeParameterLayout& EyeLayout(int id) const {
     return eye_layouts_[id - 1];
   }
+  LensModelId EyeModel(int id) const { return eye_models_[id - 1]; }
   int WarpColumn() const { return eye_columns_.back(); }
+  // Parameter k of eye id: its model's name ("fx", ..., "k1", ...), then
+  // "w_x", "w_y", "w_z", "c_x", "c_y", "c_z".
+  std::string ParameterName(int id, int k) const;
 
  private:
+  std::vector<LensModelId> eye_models_;          // [id - 1]
   std::vector<EyeParameterLayout> eye_layouts_;  // [id - 1]
   std::vector<int> eye_columns_;  // [id - 1] the eye's first, then the warp's
 };

@@ -19,6 +19,7 @@
 #include <memory>
 #include <random>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "calib/cost_functions.h"
@@ -527,6 +528,24 @@ TEST(PlanTest, TheFirstOrderGainIsTheTraceOfTheExposuresInformation) {
     const double dense = (w.transpose() * s * w).trace();
     const double gain = FirstOrderGain(layout, w)(exposure);
     EXPECT_NEAR(gain, dense, kGainTolerance * std::abs(dense)) << columns;
+  }
+}
+
+// opencv8 at zero distortion: k4 acts as -k1 (and k5, k6 as -k2, -k3), so
+// no exposures determine them; the error names the terms and the model.
+TEST(PlanTest, AModelTheNominalUnitCannotDetermineIsNamed) {
+  const SimulatedCase& c = Default();
+  PlannerOptions options = SmallOptions(1);
+  options.lens_model = LensModelId::Of<OpenCv8Lens>();
+  try {
+    PredictRange(c.simulated.design, c.simulated.board,
+                 Poses(c.simulated.truth.exposures), options, "default");
+    FAIL() << "expected a singular information";
+  } catch (const std::runtime_error& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("singular"), std::string::npos) << message;
+    EXPECT_NE(message.find("k4"), std::string::npos) << message;
+    EXPECT_NE(message.find("(opencv8)"), std::string::npos) << message;
   }
 }
 
