@@ -1,18 +1,20 @@
 #include "plan/calibration_planner.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 
-#include "measure/spot_points.h"
 #include "measure/predicted_error.h"
+#include "measure/spot_points.h"
 #include "model/file_io.h"
 #include "model/parallel.h"
 #include "model/statistics.h"
@@ -107,7 +109,7 @@ Eigen::MatrixXd PoseSetInformation(const UnitDesign& design,
                                    const Board& board,
                                    const std::vector<Pose>& rig_from_board,
                                    const PlannerOptions& options) {
-  const ParameterLayout layout{nominal.EyeCount()};
+  const ParameterLayout layout(nominal);
   Eigen::MatrixXd info = PriorInformation(design, nominal, layout);
   std::vector<ExposureInformation> exposures(rig_from_board.size());
   ParallelFor(exposures.size(), options.threads, [&](size_t e) {
@@ -144,29 +146,72 @@ double MedianOfFinite(std::vector<double> v) {
   return v.empty() ? std::nan("") : Median(std::move(v));
 }
 
-// info's Cholesky factor; throws, naming `what`, when info is singular.
+// For the message of a singular information: of the eye whose own block,
+// scaled to a unit diagonal, has the smallest eigenvalue, the parameters
+// its eigenvector moves (components of at least 0.3), e.g.
+// "eye 3's k1 k4 (opencv8)".
+std::string LeastDeterminedParameters(const Eigen::MatrixXd& info,
+                                      const ParameterLayout& layout) {
+  constexpr double kComponent = 0.3;
+  double smallest = std::numeric_limits<double>::infinity();
+  int worst = 0;
+  Eigen::VectorXd direction;
+  for (int id = 1; id <= layout.eyes(); ++id) {
+    const int c = layout.EyeColumn(id);
+    const int d = layout.EyeDimension(id);
+    const Eigen::MatrixXd block = info.block(c, c, d, d);
+    const Eigen::ArrayXd diagonal = block.diagonal().array();
+    if ((diagonal <= 0).any()) {
+      Eigen::Index k = 0;
+      diagonal.minCoeff(&k);
+      return "eye " + std::to_string(id) + "'s " +
+             layout.ParameterName(id, static_cast<int>(k)) + " (" +
+             layout.EyeModel(id).name() + ")";
+    }
+    const Eigen::VectorXd scale = diagonal.rsqrt().matrix();
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(
+        scale.asDiagonal() * block * scale.asDiagonal());
+    if (eigen.eigenvalues()[0] < smallest) {
+      smallest = eigen.eigenvalues()[0];
+      worst = id;
+      direction = eigen.eigenvectors().col(0);
+    }
+  }
+  if (worst == 0) return "no eye";
+  std::string names;
+  for (int k = 0; k < direction.size(); ++k) {
+    if (std::abs(direction[k]) < kComponent) continue;
+    names += (names.empty() ? "" : " ") + layout.ParameterName(worst, k);
+  }
+  return "eye " + std::to_string(worst) + "'s " + names + " (" +
+         layout.EyeModel(worst).name() + ")";
+}
+
+// info's Cholesky factor; throws, naming `what` and the least determined
+// parameters, when info is singular.
 Eigen::LLT<Eigen::MatrixXd> Factor(const Eigen::MatrixXd& info,
+                                   const ParameterLayout& layout,
                                    const std::string& what) {
   Eigen::LLT<Eigen::MatrixXd> llt(info);
   if (llt.info() != Eigen::Success) {
-    throw std::runtime_error("plan: the information of " + what +
-                             " is singular (an eye or a parameter is not "
-                             "determined by its exposures)");
+    throw std::runtime_error(
+        "plan: the information of " + what +
+        " is singular (an eye or a parameter is not determined by its "
+        "exposures; the least determined: " +
+        LeastDeterminedParameters(info, layout) + ")");
   }
   return llt;
 }
 
 // The predicted range of an information matrix.
 PredictedRange RangeOf(
-    const Eigen::MatrixXd& info,
+    const Eigen::MatrixXd& info, const ParameterLayout& layout,
     const std::vector<std::vector<RangeSensitivity>>& sensitivities,
     const std::vector<double>& distances_m, const std::vector<int>& eyes,
     const std::string& label, int exposures) {
-  const Eigen::LLT<Eigen::MatrixXd> llt = Factor(info, "\"" + label + "\"");
+  const Eigen::LLT<Eigen::MatrixXd> llt =
+      Factor(info, layout, "\"" + label + "\"");
   // g^T info^-1 g = |L^-1 g|^2 for every sensitivity at once.
-  const ParameterLayout layout{
-      static_cast<int>((info.rows() - ParameterLayout::kWarpParameters) /
-                       kPlannedEyeParameters)};
   std::vector<const RangeSensitivity*> measurable;
   for (const auto& at_distance : sensitivities) {
     for (const RangeSensitivity& s : at_distance) {
@@ -316,10 +361,11 @@ PredictedDisparity DisparityOf(const std::vector<double>& variances,
 }
 
 PredictedDisparity DisparityOf(const Eigen::MatrixXd& info,
+                               const ParameterLayout& layout,
                                const TargetColumns& columns,
                                const std::vector<PairSensitivity>& pairs,
                                double distance_m, const std::string& what) {
-  const Eigen::LLT<Eigen::MatrixXd> llt = Factor(info, what);
+  const Eigen::LLT<Eigen::MatrixXd> llt = Factor(info, layout, what);
   return DisparityOf(columns.Variances(llt.matrixL().solve(columns.g)), pairs,
                      distance_m);
 }
@@ -415,19 +461,30 @@ nlohmann::json PredictedRange::ToJson() const {
           {"eyes", per_eye}};
 }
 
+CameraUnit PlanningUnit(const UnitDesign& design, LensModelId lens_model) {
+  CameraUnit unit = design.NominalUnit();
+  for (int id = 1; id <= unit.EyeCount(); ++id) {
+    EyeIntrinsics& intrinsics = unit.mutable_eye(id).intrinsics;
+    intrinsics = intrinsics.WithoutDistortion(lens_model);
+  }
+  return unit;
+}
+
 PredictedRange PredictRange(const UnitDesign& design, const Board& board,
                             const std::vector<Pose>& rig_from_board,
                             const PlannerOptions& options,
                             const std::string& label) {
   options.Check();
-  const CameraUnit nominal = design.NominalUnit();
+  const CameraUnit nominal = PlanningUnit(design, options.lens_model);
   const Eigen::MatrixXd info =
       PoseSetInformation(design, nominal, board, rig_from_board, options);
   const std::vector<int> eyes = EyesWithCompleteUnits(nominal);
+  const ParameterLayout layout(nominal);
   const auto sensitivities = ComputeRangeSensitivities(
-      nominal, eyes, CurveDistancesMm(options), options.spot, options.threads);
-  return RangeOf(info, sensitivities, options.curve_distances_m, eyes, label,
-                 static_cast<int>(rig_from_board.size()));
+      nominal, layout, eyes, CurveDistancesMm(options), options.spot,
+      options.threads);
+  return RangeOf(info, layout, sensitivities, options.curve_distances_m, eyes,
+                 label, static_cast<int>(rig_from_board.size()));
 }
 
 PredictedDisparity PredictDisparity(const UnitDesign& design,
@@ -436,15 +493,15 @@ PredictedDisparity PredictDisparity(const UnitDesign& design,
                                     const PlannerOptions& options,
                                     const std::string& label) {
   options.Check();
-  const CameraUnit nominal = design.NominalUnit();
+  const CameraUnit nominal = PlanningUnit(design, options.lens_model);
   const Eigen::MatrixXd info =
       PoseSetInformation(design, nominal, board, rig_from_board, options);
+  const ParameterLayout layout(nominal);
   const std::vector<PairSensitivity> pairs =
-      ComputePairSensitivities(nominal, 1000.0 * options.target_m,
+      ComputePairSensitivities(nominal, layout, 1000.0 * options.target_m,
                                options.disparity_grid_px, options.threads);
-  return DisparityOf(info,
-                     PairColumns({&pairs}, ParameterLayout{nominal.EyeCount()}),
-                     pairs, options.target_m, "\"" + label + "\"");
+  return DisparityOf(info, layout, PairColumns({&pairs}, layout), pairs,
+                     options.target_m, "\"" + label + "\"");
 }
 
 PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
@@ -458,9 +515,9 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
   };
   const Clock::time_point start = Clock::now();
   PlannerResult result;
-  const CameraUnit nominal = design.NominalUnit();
+  const CameraUnit nominal = PlanningUnit(design, options.lens_model);
   const int eye_count = nominal.EyeCount();
-  const ParameterLayout layout{eye_count};
+  const ParameterLayout layout(nominal);
 
   report("plan: candidate board poses and their information");
   std::vector<Candidate> candidates = MakeCandidates(nominal, board, options);
@@ -472,8 +529,8 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
   const std::vector<int> eyes = EyesWithCompleteUnits(nominal);
   std::vector<double> distances_mm = CurveDistancesMm(options);
   distances_mm.push_back(1000.0 * options.target_m);
-  auto sensitivities = ComputeRangeSensitivities(nominal, eyes, distances_mm,
-                                                 options.spot, options.threads);
+  auto sensitivities = ComputeRangeSensitivities(
+      nominal, layout, eyes, distances_mm, options.spot, options.threads);
   const TargetColumns spots = SpotColumns(sensitivities.back(), layout);
   sensitivities.pop_back();
   if (spots.Groups() == 0) {
@@ -482,8 +539,8 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
   }
   const double target_mm = 1000.0 * options.target_m;
   const std::vector<PairSensitivity> pair_sensitivities =
-      ComputePairSensitivities(nominal, target_mm, options.disparity_grid_px,
-                               options.threads);
+      ComputePairSensitivities(nominal, layout, target_mm,
+                               options.disparity_grid_px, options.threads);
   const TargetColumns pairs = PairColumns({&pair_sensitivities}, layout);
   const bool for_disparity = options.objective == PlanObjective::kDisparity;
   if (for_disparity && pairs.Groups() == 0) {
@@ -494,9 +551,9 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
   // distance's.
   std::vector<PairSensitivity> near_sensitivities;
   if (for_disparity && options.disparity_near_m > 0) {
-    near_sensitivities =
-        ComputePairSensitivities(nominal, 1000.0 * options.disparity_near_m,
-                                 options.disparity_grid_px, options.threads);
+    near_sensitivities = ComputePairSensitivities(
+        nominal, layout, 1000.0 * options.disparity_near_m,
+        options.disparity_grid_px, options.threads);
   }
   const TargetColumns scored =
       for_disparity
@@ -570,7 +627,7 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
   std::vector<double> gains(candidates.size());
   while (true) {
     const Eigen::LLT<Eigen::MatrixXd> llt =
-        Factor(info, "the plan after the covering");
+        Factor(info, layout, "the plan after the covering");
     const Eigen::MatrixXd spot_x = llt.matrixL().solve(spots.g);
     const std::vector<double> spot_v = spots.Variances(spot_x);
     result.target_rms_per_round.push_back(100.0 * std::sqrt(Mean(spot_v)) /
@@ -667,21 +724,22 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
   }
 
   step = Clock::now();
-  result.planned = RangeOf(info, sensitivities, options.curve_distances_m, eyes,
-                           "plan", static_cast<int>(chosen.size()));
-  result.planned_disparity = DisparityOf(info, pairs, pair_sensitivities,
-                                         options.target_m, "the plan");
+  result.planned =
+      RangeOf(info, layout, sensitivities, options.curve_distances_m, eyes,
+              "plan", static_cast<int>(chosen.size()));
+  result.planned_disparity = DisparityOf(
+      info, layout, pairs, pair_sensitivities, options.target_m, "the plan");
   if (compare != nullptr) {
     std::vector<Pose> poses;
     for (const PlannedExposure& e : *compare) poses.push_back(e.rig_from_board);
     const Eigen::MatrixXd compare_info =
         PoseSetInformation(design, nominal, board, poses, options);
     result.compared =
-        RangeOf(compare_info, sensitivities, options.curve_distances_m, eyes,
-                compare_label, static_cast<int>(compare->size()));
+        RangeOf(compare_info, layout, sensitivities, options.curve_distances_m,
+                eyes, compare_label, static_cast<int>(compare->size()));
     result.compared_disparity =
-        DisparityOf(compare_info, pairs, pair_sensitivities, options.target_m,
-                    "\"" + compare_label + "\"");
+        DisparityOf(compare_info, layout, pairs, pair_sensitivities,
+                    options.target_m, "\"" + compare_label + "\"");
   }
   result.timing["prediction_s"] = SecondsSince(step);
   result.seconds = SecondsSince(start);
@@ -699,6 +757,7 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
   plan.details = {
       {"target_m", options.target_m},
       {"objective", PlanObjectiveName(options.objective)},
+      {"lens_model", options.lens_model.name()},
       {"disparity_power", options.disparity_power},
       {"limits",
        {{"max_exposures", options.max_exposures},
