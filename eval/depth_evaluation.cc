@@ -13,6 +13,7 @@
 #include "datasets-synthetic/raw_renderer.h"
 #include "datasets-synthetic/scene_renderer.h"
 #include "eval/calibration_errors.h"
+#include "image/figure.h"
 #include "image/png_codec.h"
 #include "measure/depth_outputs.h"
 #include "model/file_io.h"
@@ -59,60 +60,43 @@ void CheckSameUnit(const CameraUnit& truth, const NamedCalibration& c) {
   }
 }
 
-// A signed error map: blue (rel < 0) - white - red (rel > 0), clipped at
-// +-limit_pct, black where undefined, with a scale bar.
+// The signed error colour of `pct`: blue (< 0) - white - red (> 0),
+// saturated at +-limit_pct.
+cv::Vec3b ErrorColour(double pct, double limit_pct) {
+  const double t = std::clamp(pct / limit_pct, -1.0, 1.0);
+  const auto fade =
+      static_cast<uint8_t>(std::lround(255.0 * (1.0 - std::abs(t))));
+  return t < 0 ? cv::Vec3b(255, fade, fade) : cv::Vec3b(fade, fade, 255);
+}
+
+// A signed error map in ErrorColour, black where undefined, with a scale
+// bar from -limit_pct to +limit_pct.
 cv::Mat ErrorPicture(const cv::Mat& rel, const std::string& title,
                      double limit_pct) {
-  const auto colour = [&](double pct) {
-    const double t = std::clamp(pct / limit_pct, -1.0, 1.0);
-    const double a = std::abs(t);
-    const int fade = static_cast<int>(std::lround(255.0 * (1.0 - a)));
-    return t < 0 ? cv::Vec3b(255, static_cast<uint8_t>(fade),
-                             static_cast<uint8_t>(fade))
-                 : cv::Vec3b(static_cast<uint8_t>(fade),
-                             static_cast<uint8_t>(fade), 255);
-  };
   cv::Mat map(rel.size(), CV_8UC3, cv::Scalar(0, 0, 0));
   for (int v = 0; v < rel.rows; ++v) {
     for (int u = 0; u < rel.cols; ++u) {
       const float e = rel.at<float>(v, u);
-      if (!std::isnan(e)) map.at<cv::Vec3b>(v, u) = colour(100.0 * e);
+      if (!std::isnan(e))
+        map.at<cv::Vec3b>(v, u) = ErrorColour(100.0 * e, limit_pct);
     }
   }
-  const double font = std::max(rel.rows, 200) / 900.0;
-  const int thickness = std::max(1, static_cast<int>(std::lround(font * 2)));
-  const int top = static_cast<int>(45 * font) + 10;
-  const int right = static_cast<int>(210 * font) + 20;
-  cv::Mat canvas(rel.rows + top, rel.cols + right, CV_8UC3,
-                 cv::Scalar(0, 0, 0));
-  map.copyTo(canvas(cv::Rect(0, top, map.cols, map.rows)));
-  cv::putText(canvas, title, cv::Point(5, top - 10), cv::FONT_HERSHEY_SIMPLEX,
-              font, cv::Scalar(255, 255, 255), thickness, cv::LINE_AA);
-  const int bar_x = rel.cols + static_cast<int>(15 * font) + 5;
-  const int bar_w = static_cast<int>(30 * font) + 6;
-  const int bar_top = top + rel.rows / 10;
-  const int bar_h = rel.rows * 8 / 10;
-  for (int y = 0; y < bar_h; ++y) {
-    const double pct = limit_pct * (1.0 - 2.0 * y / std::max(1, bar_h - 1));
-    const cv::Vec3b c = colour(pct);
-    cv::line(canvas, cv::Point(bar_x, bar_top + y),
-             cv::Point(bar_x + bar_w, bar_top + y),
-             cv::Scalar(c[0], c[1], c[2]));
-  }
+  TitledPicture picture(map, title);
+  // The bar's fraction f is the error (2 f - 1) limit_pct.
+  std::vector<ColourBarTick> ticks;
   for (double pct :
        {limit_pct, limit_pct / 2, 0.0, -limit_pct / 2, -limit_pct}) {
-    const int y =
-        bar_top + static_cast<int>(std::lround(
-                      (1.0 - (pct / limit_pct + 1.0) / 2.0) * (bar_h - 1)));
     char label[32];
     std::snprintf(label, sizeof(label), "%+.1f %%", pct);
-    cv::putText(canvas, label,
-                cv::Point(bar_x + bar_w + static_cast<int>(10 * font) + 2,
-                          y + static_cast<int>(10 * font)),
-                cv::FONT_HERSHEY_SIMPLEX, 0.8 * font, cv::Scalar(255, 255, 255),
-                thickness, cv::LINE_AA);
+    ticks.push_back({(pct / limit_pct + 1.0) / 2.0, label});
   }
-  return canvas;
+  picture.AddColourBar(
+      [limit_pct](double f) {
+        const cv::Vec3b c = ErrorColour(limit_pct * (2.0 * f - 1.0), limit_pct);
+        return cv::Scalar(c[0], c[1], c[2]);
+      },
+      ticks);
+  return picture.image();
 }
 
 // Eligible pixels with a depth grey, eligible ones without red, depths
@@ -133,50 +117,7 @@ cv::Mat CompletenessPicture(const cv::Mat& range_mm, const PanoramaTruth& truth,
       }
     }
   }
-  const double font = std::max(map.rows, 200) / 900.0;
-  const int thickness = std::max(1, static_cast<int>(std::lround(font * 2)));
-  const int top = static_cast<int>(45 * font) + 10;
-  const int right = static_cast<int>(210 * font) + 20;
-  cv::Mat canvas(map.rows + top, map.cols + right, CV_8UC3,
-                 cv::Scalar(0, 0, 0));
-  map.copyTo(canvas(cv::Rect(0, top, map.cols, map.rows)));
-  cv::putText(canvas, title, cv::Point(5, top - 10), cv::FONT_HERSHEY_SIMPLEX,
-              font, cv::Scalar(255, 255, 255), thickness, cv::LINE_AA);
-  return canvas;
-}
-
-cv::Mat Panel(const cv::Mat& picture) {
-  const double scale = static_cast<double>(kPanelWidthPx) / picture.cols;
-  cv::Mat out;
-  cv::resize(picture, out, cv::Size(), scale, scale, cv::INTER_AREA);
-  return out;
-}
-
-// Panels side by side (rows of equal count), padded to equal heights.
-cv::Mat Tile(const std::vector<std::vector<cv::Mat>>& rows) {
-  int width = 0, height = 0;
-  std::vector<int> row_heights;
-  for (const auto& row : rows) {
-    int w = 0, h = 0;
-    for (const cv::Mat& m : row) {
-      w += m.cols;
-      h = std::max(h, m.rows);
-    }
-    width = std::max(width, w);
-    row_heights.push_back(h);
-    height += h;
-  }
-  cv::Mat canvas(height, width, CV_8UC3, cv::Scalar(0, 0, 0));
-  int y = 0;
-  for (size_t r = 0; r < rows.size(); ++r) {
-    int x = 0;
-    for (const cv::Mat& m : rows[r]) {
-      m.copyTo(canvas(cv::Rect(x, y, m.cols, m.rows)));
-      x += m.cols;
-    }
-    y += row_heights[r];
-  }
-  return canvas;
+  return TitledPicture(map, title).image();
 }
 
 // The triangulation a calibration is shown with: its strategy's (the
@@ -500,8 +441,9 @@ std::vector<DepthRow> RunDepthEvaluation(
     const auto [near, far] =
         DepthPictureRange(results[reference].truth.range_mm);
     std::vector<cv::Mat> depth_row = {
-        Panel(DepthPicture(results[reference].truth.range_mm,
-                           "truth (" + scene.name + ")", near, far))};
+        ScaleToWidth(DepthPicture(results[reference].truth.range_mm,
+                                  "truth (" + scene.name + ")", near, far),
+                     kPanelWidthPx)};
     std::vector<cv::Mat> error_row;
     bool first_column = true;
     for (size_t c = 0; c < calibrations.size(); ++c) {
@@ -511,22 +453,26 @@ std::vector<DepthRow> RunDepthEvaluation(
         const cv::Mat& range = results[c].map.range_mm[k];
         const std::string& shown = calibrations[c].label;
         depth_row.push_back(
-            Panel(DepthPicture(range, shown + ", " + method, near, far)));
+            ScaleToWidth(DepthPicture(range, shown + ", " + method, near, far),
+                         kPanelWidthPx));
         if (first_column) {
           // Under the truth: where the first column misses (red).
-          error_row.push_back(Panel(CompletenessPicture(
-              range, results[c].truth,
-              shown + ", " + method + ": eligible without depth red")));
+          error_row.push_back(ScaleToWidth(
+              CompletenessPicture(
+                  range, results[c].truth,
+                  shown + ", " + method + ": eligible without depth red"),
+              kPanelWidthPx));
           first_column = false;
         }
-        error_row.push_back(Panel(
+        error_row.push_back(ScaleToWidth(
             ErrorPicture(RelativeError(range, results[c].truth),
-                         shown + ", " + method + ": error", kErrorLimitPct)));
+                         shown + ", " + method + ": error", kErrorLimitPct),
+            kPanelWidthPx));
       }
     }
     std::filesystem::create_directories(figure_dir);
     WritePngFile(figure_dir + "/depth-" + FileStem(file) + ".png",
-                 Tile({depth_row, error_row}));
+                 TileRows({depth_row, error_row}));
   }
   return rows;
 }

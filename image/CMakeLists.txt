@@ -1,7 +1,9 @@
 # image: raw-image reading and checks, PNG reading and writing (libpng),
-# folder listings, flat/dark correction and robust statistics; shared by
-# detection, measurement and the simulator.
+# folder listings, flat/dark correction, robust statistics and the raster
+# figures' pieces (labels, colour bars, titled pictures, tiling); shared by
+# detection, measurement, the simulator and the reports.
 add_library(omma_image
+  figure.cc
   png_codec.cc
   raw_image.cc
   robust_statistics.cc

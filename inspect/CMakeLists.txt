@@ -9,4 +9,4 @@ omma_expose_folder(omma_inspect inspect)
 target_link_libraries(omma_inspect
   PUBLIC omma_model omma_measure opencv_core nlohmann_json::nlohmann_json
   PRIVATE omma_calib omma_image omma_warnings Threads::Threads opencv_imgproc
-          opencv_imgcodecs opencv_calib3d)
+          opencv_calib3d)

@@ -6,10 +6,13 @@
 #include <filesystem>
 #include <functional>
 #include <map>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <stdexcept>
+
+#include "image/figure.h"
+#include "image/png_codec.h"
+#include "model/html.h"
 
 namespace omma {
 namespace {
@@ -21,38 +24,10 @@ const cv::Scalar kLightGrey(215, 215, 215);
 const cv::Scalar kRed(40, 40, 220);
 const cv::Scalar kBlue(200, 90, 30);
 const cv::Scalar kGreen(60, 160, 60);
-constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
-
-void Save(const std::string& path, const cv::Mat& image) {
-  if (!cv::imwrite(path, image)) {
-    throw FormatError(path + ": could not write the figure");
-  }
-}
-
-std::string Format(const char* format, double value) {
-  char text[64];
-  std::snprintf(text, sizeof(text), format, value);
-  return text;
-}
-
-// Viridis-like colour of t in [0, 1] (OpenCV's colormap).
-cv::Scalar Colour(double t) {
-  static const cv::Mat lut = [] {
-    cv::Mat ramp(1, 256, CV_8U);
-    for (int i = 0; i < 256; ++i) ramp.at<uint8_t>(0, i) = i;
-    cv::Mat coloured;
-    cv::applyColorMap(ramp, coloured, cv::COLORMAP_VIRIDIS);
-    return coloured;
-  }();
-  const int i = std::clamp(static_cast<int>(std::lround(255 * t)), 0, 255);
-  const cv::Vec3b c = lut.at<cv::Vec3b>(0, i);
-  return cv::Scalar(c[0], c[1], c[2]);
-}
-
-void Text(cv::Mat& image, const std::string& text, cv::Point at,
-          double scale = 0.45, const cv::Scalar& colour = kBlack) {
-  cv::putText(image, text, at, kFont, scale, colour, 1, cv::LINE_AA);
-}
+// Black labels on the figures' white: the chart's and the maps' sizes.
+constexpr double kLabelScale = 0.45;
+constexpr double kTickScale = 0.4;
+constexpr double kTitleScale = 0.55;
 
 // A line chart with optional logarithmic axes.
 class Chart {
@@ -67,21 +42,23 @@ class Chart {
         y1_(y1),
         log_x_(log_x),
         log_y_(log_y) {
-    Text(image_, title, {left_, 24}, 0.55);
+    DrawLabel(image_, title, {left_, 24}, kTitleScale, kBlack);
     cv::rectangle(image_, {left_, top_}, {right_, bottom_}, kBlack);
-    Text(image_, x_label, {(left_ + right_) / 2 - 60, bottom_ + 40});
-    Text(image_, y_label, {8, top_ - 10});
+    DrawLabel(image_, x_label, {(left_ + right_) / 2 - 60, bottom_ + 40},
+              kLabelScale, kBlack);
+    DrawLabel(image_, y_label, {8, top_ - 10}, kLabelScale, kBlack);
     for (double x : Ticks(x0, x1, log_x)) {
       const int px = X(x);
       cv::line(image_, {px, bottom_}, {px, bottom_ + 5}, kBlack);
       cv::line(image_, {px, top_}, {px, bottom_}, kLightGrey);
-      Text(image_, Format("%g", x), {px - 10, bottom_ + 20}, 0.4);
+      DrawLabel(image_, FormatDouble("%g", x), {px - 10, bottom_ + 20},
+                kTickScale, kBlack);
     }
     for (double y : Ticks(y0, y1, log_y)) {
       const int py = Y(y);
       cv::line(image_, {left_ - 5, py}, {left_, py}, kBlack);
       cv::line(image_, {left_, py}, {right_, py}, kLightGrey);
-      Text(image_, Format("%g", y), {6, py + 5}, 0.4);
+      DrawLabel(image_, FormatDouble("%g", y), {6, py + 5}, kTickScale, kBlack);
     }
     cv::rectangle(image_, {left_, top_}, {right_, bottom_}, kBlack);
   }
@@ -107,7 +84,7 @@ class Chart {
   void Legend(int row, const std::string& text, const cv::Scalar& colour) {
     const int y = top_ + 18 + 18 * row;
     cv::line(image_, {right_ - 220, y - 4}, {right_ - 195, y - 4}, colour, 2);
-    Text(image_, text, {right_ - 188, y}, 0.4);
+    DrawLabel(image_, text, {right_ - 188, y}, kTickScale, kBlack);
   }
   const cv::Mat& image() const { return image_; }
 
@@ -169,7 +146,7 @@ cv::Mat LayoutMap(const Calibration& calibration, const std::string& title,
   }
   if (!(hi > lo)) hi = lo + (std::isfinite(lo) ? 1e-9 : 1.0);
   if (!std::isfinite(lo)) lo = 0.0;
-  Text(image, title, {10, 22}, 0.55);
+  DrawLabel(image, title, {10, 22}, kTitleScale, kBlack);
   for (const Eye& eye : calibration.unit.eyes()) {
     const double v = value(eye.id);
     const cv::Point centre(
@@ -178,23 +155,26 @@ cv::Mat LayoutMap(const Calibration& calibration, const std::string& title,
     const int radius =
         std::max(2, static_cast<int>(eye.sub_image.radius_px * scale));
     cv::circle(image, centre, radius,
-               std::isfinite(v) ? Colour((v - lo) / (hi - lo)) : kGrey,
+               std::isfinite(v)
+                   ? MapColour(ColourMap::kViridis, (v - lo) / (hi - lo))
+                   : kGrey,
                cv::FILLED, cv::LINE_AA);
     const std::string id = std::to_string(eye.id);
     const double font = radius > 20 ? 0.4 : 0.3;
-    cv::putText(image, id,
-                centre + cv::Point(-4 * static_cast<int>(id.size()), 4), kFont,
-                font, kWhite, 1, cv::LINE_AA);
+    DrawLabel(image, id,
+              centre + cv::Point(-4 * static_cast<int>(id.size()), 4), font,
+              kWhite);
   }
-  // Colour bar.
+  // The colour bar: the largest value at the top, the smallest at the
+  // bottom, the unit above.
   const int x = image.cols - 100, top = 50, bottom = image.rows - 30;
-  for (int y = top; y <= bottom; ++y) {
-    cv::line(image, {x, y}, {x + 20, y},
-             Colour(1.0 - static_cast<double>(y - top) / (bottom - top)));
-  }
-  Text(image, Format("%.3g", hi), {x + 24, top + 5}, 0.4);
-  Text(image, Format("%.3g", lo), {x + 24, bottom}, 0.4);
-  Text(image, unit, {x - 10, top - 10}, 0.4);
+  ColourBarStyle bar;
+  bar.bar = cv::Rect(x, top, 21, bottom - top + 1);
+  bar.font = kTickScale / 0.8;
+  DrawColourBar(
+      image, bar, [](double f) { return MapColour(ColourMap::kViridis, f); },
+      {{1.0, FormatDouble("%.3g", hi)}, {0.0, FormatDouble("%.3g", lo)}});
+  DrawLabel(image, unit, {x - 10, top - 10}, kTickScale, kBlack);
   return image;
 }
 
@@ -234,7 +214,7 @@ cv::Mat ResidualPlot(const EyeInspection& eye, const Eye& geometry,
   char title[96];
   std::snprintf(title, sizeof(title), "eye %d: RMS %.3f px, x%.0f", eye.eye,
                 eye.rms_px, magnify);
-  Text(image, title, {6, 18}, 0.45);
+  DrawLabel(image, title, {6, 18}, kLabelScale, kBlack);
   return image;
 }
 
@@ -254,10 +234,10 @@ cv::Mat CoverageImage(const EyeInspection& eye) {
       }
     }
   }
-  Text(image,
-       "eye " + std::to_string(eye.eye) + ": " +
-           Format("%.0f %%", 100.0 * eye.coverage),
-       {4, 16}, 0.42);
+  DrawLabel(image,
+            "eye " + std::to_string(eye.eye) + ": " +
+                FormatDouble("%.0f %%", 100.0 * eye.coverage),
+            {4, 16}, 0.42, kBlack);
   return image;
 }
 
@@ -363,37 +343,10 @@ cv::Mat CrossValidationChart(const CrossValidation& cv) {
   }
   for (size_t k = 0; k < cv.distances_mm.size(); ++k) {
     chart.Legend(static_cast<int>(k),
-                 Format("at %.0f m", cv.distances_mm[k] / 1000.0),
+                 FormatDouble("at %.0f m", cv.distances_mm[k] / 1000.0),
                  colours[k % 3]);
   }
   return chart.image();
-}
-
-std::string Escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '&')
-      out += "&amp;";
-    else
-      out += c;
-  }
-  return out;
-}
-
-std::string Cell(double v, const char* format = "%.3f") {
-  return std::isfinite(v) ? Format(format, v) : "&ndash;";
-}
-
-std::string Cell(const std::optional<double>& v) {
-  return v ? Format("%.1f", *v) : "&gt; range";
-}
-
-std::string Img(const std::string& file, const std::string& alt) {
-  return "<img src=\"figures/" + file + "\" alt=\"" + Escape(alt) + "\">";
 }
 
 const ErrorCurve* CurveOf(const EyeInspection& eye, const std::string& m) {
@@ -403,7 +356,7 @@ const ErrorCurve* CurveOf(const EyeInspection& eye, const std::string& m) {
   return nullptr;
 }
 
-// Index of the error distance nearest 3 m, or -1.
+// Index of the error distance nearest `target`, or -1.
 int NearestDistance(const std::vector<double>& d, double target) {
   int best = -1;
   for (size_t i = 0; i < d.size(); ++i) {
@@ -414,16 +367,12 @@ int NearestDistance(const std::vector<double>& d, double target) {
   return best;
 }
 
-}  // namespace
-
-void WriteInspectionReport(AtomicDirectory& out, const Inspection& inspection,
-                           const Calibration& calibration,
-                           const InspectionOptions& options,
-                           const std::string& calibration_file) {
-  std::filesystem::create_directories(out.FilePath("figures"));
-  const auto figure = [&](const std::string& name) {
-    return out.FilePath("figures/" + name);
-  };
+// The sensor layout maps: RMS, coverage, the n-view error at 3 m and the
+// projection uncertainty at each distance.
+void WriteLayoutMaps(const std::function<std::string(const std::string&)>& at,
+                     const Inspection& inspection,
+                     const Calibration& calibration,
+                     const InspectionOptions& options) {
   const auto eye_value =
       [&](const std::function<double(const EyeInspection&)>& f) {
         return [&inspection, f](int id) {
@@ -431,42 +380,57 @@ void WriteInspectionReport(AtomicDirectory& out, const Inspection& inspection,
           return e.calibrated ? f(e) : std::nan("");
         };
       };
-  Save(figure("layout_rms.png"),
-       LayoutMap(calibration, "Residual RMS per eye", "px",
-                 eye_value([](const EyeInspection& e) { return e.rms_px; })));
-  Save(figure("layout_coverage.png"),
-       LayoutMap(calibration, "Coverage of each disc", "fraction",
-                 eye_value([](const EyeInspection& e) { return e.coverage; })));
+  WritePngFile(
+      at("layout_rms.png"),
+      LayoutMap(calibration, "Residual RMS per eye", "px",
+                eye_value([](const EyeInspection& e) { return e.rms_px; })));
+  WritePngFile(
+      at("layout_coverage.png"),
+      LayoutMap(calibration, "Coverage of each disc", "fraction",
+                eye_value([](const EyeInspection& e) { return e.coverage; })));
   const int at_3m = NearestDistance(inspection.error_distances_m, 3.0);
-  Save(figure("layout_error_3m.png"),
-       LayoutMap(calibration,
-                 Format("Predicted n-view distance error at %.1f m",
-                        inspection.error_distances_m[at_3m]),
-                 "%", eye_value([at_3m](const EyeInspection& e) {
-                   const ErrorCurve* c = CurveOf(e, "nview");
-                   return c ? c->error_pct[at_3m] : std::nan("");
-                 })));
+  WritePngFile(at("layout_error_3m.png"),
+               LayoutMap(calibration,
+                         FormatDouble("Predicted n-view distance error at "
+                                      "%.1f m",
+                                      inspection.error_distances_m[at_3m]),
+                         "%", eye_value([at_3m](const EyeInspection& e) {
+                           const ErrorCurve* c = CurveOf(e, "nview");
+                           return c ? c->error_pct[at_3m] : std::nan("");
+                         })));
   for (size_t k = 0; k < options.projection_distances_mm.size(); ++k) {
     const double d = options.projection_distances_mm[k];
     const std::string label =
-        std::isinf(d) ? "infinity" : Format("%.0f m", d / 1000.0);
-    Save(figure("projection_" + std::to_string(k) + ".png"),
-         LayoutMap(calibration,
-                   "Projection uncertainty (median over the disc) at " + label,
-                   "px", eye_value([k](const EyeInspection& e) {
-                     return k < e.projection_sigma_median_px.size()
-                                ? e.projection_sigma_median_px[k]
-                                : std::nan("");
-                   })));
+        std::isinf(d) ? "infinity" : FormatDouble("%.0f m", d / 1000.0);
+    WritePngFile(
+        at("projection_" + std::to_string(k) + ".png"),
+        LayoutMap(calibration,
+                  "Projection uncertainty (median over the disc) at " + label,
+                  "px", eye_value([k](const EyeInspection& e) {
+                    return k < e.projection_sigma_median_px.size()
+                               ? e.projection_sigma_median_px[k]
+                               : std::nan("");
+                  })));
   }
-  Save(figure("residual_radius.png"),
-       ResidualAgainstRadius(inspection, calibration));
-  Save(figure("error_nview.png"), ErrorChart(inspection, "nview"));
-  Save(figure("error_avg-binocular.png"),
-       ErrorChart(inspection, "avg-binocular"));
+}
+
+// Every figure of the page into figures/ (named as the page shows them).
+void WriteFigures(AtomicDirectory& out, const Inspection& inspection,
+                  const Calibration& calibration,
+                  const InspectionOptions& options) {
+  std::filesystem::create_directories(out.FilePath("figures"));
+  const auto at = [&](const std::string& name) {
+    return out.FilePath("figures/" + name);
+  };
+  WriteLayoutMaps(at, inspection, calibration, options);
+  WritePngFile(at("residual_radius.png"),
+               ResidualAgainstRadius(inspection, calibration));
+  WritePngFile(at("error_nview.png"), ErrorChart(inspection, "nview"));
+  WritePngFile(at("error_avg-binocular.png"),
+               ErrorChart(inspection, "avg-binocular"));
   if (inspection.cross_validation.run) {
-    Save(figure("cross_validation.png"),
-         CrossValidationChart(inspection.cross_validation));
+    WritePngFile(at("cross_validation.png"),
+                 CrossValidationChart(inspection.cross_validation));
   }
   // Per eye: residual vectors (magnified so that the unit's sigma is about
   // 10 px on a 24 px cell) and the coverage map.
@@ -474,75 +438,107 @@ void WriteInspectionReport(AtomicDirectory& out, const Inspection& inspection,
       10.0, std::round(10.0 / std::max(inspection.robust_sigma_px, 1e-3)));
   for (const EyeInspection& e : inspection.eyes) {
     const Eye& geometry = calibration.unit.eye(e.eye);
-    Save(figure("eye_" + std::to_string(e.eye) + "_residuals.png"),
-         ResidualPlot(e, geometry, magnify));
-    Save(figure("eye_" + std::to_string(e.eye) + "_coverage.png"),
-         CoverageImage(e));
+    WritePngFile(at("eye_" + std::to_string(e.eye) + "_residuals.png"),
+                 ResidualPlot(e, geometry, magnify));
+    WritePngFile(at("eye_" + std::to_string(e.eye) + "_coverage.png"),
+                 CoverageImage(e));
   }
-  WriteJsonFile(out.FilePath("inspect.json"),
-                InspectionToJson(inspection, options));
+}
 
-  // The page.
+// --- The page ---------------------------------------------------------------
+
+// The page's own style, after HtmlPage's.
+constexpr char kPageStyle[] =
+    "body{margin:1.5em;max-width:1400px}table{font-size:0.85em}"
+    ".bad{background:#fdd}.ok{background:#dfd}"
+    "img{margin:4px;vertical-align:top}"
+    ".gallery div{display:inline-block;margin:2px}";
+
+// Marks the body once every image has loaded (the browser test reads it).
+constexpr char kImageCheckScript[] =
+    "window.addEventListener('load', function() {\n"
+    "  var broken = [];\n"
+    "  for (var i = 0; i < document.images.length; ++i) {\n"
+    "    var im = document.images[i];\n"
+    "    if (!im.complete || im.naturalWidth === 0) "
+    "broken.push(im.getAttribute('src'));\n"
+    "  }\n"
+    "  document.body.setAttribute('data-images', document.images.length);\n"
+    "  document.body.setAttribute('data-broken-images', "
+    "broken.join(' ') || 'none');\n"
+    "});\n";
+
+std::string Figure(const std::string& file, const std::string& alt) {
+  return HtmlImage("figures/" + file, alt);
+}
+
+std::string EyeFigure(int eye, const std::string& what) {
+  const std::string id = std::to_string(eye);
+  return Figure("eye_" + id + "_" + what + ".png", what + " of eye " + id);
+}
+
+// A working distance in m, or "> range" when the curve does not reach it.
+std::string WorkingDistance(const std::optional<double>& m) {
+  return m ? FormatDouble("%.1f", *m) : "&gt; range";
+}
+
+std::string SummarySection(const Inspection& inspection,
+                           const Calibration& calibration,
+                           const std::string& calibration_file) {
   std::ostringstream html;
-  html << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-          "<title>omma inspect</title><style>"
-          "body{font-family:sans-serif;margin:1.5em;max-width:1400px}"
-          "table{border-collapse:collapse;font-size:0.85em}"
-          "td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}"
-          "th{background:#eee}td.l{text-align:left}"
-          ".bad{background:#fdd}.ok{background:#dfd}"
-          "img{margin:4px;vertical-align:top}"
-          ".gallery div{display:inline-block;margin:2px}"
-          "</style></head><body>\n";
   html << "<h1>omma inspect</h1>\n<p>Calibration <code>"
-       << Escape(calibration_file) << "</code> (" << Escape(calibration.method)
-       << ") of dataset <code>" << Escape(inspection.dataset)
-       << "</code>. No truth was read. <b>" << inspection.OkCount() << " of "
-       << inspection.eyes.size() << " eyes ok.</b> Unit robust residual sigma "
-       << Cell(inspection.robust_sigma_px) << " px, median eye RMS "
-       << Cell(inspection.median_eye_rms_px) << " px, boards at a median "
-       << Cell(inspection.median_board_distance_mm / 1000.0, "%.2f")
+       << HtmlEscape(calibration_file) << "</code> ("
+       << HtmlEscape(calibration.method) << ") of dataset <code>"
+       << HtmlEscape(inspection.dataset) << "</code>. No truth was read. <b>"
+       << inspection.OkCount() << " of " << inspection.eyes.size()
+       << " eyes ok.</b> Unit robust residual sigma "
+       << HtmlNumber(inspection.robust_sigma_px) << " px, median eye RMS "
+       << HtmlNumber(inspection.median_eye_rms_px) << " px, boards at a median "
+       << HtmlNumber(inspection.median_board_distance_mm / 1000.0, "%.2f")
        << " m. The method is described in docs/inspect.md; the verdicts' "
           "thresholds are in inspect.json.</p>\n";
-
   html << "<h2>Verdicts and capture advice</h2>\n";
   if (inspection.advice.empty()) {
     html << "<p>Every eye is ok: nothing to shoot again.</p>\n";
   } else {
     html << "<ul>\n";
     for (const std::string& a : inspection.advice) {
-      html << "<li>" << Escape(a) << "</li>\n";
+      html << "<li>" << HtmlEscape(a) << "</li>\n";
     }
     html << "</ul>\n";
   }
-
   html << "<h2>The unit at a glance</h2>\n"
-       << Img("layout_rms.png", "residual RMS per eye")
-       << Img("layout_coverage.png", "coverage per eye")
-       << Img("layout_error_3m.png", "predicted error at 3 m") << "\n";
+       << Figure("layout_rms.png", "residual RMS per eye")
+       << Figure("layout_coverage.png", "coverage per eye")
+       << Figure("layout_error_3m.png", "predicted error at 3 m") << "\n";
+  return html.str();
+}
 
-  html << "<h2>Shell prior against the data</h2>\n";
-  if (inspection.shell_prior.available) {
-    const ShellPriorCheck& s = inspection.shell_prior;
-    html << "<table><tr><th></th><th>stated</th><th>estimated from the "
-            "prior's residuals</th></tr><tr><td class=l>eye position "
-            "spread (mm, per axis)</td><td>"
-         << Cell(s.stated_position_sigma_mm) << "</td><td>"
-         << Cell(s.estimated_position_sigma_mm)
-         << "</td></tr><tr><td class=l>eye axis spread (deg, per "
-            "tilt)</td><td>"
-         << Cell(s.stated_axis_sigma_deg) << "</td><td>"
-         << Cell(s.estimated_axis_sigma_deg) << "</td></tr></table>\n";
-  } else {
-    html << "<p>The calibration has no shell-prior estimate (method "
-         << Escape(calibration.method) << ").</p>\n";
+std::string ShellPriorSection(const Inspection& inspection,
+                              const Calibration& calibration) {
+  const ShellPriorCheck& s = inspection.shell_prior;
+  if (!s.available) {
+    return "<h2>Shell prior against the data</h2>\n<p>The calibration has "
+           "no shell-prior estimate (method " +
+           HtmlEscape(calibration.method) + ").</p>\n";
   }
+  HtmlTable table({"", "stated", "estimated from the prior's residuals"});
+  table.AddRow({HtmlCell("eye position spread (mm, per axis)", "l"),
+                HtmlNumber(s.stated_position_sigma_mm),
+                HtmlNumber(s.estimated_position_sigma_mm)});
+  table.AddRow({HtmlCell("eye axis spread (deg, per tilt)", "l"),
+                HtmlNumber(s.stated_axis_sigma_deg),
+                HtmlNumber(s.estimated_axis_sigma_deg)});
+  return "<h2>Shell prior against the data</h2>\n" + table.Markup();
+}
 
-  html << "<h2>Residual patterns</h2>\n<p>Mean residual vectors per 24 px "
-          "cell of the six eyes with the largest RMS (a systematic pattern "
-          "means unmodelled distortion or a bad board; red crosses are "
-          "outliers), and the residual against the radius in the disc for "
-          "all eyes pooled.</p>\n";
+std::string ResidualSection(const Inspection& inspection) {
+  std::string html =
+      "<h2>Residual patterns</h2>\n<p>Mean residual vectors per 24 px cell "
+      "of the six eyes with the largest RMS (a systematic pattern means "
+      "unmodelled distortion or a bad board; red crosses are outliers), and "
+      "the residual against the radius in the disc for all eyes "
+      "pooled.</p>\n";
   std::vector<const EyeInspection*> worst;
   for (const EyeInspection& e : inspection.eyes) {
     if (e.calibrated) worst.push_back(&e);
@@ -552,124 +548,152 @@ void WriteInspectionReport(AtomicDirectory& out, const Inspection& inspection,
               return a->rms_px > b->rms_px;
             });
   for (size_t i = 0; i < std::min<size_t>(6, worst.size()); ++i) {
-    html << Img("eye_" + std::to_string(worst[i]->eye) + "_residuals.png",
-                "residuals of eye " + std::to_string(worst[i]->eye));
+    html += EyeFigure(worst[i]->eye, "residuals");
   }
-  html << Img("residual_radius.png", "residual against radius") << "\n";
+  return html + Figure("residual_radius.png", "residual against radius") + "\n";
+}
 
-  html << "<h2>Projection uncertainty</h2>\n<p>Per eye, the median over "
-          "its disc of the 1-sigma (per coordinate) with which the "
-          "calibration's covariance projects a point seen at that distance "
-          "(mrcal's projection uncertainty, in the rig frame; the shell "
-          "prior's gauge makes this the eyes' absolute uncertainty, larger "
-          "than the relative one that 3D measurement needs).</p>\n";
+std::string ProjectionSection(const InspectionOptions& options) {
+  std::string html =
+      "<h2>Projection uncertainty</h2>\n<p>Per eye, the median over its "
+      "disc of the 1-sigma (per coordinate) with which the calibration's "
+      "covariance projects a point seen at that distance (mrcal's "
+      "projection uncertainty, in the rig frame; the shell prior's gauge "
+      "makes this the eyes' absolute uncertainty, larger than the relative "
+      "one that 3D measurement needs).</p>\n";
   for (size_t k = 0; k < options.projection_distances_mm.size(); ++k) {
-    html << Img("projection_" + std::to_string(k) + ".png",
-                "projection uncertainty");
+    html += Figure("projection_" + std::to_string(k) + ".png",
+                   "projection uncertainty");
   }
-  html << "\n<h2>Predicted 3D error against distance</h2>\n<p>1-sigma "
+  return html + "\n";
+}
+
+std::string ErrorSection(const Inspection& inspection,
+                         const Calibration& calibration,
+                         const InspectionOptions& options) {
+  std::ostringstream html;
+  html << "<h2>Predicted 3D error against distance</h2>\n<p>1-sigma "
           "relative distance error of a spot "
-       << Cell(options.spot_offset_deg, "%.1f")
+       << HtmlNumber(options.spot_offset_deg, "%.1f")
        << " deg off each eye's axis, centroid sigma "
-       << Cell(options.spot_sigma_px, "%.3f")
+       << HtmlNumber(options.spot_sigma_px, "%.3f")
        << " px, from the calibration's covariances (cross-covariances "
           "included). Median over the eyes: ";
   if (inspection.pooled_error.empty()) {
     html << "none: the calibration gives no covariances (method "
-         << Escape(calibration.method)
+         << HtmlEscape(calibration.method)
          << "), and the centroid noise alone says nothing of its error. ";
   }
   for (const PooledErrorCurve& p : inspection.pooled_error) {
-    html << "<b>" << p.method << "</b> reaches 1 % at "
-         << Cell(p.distance_at_1pct_m) << " m and 5 % at "
-         << Cell(p.distance_at_5pct_m) << " m; ";
+    html << "<b>" << HtmlEscape(p.method) << "</b> reaches 1 % at "
+         << WorkingDistance(p.distance_at_1pct_m) << " m and 5 % at "
+         << WorkingDistance(p.distance_at_5pct_m) << " m; ";
   }
   html << "</p>\n"
-       << Img("error_nview.png", "predicted error, n-view")
-       << Img("error_avg-binocular.png", "predicted error, averaged binocular")
-       << "\n<h2>Cross-validation</h2>\n";
-  const CrossValidation& cv = inspection.cross_validation;
-  if (cv.run) {
-    html << "<p>" << Escape(cv.note)
-         << ": every adjacent pair's disparity difference between the two "
-            "half calibrations against its predicted sigma. ";
-    for (size_t k = 0; k < cv.distances_mm.size(); ++k) {
-      html << "At " << Cell(cv.distances_mm[k] / 1000.0, "%.0f")
-           << " m: RMS of measured / predicted " << Cell(cv.z_rms[k], "%.2f")
-           << " (1 when the covariances are honest), median difference "
-           << Cell(cv.median_difference_px[k], "%.4f") << " px. ";
-    }
-    html << "</p>\n" << Img("cross_validation.png", "cross-validation") << "\n";
-  } else {
-    html << "<p>" << Escape(cv.note) << "</p>\n";
-  }
+       << Figure("error_nview.png", "predicted error, n-view")
+       << Figure("error_avg-binocular.png",
+                 "predicted error, averaged binocular")
+       << "\n";
+  return html.str();
+}
 
-  html << "<h2>Every eye</h2>\n<table><tr><th>eye</th><th>verdict</th>"
-          "<th>exposures</th><th>corners</th><th>RMS px</th><th>view bias "
-          "z</th><th>outliers</th><th>coverage</th><th>&sigma; fx px</th>"
-          "<th>&sigma; pp px</th><th>&sigma; rot deg</th><th>&sigma; pos "
-          "mm</th><th>n-view 1 % at m</th><th>n-view 5 % at m</th><th>CV "
-          "ratio</th></tr>\n";
+std::string CrossValidationSection(const CrossValidation& cv) {
+  std::ostringstream html;
+  html << "<h2>Cross-validation</h2>\n<p>" << HtmlEscape(cv.note);
+  if (!cv.run) {
+    html << "</p>\n";
+    return html.str();
+  }
+  html << ": every adjacent pair's disparity difference between the two "
+          "half calibrations against its predicted sigma. ";
+  for (size_t k = 0; k < cv.distances_mm.size(); ++k) {
+    html << "At " << HtmlNumber(cv.distances_mm[k] / 1000.0, "%.0f")
+         << " m: RMS of measured / predicted "
+         << HtmlNumber(cv.z_rms[k], "%.2f")
+         << " (1 when the covariances are honest), median difference "
+         << HtmlNumber(cv.median_difference_px[k], "%.4f") << " px. ";
+  }
+  html << "</p>\n"
+       << Figure("cross_validation.png", "cross-validation") << "\n";
+  return html.str();
+}
+
+// One row of the table of every eye.
+std::vector<HtmlCell> EyeRow(const EyeInspection& e) {
+  std::string verdict = e.verdict;
+  for (size_t i = 1; i < e.reasons.size(); ++i) verdict += ", " + e.reasons[i];
+  std::vector<HtmlCell> row = {
+      std::to_string(e.eye),
+      HtmlCell(HtmlEscape(verdict), e.verdict == "ok" ? "ok l" : "bad l"),
+      std::to_string(e.exposures_used),
+      std::to_string(e.corners_used),
+      HtmlNumber(e.rms_px),
+      HtmlNumber(e.view_bias_z, "%.2f"),
+      std::to_string(e.outliers()),
+      HtmlNumber(100.0 * e.coverage, "%.0f %%")};
+  const double nan = std::nan("");
+  const bool u = e.has_uncertainty;
+  row.push_back(HtmlNumber(u ? e.sigma_fx_px : nan, "%.2f"));
+  row.push_back(
+      HtmlNumber(u ? std::hypot(e.sigma_cx_px, e.sigma_cy_px) : nan, "%.2f"));
+  row.push_back(HtmlNumber(u ? e.sigma_rotation_deg : nan, "%.3f"));
+  row.push_back(HtmlNumber(u ? e.sigma_position_mm : nan, "%.3f"));
+  if (const ErrorCurve* nview = CurveOf(e, "nview")) {
+    row.push_back(WorkingDistance(nview->distance_at_1pct_m));
+    row.push_back(WorkingDistance(nview->distance_at_5pct_m));
+  } else {
+    row.insert(row.end(), 2, HtmlCell("&ndash;"));
+  }
+  row.push_back(HtmlNumber(e.cross_validation_ratio, "%.2f"));
+  return row;
+}
+
+std::string EyeTable(const Inspection& inspection) {
+  HtmlTable table({"eye", "verdict", "exposures", "corners", "RMS px",
+                   "view bias z", "outliers", "coverage", "&sigma; fx px",
+                   "&sigma; pp px", "&sigma; rot deg", "&sigma; pos mm",
+                   "n-view 1 % at m", "n-view 5 % at m", "CV ratio"});
   for (const EyeInspection& e : inspection.eyes) {
-    const ErrorCurve* nview = CurveOf(e, "nview");
-    std::string verdict = e.verdict;
-    for (size_t i = 1; i < e.reasons.size(); ++i)
-      verdict += ", " + e.reasons[i];
-    html << "<tr id=\"eye-" << e.eye << "\"><td>" << e.eye
-         << "</td><td class=\"" << (e.verdict == "ok" ? "ok" : "bad") << " l\">"
-         << verdict << "</td><td>" << e.exposures_used << "</td><td>"
-         << e.corners_used << "</td><td>" << Cell(e.rms_px) << "</td><td>"
-         << Cell(e.view_bias_z, "%.2f") << "</td><td>" << e.outliers()
-         << "</td><td>" << Cell(100.0 * e.coverage, "%.0f %%") << "</td>";
-    if (e.has_uncertainty) {
-      html << "<td>" << Cell(e.sigma_fx_px, "%.2f") << "</td><td>"
-           << Cell(std::hypot(e.sigma_cx_px, e.sigma_cy_px), "%.2f")
-           << "</td><td>" << Cell(e.sigma_rotation_deg, "%.3f") << "</td><td>"
-           << Cell(e.sigma_position_mm, "%.3f") << "</td>";
-    } else {
-      html
-          << "<td>&ndash;</td><td>&ndash;</td><td>&ndash;</td><td>&ndash;</td>";
+    table.AddRow(EyeRow(e), "eye-" + std::to_string(e.eye));
+  }
+  return "<h2>Every eye</h2>\n" + table.Markup();
+}
+
+std::string Galleries(const Inspection& inspection,
+                      const InspectionOptions& options) {
+  std::string html =
+      "<h2>Coverage and residuals of every eye</h2>\n<p>Green: within " +
+      HtmlNumber(options.coverage_radius_fraction * 100.0, "%.0f") +
+      " % of the disc radius of a used corner; red: not covered.</p>\n";
+  for (const char* what : {"coverage", "residuals"}) {
+    html += "<div class=\"gallery\">\n";
+    for (const EyeInspection& e : inspection.eyes) {
+      html += "<div>" + EyeFigure(e.eye, what) + "</div>";
     }
-    if (nview) {
-      html << "<td>" << Cell(nview->distance_at_1pct_m) << "</td><td>"
-           << Cell(nview->distance_at_5pct_m) << "</td>";
-    } else {
-      html << "<td>&ndash;</td><td>&ndash;</td>";
-    }
-    html << "<td>" << Cell(e.cross_validation_ratio, "%.2f") << "</td></tr>\n";
+    html += "\n</div>\n";
   }
-  html << "</table>\n<h2>Coverage and residuals of every eye</h2>\n<p>Green: "
-          "within "
-       << Cell(options.coverage_radius_fraction * 100.0, "%.0f")
-       << " % of the disc radius of a used corner; red: not covered.</p>\n"
-          "<div class=gallery>\n";
-  for (const EyeInspection& e : inspection.eyes) {
-    html << "<div>"
-         << Img("eye_" + std::to_string(e.eye) + "_coverage.png",
-                "coverage of eye " + std::to_string(e.eye))
-         << "</div>";
-  }
-  html << "\n</div>\n<div class=gallery>\n";
-  for (const EyeInspection& e : inspection.eyes) {
-    html << "<div>"
-         << Img("eye_" + std::to_string(e.eye) + "_residuals.png",
-                "residuals of eye " + std::to_string(e.eye))
-         << "</div>";
-  }
-  // Marks the body once every image has loaded (the browser test reads it).
-  html << "\n</div>\n<script>\nwindow.addEventListener('load', function() {\n"
-          "  var broken = [];\n"
-          "  for (var i = 0; i < document.images.length; ++i) {\n"
-          "    var im = document.images[i];\n"
-          "    if (!im.complete || im.naturalWidth === 0) "
-          "broken.push(im.getAttribute('src'));\n"
-          "  }\n"
-          "  document.body.setAttribute('data-images', "
-          "document.images.length);\n"
-          "  document.body.setAttribute('data-broken-images', "
-          "broken.join(' ') || 'none');\n"
-          "});\n</script>\n</body></html>\n";
-  WriteFileAtomically(out.FilePath("index.html"), html.str());
+  return html;
+}
+
+}  // namespace
+
+void WriteInspectionReport(AtomicDirectory& out, const Inspection& inspection,
+                           const Calibration& calibration,
+                           const InspectionOptions& options,
+                           const std::string& calibration_file) {
+  WriteFigures(out, inspection, calibration, options);
+  WriteJsonFile(out.FilePath("inspect.json"),
+                InspectionToJson(inspection, options));
+  const std::string body =
+      SummarySection(inspection, calibration, calibration_file) +
+      ShellPriorSection(inspection, calibration) + ResidualSection(inspection) +
+      ProjectionSection(options) +
+      ErrorSection(inspection, calibration, options) +
+      CrossValidationSection(inspection.cross_validation) +
+      EyeTable(inspection) + Galleries(inspection, options);
+  WriteFileAtomically(
+      out.FilePath("index.html"),
+      HtmlPage("omma inspect", kPageStyle, body, kImageCheckScript));
 }
 
 }  // namespace omma

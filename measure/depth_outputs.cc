@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
+#include "image/figure.h"
 #include "image/png_codec.h"
 #include "model/file_io.h"
 #include "model/parallel.h"
@@ -44,12 +45,6 @@ std::string MetresLabel(double mm) {
     std::snprintf(text, sizeof(text), "%.2g m", m);
   }
   return text;
-}
-
-void Put(cv::Mat* canvas, const std::string& text, cv::Point at, double scale,
-         int thickness) {
-  cv::putText(*canvas, text, at, cv::FONT_HERSHEY_SIMPLEX, scale,
-              cv::Scalar(255, 255, 255), thickness, cv::LINE_AA);
 }
 
 std::string EncodeTiffBytes(const cv::Mat& image, const std::string& name) {
@@ -180,48 +175,22 @@ cv::Mat DepthPicture(const cv::Mat& range_mm, const std::string& title,
   cv::Mat map(range_mm.size(), CV_8UC3, cv::Scalar(0, 0, 0));
   coloured.copyTo(map, valid);
 
-  const int side = std::max(range_mm.rows, 200);
-  const double font = side / 900.0;
-  const int thickness = std::max(1, static_cast<int>(std::lround(font * 2)));
-  const int top = static_cast<int>(45 * font) + 10;
-  const int right = static_cast<int>(210 * font) + 20;
-  cv::Mat canvas(range_mm.rows + top, range_mm.cols + right, CV_8UC3,
-                 cv::Scalar(0, 0, 0));
-  map.copyTo(canvas(cv::Rect(0, top, map.cols, map.rows)));
-  Put(&canvas, title, cv::Point(5, top - 10), font, thickness);
-  // The scale bar: near at the bottom, far at the top.
-  const int bar_x = range_mm.cols + static_cast<int>(15 * font) + 5;
-  const int bar_w = static_cast<int>(30 * font) + 6;
-  const int bar_top = top + range_mm.rows / 10;
-  const int bar_h = range_mm.rows * 8 / 10;
-  for (int y = 0; y < bar_h; ++y) {
-    cv::Mat level(1, 1, CV_8UC1,
-                  cv::Scalar(255.0 * (bar_h - 1 - y) / std::max(1, bar_h - 1)));
-    cv::Mat colour;
-    cv::applyColorMap(level, colour, cv::COLORMAP_TURBO);
-    const cv::Vec3b c = colour.at<cv::Vec3b>(0, 0);
-    cv::line(canvas, cv::Point(bar_x, bar_top + y),
-             cv::Point(bar_x + bar_w, bar_top + y),
-             cv::Scalar(c[0], c[1], c[2]));
-  }
+  TitledPicture picture(map, title);
+  // The scale bar: near at the bottom, far at the top; ticks at 1, 2 and 5
+  // x 10^k mm.
+  std::vector<ColourBarTick> ticks;
   for (double decade = std::pow(10.0, std::floor(std::log10(near_mm)));
        decade <= far_mm; decade *= 10.0) {
     for (double s : {1.0, 2.0, 5.0}) {
       const double value = s * decade;
       if (value < near_mm * (1 - 1e-9) || value > far_mm * (1 + 1e-9)) continue;
-      const double t = std::log(value / near_mm) / log_span;
-      const int y =
-          bar_top + static_cast<int>(std::lround((1.0 - t) * (bar_h - 1)));
-      cv::line(canvas, cv::Point(bar_x + bar_w, y),
-               cv::Point(bar_x + bar_w + static_cast<int>(8 * font) + 2, y),
-               cv::Scalar(255, 255, 255), thickness);
-      Put(&canvas, MetresLabel(value),
-          cv::Point(bar_x + bar_w + static_cast<int>(14 * font) + 4,
-                    y + static_cast<int>(10 * font)),
-          0.8 * font, thickness);
+      ticks.push_back(
+          {std::log(value / near_mm) / log_span, MetresLabel(value)});
     }
   }
-  return canvas;
+  picture.AddColourBar([](double f) { return MapColour(ColourMap::kTurbo, f); },
+                       ticks);
+  return picture.image();
 }
 
 void WriteReconstruction(const AtomicDirectory& out, const DepthMap& map,

@@ -1,4 +1,5 @@
-# model: camera model, poses, shell layout, boards, file formats.
+# model: camera model, poses, shell layout, boards, file formats and the
+# pieces of the HTML pages.
 # No solver and no image processing.
 add_library(omma_model
   board.cc
@@ -10,6 +11,7 @@ add_library(omma_model
   eye_parameters.cc
   far_field.cc
   file_io.cc
+  html.cc
   lens_fit.cc
   lens_models.cc
   observations.cc

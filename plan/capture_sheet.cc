@@ -2,18 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 #include <vector>
 
+#include "model/html.h"
+
 namespace omma {
 namespace {
-
-std::string Format(const char* format, double a) {
-  char text[64];
-  std::snprintf(text, sizeof(text), format, a);
-  return text;
-}
 
 // The board's outline in the rig frame (flat board).
 std::vector<Eigen::Vector3d> Outline(const Board& board, const Pose& pose) {
@@ -102,14 +97,14 @@ std::string CurveChart(const PlannerResult& r) {
     svg << "<line x1='" << kLeft << "' x2='" << kW - 10 << "' y1='" << py(level)
         << "' y2='" << py(level) << "' stroke='#ddd'/>"
         << "<text x='4' y='" << py(level) + 4 << "' font-size='11'>"
-        << Format("%g %%", level) << "</text>";
+        << FormatDouble("%g %%", level) << "</text>";
   }
   for (double x : {0.5, 1.0, 2.0, 3.2, 5.0, 10.0, 20.0}) {
     if (x < d.front() || x > d.back()) continue;
     svg << "<line y1='10' y2='" << kH - kBottom << "' x1='" << px(x) << "' x2='"
         << px(x) << "' stroke='#ddd'/>"
         << "<text y='" << kH - 12 << "' x='" << px(x) - 8 << "' font-size='11'>"
-        << Format("%g m", x) << "</text>";
+        << FormatDouble("%g m", x) << "</text>";
   }
   const auto line = [&](const PredictedRange& range, const char* colour) {
     svg << "<polyline fill='none' stroke-width='2' stroke='" << colour
@@ -127,35 +122,22 @@ std::string CurveChart(const PlannerResult& r) {
   return svg.str();
 }
 
+// A working distance, or that the curve does not reach it.
 std::string Distance(const std::optional<double>& m) {
-  if (!m) return "beyond " + std::string("the last distance");
-  return Format("%.2f m", *m);
+  return m ? FormatDouble("%.2f m", *m) : "beyond the last distance";
 }
 
-}  // namespace
-
-std::string CaptureSheetHtml(const PlannerResult& result,
-                             const UnitDesign& design, const Board& board,
-                             const PlannerOptions& options) {
-  const double max_polar_deg =
-      design.shell.rings * design.shell.pitch_deg + design.shell.half_fov_deg;
-  double max_mm = 0;
-  for (const CapturePose& p : result.plan.poses) {
-    max_mm = std::max(max_mm, p.distance_mm);
-  }
+std::string Introduction(const PlannerResult& result, const UnitDesign& design,
+                         const Board& board, const PlannerOptions& options) {
   std::ostringstream html;
-  html << "<!DOCTYPE html><html><head><meta charset='utf-8'><title>omma "
-          "capture plan</title><style>body{font-family:sans-serif;margin:2em}"
-          "table{border-collapse:collapse}td,th{border:1px solid #ccc;"
-          "padding:2px 6px;text-align:right}</style></head><body>";
-  html << "<h1>Capture plan for " << design.name << ": best at "
-       << Format("%g", options.target_m) << " m</h1>";
-  html << "<p>" << result.plan.poses.size() << " exposures of the "
-       << board.rows() << " x " << board.cols() << " board ("
-       << Format("%g", board.pitch_mm()) << " mm markers), boards from "
-       << Format("%g", options.min_distance_m) << " to "
-       << Format("%g", options.max_distance_m) << " m, tilts up to "
-       << Format("%g", options.max_tilt_deg)
+  html << "<h1>Capture plan for " << HtmlEscape(design.name) << ": best at "
+       << FormatDouble("%g", options.target_m) << " m</h1>\n<p>"
+       << result.plan.poses.size() << " exposures of the " << board.rows()
+       << " x " << board.cols() << " board ("
+       << FormatDouble("%g", board.pitch_mm()) << " mm markers), boards from "
+       << FormatDouble("%g", options.min_distance_m) << " to "
+       << FormatDouble("%g", options.max_distance_m) << " m, tilts up to "
+       << FormatDouble("%g", options.max_tilt_deg)
        << " deg. Distance: rig origin (the shell's centre) to the board "
           "centre. Aim: the direction of the board centre from the rig, as "
           "the angle from the centre eye's axis (polar) and its azimuth "
@@ -163,77 +145,108 @@ std::string CaptureSheetHtml(const PlannerResult& result,
           "x edge along the rig's x, then is tilted about its own x and y "
           "edges. Pictures: the board as the rig sees it (the circle is the "
           "field of the outer ring) and from above (the rig at the left, "
-          "the dashed line the centre eye's axis).</p>";
-  html << "<h2>Predicted n-view error against distance</h2>"
+          "the dashed line the centre eye's axis).</p>\n";
+  return html.str();
+}
+
+// The predicted error against distance: the chart, its table and the
+// working distances.
+std::string RangeSection(const PlannerResult& result) {
+  const std::string compared =
+      result.compared ? HtmlEscape(result.compared->label) : "";
+  std::ostringstream html;
+  html << "<h2>Predicted n-view error against distance</h2>\n"
        << "<p>Blue: this plan";
-  if (result.compared) html << "; red: " << result.compared->label;
+  if (result.compared) html << "; red: " << compared;
   html << ". RMS over " << result.planned.eyes.size()
        << " eyes of the relative distance error of the laser experiment's "
-          "spot (predicted from the information at the nominal unit).</p>"
-       << CurveChart(result)
-       << "<table><tr><th>distance (m)</th><th>plan RMS "
-          "%</th>";
-  if (result.compared)
-    html << "<th>" << result.compared->label << " RMS %</th>";
-  html << "</tr>";
+          "spot (predicted from the information at the nominal unit).</p>\n"
+       << CurveChart(result) << "\n";
+  std::vector<std::string> header = {"distance (m)", "plan RMS %"};
+  if (result.compared) header.push_back(compared + " RMS %");
+  HtmlTable table(header);
   for (size_t k = 0; k < result.planned.distances_m.size(); ++k) {
-    html << "<tr><td>" << Format("%g", result.planned.distances_m[k])
-         << "</td><td>" << Format("%.3f", result.planned.rms_pct[k]) << "</td>";
-    if (result.compared) {
-      html << "<td>" << Format("%.3f", result.compared->rms_pct[k]) << "</td>";
-    }
-    html << "</tr>";
+    std::vector<HtmlCell> row = {
+        FormatDouble("%g", result.planned.distances_m[k]),
+        HtmlNumber(result.planned.rms_pct[k])};
+    if (result.compared) row.push_back(HtmlNumber(result.compared->rms_pct[k]));
+    table.AddRow(row);
   }
-  html << "</table><p>Working distance (RMS 1 % / 5 %): plan "
+  html << table.Markup() << "<p>Working distance (RMS 1 % / 5 %): plan "
        << Distance(result.planned.rms_at_1pct_m) << " / "
        << Distance(result.planned.rms_at_5pct_m);
   if (result.compared) {
-    html << "; " << result.compared->label << " "
-         << Distance(result.compared->rms_at_1pct_m) << " / "
-         << Distance(result.compared->rms_at_5pct_m);
+    html << "; " << compared << " " << Distance(result.compared->rms_at_1pct_m)
+         << " / " << Distance(result.compared->rms_at_5pct_m);
   }
-  html << ".</p>";
-  const auto disparity = [&](const PredictedDisparity& d) {
-    html << Format("%.4f", d.median_px) << " / " << Format("%.4f", d.p90_px)
-         << " / " << Format("%.4f", d.max_px) << " px";
+  html << ".</p>\n";
+  return html.str();
+}
+
+std::string DisparityParagraph(const PlannerResult& result,
+                               const PlannerOptions& options) {
+  const auto disparity = [](const PredictedDisparity& d) {
+    return FormatDouble("%.4f", d.median_px) + " / " +
+           FormatDouble("%.4f", d.p90_px) + " / " +
+           FormatDouble("%.4f", d.max_px) + " px";
   };
+  std::ostringstream html;
   html << "<p>Predicted pair disparity at "
-       << Format("%g", result.planned_disparity.distance_m)
+       << FormatDouble("%g", result.planned_disparity.distance_m)
        << " m (per coordinate, 1 sigma, over the "
        << result.planned_disparity.pairs.size()
        << " adjacent pairs: median / p90 / worst; what a depth map's "
-          "matching relies on): plan ";
-  disparity(result.planned_disparity);
+          "matching relies on): plan "
+       << disparity(result.planned_disparity);
   if (result.compared_disparity) {
-    html << "; " << result.compared->label << " ";
-    disparity(*result.compared_disparity);
+    html << "; " << HtmlEscape(result.compared->label) << " "
+         << disparity(*result.compared_disparity);
   }
   html << ". Minimised: "
        << (options.objective == PlanObjective::kDisparity
                ? "the pairs' disparity error"
                : "the laser experiment's n-view error")
-       << ".</p>";
-  html << "<h2>Poses, in the order to shoot them</h2><table><tr><th>#"
-          "</th><th>distance (m)</th><th>tilt x (deg)</th><th>tilt y (deg)"
-          "</th><th>roll (deg)</th><th>aim polar (deg)</th><th>aim azimuth "
-          "(deg)</th><th>eyes</th><th>from the rig</th><th>from above</th>"
-          "</tr>";
+       << ".</p>\n";
+  return html.str();
+}
+
+std::string PoseTable(const PlannerResult& result, const UnitDesign& design,
+                      const Board& board) {
+  const double max_polar_deg =
+      design.shell.rings * design.shell.pitch_deg + design.shell.half_fov_deg;
+  double max_mm = 0;
+  for (const CapturePose& p : result.plan.poses) {
+    max_mm = std::max(max_mm, p.distance_mm);
+  }
+  HtmlTable table({"#", "distance (m)", "tilt x (deg)", "tilt y (deg)",
+                   "roll (deg)", "aim polar (deg)", "aim azimuth (deg)", "eyes",
+                   "from the rig", "from above"});
   for (const CapturePose& p : result.plan.poses) {
     const double polar =
         std::acos(std::clamp(p.aim.z(), -1.0, 1.0)) * 180.0 / M_PI;
     const double azimuth = std::atan2(p.aim.y(), p.aim.x()) * 180.0 / M_PI;
-    html << "<tr><td>" << p.order << "</td><td>"
-         << Format("%.2f", p.distance_mm / 1000.0) << "</td><td>"
-         << Format("%.0f", p.tilt_x_deg) << "</td><td>"
-         << Format("%.0f", p.tilt_y_deg) << "</td><td>"
-         << Format("%.0f", p.roll_deg) << "</td><td>" << Format("%.1f", polar)
-         << "</td><td>" << Format("%.0f", polar < 0.05 ? 0.0 : azimuth)
-         << "</td><td>" << p.eyes.size() << "</td><td>"
-         << FrontView(board, p.rig_from_board, max_polar_deg) << "</td><td>"
-         << TopView(board, p.rig_from_board, max_mm) << "</td></tr>";
+    table.AddRow(
+        {std::to_string(p.order), FormatDouble("%.2f", p.distance_mm / 1000.0),
+         FormatDouble("%.0f", p.tilt_x_deg), FormatDouble("%.0f", p.tilt_y_deg),
+         FormatDouble("%.0f", p.roll_deg), FormatDouble("%.1f", polar),
+         FormatDouble("%.0f", polar < 0.05 ? 0.0 : azimuth),
+         std::to_string(p.eyes.size()),
+         FrontView(board, p.rig_from_board, max_polar_deg),
+         TopView(board, p.rig_from_board, max_mm)});
   }
-  html << "</table></body></html>\n";
-  return html.str();
+  return "<h2>Poses, in the order to shoot them</h2>\n" + table.Markup();
+}
+
+}  // namespace
+
+std::string CaptureSheetHtml(const PlannerResult& result,
+                             const UnitDesign& design, const Board& board,
+                             const PlannerOptions& options) {
+  return HtmlPage("omma capture plan", "body{margin:2em}",
+                  Introduction(result, design, board, options) +
+                      RangeSection(result) +
+                      DisparityParagraph(result, options) +
+                      PoseTable(result, design, board));
 }
 
 }  // namespace omma

@@ -317,6 +317,40 @@ TEST(InspectionTest, TheReportIsWritten) {
   std::filesystem::remove_all(folder);
 }
 
+// Names from data (the calibration's file and method, the dataset, the
+// advice, the cross-validation's note) reach the page escaped: a label
+// that would run a script shows as text, and the page's own script is its
+// only one.
+TEST(InspectionTest, TheReportEscapesNamesFromData) {
+  const std::string hostile = "<script>alert('x')</script> & co";
+  const std::string escaped =
+      "&lt;script&gt;alert(&#39;x&#39;)&lt;/script&gt; &amp; co";
+  Calibration calibration = Calibrate(Healthy().dataset);
+  const InspectionOptions options = FastOptions();
+  Inspection inspection =
+      InspectCalibration(Healthy().dataset, calibration, options);
+  calibration.method = hostile;
+  inspection.dataset = hostile;
+  inspection.advice.push_back(hostile);
+  inspection.cross_validation.note = hostile;
+  const ScopedTestDir dir;
+  const std::string folder = dir.File("report");
+  AtomicDirectory out(folder, "inspection", false, {});
+  WriteInspectionReport(out, inspection, calibration, options, hostile);
+  out.Commit();
+  const std::string html = ReadFileToString(folder + "/index.html");
+  EXPECT_EQ(html.find("<script>alert"), std::string::npos);
+  EXPECT_EQ(html.find("& co"), std::string::npos);
+  EXPECT_EQ(html.find("<script>"), html.rfind("<script>"));
+  size_t count = 0;
+  for (size_t at = html.find(escaped); at != std::string::npos;
+       at = html.find(escaped, at + 1)) {
+    ++count;
+  }
+  // The file, the method, the dataset, the advice and the note.
+  EXPECT_EQ(count, 5u) << html;
+}
+
 // Cross-validation solves its halves with the strategy and options that
 // made the calibration, whatever its lens model (before the options
 // record, a kb4 or opencv12 calibration's halves were solved as opencv5).

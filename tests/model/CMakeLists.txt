@@ -9,6 +9,7 @@ add_executable(omma_model_tests
   dataset_test.cc
   eye_parameters_test.cc
   file_io_test.cc
+  html_test.cc
   kb4_lens_test.cc
   lens_models_test.cc
   observations_test.cc

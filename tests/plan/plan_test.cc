@@ -334,5 +334,45 @@ TEST(PlanTest, APlanForAnotherBoardIsRefusedByName) {
   }
 }
 
+// Names from data (the design's name, the compared plan's label) reach the
+// capture sheet escaped: a label that would run a script shows as text.
+TEST(CaptureSheetTest, NamesFromDataAreEscaped) {
+  const std::string hostile = "<script>alert('x')</script> & co";
+  const std::string escaped =
+      "&lt;script&gt;alert(&#39;x&#39;)&lt;/script&gt; &amp; co";
+  UnitDesign design = PaperUnitDesign();
+  design.name = hostile;
+  const Board board = Board::PaperA0();
+  PlannerResult result;
+  CapturePose pose;
+  pose.order = 1;
+  pose.distance_mm = 2000.0;
+  pose.rig_from_board =
+      Pose(Eigen::Quaterniond::Identity(),
+           Eigen::Vector3d(-board.width_mm() / 2, -board.height_mm() / 2,
+                           pose.distance_mm));
+  result.plan.poses.push_back(pose);
+  result.planned.distances_m = {1.0, 3.0, 10.0};
+  result.planned.rms_pct = {0.2, 0.8, 4.0};
+  result.planned.eyes = {1, 2};
+  result.compared = result.planned;
+  result.compared->label = hostile;
+  result.planned_disparity.distance_m = 3.0;
+  result.compared_disparity = result.planned_disparity;
+  const std::string sheet =
+      CaptureSheetHtml(result, design, board, PlannerOptions{});
+  EXPECT_EQ(sheet.find("<script"), std::string::npos);
+  EXPECT_EQ(sheet.find("& co"), std::string::npos);
+  // The heading, the legend, the table's header, the working distances and
+  // the disparities name them.
+  size_t count = 0;
+  for (size_t at = sheet.find(escaped); at != std::string::npos;
+       at = sheet.find(escaped, at + 1)) {
+    ++count;
+  }
+  EXPECT_EQ(count, 5u) << sheet;
+  EXPECT_NE(sheet.find("<svg"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace omma
