@@ -271,22 +271,29 @@ cv::Mat RelativeError(const cv::Mat& range_mm, const PanoramaTruth& truth) {
   return rel;
 }
 
-DepthMetrics EvaluateDepth(const cv::Mat& range_mm, const DepthMap& map,
-                           const PanoramaTruth& truth,
-                           const DepthEvaluationConfig& config) {
-  DepthMetrics m;
-  const cv::Mat rel = RelativeError(range_mm, truth);
-  const cv::Mat& owner = map.panorama.owner();
-  std::vector<double> errors, errors_near;
-  const std::vector<double>& edges = config.range_bin_edges_mm;
-  std::vector<std::vector<double>> binned(edges.size());
+namespace {
+
+std::vector<RangeBinMetrics> EmptyRangeBins(const std::vector<double>& edges) {
+  std::vector<RangeBinMetrics> bins;
   for (size_t k = 0; k < edges.size(); ++k) {
     RangeBinMetrics bin;
     bin.from_mm = edges[k];
     bin.to_mm = k + 1 < edges.size() ? edges[k + 1]
                                      : std::numeric_limits<double>::infinity();
-    m.by_true_range.push_back(bin);
+    bins.push_back(bin);
   }
+  return bins;
+}
+
+// Completeness, wrong pixels and the relative error's quantiles, overall,
+// per true-range bin and between accuracy_near_mm and accuracy_far_mm.
+void MeasurePixelErrors(const cv::Mat& range_mm, const cv::Mat& rel,
+                        const cv::Mat& owner, const PanoramaTruth& truth,
+                        const DepthEvaluationConfig& config, DepthMetrics& m) {
+  std::vector<double> errors, errors_near;
+  const std::vector<double>& edges = config.range_bin_edges_mm;
+  std::vector<std::vector<double>> binned(edges.size());
+  m.by_true_range = EmptyRangeBins(edges);
   for (int v = 0; v < rel.rows; ++v) {
     for (int u = 0; u < rel.cols; ++u) {
       if (owner.at<int16_t>(v, u) <= 0) continue;
@@ -334,27 +341,24 @@ DepthMetrics EvaluateDepth(const cv::Mat& range_mm, const DepthMap& map,
   }
   m.pixels_1_10m = static_cast<int>(errors_near.size());
   if (!errors_near.empty()) m.median_rel_error_pct_1_10m = Median(errors_near);
-  m.completeness =
-      m.eligible_pixels > 0
-          ? static_cast<double>(m.eligible_with_depth) / m.eligible_pixels
-          : 0.0;
-  m.completeness_any_view =
-      m.eligible_any_view_pixels > 0
-          ? static_cast<double>(m.eligible_any_view_with_depth) /
-                m.eligible_any_view_pixels
-          : 0.0;
-  m.wrong_fraction =
-      m.pixels_with_depth > 0
-          ? static_cast<double>(m.wrong_pixels) / m.pixels_with_depth
-          : 0.0;
+}
 
-  // Blockiness.
-  const int s = config.jump_offset_px;
+double Fraction(int part, int whole) {
+  return whole > 0 ? static_cast<double>(part) / whole : 0.0;
+}
+
+// Blockiness: the median jump of the relative error between pixels
+// jump_offset_px apart on one true surface, across measurement units
+// against inside one.
+void MeasureBlockiness(const cv::Mat& rel, const cv::Mat& owner,
+                       const DepthMap& map, const PanoramaTruth& truth,
+                       int offset_px, DepthMetrics& m) {
   std::vector<double> across, inside;
   const auto unit_of = [&](int u, int v) {
     return std::make_pair(owner.at<int16_t>(v, u),
                           map.unit_n3.at<int16_t>(v, u));
   };
+  const int s = offset_px;
   for (int v = 0; v < rel.rows; ++v) {
     for (int u = 0; u < rel.cols; ++u) {
       const float ep = rel.at<float>(v, u);
@@ -380,8 +384,78 @@ DepthMetrics EvaluateDepth(const cv::Mat& range_mm, const DepthMap& map,
   if (m.jump_across_pct && m.jump_inside_pct) {
     m.blockiness_pct = *m.jump_across_pct - *m.jump_inside_pct;
   }
+}
+
+}  // namespace
+
+DepthMetrics EvaluateDepth(const cv::Mat& range_mm, const DepthMap& map,
+                           const PanoramaTruth& truth,
+                           const DepthEvaluationConfig& config) {
+  DepthMetrics m;
+  const cv::Mat rel = RelativeError(range_mm, truth);
+  const cv::Mat& owner = map.panorama.owner();
+  MeasurePixelErrors(range_mm, rel, owner, truth, config, m);
+  m.completeness = Fraction(m.eligible_with_depth, m.eligible_pixels);
+  m.completeness_any_view =
+      Fraction(m.eligible_any_view_with_depth, m.eligible_any_view_pixels);
+  m.wrong_fraction = Fraction(m.wrong_pixels, m.pixels_with_depth);
+  MeasureBlockiness(rel, owner, map, truth, config.jump_offset_px, m);
   return m;
 }
+
+namespace {
+
+// One calibration's depth maps of a rendered scene and the truth on its
+// panorama.
+struct SceneResult {
+  DepthMap map;
+  PanoramaTruth truth;
+};
+
+// The figure: the truth, then each calibration with its strategy's
+// triangulation; depth above, error below (under the truth: where the
+// first column misses).
+void WriteDepthFigure(const std::string& path, const std::string& scene_name,
+                      const std::vector<NamedCalibration>& calibrations,
+                      const std::vector<SceneResult>& results,
+                      const DepthEvaluationConfig& config) {
+  const size_t truth_index =
+      static_cast<size_t>(std::find_if(calibrations.begin(), calibrations.end(),
+                                       [](const NamedCalibration& c) {
+                                         return c.label == "truth";
+                                       }) -
+                          calibrations.begin());
+  const size_t reference = truth_index < results.size() ? truth_index : 0;
+  const auto [near, far] = DepthPictureRange(results[reference].truth.range_mm);
+  std::vector<cv::Mat> depth_row = {
+      ScaleToWidth(DepthPicture(results[reference].truth.range_mm,
+                                "truth (" + scene_name + ")", near, far),
+                   kPanelWidthPx)};
+  std::vector<cv::Mat> error_row;
+  for (size_t c = 0; c < calibrations.size(); ++c) {
+    const std::string method = FigureMethod(calibrations[c].calibration);
+    for (size_t k = 0; k < config.methods.size(); ++k) {
+      if (MethodName(config.methods[k]) != method) continue;
+      const cv::Mat& range = results[c].map.range_mm[k];
+      const std::string shown = calibrations[c].label + ", " + method;
+      depth_row.push_back(
+          ScaleToWidth(DepthPicture(range, shown, near, far), kPanelWidthPx));
+      if (error_row.empty()) {
+        error_row.push_back(ScaleToWidth(
+            CompletenessPicture(range, results[c].truth,
+                                shown + ": eligible without depth red"),
+            kPanelWidthPx));
+      }
+      error_row.push_back(
+          ScaleToWidth(ErrorPicture(RelativeError(range, results[c].truth),
+                                    shown + ": error", kErrorLimitPct),
+                       kPanelWidthPx));
+    }
+  }
+  WritePngFile(path, TileRows({depth_row, error_row}));
+}
+
+}  // namespace
 
 std::vector<DepthRow> RunDepthEvaluation(
     const CameraUnit& truth, const std::vector<NamedCalibration>& calibrations,
@@ -401,16 +475,11 @@ std::vector<DepthRow> RunDepthEvaluation(
     const SceneRenderer renderer(truth, scene, config.render);
     const RenderedScene rendered = renderer.Render(
         SceneNoiseSeed(config.seed), FlatFieldNoiseSeed(config.seed));
-    // Per calibration: the depth maps and the truth on its panorama.
-    struct Result {
-      DepthMap map;
-      PanoramaTruth truth;
-    };
-    std::vector<Result> results;
+    std::vector<SceneResult> results;
     for (const NamedCalibration& c : calibrations) {
       say("scene \"" + scene.name + "\": depth map with " + c.label);
       const auto start = std::chrono::steady_clock::now();
-      Result r;
+      SceneResult r;
       r.map = ComputeDepthMap(c.calibration, rendered.raw, file + " (rendered)",
                               rendered.flat, "flat field (rendered)", matching);
       const double seconds = std::chrono::duration<double>(
@@ -430,49 +499,9 @@ std::vector<DepthRow> RunDepthEvaluation(
       results.push_back(std::move(r));
     }
     if (figure_dir.empty()) continue;
-    // The figure: the truth, then the configured columns; depth above,
-    // error below.
-    const size_t truth_index = static_cast<size_t>(
-        std::find_if(
-            calibrations.begin(), calibrations.end(),
-            [](const NamedCalibration& c) { return c.label == "truth"; }) -
-        calibrations.begin());
-    const size_t reference = truth_index < results.size() ? truth_index : 0;
-    const auto [near, far] =
-        DepthPictureRange(results[reference].truth.range_mm);
-    std::vector<cv::Mat> depth_row = {
-        ScaleToWidth(DepthPicture(results[reference].truth.range_mm,
-                                  "truth (" + scene.name + ")", near, far),
-                     kPanelWidthPx)};
-    std::vector<cv::Mat> error_row;
-    bool first_column = true;
-    for (size_t c = 0; c < calibrations.size(); ++c) {
-      const std::string method = FigureMethod(calibrations[c].calibration);
-      for (size_t k = 0; k < config.methods.size(); ++k) {
-        if (MethodName(config.methods[k]) != method) continue;
-        const cv::Mat& range = results[c].map.range_mm[k];
-        const std::string& shown = calibrations[c].label;
-        depth_row.push_back(
-            ScaleToWidth(DepthPicture(range, shown + ", " + method, near, far),
-                         kPanelWidthPx));
-        if (first_column) {
-          // Under the truth: where the first column misses (red).
-          error_row.push_back(ScaleToWidth(
-              CompletenessPicture(
-                  range, results[c].truth,
-                  shown + ", " + method + ": eligible without depth red"),
-              kPanelWidthPx));
-          first_column = false;
-        }
-        error_row.push_back(ScaleToWidth(
-            ErrorPicture(RelativeError(range, results[c].truth),
-                         shown + ", " + method + ": error", kErrorLimitPct),
-            kPanelWidthPx));
-      }
-    }
     std::filesystem::create_directories(figure_dir);
-    WritePngFile(figure_dir + "/depth-" + FileStem(file) + ".png",
-                 TileRows({depth_row, error_row}));
+    WriteDepthFigure(figure_dir + "/depth-" + FileStem(file) + ".png",
+                     scene.name, calibrations, results, config);
   }
   return rows;
 }

@@ -7,6 +7,7 @@
 #include <map>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <stdexcept>
 
 #include "calib/global_ba.h"
@@ -543,27 +544,14 @@ Dataset DatasetHalf(const Dataset& dataset, int parity) {
   return half;
 }
 
-Inspection InspectCalibration(const Dataset& dataset,
-                              const Calibration& calibration,
-                              const InspectionOptions& options,
-                              const InspectionProgress& progress) {
-  options.Check();
-  const auto start = std::chrono::steady_clock::now();
-  if (calibration.unit.EyeCount() != dataset.manifest.eyes) {
-    throw std::invalid_argument(
-        "the calibration has " + std::to_string(calibration.unit.EyeCount()) +
-        " eyes, the dataset " + std::to_string(dataset.manifest.eyes));
-  }
-  Inspection inspection;
-  inspection.dataset = dataset.folder;
-  inspection.calibration_method = calibration.method;
-  inspection.error_distances_m = options.error_distances_m;
-  inspection.projection_distances_mm = options.projection_distances_mm;
-  inspection.median_board_distance_mm =
-      MedianBoardDistance(calibration, dataset.board);
-  inspection.shell_prior = ReadShellPrior(calibration);
+namespace {
+
+// Every calibrated eye's corner residuals, then the unit's robust residual
+// sigma: 1.4826 x the median |component|.
+void ComputeResiduals(Inspection& inspection, const Dataset& dataset,
+                      const Calibration& calibration,
+                      const InspectionOptions& options) {
   const int eye_count = calibration.unit.EyeCount();
-  if (progress) progress("inspect: residuals of every corner");
   const ViewIndex index(dataset.board, dataset.observations, eye_count);
   inspection.eyes.resize(eye_count);
   ParallelFor(eye_count, options.threads, [&](size_t i) {
@@ -574,7 +562,6 @@ Inspection InspectCalibration(const Dataset& dataset,
       eye.corners = EyeResiduals(calibration, index, eye.eye);
     }
   });
-  // The unit's robust residual sigma: 1.4826 x the median |component|.
   std::vector<double> components;
   for (const EyeInspection& eye : inspection.eyes) {
     for (const CornerResidual& c : eye.corners) {
@@ -584,9 +571,13 @@ Inspection InspectCalibration(const Dataset& dataset,
   }
   inspection.robust_sigma_px = MadSigmaAboutZero(components);
   if (!(inspection.robust_sigma_px > 0)) inspection.robust_sigma_px = 1e-6;
+}
 
-  if (progress) progress("inspect: coverage and projection uncertainty");
-  ParallelFor(eye_count, options.threads, [&](size_t i) {
+// Per eye: residual summary, coverage, the calibration's uncertainty and
+// its projection; then the unit's medians.
+void SummariseEyes(Inspection& inspection, const Calibration& calibration,
+                   const InspectionOptions& options) {
+  ParallelFor(inspection.eyes.size(), options.threads, [&](size_t i) {
     EyeInspection& eye = inspection.eyes[i];
     const Eye& geometry = calibration.unit.eye(eye.eye);
     SummariseResiduals(eye, inspection.robust_sigma_px, options);
@@ -607,10 +598,43 @@ Inspection InspectCalibration(const Dataset& dataset,
   inspection.median_eye_rms_px = Median(rms);
   inspection.median_calibration_rms_px = Median(calibration_rms);
   inspection.median_view_bias_z = Median(bias);
+}
 
-  if (progress) progress("inspect: predicted 3D error against distance");
+// The median over eyes of `method`'s predicted error at each distance, and
+// where it crosses 1 % and 5 %; nullopt when no eye has a prediction.
+std::optional<PooledErrorCurve> PoolErrorCurves(
+    const Inspection& inspection, const std::string& method,
+    const InspectionOptions& options) {
+  PooledErrorCurve pooled;
+  pooled.method = method;
+  for (size_t k = 0; k < options.error_distances_m.size(); ++k) {
+    std::vector<double> values;
+    for (const EyeInspection& eye : inspection.eyes) {
+      for (const ErrorCurve& c : eye.error_curves) {
+        if (c.method == method && std::isfinite(c.error_pct[k])) {
+          values.push_back(c.error_pct[k]);
+        }
+      }
+    }
+    pooled.median_error_pct.push_back(values.empty() ? std::nan("")
+                                                     : Median(values));
+  }
+  if (std::none_of(pooled.median_error_pct.begin(),
+                   pooled.median_error_pct.end(),
+                   [](double v) { return std::isfinite(v); })) {
+    return std::nullopt;
+  }
+  pooled.distance_at_1pct_m =
+      Crossing(options.error_distances_m, pooled.median_error_pct, 1.0);
+  pooled.distance_at_5pct_m =
+      Crossing(options.error_distances_m, pooled.median_error_pct, 5.0);
+  return pooled;
+}
+
+void PredictErrors(Inspection& inspection, const Calibration& calibration,
+                   const InspectionOptions& options) {
   const Triangulator triangulator(calibration);
-  ParallelFor(eye_count, options.threads, [&](size_t i) {
+  ParallelFor(inspection.eyes.size(), options.threads, [&](size_t i) {
     EyeInspection& eye = inspection.eyes[i];
     // Without a covariance the prediction would be the centroid noise
     // alone, far below any calibration's error: none is given.
@@ -619,32 +643,42 @@ Inspection InspectCalibration(const Dataset& dataset,
     }
   });
   for (const std::string method : {"nview", "avg-binocular"}) {
-    PooledErrorCurve pooled;
-    pooled.method = method;
-    for (size_t k = 0; k < options.error_distances_m.size(); ++k) {
-      std::vector<double> values;
-      for (const EyeInspection& eye : inspection.eyes) {
-        for (const ErrorCurve& c : eye.error_curves) {
-          if (c.method == method && std::isfinite(c.error_pct[k])) {
-            values.push_back(c.error_pct[k]);
-          }
-        }
-      }
-      pooled.median_error_pct.push_back(values.empty() ? std::nan("")
-                                                       : Median(values));
+    if (auto pooled = PoolErrorCurves(inspection, method, options)) {
+      inspection.pooled_error.push_back(*pooled);
     }
-    if (std::none_of(pooled.median_error_pct.begin(),
-                     pooled.median_error_pct.end(),
-                     [](double v) { return std::isfinite(v); })) {
-      continue;  // no eye has a prediction (no covariances)
-    }
-    pooled.distance_at_1pct_m =
-        Crossing(options.error_distances_m, pooled.median_error_pct, 1.0);
-    pooled.distance_at_5pct_m =
-        Crossing(options.error_distances_m, pooled.median_error_pct, 5.0);
-    inspection.pooled_error.push_back(pooled);
   }
+}
 
+}  // namespace
+
+Inspection InspectCalibration(const Dataset& dataset,
+                              const Calibration& calibration,
+                              const InspectionOptions& options,
+                              const InspectionProgress& progress) {
+  options.Check();
+  const auto start = std::chrono::steady_clock::now();
+  if (calibration.unit.EyeCount() != dataset.manifest.eyes) {
+    throw std::invalid_argument(
+        "the calibration has " + std::to_string(calibration.unit.EyeCount()) +
+        " eyes, the dataset " + std::to_string(dataset.manifest.eyes));
+  }
+  const auto report = [&](const std::string& m) {
+    if (progress) progress(m);
+  };
+  Inspection inspection;
+  inspection.dataset = dataset.folder;
+  inspection.calibration_method = calibration.method;
+  inspection.error_distances_m = options.error_distances_m;
+  inspection.projection_distances_mm = options.projection_distances_mm;
+  inspection.median_board_distance_mm =
+      MedianBoardDistance(calibration, dataset.board);
+  inspection.shell_prior = ReadShellPrior(calibration);
+  report("inspect: residuals of every corner");
+  ComputeResiduals(inspection, dataset, calibration, options);
+  report("inspect: coverage and projection uncertainty");
+  SummariseEyes(inspection, calibration, options);
+  report("inspect: predicted 3D error against distance");
+  PredictErrors(inspection, calibration, options);
   if (options.cross_validation) {
     RunCrossValidation(inspection, dataset, calibration, options, progress);
   } else {
@@ -661,68 +695,95 @@ Inspection InspectCalibration(const Dataset& dataset,
   return inspection;
 }
 
-nlohmann::json InspectionToJson(const Inspection& inspection,
-                                const InspectionOptions& options) {
-  nlohmann::json eyes = nlohmann::json::array();
-  for (const EyeInspection& e : inspection.eyes) {
-    nlohmann::json outliers = nlohmann::json::array();
-    for (const CornerResidual& c : e.corners) {
-      if (!c.outlier) continue;
-      outliers.push_back({{"exposure", c.exposure},
-                          {"grid_row", c.grid_row},
-                          {"grid_col", c.grid_col},
-                          {"residual_px", {c.residual.x(), c.residual.y()}}});
-    }
-    nlohmann::json projection = nlohmann::json::array();
-    for (size_t k = 0; k < e.projection_sigma_median_px.size(); ++k) {
-      projection.push_back(
-          {{"distance_m", DistanceLabel(options.projection_distances_mm[k])},
-           {"median_px", e.projection_sigma_median_px[k]},
-           {"max_px", e.projection_sigma_max_px[k]}});
-    }
-    nlohmann::json curves = nlohmann::json::object();
-    for (const ErrorCurve& c : e.error_curves) {
-      nlohmann::json values = nlohmann::json::array();
-      for (double v : c.error_pct) values.push_back(FiniteOrNull(v));
-      curves[c.method] = {
-          {"error_pct", values},
-          {"distance_at_1pct_m", NumberOrNull(c.distance_at_1pct_m)},
-          {"distance_at_5pct_m", NumberOrNull(c.distance_at_5pct_m)}};
-    }
-    nlohmann::json row = {
-        {"eye", e.eye},
-        {"verdict", e.verdict},
-        {"reasons", e.reasons},
-        {"advice", e.advice},
-        {"calibrated", e.calibrated},
-        {"exposures_used", e.exposures_used},
-        {"corners_used", e.corners_used},
-        {"residual_rms_px", e.rms_px},
-        {"calibration_rms_px", e.calibration_rms_px},
-        {"view_bias_z", e.view_bias_z},
-        {"outliers", outliers},
-        {"coverage", e.coverage},
-        {"predicted_error", curves},
-        {"projection_uncertainty", projection},
-        {"cross_validation_ratio", e.cross_validation_ratio},
-        {"figures",
-         {{"coverage",
-           "figures/eye_" + std::to_string(e.eye) + "_coverage.png"},
-          {"residuals",
-           "figures/eye_" + std::to_string(e.eye) + "_residuals.png"}}}};
-    if (e.has_uncertainty) {
-      row["predicted_sigma"] = {
-          {"fx_px", e.sigma_fx_px},
-          {"cx_px", e.sigma_cx_px},
-          {"cy_px", e.sigma_cy_px},
-          {"principal_point_px", std::hypot(e.sigma_cx_px, e.sigma_cy_px)},
-          {"rotation_deg", e.sigma_rotation_deg},
-          {"position_mm", e.sigma_position_mm}};
-    } else {
-      row["predicted_sigma"] = nullptr;
-    }
-    eyes.push_back(row);
+namespace {
+
+nlohmann::json EyeInspectionToJson(const EyeInspection& e,
+                                   const InspectionOptions& options) {
+  nlohmann::json outliers = nlohmann::json::array();
+  for (const CornerResidual& c : e.corners) {
+    if (!c.outlier) continue;
+    outliers.push_back({{"exposure", c.exposure},
+                        {"grid_row", c.grid_row},
+                        {"grid_col", c.grid_col},
+                        {"residual_px", {c.residual.x(), c.residual.y()}}});
   }
+  nlohmann::json projection = nlohmann::json::array();
+  for (size_t k = 0; k < e.projection_sigma_median_px.size(); ++k) {
+    projection.push_back(
+        {{"distance_m", DistanceLabel(options.projection_distances_mm[k])},
+         {"median_px", e.projection_sigma_median_px[k]},
+         {"max_px", e.projection_sigma_max_px[k]}});
+  }
+  nlohmann::json curves = nlohmann::json::object();
+  for (const ErrorCurve& c : e.error_curves) {
+    nlohmann::json values = nlohmann::json::array();
+    for (double v : c.error_pct) values.push_back(FiniteOrNull(v));
+    curves[c.method] = {
+        {"error_pct", values},
+        {"distance_at_1pct_m", NumberOrNull(c.distance_at_1pct_m)},
+        {"distance_at_5pct_m", NumberOrNull(c.distance_at_5pct_m)}};
+  }
+  nlohmann::json row = {
+      {"eye", e.eye},
+      {"verdict", e.verdict},
+      {"reasons", e.reasons},
+      {"advice", e.advice},
+      {"calibrated", e.calibrated},
+      {"exposures_used", e.exposures_used},
+      {"corners_used", e.corners_used},
+      {"residual_rms_px", e.rms_px},
+      {"calibration_rms_px", e.calibration_rms_px},
+      {"view_bias_z", e.view_bias_z},
+      {"outliers", outliers},
+      {"coverage", e.coverage},
+      {"predicted_error", curves},
+      {"projection_uncertainty", projection},
+      {"cross_validation_ratio", e.cross_validation_ratio},
+      {"figures",
+       {{"coverage", "figures/eye_" + std::to_string(e.eye) + "_coverage.png"},
+        {"residuals",
+         "figures/eye_" + std::to_string(e.eye) + "_residuals.png"}}}};
+  row["predicted_sigma"] = nullptr;
+  if (e.has_uncertainty) {
+    row["predicted_sigma"] = {
+        {"fx_px", e.sigma_fx_px},
+        {"cx_px", e.sigma_cx_px},
+        {"cy_px", e.sigma_cy_px},
+        {"principal_point_px", std::hypot(e.sigma_cx_px, e.sigma_cy_px)},
+        {"rotation_deg", e.sigma_rotation_deg},
+        {"position_mm", e.sigma_position_mm}};
+  }
+  return row;
+}
+
+nlohmann::json CrossValidationToJson(const CrossValidation& cv) {
+  nlohmann::json json = {{"run", cv.run}, {"note", cv.note}};
+  if (!cv.strategy.empty()) {
+    json["strategy"] = cv.strategy;
+    json["half_options"] = cv.half_options;
+  }
+  if (!cv.run) return json;
+  nlohmann::json per_distance = nlohmann::json::array();
+  for (size_t k = 0; k < cv.distances_mm.size(); ++k) {
+    per_distance.push_back(
+        {{"distance_m", cv.distances_mm[k] / 1000.0},
+         {"z_rms", cv.z_rms[k]},
+         {"median_difference_px", cv.median_difference_px[k]}});
+  }
+  nlohmann::json pairs = nlohmann::json::array();
+  for (const CrossValidationPair& p : cv.pairs) {
+    pairs.push_back({{"eyes", {p.difference.first, p.difference.second}},
+                     {"distance_m", p.difference.distance_mm / 1000.0},
+                     {"difference_px", p.difference.rms_px},
+                     {"predicted_px", p.difference.predicted_px}});
+  }
+  json["distances"] = per_distance;
+  json["pairs"] = pairs;
+  json["half_seconds"] = {cv.half_seconds[0], cv.half_seconds[1]};
+  return json;
+}
+
+nlohmann::json PooledErrorToJson(const Inspection& inspection) {
   nlohmann::json pooled = nlohmann::json::object();
   for (const PooledErrorCurve& p : inspection.pooled_error) {
     nlohmann::json values = nlohmann::json::array();
@@ -732,41 +793,35 @@ nlohmann::json InspectionToJson(const Inspection& inspection,
         {"distance_at_1pct_m", NumberOrNull(p.distance_at_1pct_m)},
         {"distance_at_5pct_m", NumberOrNull(p.distance_at_5pct_m)}};
   }
-  const CrossValidation& cv = inspection.cross_validation;
-  nlohmann::json cv_json = {{"run", cv.run}, {"note", cv.note}};
-  if (!cv.strategy.empty()) {
-    cv_json["strategy"] = cv.strategy;
-    cv_json["half_options"] = cv.half_options;
-  }
-  if (cv.run) {
-    nlohmann::json per_distance = nlohmann::json::array();
-    for (size_t k = 0; k < cv.distances_mm.size(); ++k) {
-      per_distance.push_back(
-          {{"distance_m", cv.distances_mm[k] / 1000.0},
-           {"z_rms", cv.z_rms[k]},
-           {"median_difference_px", cv.median_difference_px[k]}});
-    }
-    nlohmann::json pairs = nlohmann::json::array();
-    for (const CrossValidationPair& p : cv.pairs) {
-      pairs.push_back({{"eyes", {p.difference.first, p.difference.second}},
-                       {"distance_m", p.difference.distance_mm / 1000.0},
-                       {"difference_px", p.difference.rms_px},
-                       {"predicted_px", p.difference.predicted_px}});
-    }
-    cv_json["distances"] = per_distance;
-    cv_json["pairs"] = pairs;
-    cv_json["half_seconds"] = {cv.half_seconds[0], cv.half_seconds[1]};
-  }
-  nlohmann::json shell = nullptr;
-  if (inspection.shell_prior.available) {
-    shell = {
-        {"stated_position_sigma_mm",
-         inspection.shell_prior.stated_position_sigma_mm},
-        {"estimated_position_sigma_mm",
-         inspection.shell_prior.estimated_position_sigma_mm},
-        {"stated_axis_sigma_deg", inspection.shell_prior.stated_axis_sigma_deg},
-        {"estimated_axis_sigma_deg",
-         inspection.shell_prior.estimated_axis_sigma_deg}};
+  return pooled;
+}
+
+nlohmann::json ShellPriorToJson(const ShellPriorCheck& prior) {
+  if (!prior.available) return nullptr;
+  return {{"stated_position_sigma_mm", prior.stated_position_sigma_mm},
+          {"estimated_position_sigma_mm", prior.estimated_position_sigma_mm},
+          {"stated_axis_sigma_deg", prior.stated_axis_sigma_deg},
+          {"estimated_axis_sigma_deg", prior.estimated_axis_sigma_deg}};
+}
+
+nlohmann::json ThresholdsToJson(const InspectionOptions& options) {
+  return {{"outlier_sigmas", options.outlier_sigmas},
+          {"min_corners_per_view", options.min_corners_per_view},
+          {"coverage_radius_fraction", options.coverage_radius_fraction},
+          {"min_exposures", options.min_exposures},
+          {"min_coverage", options.min_coverage},
+          {"high_residual_ratio", options.high_residual_ratio},
+          {"max_view_bias_z", options.max_view_bias_z},
+          {"max_cross_validation_ratio", options.max_cross_validation_ratio}};
+}
+
+}  // namespace
+
+nlohmann::json InspectionToJson(const Inspection& inspection,
+                                const InspectionOptions& options) {
+  nlohmann::json eyes = nlohmann::json::array();
+  for (const EyeInspection& e : inspection.eyes) {
+    eyes.push_back(EyeInspectionToJson(e, options));
   }
   nlohmann::json projection_distances = nlohmann::json::array();
   for (double d : options.projection_distances_mm) {
@@ -783,23 +838,15 @@ nlohmann::json InspectionToJson(const Inspection& inspection,
       {"median_calibration_rms_px", inspection.median_calibration_rms_px},
       {"median_view_bias_z", inspection.median_view_bias_z},
       {"median_board_distance_m", inspection.median_board_distance_mm / 1000.0},
-      {"thresholds",
-       {{"outlier_sigmas", options.outlier_sigmas},
-        {"min_corners_per_view", options.min_corners_per_view},
-        {"coverage_radius_fraction", options.coverage_radius_fraction},
-        {"min_exposures", options.min_exposures},
-        {"min_coverage", options.min_coverage},
-        {"high_residual_ratio", options.high_residual_ratio},
-        {"max_view_bias_z", options.max_view_bias_z},
-        {"max_cross_validation_ratio", options.max_cross_validation_ratio}}},
+      {"thresholds", ThresholdsToJson(options)},
       {"error_distances_m", options.error_distances_m},
       {"spot_sigma_px", options.spot_sigma_px},
       {"spot_offset_deg", options.spot_offset_deg},
       {"projection_distances_m", projection_distances},
       {"eyes", eyes},
-      {"pooled_error", pooled},
-      {"shell_prior", shell},
-      {"cross_validation", cv_json},
+      {"pooled_error", PooledErrorToJson(inspection)},
+      {"shell_prior", ShellPriorToJson(inspection.shell_prior)},
+      {"cross_validation", CrossValidationToJson(inspection.cross_validation)},
       {"advice", inspection.advice},
       {"seconds", inspection.seconds}};
 }

@@ -504,117 +504,149 @@ PredictedDisparity PredictDisparity(const UnitDesign& design,
                      options.target_m, "\"" + label + "\"");
 }
 
-PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
-                              const PlannerOptions& options,
-                              const std::vector<PlannedExposure>* compare,
-                              const std::string& compare_label,
-                              const PlannerProgress& progress) {
-  options.Check();
-  const auto report = [&](const std::string& m) {
-    if (progress) progress(m);
-  };
-  const Clock::time_point start = Clock::now();
-  PlannerResult result;
-  const CameraUnit nominal = PlanningUnit(design, options.lens_model);
-  const int eye_count = nominal.EyeCount();
-  const ParameterLayout layout(nominal);
+namespace {
 
-  report("plan: candidate board poses and their information");
-  std::vector<Candidate> candidates = MakeCandidates(nominal, board, options);
-  result.candidates = static_cast<int>(candidates.size());
-  result.timing["candidates_s"] = SecondsSince(start);
-  report("plan: " + std::to_string(candidates.size()) + " candidates");
+// The search of PlanCalibration, step by step: the candidates, the
+// objective's columns, the covering, the greedy rounds, the capture order,
+// the predictions and the plan's record. Each step fills `result`.
+class Planner {
+ public:
+  Planner(const UnitDesign& design, const Board& board,
+          const PlannerOptions& options, const PlannerProgress& progress)
+      : design_(design),
+        board_(board),
+        options_(options),
+        progress_(progress),
+        nominal_(PlanningUnit(design, options.lens_model)),
+        layout_(nominal_),
+        eyes_(EyesWithCompleteUnits(nominal_)),
+        target_mm_(1000.0 * options.target_m),
+        for_disparity_(options.objective == PlanObjective::kDisparity) {}
 
-  Clock::time_point step = Clock::now();
-  const std::vector<int> eyes = EyesWithCompleteUnits(nominal);
-  std::vector<double> distances_mm = CurveDistancesMm(options);
-  distances_mm.push_back(1000.0 * options.target_m);
-  auto sensitivities = ComputeRangeSensitivities(
-      nominal, layout, eyes, distances_mm, options.spot, options.threads);
-  const TargetColumns spots = SpotColumns(sensitivities.back(), layout);
-  sensitivities.pop_back();
-  if (spots.Groups() == 0) {
-    throw std::runtime_error(
-        "plan: no eye's spot is measurable at the target distance");
+  PlannerResult Run(const std::vector<PlannedExposure>* compare,
+                    const std::string& compare_label) {
+    const Clock::time_point start = Clock::now();
+    FindCandidates();
+    result_.timing["candidates_s"] = SecondsSince(start);
+    Timed("sensitivities_s", [&] { ComputeObjectiveColumns(); });
+    info_ = PriorInformation(design_, nominal_, layout_);
+    Timed("covering_s", [&] { Cover(); });
+    Timed("rounds_s", [&] { RunRounds(); });
+    WriteCaptureOrder();
+    Timed("prediction_s", [&] { Predict(compare, compare_label); });
+    result_.seconds = SecondsSince(start);
+    RecordDetails();
+    return std::move(result_);
   }
-  const double target_mm = 1000.0 * options.target_m;
-  const std::vector<PairSensitivity> pair_sensitivities =
-      ComputePairSensitivities(nominal, layout, target_mm,
-                               options.disparity_grid_px, options.threads);
-  const TargetColumns pairs = PairColumns({&pair_sensitivities}, layout);
-  const bool for_disparity = options.objective == PlanObjective::kDisparity;
-  if (for_disparity && pairs.Groups() == 0) {
-    throw std::runtime_error(
-        "plan: no adjacent pair shares a point at the target distance");
-  }
-  // The objective's pair groups: the target's first, then the near
-  // distance's.
-  std::vector<PairSensitivity> near_sensitivities;
-  if (for_disparity && options.disparity_near_m > 0) {
-    near_sensitivities = ComputePairSensitivities(
-        nominal, layout, 1000.0 * options.disparity_near_m,
-        options.disparity_grid_px, options.threads);
-  }
-  const TargetColumns scored =
-      for_disparity
-          ? PairColumns({&pair_sensitivities, &near_sensitivities}, layout)
-          : TargetColumns{};
-  result.objective_columns =
-      static_cast<int>(for_disparity ? scored.g.cols() : spots.g.cols());
-  result.timing["sensitivities_s"] = SecondsSince(step);
 
-  Eigen::MatrixXd info = PriorInformation(design, nominal, layout);
-  std::vector<int> chosen;  // candidate indices, in the order chosen
-  std::vector<std::string> stage;
-  const auto take = [&](int c, const std::string& why) {
-    AddExposureInformation(candidates[c].information, layout, info);
-    chosen.push_back(c);
-    stage.push_back(why);
-  };
+ private:
+  void Report(const std::string& message) const {
+    if (progress_) progress_(message);
+  }
+  template <typename Step>
+  void Timed(const char* key, Step step) {
+    const Clock::time_point start = Clock::now();
+    step();
+    result_.timing[key] = SecondsSince(start);
+  }
+  void Take(int c, const std::string& why) {
+    AddExposureInformation(candidates_[c].information, layout_, info_);
+    chosen_.push_back(c);
+    stage_.push_back(why);
+  }
 
-  // 1. Covering: every eye min_views_per_eye views.
-  step = Clock::now();
-  std::vector<int> views(eye_count, 0);
-  while (static_cast<int>(chosen.size()) < options.max_exposures) {
-    int best = -1, best_gain = 0, best_corners = 0;
-    for (size_t c = 0; c < candidates.size(); ++c) {
-      int gain = 0;
-      for (int id : candidates[c].view_eyes) {
-        gain += views[id - 1] < options.min_views_per_eye;
-      }
-      const int corners = candidates[c].information.corners;
-      if (gain > best_gain ||
-          (gain == best_gain && gain > 0 && corners > best_corners)) {
-        best = static_cast<int>(c);
-        best_gain = gain;
-        best_corners = corners;
-      }
+  void FindCandidates() {
+    Report("plan: candidate board poses and their information");
+    candidates_ = MakeCandidates(nominal_, board_, options_);
+    result_.candidates = static_cast<int>(candidates_.size());
+    Report("plan: " + std::to_string(candidates_.size()) + " candidates");
+  }
+
+  // The curve's spot sensitivities, the target's spots and pairs, and the
+  // objective's pair groups (the target's first, then the near distance's).
+  void ComputeObjectiveColumns() {
+    std::vector<double> distances_mm = CurveDistancesMm(options_);
+    distances_mm.push_back(target_mm_);
+    sensitivities_ =
+        ComputeRangeSensitivities(nominal_, layout_, eyes_, distances_mm,
+                                  options_.spot, options_.threads);
+    spots_ = SpotColumns(sensitivities_.back(), layout_);
+    sensitivities_.pop_back();
+    if (spots_.Groups() == 0) {
+      throw std::runtime_error(
+          "plan: no eye's spot is measurable at the target distance");
     }
-    if (best < 0) break;
-    for (int id : candidates[best].view_eyes) ++views[id - 1];
-    take(best, "covering");
+    pair_sensitivities_ =
+        ComputePairSensitivities(nominal_, layout_, target_mm_,
+                                 options_.disparity_grid_px, options_.threads);
+    pairs_ = PairColumns({&pair_sensitivities_}, layout_);
+    if (for_disparity_ && pairs_.Groups() == 0) {
+      throw std::runtime_error(
+          "plan: no adjacent pair shares a point at the target distance");
+    }
+    std::vector<PairSensitivity> near_sensitivities;
+    if (for_disparity_ && options_.disparity_near_m > 0) {
+      near_sensitivities = ComputePairSensitivities(
+          nominal_, layout_, 1000.0 * options_.disparity_near_m,
+          options_.disparity_grid_px, options_.threads);
+    }
+    if (for_disparity_) {
+      scored_ =
+          PairColumns({&pair_sensitivities_, &near_sensitivities}, layout_);
+    }
+    result_.objective_columns =
+        static_cast<int>(for_disparity_ ? scored_.g.cols() : spots_.g.cols());
   }
-  std::vector<int> short_eyes;
-  for (int id = 1; id <= eye_count; ++id) {
-    if (views[id - 1] < options.min_views_per_eye) short_eyes.push_back(id);
+
+  // 1. Covering: every eye min_views_per_eye views, greedily by the eyes a
+  // candidate brings up to that count (ties: more corners).
+  void Cover() {
+    std::vector<int> views(nominal_.EyeCount(), 0);
+    while (static_cast<int>(chosen_.size()) < options_.max_exposures) {
+      int best = -1, best_gain = 0, best_corners = 0;
+      for (size_t c = 0; c < candidates_.size(); ++c) {
+        int gain = 0;
+        for (int id : candidates_[c].view_eyes) {
+          gain += views[id - 1] < options_.min_views_per_eye;
+        }
+        const int corners = candidates_[c].information.corners;
+        if (gain > best_gain ||
+            (gain == best_gain && gain > 0 && corners > best_corners)) {
+          best = static_cast<int>(c);
+          best_gain = gain;
+          best_corners = corners;
+        }
+      }
+      if (best < 0) break;
+      for (int id : candidates_[best].view_eyes) ++views[id - 1];
+      Take(best, "covering");
+    }
+    RequireCovered(views);
+    result_.covering_exposures = static_cast<int>(chosen_.size());
+    Report("plan: covering with " + std::to_string(chosen_.size()) +
+           " exposures");
   }
-  if (!short_eyes.empty()) {
+
+  void RequireCovered(const std::vector<int>& views) const {
+    std::vector<int> short_eyes;
+    for (int id = 1; id <= nominal_.EyeCount(); ++id) {
+      if (views[id - 1] < options_.min_views_per_eye) short_eyes.push_back(id);
+    }
+    if (short_eyes.empty()) return;
     std::ostringstream list;
     for (size_t i = 0; i < short_eyes.size() && i < 12; ++i) {
       list << (i ? ", " : "") << short_eyes[i];
     }
-    if (short_eyes.size() > 12)
+    if (short_eyes.size() > 12) {
       list << " and " << short_eyes.size() - 12 << " more";
+    }
     throw std::runtime_error(
-        "plan: within " + std::to_string(options.max_exposures) +
+        "plan: within " + std::to_string(options_.max_exposures) +
         " exposures and the lab limits, eyes " + list.str() +
-        " get fewer than " + std::to_string(options.min_views_per_eye) +
-        " views of " + std::to_string(options.min_corners_per_view) +
+        " get fewer than " + std::to_string(options_.min_views_per_eye) +
+        " views of " + std::to_string(options_.min_corners_per_view) +
         " corners");
   }
-  result.covering_exposures = static_cast<int>(chosen.size());
-  result.timing["covering_s"] = SecondsSince(step);
-  report("plan: covering with " + std::to_string(chosen.size()) + " exposures");
 
   // 2. Greedy rounds on the first-order decrease of the objective,
   // sum_k f(v_k) over its groups (the spots, or the pairs at the target
@@ -623,158 +655,208 @@ PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
   // exposure of information S is trace(W^T S W) (FirstOrderGain).
   // f(v) = v for the spots (the pooled variance), v^disparity_power for
   // the pairs.
-  step = Clock::now();
-  std::vector<double> gains(candidates.size());
-  while (true) {
-    const Eigen::LLT<Eigen::MatrixXd> llt =
-        Factor(info, layout, "the plan after the covering");
-    const Eigen::MatrixXd spot_x = llt.matrixL().solve(spots.g);
-    const std::vector<double> spot_v = spots.Variances(spot_x);
-    result.target_rms_per_round.push_back(100.0 * std::sqrt(Mean(spot_v)) /
-                                          target_mm);
+  void RunRounds() {
+    std::vector<double> gains(candidates_.size());
+    while (true) {
+      const Eigen::LLT<Eigen::MatrixXd> llt =
+          Factor(info_, layout_, "the plan after the covering");
+      const Eigen::MatrixXd x = WeightedObjectiveColumns(llt);
+      const int room =
+          options_.max_exposures - static_cast<int>(chosen_.size());
+      if (room <= 0) break;
+      const Eigen::MatrixXd w = TriangularSolve(llt, x, true, options_.threads);
+      const FirstOrderGain gain(layout_, w);
+      ParallelFor(candidates_.size(), options_.threads, [&](size_t c) {
+        gains[c] = gain(candidates_[c].information);
+      });
+      const std::vector<int> round = ChooseRound(gains, room);
+      if (round.empty()) break;
+      for (int c : round) Take(c, "information");
+    }
+  }
+
+  // x = L^-1 G of the objective, each pair group's columns scaled by
+  // sqrt(f'(v_k)); records and reports this round's predictions.
+  Eigen::MatrixXd WeightedObjectiveColumns(
+      const Eigen::LLT<Eigen::MatrixXd>& llt) {
+    const Eigen::MatrixXd spot_x = llt.matrixL().solve(spots_.g);
+    const std::vector<double> spot_v = spots_.Variances(spot_x);
+    result_.target_rms_per_round.push_back(100.0 * std::sqrt(Mean(spot_v)) /
+                                           target_mm_);
     char text[200];
     std::snprintf(text, sizeof(text),
                   "plan: %zu exposures, predicted pooled RMS at %.1f m %.3f %%",
-                  chosen.size(), options.target_m,
-                  result.target_rms_per_round.back());
-    Eigen::MatrixXd x;
-    if (for_disparity) {
-      x = TriangularSolve(llt, scored.g, false, options.threads);
-      const std::vector<double> v = scored.Variances(x);
-      const std::vector<double> target_v(v.begin(), v.begin() + pairs.Groups());
-      result.disparity_rms_per_round.push_back(std::sqrt(Mean(target_v)));
-      std::snprintf(
-          text + std::strlen(text), sizeof(text) - std::strlen(text),
-          ", pair disparity RMS %.4f px, worst %.4f px",
-          result.disparity_rms_per_round.back(),
-          std::sqrt(*std::max_element(target_v.begin(), target_v.end())));
-      for (int k = 0; k < scored.Groups(); ++k) {
-        const int begin = scored.group_begin[k];
-        x.middleCols(begin, scored.group_begin[k + 1] - begin) *=
-            std::sqrt(options.disparity_power *
-                      std::pow(v[k], options.disparity_power - 1.0));
-      }
-    } else {
-      x = spot_x;
+                  chosen_.size(), options_.target_m,
+                  result_.target_rms_per_round.back());
+    if (!for_disparity_) {
+      Report(text);
+      return spot_x;
     }
-    report(text);
-    const int room = options.max_exposures - static_cast<int>(chosen.size());
-    if (room <= 0) break;
-    const Eigen::MatrixXd w = TriangularSolve(llt, x, true, options.threads);
-    const FirstOrderGain gain(layout, w);
-    ParallelFor(candidates.size(), options.threads,
-                [&](size_t c) { gains[c] = gain(candidates[c].information); });
-    std::vector<int> order(candidates.size());
+    Eigen::MatrixXd x =
+        TriangularSolve(llt, scored_.g, false, options_.threads);
+    const std::vector<double> v = scored_.Variances(x);
+    const std::vector<double> target_v(v.begin(), v.begin() + pairs_.Groups());
+    result_.disparity_rms_per_round.push_back(std::sqrt(Mean(target_v)));
+    std::snprintf(
+        text + std::strlen(text), sizeof(text) - std::strlen(text),
+        ", pair disparity RMS %.4f px, worst %.4f px",
+        result_.disparity_rms_per_round.back(),
+        std::sqrt(*std::max_element(target_v.begin(), target_v.end())));
+    for (int k = 0; k < scored_.Groups(); ++k) {
+      const int begin = scored_.group_begin[k];
+      x.middleCols(begin, scored_.group_begin[k + 1] - begin) *=
+          std::sqrt(options_.disparity_power *
+                    std::pow(v[k], options_.disparity_power - 1.0));
+    }
+    Report(text);
+    return x;
+  }
+
+  // The round: up to min(room, round_size) candidates of positive gain,
+  // best first, none overlapping an earlier one by more than
+  // max_round_overlap.
+  std::vector<int> ChooseRound(const std::vector<double>& gains,
+                               int room) const {
+    std::vector<int> order(candidates_.size());
     std::iota(order.begin(), order.end(), 0);
     std::sort(order.begin(), order.end(), [&](int a, int b) {
       return gains[a] > gains[b] || (gains[a] == gains[b] && a < b);
     });
     std::vector<int> round;
+    const int size = std::min(room, options_.round_size);
     for (int c : order) {
-      if (static_cast<int>(round.size()) >=
-          std::min(room, options.round_size)) {
-        break;
-      }
-      if (!(gains[c] > 0)) break;
+      if (static_cast<int>(round.size()) >= size || !(gains[c] > 0)) break;
       const bool overlapping =
           std::any_of(round.begin(), round.end(), [&](int r) {
-            return Overlap(candidates[c].seen, candidates[r].seen) >
-                   options.max_round_overlap;
+            return Overlap(candidates_[c].seen, candidates_[r].seen) >
+                   options_.max_round_overlap;
           });
       if (!overlapping) round.push_back(c);
     }
-    if (round.empty()) break;
-    for (int c : round) take(c, "information");
+    return round;
   }
-  result.timing["rounds_s"] = SecondsSince(step);
 
   // The capture sheet's order: by distance, then tilt, then around the
   // field (polar angle, then azimuth), so the board stand moves least.
-  std::vector<int> order(chosen.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int a, int b) {
-    const Candidate& ca = candidates[chosen[a]];
-    const Candidate& cb = candidates[chosen[b]];
-    const auto key = [](const Candidate& c) {
+  void WriteCaptureOrder() {
+    std::vector<int> order(chosen_.size());
+    std::iota(order.begin(), order.end(), 0);
+    const auto key = [&](int k) {
+      const Candidate& c = candidates_[chosen_[k]];
       return std::make_tuple(
           std::lround(c.set.distance_mm), c.tilt_index,
           std::lround(1e4 * std::acos(std::clamp(c.aim.z(), -1.0, 1.0))),
           std::atan2(c.aim.y(), c.aim.x()));
     };
-    return key(ca) < key(cb);
-  });
-  CapturePlan& plan = result.plan;
-  plan.design = design.name;
-  plan.board_rows = board.rows();
-  plan.board_cols = board.cols();
-  plan.board_pitch_mm = board.pitch_mm();
-  for (size_t k = 0; k < order.size(); ++k) {
-    const Candidate& c = candidates[chosen[order[k]]];
-    CapturePose p;
-    p.order = static_cast<int>(k) + 1;
-    p.distance_mm = c.set.distance_mm;
-    p.tilt_x_deg = c.set.tilt_x_deg;
-    p.tilt_y_deg = c.set.tilt_y_deg;
-    p.roll_deg = c.set.roll_deg;
-    p.aim = c.aim;
-    p.rig_from_board = c.pose;
-    p.eyes = c.view_eyes;
-    p.stage = stage[order[k]];
-    plan.poses.push_back(p);
+    std::sort(order.begin(), order.end(),
+              [&](int a, int b) { return key(a) < key(b); });
+    CapturePlan& plan = result_.plan;
+    plan.design = design_.name;
+    plan.board_rows = board_.rows();
+    plan.board_cols = board_.cols();
+    plan.board_pitch_mm = board_.pitch_mm();
+    for (size_t k = 0; k < order.size(); ++k) {
+      const Candidate& c = candidates_[chosen_[order[k]]];
+      CapturePose p;
+      p.order = static_cast<int>(k) + 1;
+      p.distance_mm = c.set.distance_mm;
+      p.tilt_x_deg = c.set.tilt_x_deg;
+      p.tilt_y_deg = c.set.tilt_y_deg;
+      p.roll_deg = c.set.roll_deg;
+      p.aim = c.aim;
+      p.rig_from_board = c.pose;
+      p.eyes = c.view_eyes;
+      p.stage = stage_[order[k]];
+      plan.poses.push_back(p);
+    }
   }
 
-  step = Clock::now();
-  result.planned =
-      RangeOf(info, layout, sensitivities, options.curve_distances_m, eyes,
-              "plan", static_cast<int>(chosen.size()));
-  result.planned_disparity = DisparityOf(
-      info, layout, pairs, pair_sensitivities, options.target_m, "the plan");
-  if (compare != nullptr) {
+  void Predict(const std::vector<PlannedExposure>* compare,
+               const std::string& compare_label) {
+    result_.planned =
+        RangeOf(info_, layout_, sensitivities_, options_.curve_distances_m,
+                eyes_, "plan", static_cast<int>(chosen_.size()));
+    result_.planned_disparity =
+        DisparityOf(info_, layout_, pairs_, pair_sensitivities_,
+                    options_.target_m, "the plan");
+    if (compare == nullptr) return;
     std::vector<Pose> poses;
     for (const PlannedExposure& e : *compare) poses.push_back(e.rig_from_board);
     const Eigen::MatrixXd compare_info =
-        PoseSetInformation(design, nominal, board, poses, options);
-    result.compared =
-        RangeOf(compare_info, layout, sensitivities, options.curve_distances_m,
-                eyes, compare_label, static_cast<int>(compare->size()));
-    result.compared_disparity =
-        DisparityOf(compare_info, layout, pairs, pair_sensitivities,
-                    options.target_m, "\"" + compare_label + "\"");
+        PoseSetInformation(design_, nominal_, board_, poses, options_);
+    result_.compared = RangeOf(compare_info, layout_, sensitivities_,
+                               options_.curve_distances_m, eyes_, compare_label,
+                               static_cast<int>(compare->size()));
+    result_.compared_disparity =
+        DisparityOf(compare_info, layout_, pairs_, pair_sensitivities_,
+                    options_.target_m, "\"" + compare_label + "\"");
   }
-  result.timing["prediction_s"] = SecondsSince(step);
-  result.seconds = SecondsSince(start);
 
-  nlohmann::json prediction = {{"method", "nview"},
-                               {"spot_offset_deg", options.spot.offset_deg},
-                               {"spot_sigma_px", options.spot.spot_sigma_px},
-                               {"corner_noise_px", options.noise_px},
-                               {"plan", result.planned.ToJson()}};
-  if (result.compared) prediction["compared"] = result.compared->ToJson();
-  prediction["disparity"] = {{"plan", result.planned_disparity.ToJson()}};
-  if (result.compared_disparity) {
-    prediction["disparity"]["compared"] = result.compared_disparity->ToJson();
+  void RecordDetails() {
+    nlohmann::json prediction = {{"method", "nview"},
+                                 {"spot_offset_deg", options_.spot.offset_deg},
+                                 {"spot_sigma_px", options_.spot.spot_sigma_px},
+                                 {"corner_noise_px", options_.noise_px},
+                                 {"plan", result_.planned.ToJson()}};
+    if (result_.compared) prediction["compared"] = result_.compared->ToJson();
+    prediction["disparity"] = {{"plan", result_.planned_disparity.ToJson()}};
+    if (result_.compared_disparity) {
+      prediction["disparity"]["compared"] =
+          result_.compared_disparity->ToJson();
+    }
+    result_.plan.details = {
+        {"target_m", options_.target_m},
+        {"objective", PlanObjectiveName(options_.objective)},
+        {"lens_model", options_.lens_model.name()},
+        {"disparity_power", options_.disparity_power},
+        {"limits",
+         {{"max_exposures", options_.max_exposures},
+          {"min_distance_m", options_.min_distance_m},
+          {"max_distance_m", options_.max_distance_m},
+          {"max_tilt_deg", options_.max_tilt_deg}}},
+        {"prediction", prediction},
+        {"search",
+         {{"candidates", result_.candidates},
+          {"covering_exposures", result_.covering_exposures},
+          {"objective_columns", result_.objective_columns},
+          {"round_size", options_.round_size},
+          {"target_rms_pct_per_round", result_.target_rms_per_round},
+          {"disparity_rms_px_per_round", result_.disparity_rms_per_round},
+          {"seconds", result_.seconds},
+          {"timing", result_.timing}}}};
   }
-  plan.details = {
-      {"target_m", options.target_m},
-      {"objective", PlanObjectiveName(options.objective)},
-      {"lens_model", options.lens_model.name()},
-      {"disparity_power", options.disparity_power},
-      {"limits",
-       {{"max_exposures", options.max_exposures},
-        {"min_distance_m", options.min_distance_m},
-        {"max_distance_m", options.max_distance_m},
-        {"max_tilt_deg", options.max_tilt_deg}}},
-      {"prediction", prediction},
-      {"search",
-       {{"candidates", result.candidates},
-        {"covering_exposures", result.covering_exposures},
-        {"objective_columns", result.objective_columns},
-        {"round_size", options.round_size},
-        {"target_rms_pct_per_round", result.target_rms_per_round},
-        {"disparity_rms_px_per_round", result.disparity_rms_per_round},
-        {"seconds", result.seconds},
-        {"timing", result.timing}}}};
-  return result;
+
+  const UnitDesign& design_;
+  const Board& board_;
+  const PlannerOptions& options_;
+  const PlannerProgress& progress_;
+  const CameraUnit nominal_;
+  const ParameterLayout layout_;
+  const std::vector<int> eyes_;
+  const double target_mm_;
+  const bool for_disparity_;
+
+  PlannerResult result_;
+  std::vector<Candidate> candidates_;
+  std::vector<std::vector<RangeSensitivity>> sensitivities_;
+  TargetColumns spots_;
+  std::vector<PairSensitivity> pair_sensitivities_;
+  TargetColumns pairs_;
+  TargetColumns scored_;
+  Eigen::MatrixXd info_;
+  std::vector<int> chosen_;  // candidate indices, in the order chosen
+  std::vector<std::string> stage_;
+};
+
+}  // namespace
+
+PlannerResult PlanCalibration(const UnitDesign& design, const Board& board,
+                              const PlannerOptions& options,
+                              const std::vector<PlannedExposure>* compare,
+                              const std::string& compare_label,
+                              const PlannerProgress& progress) {
+  options.Check();
+  return Planner(design, board, options, progress).Run(compare, compare_label);
 }
 
 }  // namespace omma

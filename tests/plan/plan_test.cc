@@ -572,7 +572,7 @@ TEST(CaptureSheetTest, NamesFromDataAreEscaped) {
   const std::string hostile = "<script>alert('x')</script> & co";
   const std::string escaped =
       "&lt;script&gt;alert(&#39;x&#39;)&lt;/script&gt; &amp; co";
-  UnitDesign design = PaperUnitDesign();
+  UnitDesign design;  // the paper's unit
   design.name = hostile;
   const Board board = Board::PaperA0();
   PlannerResult result;
