@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "calib/views.h"
+#include "model/file_io.h"
 
 namespace omma {
 namespace {
@@ -32,6 +33,40 @@ void AddPairsOfMissingEyes(const ShellLayout& layout,
 
 // The views the index left out, for a message that otherwise counts
 // observations no view uses.
+// Without a prior on the eye poses only shared board views place one eye
+// against another: the eyes that can be calibrated must form one group
+// (ConnectedEyeGroups), or the groups apart from the gauge eye's have a
+// free pose each. Empty when they do; else the groups, listed.
+std::string DisconnectedRigProblem(const ViewIndex& index,
+                                   const CalibrationCoverage& coverage,
+                                   int eye_count, int gauge_eye,
+                                   int min_view_corners) {
+  std::vector<int> eyes;
+  for (int eye = 1; eye <= eye_count; ++eye) {
+    const bool gap =
+        std::any_of(coverage.eyes.begin(), coverage.eyes.end(),
+                    [&](const CoverageGap& g) { return g.first == eye; });
+    if (!gap) eyes.push_back(eye);
+  }
+  const std::vector<std::vector<int>> groups =
+      ConnectedEyeGroups(index, eyes, min_view_corners);
+  if (groups.size() <= 1) return "";
+  std::string list;
+  for (size_t k = 0; k < groups.size(); ++k) {
+    const bool gauge =
+        std::binary_search(groups[k].begin(), groups[k].end(), gauge_eye);
+    list += (k > 0 ? "; " : "") + std::string("eyes ") + IdRanges(groups[k]) +
+            (gauge ? " (with the gauge's eye " + std::to_string(gauge_eye) + ")"
+                   : "");
+  }
+  return "the eyes do not connect through shared board views (two eyes "
+         "connect when both see >= " +
+         std::to_string(min_view_corners) +
+         " corners in one exposure), and without the shell prior nothing "
+         "places one group against another: " +
+         std::to_string(groups.size()) + " groups: " + list;
+}
+
 std::string DegenerateViewsNote(const ViewIndex& index) {
   if (index.degenerate_views() == 0) return "";
   return "; " + std::to_string(index.degenerate_views()) +
@@ -159,6 +194,10 @@ CalibrationCoverage GlobalCoverage(const Dataset& dataset,
           "eye " +
           std::to_string(centre) + ", which cannot be calibrated (" +
           gap.reason + ")";
+    }
+    if (coverage.fatal.empty()) {
+      coverage.fatal = DisconnectedRigProblem(index, coverage, m.eyes, centre,
+                                              config.min_corners_per_exposure);
     }
   }
   AddPairsOfMissingEyes(layout, coverage);

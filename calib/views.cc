@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <numeric>
 
 namespace omma {
 
@@ -130,6 +132,37 @@ std::vector<int> CommonCorners(const View& a, const View& b) {
                         b.corner_ids.begin(), b.corner_ids.end(),
                         std::back_inserter(common));
   return common;
+}
+
+std::vector<std::vector<int>> ConnectedEyeGroups(const ViewIndex& index,
+                                                 const std::vector<int>& eyes,
+                                                 int min_view_corners) {
+  // Union-find over the eyes (by position in `eyes`); each exposure links
+  // its eyes to the first that saw it.
+  std::vector<size_t> parent(eyes.size());
+  std::iota(parent.begin(), parent.end(), size_t{0});
+  const auto root = [&](size_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  std::map<int, size_t> first_eye_of_exposure;
+  for (size_t i = 0; i < eyes.size(); ++i) {
+    for (const View& view : index.ViewsOfEye(eyes[i])) {
+      if (static_cast<int>(view.corner_ids.size()) < min_view_corners) continue;
+      const auto [at, inserted] =
+          first_eye_of_exposure.emplace(view.exposure, i);
+      if (!inserted) parent[root(i)] = root(at->second);
+    }
+  }
+  std::map<size_t, std::vector<int>> by_root;
+  for (size_t i = 0; i < eyes.size(); ++i) by_root[root(i)].push_back(eyes[i]);
+  std::vector<std::vector<int>> groups;
+  for (auto& [r, group] : by_root) {
+    std::sort(group.begin(), group.end());
+    groups.push_back(std::move(group));
+  }
+  std::sort(groups.begin(), groups.end());
+  return groups;
 }
 
 }  // namespace omma

@@ -75,6 +75,16 @@ EyeSupport SupportOfEye(const ViewIndex& index, int eye,
 // Corner ids seen in both views, ascending.
 std::vector<int> CommonCorners(const View& a, const View& b);
 
+// The groups of `eyes` that shared board views connect: two eyes are
+// linked when both have a view of at least `min_view_corners` corners in
+// one exposure (the board's pose in that exposure ties their poses
+// together), and a group is closed under links. Each group ascending, the
+// groups by their first eye; an eye with no such view is a group of its
+// own.
+std::vector<std::vector<int>> ConnectedEyeGroups(const ViewIndex& index,
+                                                 const std::vector<int>& eyes,
+                                                 int min_view_corners);
+
 }  // namespace omma
 
 #endif  // OMMA_CALIB_VIEWS_H_

@@ -254,6 +254,26 @@ std::string FormatNumber(double x) {
   return std::string(text, result.ptr);
 }
 
+std::string IdRanges(std::vector<int> ids) {
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  std::string text;
+  for (size_t begin = 0; begin < ids.size();) {
+    size_t end = begin + 1;  // [begin, end): consecutive ids
+    while (end < ids.size() && ids[end] == ids[end - 1] + 1) ++end;
+    const auto add = [&](const std::string& item) {
+      text += (text.empty() ? "" : ", ") + item;
+    };
+    if (end - begin >= 3) {
+      add(std::to_string(ids[begin]) + "-" + std::to_string(ids[end - 1]));
+    } else {
+      for (size_t k = begin; k < end; ++k) add(std::to_string(ids[k]));
+    }
+    begin = end;
+  }
+  return text;
+}
+
 // --- Outputs ---------------------------------------------------------------
 
 namespace {

@@ -62,6 +62,9 @@ std::string IntegerProblem(long long x, long long min, long long max);
 // The shortest text that reads back as `x` ("0.2", "1e+300", "inf", "nan"),
 // integers below 1e15 in full ("200000").
 std::string FormatNumber(double x);
+// Ids for a message, ascending, runs of three or more as ranges:
+// {1, 2, 3, 5, 8, 9} -> "1-3, 5, 8, 9".
+std::string IdRanges(std::vector<int> ids);
 
 // ---------------------------------------------------------------------------
 // Outputs.

@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <numeric>
 #include <set>
 #include <stdexcept>
 
 #include "calib/global_ba.h"
+#include "calib/views.h"
 #include "calib/zhang_pairs.h"
 #include "tests/calib/simulated_case.h"
 
@@ -104,6 +106,55 @@ TEST(CoverageTest, NoShellPriorNeedsTheCentreEye) {
       << coverage.fatal;
   GlobalSolverOptions options;
   EXPECT_THROW(CalibrateGlobal(c.dataset, config, options), std::runtime_error);
+}
+
+// Eye 1 keeps only its views of even exposures, every other eye only its
+// views of odd ones: no exposure is seen by eye 1 and another eye.
+SimulatedCase WithEyeOneApart() {
+  SimulatedCase c = Simulate(SmallConfig());
+  std::vector<Observation>& o = c.dataset.observations;
+  o.erase(std::remove_if(o.begin(), o.end(),
+                         [](const Observation& x) {
+                           return (x.eye == 1) != (x.exposure % 2 == 0);
+                         }),
+          o.end());
+  c.dataset.manifest.observations = static_cast<int>(o.size());
+  return c;
+}
+
+TEST(CoverageTest, ARigInSeparateGroupsIsRefusedWithTheGroupsListed) {
+  const SimulatedCase c = WithEyeOneApart();
+  GlobalConfig config;
+  config.shell_prior = false;
+  const CalibrationCoverage coverage = GlobalCoverage(c.dataset, config);
+  EXPECT_TRUE(coverage.eyes.empty());  // every eye has views enough
+  EXPECT_NE(coverage.fatal.find("do not connect through shared board views"),
+            std::string::npos)
+      << coverage.fatal;
+  EXPECT_NE(coverage.fatal.find(
+                "2 groups: eyes 1; eyes 2-19 (with the gauge's eye 19)"),
+            std::string::npos)
+      << coverage.fatal;
+  // With the shell prior every eye's pose has its nominal place: the same
+  // views calibrate.
+  EXPECT_TRUE(GlobalCoverage(c.dataset, GlobalConfig()).fatal.empty());
+}
+
+TEST(CoverageTest, ConnectedEyeGroupsLinkEyesThroughCommonExposures) {
+  const SimulatedCase c = WithEyeOneApart();
+  const ViewIndex index(c.dataset.board, c.dataset.observations,
+                        c.dataset.manifest.eyes);
+  EXPECT_EQ(ConnectedEyeGroups(index, {1, 2, 19}, 1),
+            (std::vector<std::vector<int>>{{1}, {2, 19}}));
+  // A view needs the corners to link: at a million, every eye is alone.
+  EXPECT_EQ(ConnectedEyeGroups(index, {2, 19}, 1000000),
+            (std::vector<std::vector<int>>{{2}, {19}}));
+  const SimulatedCase whole = Simulate(SmallConfig());
+  const ViewIndex all(whole.dataset.board, whole.dataset.observations,
+                      whole.dataset.manifest.eyes);
+  std::vector<int> eyes(19);
+  std::iota(eyes.begin(), eyes.end(), 1);
+  EXPECT_EQ(ConnectedEyeGroups(all, eyes, 6).size(), 1u);
 }
 
 TEST(CoverageTest, ZhangPairsRootsTheRigAtAnotherEyeWithoutTheCentre) {

@@ -497,6 +497,13 @@ TEST(NumberRangeTest, AdmitsFiniteNumbersInRangeAndDescribesTheRange) {
   EXPECT_EQ(IntegerProblem(3, 5, INT32_MAX), "expected an integer >= 5, got 3");
 }
 
+TEST(FileIoTest, IdRangesJoinRunsOfThreeOrMore) {
+  EXPECT_EQ(IdRanges({}), "");
+  EXPECT_EQ(IdRanges({7}), "7");
+  EXPECT_EQ(IdRanges({9, 8, 1, 2, 3, 5, 3}), "1-3, 5, 8, 9");
+  EXPECT_EQ(IdRanges({4, 5, 6, 7, 10, 11, 12}), "4-7, 10-12");
+}
+
 TEST(ParseJsonTest, ErrorsNameTheSourceAndTheKey) {
   const struct {
     std::string text;
