@@ -3,7 +3,6 @@
 #include <algorithm>
 
 #include "calib/views.h"
-#include "model/file_io.h"
 
 namespace omma {
 namespace {
@@ -33,14 +32,9 @@ void AddPairsOfMissingEyes(const ShellLayout& layout,
 
 // The views the index left out, for a message that otherwise counts
 // observations no view uses.
-// Without a prior on the eye poses only shared board views place one eye
-// against another: the eyes that can be calibrated must form one group
-// (ConnectedEyeGroups), or the groups apart from the gauge eye's have a
-// free pose each. Empty when they do; else the groups, listed.
-std::string DisconnectedRigProblem(const ViewIndex& index,
-                                   const CalibrationCoverage& coverage,
-                                   int eye_count, int gauge_eye,
-                                   int min_view_corners) {
+// The eyes 1..eye_count that `coverage` has no gap for, ascending.
+std::vector<int> EyesWithoutGaps(const CalibrationCoverage& coverage,
+                                 int eye_count) {
   std::vector<int> eyes;
   for (int eye = 1; eye <= eye_count; ++eye) {
     const bool gap =
@@ -48,23 +42,20 @@ std::string DisconnectedRigProblem(const ViewIndex& index,
                     [&](const CoverageGap& g) { return g.first == eye; });
     if (!gap) eyes.push_back(eye);
   }
-  const std::vector<std::vector<int>> groups =
-      ConnectedEyeGroups(index, eyes, min_view_corners);
-  if (groups.size() <= 1) return "";
-  std::string list;
-  for (size_t k = 0; k < groups.size(); ++k) {
-    const bool gauge =
-        std::binary_search(groups[k].begin(), groups[k].end(), gauge_eye);
-    list += (k > 0 ? "; " : "") + std::string("eyes ") + IdRanges(groups[k]) +
-            (gauge ? " (with the gauge's eye " + std::to_string(gauge_eye) + ")"
-                   : "");
+  return eyes;
+}
+
+// GlobalConfig::UnlinkedEyes as gaps, kept in ascending eye order.
+void AddUnlinkedEyes(const ViewIndex& index, const GlobalConfig& config,
+                     int eye_count, CalibrationCoverage& coverage) {
+  for (const auto& [eye, reason] :
+       config.UnlinkedEyes(index, EyesWithoutGaps(coverage, eye_count))) {
+    coverage.eyes.push_back({eye, 0, reason});
   }
-  return "the eyes do not connect through shared board views (two eyes "
-         "connect when both see >= " +
-         std::to_string(min_view_corners) +
-         " corners in one exposure), and without the shell prior nothing "
-         "places one group against another: " +
-         std::to_string(groups.size()) + " groups: " + list;
+  std::sort(coverage.eyes.begin(), coverage.eyes.end(),
+            [](const CoverageGap& a, const CoverageGap& b) {
+              return a.first < b.first;
+            });
 }
 
 std::string DegenerateViewsNote(const ViewIndex& index) {
@@ -176,6 +167,7 @@ CalibrationCoverage GlobalCoverage(const Dataset& dataset,
       }
     }
   }
+  AddUnlinkedEyes(index, config, m.eyes, coverage);
   if (static_cast<int>(coverage.eyes.size()) == m.eyes) {
     coverage.fatal =
         "no eye can be calibrated: none has " +
@@ -196,8 +188,9 @@ CalibrationCoverage GlobalCoverage(const Dataset& dataset,
           gap.reason + ")";
     }
     if (coverage.fatal.empty()) {
-      coverage.fatal = DisconnectedRigProblem(index, coverage, m.eyes, centre,
-                                              config.min_corners_per_exposure);
+      coverage.fatal =
+          SeparateGroupsProblem(index, EyesWithoutGaps(coverage, m.eyes),
+                                centre, config.min_corners_per_exposure);
     }
   }
   AddPairsOfMissingEyes(layout, coverage);

@@ -73,6 +73,23 @@ std::string GlobalConfig::SupportProblem(const EyeSupport& support) const {
   return "";
 }
 
+std::vector<std::pair<int, std::string>> GlobalConfig::UnlinkedEyes(
+    const ViewIndex& index, const std::vector<int>& solvable) const {
+  std::vector<std::pair<int, std::string>> unlinked;
+  if (!shell_prior || solvable.size() < 2) return unlinked;
+  for (const std::vector<int>& group :
+       ConnectedEyeGroups(index, solvable, min_corners_per_exposure)) {
+    if (group.size() != 1) continue;
+    unlinked.emplace_back(
+        group.front(),
+        "shares no exposure with another eye (both seeing >= " +
+            std::to_string(min_corners_per_exposure) +
+            " corners): the shell prior holds its centre and axis, not its "
+            "roll, and no shared board pose fixes it");
+  }
+  return unlinked;
+}
+
 std::vector<int> GlobalConfig::FixedDistortionIndices() const {
   try {
     return lens_model.DistortionIndices(fixed_distortion);

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "calib/views.h"
@@ -71,6 +72,14 @@ struct GlobalConfig {
   // Why an eye with this support cannot be solved ("only 2 views ..."), or
   // "" when it can: the one rule of the solver and of calib/coverage.h.
   std::string SupportProblem(const EyeSupport& support) const;
+  // With the shell prior: the eyes of `solvable` (ascending) that share no
+  // exposure with another of them (ConnectedEyeGroups' groups of one),
+  // with why they cannot be solved: the prior holds an eye's centre and
+  // axis, not its roll, and only shared board poses fix that. Empty
+  // without the prior (there SeparateGroupsProblem applies) or with fewer
+  // than two eyes. The one rule of the solver and of calib/coverage.h.
+  std::vector<std::pair<int, std::string>> UnlinkedEyes(
+      const ViewIndex& index, const std::vector<int>& solvable) const;
   // The parameter indices of fixed_distortion, sorted; throws
   // std::invalid_argument for a name that is not one of the model's
   // distortion terms.

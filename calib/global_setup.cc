@@ -10,6 +10,7 @@
 
 #include "calib/global_problem.h"
 #include "calib/opencv_conversions.h"
+#include "calib/views.h"
 #include "model/parallel.h"
 
 namespace omma {
@@ -145,7 +146,9 @@ void GlobalProblem::BuildProblem() {
 // The eyes the problem solves: those whose views determine them
 // (GlobalConfig::SupportProblem) and, with fixed intrinsics, that Zhang's
 // method calibrated. An empty or gauge-free problem would reach Ceres
-// undetermined, so both are errors here.
+// undetermined, so both are errors here: without the shell prior the
+// centre eye must be solved and every solved eye connected to it through
+// shared board views (SeparateGroupsProblem).
 void GlobalProblem::SelectSolvedEyes() {
   const int eye_count = layout_.EyeCount();
   std::vector<char> posed(boards_.size(), 0);
@@ -158,18 +161,31 @@ void GlobalProblem::SelectSolvedEyes() {
     eye_observed_[id - 1] =
         support_problem_[id - 1].empty() && !zhang_failed_[id - 1];
   }
+  std::vector<int> solvable;
+  for (int id = 1; id <= eye_count; ++id) {
+    if (eye_observed_[id - 1]) solvable.push_back(id);
+  }
+  for (const auto& [id, reason] : config_.UnlinkedEyes(index_, solvable)) {
+    eye_observed_[id - 1] = 0;
+    support_problem_[id - 1] = reason;
+  }
   if (std::count(eye_observed_.begin(), eye_observed_.end(), 1) == 0) {
     throw std::runtime_error(
         "global: no eye has " + std::to_string(config_.min_views_per_eye) +
         " views of >= " + std::to_string(config_.min_corners_per_exposure) +
         " corners in exposures with a board pose; nothing to solve");
   }
-  if (!config_.shell_prior && !eye_observed_[layout_.CentreEyeId() - 1]) {
+  if (config_.shell_prior) return;
+  if (!eye_observed_[layout_.CentreEyeId() - 1]) {
     throw std::runtime_error(
         "global: variant no-shell-prior fixes the gauge by the centre eye " +
         std::to_string(layout_.CentreEyeId()) +
         ", which has too few corners to be solved");
   }
+  const std::string separate =
+      SeparateGroupsProblem(index_, solvable, layout_.CentreEyeId(),
+                            config_.min_corners_per_exposure);
+  if (!separate.empty()) throw std::runtime_error("global: " + separate);
 }
 
 // One residual block per view of a solved eye in an exposure with a board

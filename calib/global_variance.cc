@@ -40,6 +40,12 @@ bool GlobalProblem::EstimatePriorScale(const NormalInverse& inverse,
   const double s2_corners = omega_corners / redundancy_corners;
   const double s2_position = groups.omega[0] / redundancy_position;
   const double s2_axis = groups.omega[1] / redundancy_axis;
+  // A singular or broken normal inverse gives no estimate: the stated
+  // weights stay.
+  if (!std::isfinite(s2_corners) || !(s2_corners > 0) ||
+      !std::isfinite(s2_position) || !std::isfinite(s2_axis)) {
+    return false;
+  }
   estimated_position_sigma_mm_ = position_sigma_mm_ * std::sqrt(s2_position);
   estimated_axis_sigma_deg_ = axis_sigma_deg_ * std::sqrt(s2_axis);
   const double factor_position = std::sqrt(s2_position / s2_corners);

@@ -5,6 +5,8 @@
 #include <map>
 #include <numeric>
 
+#include "model/file_io.h"
+
 namespace omma {
 
 int View::Find(int corner_id) const {
@@ -163,6 +165,28 @@ std::vector<std::vector<int>> ConnectedEyeGroups(const ViewIndex& index,
   }
   std::sort(groups.begin(), groups.end());
   return groups;
+}
+
+std::string SeparateGroupsProblem(const ViewIndex& index,
+                                  const std::vector<int>& eyes, int gauge_eye,
+                                  int min_view_corners) {
+  const std::vector<std::vector<int>> groups =
+      ConnectedEyeGroups(index, eyes, min_view_corners);
+  if (groups.size() <= 1) return "";
+  std::string list;
+  for (size_t k = 0; k < groups.size(); ++k) {
+    const bool gauge =
+        std::binary_search(groups[k].begin(), groups[k].end(), gauge_eye);
+    list += (k > 0 ? "; " : "") + std::string("eyes ") + IdRanges(groups[k]) +
+            (gauge ? " (with the gauge's eye " + std::to_string(gauge_eye) + ")"
+                   : "");
+  }
+  return "the eyes do not connect through shared board views (two eyes "
+         "connect when both see >= " +
+         std::to_string(min_view_corners) +
+         " corners in one exposure), and without the shell prior nothing "
+         "places one group against another: " +
+         std::to_string(groups.size()) + " groups: " + list;
 }
 
 }  // namespace omma

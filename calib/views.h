@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <map>
+#include <string>
 #include <vector>
 
 #include "model/board.h"
@@ -84,6 +85,15 @@ std::vector<int> CommonCorners(const View& a, const View& b);
 std::vector<std::vector<int>> ConnectedEyeGroups(const ViewIndex& index,
                                                  const std::vector<int>& eyes,
                                                  int min_view_corners);
+
+// Without a prior on the eye poses only shared board views place one eye
+// against another: `eyes` must form one group (ConnectedEyeGroups), or
+// every group but `gauge_eye`'s has a free pose. Empty when they do; else
+// the groups, listed ("2 groups: eyes 1; eyes 2-19 (with the gauge's eye
+// 19)").
+std::string SeparateGroupsProblem(const ViewIndex& index,
+                                  const std::vector<int>& eyes, int gauge_eye,
+                                  int min_view_corners);
 
 }  // namespace omma
 

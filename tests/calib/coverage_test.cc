@@ -135,9 +135,39 @@ TEST(CoverageTest, ARigInSeparateGroupsIsRefusedWithTheGroupsListed) {
                 "2 groups: eyes 1; eyes 2-19 (with the gauge's eye 19)"),
             std::string::npos)
       << coverage.fatal;
-  // With the shell prior every eye's pose has its nominal place: the same
-  // views calibrate.
-  EXPECT_TRUE(GlobalCoverage(c.dataset, GlobalConfig()).fatal.empty());
+  // The solver refuses the same problem on its own (a library caller
+  // without the coverage check).
+  GlobalSolverOptions options;
+  options.covariance = false;
+  try {
+    CalibrateGlobal(c.dataset, config, options);
+    ADD_FAILURE() << "expected the separate groups to be refused";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("2 groups: eyes 1; eyes 2-19"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// With the shell prior a group of several eyes has its nominal place (the
+// prior holds centres and axes, two axes fix the rotation), but an eye
+// alone keeps a free roll about its axis: coverage and the solver both
+// leave it out, by name (before, the solve failed on NaN residuals after
+// the prior's variance components met the singular roll).
+TEST(CoverageTest, WithTheShellPriorAnEyeAloneIsLeftOutByName) {
+  const SimulatedCase c = WithEyeOneApart();
+  const CalibrationCoverage coverage =
+      GlobalCoverage(c.dataset, GlobalConfig());
+  EXPECT_TRUE(coverage.fatal.empty()) << coverage.fatal;
+  ASSERT_EQ(GapEyes(coverage), (std::set<int>{1}));
+  EXPECT_NE(coverage.eyes.front().reason.find("not its roll"),
+            std::string::npos)
+      << coverage.eyes.front().reason;
+  GlobalSolverOptions options;
+  options.covariance = false;
+  const Calibration calibration =
+      CalibrateGlobal(c.dataset, GlobalConfig(), options);
+  EXPECT_EQ(FailedEyes(calibration), GapEyes(coverage));
 }
 
 TEST(CoverageTest, ConnectedEyeGroupsLinkEyesThroughCommonExposures) {
