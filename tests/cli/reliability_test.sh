@@ -376,6 +376,26 @@ edit "$in/g.json" 'for e in j["eyes"]: e["calibrated"] = False; e.pop("sigma", N
 j.pop("cross_covariances", None)' >"$in/noeyes.json"
 expect_error "eval calib, no calibrated eye" "noeyes.json: eyes: expected at least one calibrated eye" \
   eval calib --truth "$d/truth.json" --calib "$in/noeyes.json"
+# Eye 1 keeps its views of even exposures only, the others their odd ones:
+# no exposure links eye 1 to the rest. With the shell prior its roll is
+# free (named before solving); without it the rig is two groups.
+cp -r "$d" "$in/apart"
+py "$d/observations.csv" "$in/apart" <<'PY'
+import json, sys
+source, folder = sys.argv[1:]
+lines = open(source).read().splitlines()
+kept = [lines[0]] + [l for l in lines[1:]
+                     if (int(l.split(",")[1]) == 1) == (int(l.split(",")[0]) % 2 == 0)]
+open(folder + "/observations.csv", "w").write("\n".join(kept) + "\n")
+manifest = json.load(open(folder + "/manifest.json"))
+manifest["observations"] = len(kept) - 1
+json.dump(manifest, open(folder + "/manifest.json", "w"), indent=2)
+PY
+expect_error "calibrate, an eye sharing no exposure" "eye 1: shares no exposure with another eye" \
+  calibrate --dataset "$in/apart" --out "$out/apart.json"
+run 0 "the same, allow missing" calibrate --dataset "$in/apart" --out "$out/apart.json" --allow_missing
+expect_error "no-shell-prior, a rig in two groups" "2 groups: eyes 1; eyes 2-19" \
+  calibrate --dataset "$in/apart" --out "$out/apart.json" --variant no-shell-prior
 # Smaller messages.
 expect_error "a flag given twice" "--out is given twice" \
   calibrate --dataset "$d" --out "$out/c.json" --out "$out/c2.json"
