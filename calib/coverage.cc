@@ -30,8 +30,6 @@ void AddPairsOfMissingEyes(const ShellLayout& layout,
   }
 }
 
-// The views the index left out, for a message that otherwise counts
-// observations no view uses.
 // The eyes 1..eye_count that `coverage` has no gap for, ascending.
 std::vector<int> EyesWithoutGaps(const CalibrationCoverage& coverage,
                                  int eye_count) {
@@ -58,6 +56,8 @@ void AddUnlinkedEyes(const ViewIndex& index, const GlobalConfig& config,
             });
 }
 
+// The views the index left out, for a message that otherwise counts
+// observations no view uses.
 std::string DegenerateViewsNote(const ViewIndex& index) {
   if (index.degenerate_views() == 0) return "";
   return "; " + std::to_string(index.degenerate_views()) +

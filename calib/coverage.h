@@ -43,8 +43,11 @@ CalibrationCoverage ZhangPairsCoverage(const Dataset& dataset,
 // corners and min_views_per_eye views of min_corners_per_exposure corners
 // in such exposures (GlobalConfig::SupportProblem; with fixed intrinsics,
 // also Zhang's views);
-// a pair needs both eyes. Without the shell prior the centre eye fixes the
-// gauge, so it must be determined.
+// a pair needs both eyes. With the shell prior an eye must share an
+// exposure with another (GlobalConfig::UnlinkedEyes: the prior holds no
+// roll). Without it the centre eye fixes the gauge, so it must be
+// determined, and the determined eyes must connect through shared views
+// (SeparateGroupsProblem; otherwise fatal, the groups listed).
 CalibrationCoverage GlobalCoverage(const Dataset& dataset,
                                    const GlobalConfig& config);
 
